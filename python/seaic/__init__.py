@@ -1,0 +1,28 @@
+"""seaic: a Safety- and Energy-Aware Impedance Controller for collaborative robots.
+
+Implements Raiola et al., "Development of a Safety- and Energy-Aware Impedance Controller for
+Collaborative Robots", IEEE RA-L 3(2), 2018, with the corrections of docs/controller.md.
+The computations are the C++ library's (``seaic._core``); this package adds the robot files and the
+PyBullet experiments.
+"""
+from __future__ import annotations
+
+import os as _os
+
+from ._core import (  # noqa: F401
+    Error,
+    InvalidParameterError,
+    ModelError,
+    RobotModel,
+)
+
+__all__ = ["Error", "InvalidParameterError", "ModelError", "RobotModel", "LWR4_URDF", "lwr4"]
+__version__ = "0.1.0"
+
+#: Path of the KUKA LWR 4+ URDF shipped with the package (links only, no drive inertia).
+LWR4_URDF: str = _os.path.join(_os.path.dirname(__file__), "urdf", "kuka_lwr4plus.urdf")
+
+
+def lwr4(gravity=(0.0, 0.0, -9.81)) -> RobotModel:
+    """The KUKA LWR 4+ model from ``lwr_base_link`` to ``lwr_7_link`` (the flange)."""
+    return RobotModel.from_urdf_file(LWR4_URDF, "lwr_base_link", "lwr_7_link", gravity)

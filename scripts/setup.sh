@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# Installs everything seaic needs on Debian 12 (apt packages, a virtual environment in .venv with the
+# Python dependencies) and builds and installs seaic into that environment. Safe to run again.
+# Environment: SEAIC_VENV (default .venv) to put the environment elsewhere.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+apt_packages=(g++ cmake ninja-build pkg-config python3-venv python3-dev
+              libeigen3-dev liborocos-kdl-dev liburdfdom-dev libgtest-dev libbenchmark-dev)
+missing=()
+for p in "${apt_packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "== installing Debian packages: ${missing[*]}"
+  sudo_cmd=""
+  [ "$(id -u)" -eq 0 ] || sudo_cmd="sudo"
+  $sudo_cmd apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo_cmd apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+venv="${SEAIC_VENV:-.venv}"
+if [ ! -x "$venv/bin/python" ]; then
+  echo "== creating the virtual environment $venv"
+  python3 -m venv "$venv"
+fi
+echo "== installing seaic and its Python dependencies into $venv"
+"$venv/bin/python" -m pip install --disable-pip-version-check -q ".[test]"
+echo "== seaic installed: $("$venv/bin/python" -c 'import seaic; print(seaic.__version__, seaic.__file__)')"

@@ -1,0 +1,27 @@
+// Counts heap allocations made by this process while a scope is active (Drake's LimitMalloc idea).
+// malloc, calloc, realloc, the aligned allocators and so every operator new are interposed in the
+// test executable; the counts are exact for the code that runs on the calling thread and others.
+#pragma once
+
+#include <cstddef>
+
+namespace seaic_test {
+
+/// True when the interposition works in this build (false under sanitizers, which own malloc).
+bool allocation_counting_available();
+
+/// Counts allocations from construction to destruction, or to `count()`.
+class AllocationCounter {
+ public:
+  AllocationCounter();
+  ~AllocationCounter();
+  AllocationCounter(const AllocationCounter&) = delete;
+  AllocationCounter& operator=(const AllocationCounter&) = delete;
+  /// Allocations seen since construction.
+  std::size_t count() const;
+
+ private:
+  std::size_t start_;
+};
+
+}  // namespace seaic_test

@@ -1,0 +1,203 @@
+// RobotModel / RobotData: loading, kinematics and dynamics, against closed forms and finite differences.
+// (The comparisons with PyBullet's independent implementation are in tests/python/test_model_vs_pybullet.py.)
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <random>
+
+#include "alloc_counter.hpp"
+#include "seaic/errors.hpp"
+#include "seaic/robot_data.hpp"
+#include "seaic/robot_model.hpp"
+#include "test_util.hpp"
+
+using seaic::RobotData;
+using seaic::RobotModel;
+using seaic_test::lwr4;
+using seaic_test::random_q;
+
+TEST(RobotModel, LoadsTheLwr4Chain) {
+  const RobotModel m = lwr4();
+  EXPECT_EQ(m.dof(), 7);
+  const std::vector<std::string> names = {"lwr_a1_joint", "lwr_a2_joint", "lwr_e1_joint", "lwr_a3_joint",
+                                          "lwr_a4_joint", "lwr_a5_joint", "lwr_a6_joint"};
+  EXPECT_EQ(m.joint_names(), names);
+  EXPECT_NEAR(m.upper_limits()(0), 2.96706, 1e-12);
+  EXPECT_NEAR(m.lower_limits()(1), -2.09440, 1e-12);
+  EXPECT_NEAR(m.velocity_limits()(4), 3.56047, 1e-12);
+  EXPECT_NEAR(m.effort_limits()(6), 38.0, 1e-12);
+  EXPECT_EQ(m.base_link(), "lwr_base_link");
+  EXPECT_EQ(m.tip_link(), "lwr_7_link");
+}
+
+TEST(RobotModel, ZeroConfigurationPointsStraightUp) {
+  const RobotModel m = lwr4();
+  RobotData d(m);
+  const Eigen::Matrix4d H = m.forward_kinematics(d, Eigen::VectorXd::Zero(7));
+  EXPECT_TRUE((H.topLeftCorner<3, 3>().isIdentity(1e-14)));
+  EXPECT_NEAR(H(0, 3), 0.0, 1e-14);
+  EXPECT_NEAR(H(1, 3), 0.0, 1e-14);
+  EXPECT_NEAR(H(2, 3), 1.1785, 1e-14);  // 0.3105 + 0.40 + 0.39 + 0.078 (parameters.md)
+}
+
+TEST(RobotModel, ArmHorizontalClosedForm) {
+  // A2 = +90 deg about -y turns the arm towards -x: the flange sits 0.868 m out at shoulder height.
+  const RobotModel m = lwr4();
+  RobotData d(m);
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(7);
+  q(1) = M_PI / 2;
+  const Eigen::Matrix4d H = m.forward_kinematics(d, q);
+  EXPECT_NEAR(H(0, 3), -(0.2 + 0.2 + 0.2 + 0.19 + 0.078), 1e-12);
+  EXPECT_NEAR(H(2, 3), 0.3105, 1e-12);
+}
+
+TEST(RobotModel, JacobianMatchesFiniteDifferencesOfThePose) {
+  const RobotModel m = lwr4();
+  RobotData d(m);
+  std::mt19937 rng(7);
+  for (int trial = 0; trial < 50; ++trial) {
+    const Eigen::VectorXd q = random_q(m, rng);
+    const Eigen::MatrixXd J = m.jacobian(d, q);
+    const Eigen::Matrix4d H = m.forward_kinematics(d, q);
+    const double h = 1e-6;
+    for (int j = 0; j < 7; ++j) {
+      Eigen::VectorXd qp = q, qm = q;
+      qp(j) += h;
+      qm(j) -= h;
+      const Eigen::Matrix4d Hp = m.forward_kinematics(d, qp);
+      const Eigen::Matrix4d Hm = m.forward_kinematics(d, qm);
+      const Eigen::Vector3d v = (Hp.topRightCorner<3, 1>() - Hm.topRightCorner<3, 1>()) / (2 * h);
+      // Angular velocity in the base frame: Ṙ Rᵀ = ω̃.
+      const Eigen::Matrix3d W = (Hp.topLeftCorner<3, 3>() - Hm.topLeftCorner<3, 3>()) / (2 * h) *
+                                H.topLeftCorner<3, 3>().transpose();
+      const Eigen::Vector3d w(W(2, 1), W(0, 2), W(1, 0));
+      EXPECT_LT((J.col(j).head<3>() - v).norm(), 1e-8) << "joint " << j << " trial " << trial;
+      EXPECT_LT((J.col(j).tail<3>() - w).norm(), 1e-8) << "joint " << j << " trial " << trial;
+    }
+  }
+}
+
+TEST(RobotModel, MassMatrixIsSymmetricPositiveDefinite) {
+  const RobotModel m = lwr4();
+  RobotData d(m);
+  std::mt19937 rng(11);
+  for (int trial = 0; trial < 50; ++trial) {
+    const Eigen::MatrixXd M = m.mass_matrix(d, random_q(m, rng));
+    EXPECT_LT((M - M.transpose()).norm(), 1e-14 * M.norm());
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(M);
+    EXPECT_GT(eig.eigenvalues().minCoeff(), 0.0);
+  }
+}
+
+TEST(RobotModel, CoriolisMatchesLagrangeFiniteDifferences) {
+  // Lagrange: C(q, q̇)q̇ = Ṁ q̇ − ½ ∂(q̇ᵀ M(q) q̇)/∂q, with Ṁ = dM/dq · q̇. Both by central differences.
+  const RobotModel m = lwr4();
+  RobotData d(m);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1.5, 1.5);
+  for (int trial = 0; trial < 20; ++trial) {
+    const Eigen::VectorXd q = random_q(m, rng);
+    Eigen::VectorXd qd(7);
+    for (int i = 0; i < 7; ++i) qd(i) = u(rng);
+    const double h = 1e-6;
+    const Eigen::MatrixXd Mp = m.mass_matrix(d, q + h * qd);
+    const Eigen::MatrixXd Mm = m.mass_matrix(d, q - h * qd);
+    Eigen::VectorXd expected = (Mp - Mm) / (2 * h) * qd;
+    for (int j = 0; j < 7; ++j) {
+      Eigen::VectorXd qp = q, qm = q;
+      qp(j) += h;
+      qm(j) -= h;
+      const double Tp = qd.dot(m.mass_matrix(d, qp) * qd);
+      const double Tm = qd.dot(m.mass_matrix(d, qm) * qd);
+      expected(j) -= 0.5 * (Tp - Tm) / (2 * h);
+    }
+    const Eigen::VectorXd c = m.coriolis_torques(d, q, qd);
+    EXPECT_LT((c - expected).norm(), 1e-7 * std::max(1.0, expected.norm())) << "trial " << trial;
+  }
+}
+
+TEST(RobotModel, GravityTorquesAreTheGradientOfPotentialEnergy) {
+  // G(q) = ∂U/∂q with U = −Σ m_i g·c_i; U from the link CoMs, which the test gets from the pose of
+  // each sub-chain (model loaded with every link as tip).
+  const RobotModel m = lwr4();
+  RobotData d(m);
+  const char* links[] = {"lwr_1_link", "lwr_2_link", "lwr_3_link", "lwr_4_link", "lwr_5_link", "lwr_6_link", "lwr_7_link"};
+  const double mass[] = {2.30340, 2.30344, 2.30342, 2.30344, 1.60060, 1.49302, 0.10869};
+  const Eigen::Vector3d com[] = {{0, 0.023327, 0.110146}, {0, -0.032746, 0.073656}, {0, -0.023330, 0.109650},
+                                 {0, 0.032744, 0.073659},  {0, 0.020775, 0.077705},  {0, -0.004518, -0.002953},
+                                 {0, 0, -0.015815}};
+  std::vector<RobotModel> sub;
+  for (const char* l : links) sub.push_back(RobotModel::from_urdf_file(SEAIC_LWR4_URDF, "lwr_base_link", l));
+  auto potential = [&](const Eigen::VectorXd& q) {
+    double U = 0;
+    for (int i = 0; i < 7; ++i) {
+      RobotData ds(sub[i]);
+      const Eigen::Matrix4d H = sub[i].forward_kinematics(ds, q.head(i + 1));
+      const Eigen::Vector3d c = H.topLeftCorner<3, 3>() * com[i] + H.topRightCorner<3, 1>();
+      U += mass[i] * 9.81 * c.z();
+    }
+    return U;
+  };
+  std::mt19937 rng(5);
+  for (int trial = 0; trial < 20; ++trial) {
+    const Eigen::VectorXd q = random_q(m, rng);
+    const Eigen::VectorXd G = m.gravity_torques(d, q);
+    for (int j = 0; j < 7; ++j) {
+      const double h = 1e-6;
+      Eigen::VectorXd qp = q, qm = q;
+      qp(j) += h;
+      qm(j) -= h;
+      EXPECT_NEAR(G(j), (potential(qp) - potential(qm)) / (2 * h), 1e-7) << "joint " << j;
+    }
+  }
+}
+
+TEST(RobotModel, ComputeCallsAllocateNothing) {
+  if (!seaic_test::allocation_counting_available()) GTEST_SKIP() << "malloc interposition unavailable (sanitizer build)";
+  const RobotModel m = lwr4();
+  RobotData d(m);
+  std::mt19937 rng(1);
+  const Eigen::VectorXd q = random_q(m, rng);
+  const Eigen::VectorXd qd = Eigen::VectorXd::Constant(7, 0.3);
+  bool ok = true;
+  seaic_test::AllocationCounter counter;
+  for (int i = 0; i < 1000; ++i) {
+    ok &= d.compute_forward_kinematics(q);
+    ok &= d.compute_jacobian(q);
+    ok &= d.compute_mass_matrix(q);
+    ok &= d.compute_gravity_torques(q);
+    ok &= d.compute_coriolis_torques(q, qd);
+  }
+  EXPECT_EQ(counter.count(), 0u);
+  EXPECT_TRUE(ok);
+}
+
+TEST(RobotModel, AllocationCounterSeesAllocations) {
+  // The counter itself must be able to fail: an Eigen vector of dynamic size allocates.
+  if (!seaic_test::allocation_counting_available()) GTEST_SKIP() << "malloc interposition unavailable";
+  seaic_test::AllocationCounter counter;
+  Eigen::VectorXd v(100);
+  v.setOnes();
+  EXPECT_GE(counter.count(), 1u);
+  EXPECT_EQ(v.sum(), 100.0);
+}
+
+TEST(RobotModel, WrongSizeInputsAreRejected) {
+  const RobotModel m = lwr4();
+  RobotData d(m);
+  try {
+    m.mass_matrix(d, Eigen::VectorXd::Zero(3));
+    FAIL() << "no exception";
+  } catch (const seaic::InvalidParameter& e) {
+    EXPECT_EQ(e.parameter(), "q");
+    EXPECT_NE(std::string(e.what()).find("expected size 7, got size 3"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(m.coriolis_torques(d, Eigen::VectorXd::Zero(7), Eigen::VectorXd::Zero(6)), seaic::InvalidParameter);
+  EXPECT_FALSE(d.compute_jacobian(Eigen::VectorXd::Zero(8)));
+  Eigen::VectorXd nan_q = Eigen::VectorXd::Zero(7);
+  nan_q(2) = NAN;
+  EXPECT_THROW(m.gravity_torques(d, nan_q), seaic::InvalidParameter);
+  const RobotModel other = lwr4();
+  EXPECT_THROW(other.forward_kinematics(d, Eigen::VectorXd::Zero(7)), seaic::InvalidParameter);
+}
