@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "seaic/errors.hpp"
+
 namespace KDL {
 class Chain;
 }
