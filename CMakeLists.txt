@@ -31,6 +31,11 @@ endif()
 add_library(seaic STATIC
   cpp/src/robot_model.cpp
   cpp/src/robot_data.cpp
+  cpp/src/spatial_spring.cpp
+  cpp/src/controller_params.cpp
+  cpp/src/energy_tanks.cpp
+  cpp/src/controller.cpp
+  cpp/src/one_dof_controller.cpp
 )
 add_library(seaic::seaic ALIAS seaic)
 set_target_properties(seaic PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME seaic)
@@ -76,6 +81,9 @@ if(SEAIC_BUILD_TESTS)
     tests/cpp/alloc_counter.cpp
     tests/cpp/test_robot_model.cpp
     tests/cpp/test_model_errors.cpp
+    tests/cpp/test_spatial_spring.cpp
+    tests/cpp/test_controller.cpp
+    tests/cpp/test_params_tanks_onedof.cpp
   )
   target_link_libraries(seaic_tests PRIVATE seaic::seaic GTest::gtest GTest::gtest_main)
   target_compile_definitions(seaic_tests PRIVATE

@@ -1,0 +1,55 @@
+// seaic: the parameters of the safety- and energy-aware impedance controller.
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+
+namespace seaic {
+
+/// Gains, limits and energy-tank settings of `Controller`. Plain data; `validate()` checks it.
+/// Defaults are the paper's Section V values, except B, which has the robot's size and must be set
+/// (see `paper()`).
+struct ControllerParams {
+  /// Translational stiffness K_t at the set point, N/m (3×3, symmetric positive definite).
+  Eigen::Matrix3d K_t = 1000.0 * Eigen::Matrix3d::Identity();
+  /// Rotational stiffness K_o, N·m/rad (3×3, symmetric positive definite; its co-stiffness
+  /// G_o = ½ tr(K_o) I − K_o must be positive semidefinite, i.e. its eigenvalues obey the triangle inequality).
+  Eigen::Matrix3d K_o = 100.0 * Eigen::Matrix3d::Identity();
+  /// Coupling stiffness K_c, N/rad (3×3, symmetric; the 6×6 [[K_o, K_c], [K_cᵀ, K_t]] must be positive definite).
+  Eigen::Matrix3d K_c = Eigen::Matrix3d::Zero();
+  /// Initial joint damping B̄_i, N·m·s/rad (n×n, symmetric positive definite). β scales it up (eq. 23).
+  Eigen::MatrixXd B;
+  /// Energy limit E_max, J (> 0): kinetic plus spring energy is capped here by λ (eq. 19).
+  double E_max = 1.0;
+  /// Power limit P_max, W (> 0): the power of spring plus damping is capped here by β (eq. 22).
+  double P_max = 2.0;
+  bool energy_limit = true;          ///< scale the spring with λ
+  bool power_limit = true;           ///< scale the damping with β
+  bool tanks = true;                 ///< pass the torque through the energy tanks (eqs. 27-29)
+  bool gravity_compensation = true;  ///< add G(q) to the output (not paid from the tanks)
+  /// Initial energy of each tank, J: one value for every joint (size 1) or one per joint (size n).
+  Eigen::VectorXd tank_initial_energy = Eigen::VectorXd::Constant(1, 12.0);
+  /// Threshold ε, J: below it a tank is depleted and its output fades as H/ε (eq. 28). 0 < ε < initial.
+  double tank_epsilon = 0.5;
+  /// Upper bound of every tank, J (≥ initial energy), or none. Energy offered above it is discarded.
+  std::optional<double> tank_max_energy;
+  /// Nominal control period, s (> 0). Used only to foresee a tank's draw over the next period, so that
+  /// no tank is driven below zero (the guard of docs/controller.md); the energy balance itself uses
+  /// measured joint increments, not this value.
+  double period = 1e-3;
+
+  /// The paper's Section V parameters for an n-joint arm: K_t = 1000 I, K_o = 100 I, K_c = 0,
+  /// B = 50 I, E_max = 1 J, P_max = 2 W, tanks at 12 J.
+  static ControllerParams paper(int dof);
+
+  /// Checks every field for a robot with `dof` joints.
+  /// @throws InvalidParameter naming the field (K_t, K_o, K_c, B, E_max, P_max, tank_initial_energy,
+  ///         tank_epsilon, tank_max_energy, period) and what is wrong with it.
+  void validate(int dof) const;
+
+  /// Initial tank energies for `dof` joints (the single value repeated, or the vector as given).
+  /// Precondition: validate(dof) passed.
+  Eigen::VectorXd initial_tank_energies(int dof) const;
+};
+
+}  // namespace seaic

@@ -1,0 +1,50 @@
+// seaic: the geometric spatial spring on SE(3) (paper eqs. 7-11, 16-17, corrected).
+#pragma once
+
+#include <Eigen/Core>
+
+namespace seaic {
+
+using Vector6d = Eigen::Matrix<double, 6, 1>;
+
+/// A spatial (6-DOF) spring between the tip frame t and a virtual frame v (Stramigioli's geometric
+/// spring, paper §III-B), with stiffness K = [[K_o, K_c], [K_cᵀ, K_t]] at the set point.
+///
+/// Input: the relative pose H_t^v = (H_v^0)⁻¹ H_t^0 (tip in virtual-frame coordinates), R = R_t^v,
+/// p = p_t^v. With the co-stiffnesses G_x = ½ tr(K_x) I − K_x (eq. 8) and as(A) = (A − Aᵀ)/2:
+///
+///   m̃ = −2 as(G_o R) − as(G_t Rᵀ p̃ p̃ R) − 2 as(G_c p̃ R)                      (10)
+///   f̃ = −Rᵀ as(G_t p̃) R − as(G_t Rᵀ p̃ R) − 2 as(G_c R)                       (11)
+///   V  = −¼ tr(p̃ G_t p̃) − ¼ tr(p̃ R G_t Rᵀ p̃) + tr(G_o) − tr(G_o R) + tr(G_c Rᵀ p̃)   (17, corrected)
+///
+/// The wrench W^t = [m; f] (moment first, the paper's order; N·m, N) acts on the manipulator and is
+/// expressed in tip coordinates; it is minus the gradient of V along body twists [ω; v] of the tip:
+/// W^t · ξ = −dV/dε for H_t^v exp(ξ̂ ε). V is in J, zero at H_t^v = I, and ≥ 0 near it when K is
+/// positive definite (and everywhere when, in addition, G_o and G_t are positive semidefinite and K_c is small).
+/// The corrections to the paper's (17) are those of shared/design/equations.md (see docs/controller.md).
+///
+/// Units: K_t in N/m, K_o in N·m/rad, K_c in N/rad (= N·m/m). No allocation; all functions noexcept.
+class SpatialSpring {
+ public:
+  /// Preconditions (checked by ControllerParams::validate, not here): K_o, K_t, K_c symmetric.
+  SpatialSpring(const Eigen::Matrix3d& K_o, const Eigen::Matrix3d& K_t, const Eigen::Matrix3d& K_c) noexcept;
+
+  /// Wrench W^t = [m; f] on the manipulator, in tip coordinates.
+  Vector6d wrench(const Eigen::Matrix4d& H_tv) const noexcept;
+  /// Potential energy V(H_t^v), J.
+  double energy(const Eigen::Matrix4d& H_tv) const noexcept;
+  /// Both at once (shares the products).
+  void evaluate(const Eigen::Matrix4d& H_tv, Vector6d& wrench, double& energy) const noexcept;
+
+  const Eigen::Matrix3d& G_o() const noexcept { return G_o_; }
+  const Eigen::Matrix3d& G_t() const noexcept { return G_t_; }
+  const Eigen::Matrix3d& G_c() const noexcept { return G_c_; }
+
+  /// G = ½ tr(K) I − K (eq. 8).
+  static Eigen::Matrix3d co_stiffness(const Eigen::Matrix3d& K) noexcept;
+
+ private:
+  Eigen::Matrix3d G_o_, G_t_, G_c_;
+};
+
+}  // namespace seaic

@@ -1,0 +1,178 @@
+// Parameter validation, the energy tanks on their own, and the 1-DOF controller by hand.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+
+#include "seaic/controller_params.hpp"
+#include "seaic/energy_tanks.hpp"
+#include "seaic/errors.hpp"
+#include "seaic/one_dof_controller.hpp"
+
+using seaic::ControllerParams;
+using seaic::InvalidParameter;
+
+namespace {
+void expect_rejected(const std::function<void(ControllerParams&)>& spoil, const std::string& field) {
+  ControllerParams p = ControllerParams::paper(7);
+  spoil(p);
+  try {
+    p.validate(7);
+    ADD_FAILURE() << "accepted a bad " << field;
+  } catch (const InvalidParameter& e) {
+    EXPECT_EQ(e.parameter(), field) << e.what();
+  }
+}
+}  // namespace
+
+TEST(ControllerParams, PaperDefaultsAreValid) { EXPECT_NO_THROW(ControllerParams::paper(7).validate(7)); }
+
+TEST(ControllerParams, EveryBadFieldIsRejectedByName) {
+  expect_rejected([](auto& p) { p.K_t(0, 0) = -1; }, "K_t");
+  expect_rejected([](auto& p) { p.K_t(0, 1) = 5; }, "K_t");  // not symmetric
+  expect_rejected([](auto& p) { p.K_t(2, 2) = NAN; }, "K_t");
+  expect_rejected([](auto& p) { p.K_o = Eigen::Matrix3d::Zero(); }, "K_o");
+  expect_rejected([](auto& p) { p.K_o(1, 0) = 3; }, "K_o");
+  expect_rejected([](auto& p) { p.K_o = Eigen::Vector3d(10, 10, 100).asDiagonal(); }, "K_o");  // G_o not PSD
+  expect_rejected([](auto& p) { p.K_o(0, 0) = INFINITY; }, "K_o");
+  expect_rejected([](auto& p) { p.K_c(0, 1) = 1; }, "K_c");  // not symmetric
+  expect_rejected([](auto& p) { p.K_c = 400 * Eigen::Matrix3d::Identity(); }, "K_c");  // K not PD
+  expect_rejected([](auto& p) { p.K_c(2, 2) = NAN; }, "K_c");
+  expect_rejected([](auto& p) { p.B = Eigen::MatrixXd::Identity(6, 6); }, "B");
+  expect_rejected([](auto& p) { p.B = Eigen::MatrixXd(); }, "B");
+  expect_rejected([](auto& p) { p.B(3, 3) = 0; }, "B");
+  expect_rejected([](auto& p) { p.B(3, 4) = 1; }, "B");
+  expect_rejected([](auto& p) { p.B(0, 0) = NAN; }, "B");
+  for (double bad : {0.0, -1.0, std::nan(""), HUGE_VAL}) {
+    expect_rejected([bad](auto& p) { p.E_max = bad; }, "E_max");
+    expect_rejected([bad](auto& p) { p.P_max = bad; }, "P_max");
+    expect_rejected([bad](auto& p) { p.tank_epsilon = bad; }, "tank_epsilon");
+    expect_rejected([bad](auto& p) { p.period = bad; }, "period");
+  }
+  expect_rejected([](auto& p) { p.tank_epsilon = 12.0; }, "tank_epsilon");  // must be below the initial energy
+  expect_rejected([](auto& p) { p.tank_initial_energy = Eigen::VectorXd::Constant(3, 12); }, "tank_initial_energy");
+  expect_rejected([](auto& p) { p.tank_initial_energy = Eigen::VectorXd::Constant(7, NAN); }, "tank_initial_energy");
+  expect_rejected([](auto& p) { p.tank_initial_energy = Eigen::VectorXd::LinSpaced(7, 0.1, 12); }, "tank_epsilon");
+  expect_rejected([](auto& p) { p.tank_max_energy = 10.0; }, "tank_max_energy");
+  expect_rejected([](auto& p) { p.tank_max_energy = NAN; }, "tank_max_energy");
+}
+
+TEST(EnergyTanks, OutputIsContinuousAcrossEpsilon) {
+  seaic::EnergyTanks tanks(1);
+  const double eps = 0.5;
+  Eigen::VectorXd tau(1), qd(1), out_above(1), out_below(1);
+  Eigen::Array<bool, Eigen::Dynamic, 1> dep(1);
+  tau << 7.0;
+  qd << 0.1;
+  for (double delta : {1e-3, 1e-6, 1e-9}) {
+    tanks.reset(Eigen::VectorXd::Constant(1, eps * (1 + delta)));
+    tanks.gate(tau, qd, eps, 1e-3, seaic::DepletedLaw::fade, out_above, dep);
+    EXPECT_FALSE(dep(0));
+    tanks.reset(Eigen::VectorXd::Constant(1, eps * (1 - delta)));
+    tanks.gate(tau, qd, eps, 1e-3, seaic::DepletedLaw::fade, out_below, dep);
+    EXPECT_TRUE(dep(0));
+    EXPECT_NEAR(out_above(0), out_below(0), 2 * 7.0 * delta);
+  }
+  // Depleted: τ_o = τ_c H/ε (28)-(29); empty: no torque.
+  tanks.reset(Eigen::VectorXd::Constant(1, 0.25));
+  tanks.gate(tau, qd, eps, 1e-3, seaic::DepletedLaw::fade, out_below, dep);
+  EXPECT_DOUBLE_EQ(out_below(0), 3.5);
+  tanks.reset(Eigen::VectorXd::Constant(1, 0.0));
+  tanks.gate(tau, qd, eps, 1e-3, seaic::DepletedLaw::fade, out_below, dep);
+  EXPECT_EQ(out_below(0), 0.0);
+}
+
+TEST(EnergyTanks, ExactChargeUpperBoundAndGuard) {
+  seaic::EnergyTanks tanks(2);
+  tanks.reset(Eigen::Vector2d(12.0, 1.0));
+  tanks.absorb(Eigen::Vector2d(10.0, -4.0), Eigen::Vector2d(0.002, 0.5), 12.5);
+  EXPECT_DOUBLE_EQ(tanks.energy()(0), 12.0 - 0.02);
+  EXPECT_DOUBLE_EQ(tanks.energy()(1), 3.0);  // −(−4 N·m)(0.5 rad): 2 J flowed back into the tank
+  EXPECT_EQ(tanks.discarded().sum(), 0.0);
+  tanks.absorb(Eigen::Vector2d(0.0, 0.0), Eigen::Vector2d(0.0, 0.0), 2.5);  // an upper bound of 2.5 J
+  EXPECT_DOUBLE_EQ(tanks.energy()(0), 2.5);
+  EXPECT_DOUBLE_EQ(tanks.energy()(1), 2.5);
+  EXPECT_DOUBLE_EQ(tanks.discarded()(0), 11.98 - 2.5);
+  EXPECT_DOUBLE_EQ(tanks.discarded()(1), 0.5);
+  // Overdrawn (a period much longer than foreseen): set to 0, the shortfall recorded.
+  tanks.absorb(Eigen::Vector2d(10.0, 0.0), Eigen::Vector2d(0.3, 0.0), 2.5);
+  EXPECT_EQ(tanks.energy()(0), 0.0);
+  EXPECT_DOUBLE_EQ(tanks.deficit()(0), 0.5);
+  // Guard: the foreseen draw τ q̇ Δt may take at most half of what a tank holds.
+  Eigen::Vector2d out;
+  Eigen::Array<bool, Eigen::Dynamic, 1> dep(2);
+  tanks.reset(Eigen::Vector2d(1.0, 1.0));
+  const bool guarded = tanks.gate(Eigen::Vector2d(100.0, 1.0), Eigen::Vector2d(10.0, 1.0), 0.5, 1e-3,
+                                  seaic::DepletedLaw::fade, out, dep);
+  EXPECT_TRUE(guarded);
+  EXPECT_NEAR(out(0) * 10.0 * 1e-3, 0.5, 1e-15);
+  EXPECT_EQ(out(1), 1.0);
+}
+
+TEST(OneDofController, HandComputedCases) {
+  seaic::OneDofParams p;
+  p.mass = 2.0;
+  p.stiffness = 100.0;
+  p.damping = 10.0;
+  p.E_max = 1.0;
+  p.P_max = 2.0;
+  p.tank = false;
+  seaic::OneDofController c(p);
+  struct Case { double x_d, x, xd, k, b, F; bool energy, power; };
+  const Case cases[] = {
+      {0.1, 0.0, 0.0, 100.0, 10.0, 10.0, false, false},   // E = 0.5 J ≤ 1: k0; P = 0: b0
+      {0.2, 0.0, 0.5, 37.5, 10.0, 2.5, true, false},      // E = 2.25 J: k = (2 − 0.5)/0.04; P = 1.25 W
+      {0.1, 0.0, 0.5, 100.0, 12.0, 4.0, false, true},     // E = 0.75 J; P(b0) = 2.5 W: b = (5 − 2)/0.25
+      {0.1, 0.0, 1.5, 0.0, 10.0, -15.0, true, false},     // T = 2.25 J > E_max alone: k = 0
+  };
+  for (const Case& k : cases) {
+    c.set_reference(k.x_d);
+    c.reset(k.x);
+    const double F = c.step(k.x, k.xd);
+    const auto& t = c.telemetry();
+    EXPECT_NEAR(t.stiffness, k.k, 1e-12);
+    EXPECT_NEAR(t.damping, k.b, 1e-12);
+    EXPECT_NEAR(F, k.F, 1e-12);
+    EXPECT_EQ(t.energy_limit_active, k.energy);
+    EXPECT_EQ(t.power_limit_active, k.power);
+    if (k.power) EXPECT_NEAR(t.controller_power, p.P_max, 1e-12);
+    if (k.energy && 0.5 * p.mass * k.xd * k.xd < p.E_max) EXPECT_NEAR(t.total_energy, p.E_max, 1e-12);
+  }
+}
+
+TEST(OneDofController, TankPaysExactlyAndDecouplesWhenEmpty) {
+  seaic::OneDofParams p;
+  p.mass = 2.0;
+  p.stiffness = 100.0;
+  p.damping = 10.0;
+  p.tank_initial_energy = 12.0;
+  p.energy_limit = p.power_limit = false;
+  seaic::OneDofController c(p);
+  c.set_reference(0.1);
+  c.reset(0.0);
+  EXPECT_NEAR(c.step(0.0, 0.0), 10.0, 1e-12);  // F = k0 x_e
+  c.step(0.001, 0.0);                          // the 10 N held over +1 mm cost 0.01 J
+  EXPECT_NEAR(c.telemetry().tank_energy, 12.0 - 10.0 * 0.001, 1e-15);
+  // An almost empty tank (law 26): the controller drives the mass towards x_d = 1 at 0.1 m/s and pays
+  // ≈ 10 W; once H ≤ ε it is decoupled (F = 0) while F_c ẋ > 0, and passes F_c when ẋ reverses.
+  p.tank_initial_energy = 0.6;
+  p.tank_epsilon = 0.5;
+  c.set_params(p);
+  c.set_reference(1.0);
+  c.reset(0.0);
+  double x = 0.0;
+  for (int i = 0; i < 50; ++i) {
+    c.step(x, 0.1);
+    x += 0.1 * 1e-3;
+  }
+  EXPECT_TRUE(c.telemetry().tank_depleted);
+  EXPECT_GE(c.telemetry().tank_energy, 0.0);
+  EXPECT_GT(c.telemetry().force_before_tank, 0.0);
+  EXPECT_EQ(c.telemetry().force, 0.0);
+  c.step(x, -0.1);  // moving against the force: F ẋ < 0, the power flows back
+  EXPECT_NEAR(c.telemetry().force, c.telemetry().force_before_tank, 1e-12);
+  EXPECT_GT(c.telemetry().force, 0.0);
+  c.step(std::nan(""), 0.0);
+  EXPECT_TRUE(c.telemetry().fault);
+  EXPECT_EQ(c.telemetry().force, 0.0);
+}
