@@ -57,5 +57,6 @@ struct Matrix {
 };
 
 void bind_robot_model(py::module_& m);
+void bind_controller(py::module_& m);
 
 }  // namespace seaic_py

@@ -40,4 +40,5 @@ PYBIND11_MODULE(_core, m) {
   });
 
   seaic_py::bind_robot_model(m);
+  seaic_py::bind_controller(m);
 }

@@ -10,13 +10,26 @@ from __future__ import annotations
 import os as _os
 
 from ._core import (  # noqa: F401
+    Controller,
+    ControllerParams,
     Error,
+    Fault,
     InvalidParameterError,
     ModelError,
+    OneDofController,
+    OneDofParams,
+    OneDofTelemetry,
     RobotModel,
+    SpatialSpring,
+    StepStatus,
+    Telemetry,
 )
 
-__all__ = ["Error", "InvalidParameterError", "ModelError", "RobotModel", "LWR4_URDF", "lwr4"]
+__all__ = [
+    "Controller", "ControllerParams", "Error", "Fault", "InvalidParameterError", "ModelError",
+    "OneDofController", "OneDofParams", "OneDofTelemetry", "RobotModel", "SpatialSpring", "StepStatus",
+    "Telemetry", "LWR4_URDF", "lwr4",
+]
 __version__ = "0.1.0"
 
 #: Path of the KUKA LWR 4+ URDF shipped with the package (links only, no drive inertia).
