@@ -57,6 +57,7 @@ py::dict telemetry_dict(const seaic::Telemetry& t) {
   d["gravity_torque"] = Eigen::VectorXd(t.gravity_torque);
   d["torque"] = Eigen::VectorXd(t.torque);
   d["spring_wrench"] = Eigen::VectorXd(t.spring_wrench);
+  d["tip_pose"] = Eigen::Matrix4d(t.tip_pose);
   d["energy_limit_active"] = t.status.energy_limit_active;
   d["power_limit_active"] = t.status.power_limit_active;
   d["tank_guard_active"] = t.status.tank_guard_active;

@@ -1,10 +1,18 @@
-"""Command line: ``seaic demo`` (or ``python -m seaic demo``)."""
+"""Command line of seaic.
+
+  seaic run comanipulation|tanks|onedof|all [--out DIR] [--duration S] [--gui] [--drive-inertia-scale X]
+  seaic demo
+"""
 from __future__ import annotations
 
 import argparse
 import sys
+import time
 
 import numpy as np
+
+EXPERIMENTS = ("comanipulation", "tanks", "onedof")
+DEFAULT_DURATION = {"comanipulation": 60.0, "tanks": 30.0, "onedof": 20.0}
 
 
 def _demo() -> int:
@@ -21,14 +29,76 @@ def _demo() -> int:
     return 0
 
 
+def _table(results) -> str:
+    """Ours against the paper's numbers, one row per part."""
+    lines = []
+    head = (f"{'experiment / part':<42} {'|e_t| mean (SD) m':>22} {'paper':>18} {'|e_o| mean (SD) rad':>22} "
+            f"{'paper':>18} {'max E J':>8} {'max P W':>8} {'min tank J':>10}")
+    lines.append(head)
+    lines.append("-" * len(head))
+    for r in results:
+        for label, s in r.summary["parts"].items():
+            et = f"{s['position_error_mean_m']:.4f} ({s['position_error_sd_m']:.4f})"
+            eo = (f"{s['orientation_error_mean_rad']:.4f} ({s['orientation_error_sd_rad']:.4f})"
+                  if "orientation_error_mean_rad" in s else "-")
+            pet = (f"{s['paper_position_error_mean_m']:.4f} ({s['paper_position_error_sd_m']:.4f})"
+                   if "paper_position_error_mean_m" in s else "-")
+            peo = (f"{s['paper_orientation_error_mean_rad']:.4f} ({s['paper_orientation_error_sd_rad']:.4f})"
+                   if "paper_orientation_error_mean_rad" in s else "-")
+            lines.append(f"{r.name + ' / ' + label:<42} {et:>22} {pet:>18} {eo:>22} {peo:>18} "
+                         f"{s['max_total_energy_J']:>8.3f} {s['max_controller_power_W']:>8.3f} {s['min_tank_energy_J']:>10.3f}")
+    lines.append("")
+    for r in results:
+        lines.append(f"{r.name}: {r.summary['duration_s']:.1f} s simulated in {r.summary['wall_time_s']:.2f} s "
+                     f"(real-time factor {r.summary['real_time_factor']:.1f}), tank balance error "
+                     f"{r.summary['tank_balance_error_J']:.1e} J, faults {r.summary['faults']}")
+    return "\n".join(lines)
+
+
+def _run(args) -> int:
+    from . import experiments as ex
+
+    names = EXPERIMENTS if args.experiment == "all" else (args.experiment,)
+    results, written = [], []
+    t0 = time.perf_counter()
+    for name in names:
+        duration = args.duration if args.duration is not None else DEFAULT_DURATION[name]
+        if name == "comanipulation":
+            r = ex.run_comanipulation(duration, gui=args.gui, drive_inertia_scale=args.drive_inertia_scale, progress=True)
+        elif name == "tanks":
+            r = ex.run_tanks(duration, gui=args.gui, drive_inertia_scale=args.drive_inertia_scale, progress=True)
+        else:
+            r = ex.run_onedof(duration, progress=True)
+        written += ex.write_outputs(r, args.out)
+        results.append(r)
+    written.append(ex.write_summary(results, args.out))
+    print(_table(results))
+    print(f"\nwrote {len(written)} files to {args.out} in {time.perf_counter() - t0:.1f} s:")
+    for p in written:
+        print("  " + p)
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="seaic", description=__doc__)
+    parser = argparse.ArgumentParser(prog="seaic", description="Safety- and Energy-Aware Impedance Controller")
     sub = parser.add_subparsers(dest="command", required=True)
     sub.add_parser("demo", help="load the LWR 4+ and print its pose, mass matrix and gravity torques")
+    run = sub.add_parser("run", help="run the paper's experiments in PyBullet and write CSV, PNG and summary.json")
+    run.add_argument("experiment", choices=EXPERIMENTS + ("all",))
+    run.add_argument("--out", default="seaic-results", help="output directory (default: %(default)s)")
+    run.add_argument("--duration", type=float, default=None,
+                     help="simulated seconds per experiment (default: 60 comanipulation, 30 tanks, 20 onedof)")
+    run.add_argument("--gui", action="store_true", help="show the PyBullet GUI (needs a display)")
+    run.add_argument("--drive-inertia-scale", type=float, default=1.0,
+                     help="scale of the drives' rotor inertia in the simulated arm (default 1: identified values)")
     args = parser.parse_args(argv)
     if args.command == "demo":
         return _demo()
-    return 2
+    if args.duration is not None and not args.duration > 0:
+        parser.error("--duration must be > 0")
+    if not args.drive_inertia_scale > 0:
+        parser.error("--drive-inertia-scale must be > 0 (the paper's damping is unstable on the bare links)")
+    return _run(args)
 
 
 if __name__ == "__main__":

@@ -1,0 +1,426 @@
+"""The paper's experiments (Section V) in PyBullet, and the 1-DOF case.
+
+- ``comanipulation``: Fig. 7. Reference (30), the gains of Section V, three parts of equal length: limits
+  off; limits on; limits on while a simulated hand pushes the end effector in changing directions.
+- ``tanks``: Fig. 8. Limits on (after an initialisation phase with them off, as in the figure), a force of
+  −10 N along the base y axis at the tool tip for 1 s from t = 15 s, tanks starting at 12 J.
+- ``onedof``: the 1-DOF controller (eqs. 1-5, 24-26) on a mass, with reference steps and a push that make
+  both limits and the tank act.
+
+Each returns an ``ExperimentResult`` (time series, parts, summary); ``write_outputs`` writes the CSV, the
+PNG plots and ``summary.json``.
+
+Choices, documented here and in the README: the initial joint configuration is the well-conditioned
+"elbow-low" posture of shared/lwr4/parameters.md, which puts the flange exactly on the reference at t = 0;
+the simulated arm carries the drives' reflected rotor inertia (``seaic.sim.LWR4_DRIVE_INERTIA``, scaled by
+``drive_inertia_scale``) because the paper's damping of 50 N m s/rad on the bare links is unstable at
+1 kHz (shared/design/simulation.md); the controller's model is the links only, as in the paper (its KDL
+chain came from the URDF of the links), so its kinetic energy does not include the drives.
+"""
+from __future__ import annotations
+
+import csv
+import json
+import os
+import sys
+import time
+from dataclasses import dataclass, field
+from typing import Callable, Dict, List, Optional, Tuple
+
+import numpy as np
+
+import seaic
+from .sim import LWR4_DRIVE_INERTIA, Hand, Simulation
+
+#: Reference (30): p = [−0.6, 0.3 sin(2πt/T), 0.6] m in the base frame, R = R_y(−90°), T = 4 s.
+REFERENCE_ROTATION = np.array([[0.0, 0.0, -1.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0]])
+REFERENCE_PERIOD = 4.0
+#: The well-conditioned solution of the reference at y = 0 (parameters.md), rad.
+ELBOW_LOW = np.deg2rad([0.0, 101.29, 0.0, 81.86, 0.0, 70.57, 0.0])
+
+#: Fig. 7's tracking errors on the real robot: (mean, SD) of ‖e_t‖ (m) and ‖e_o‖ (rad) per part.
+PAPER_FIG7 = {
+    "limits off": {"position_error": (0.0220, 0.0076), "orientation_error": (0.2790, 0.1619)},
+    "limits on": {"position_error": (0.0293, 0.084), "orientation_error": (0.2985, 0.1548)},
+    "limits on + hand": {"position_error": (0.0795, 0.1143), "orientation_error": (0.3216, 0.1645)},
+}
+PAPER_LIMITS = {"E_max": 1.0, "P_max": 2.0, "tank_initial_energy": 12.0}
+
+
+def paper_reference(t: float) -> np.ndarray:
+    """H_v^0(t) of eq. (30), 4×4."""
+    H = np.eye(4)
+    H[:3, :3] = REFERENCE_ROTATION
+    H[:3, 3] = [-0.6, 0.3 * np.sin(2 * np.pi * t / REFERENCE_PERIOD), 0.6]
+    return H
+
+
+@dataclass
+class ExperimentResult:
+    name: str
+    columns: Dict[str, np.ndarray]                  #: time series, one entry per column
+    parts: List[Tuple[str, float, float]]           #: (label, start, end), s
+    force_window: Optional[Tuple[float, float]]     #: (start, end) of the external force pulse, s
+    summary: dict = field(default_factory=dict)
+
+
+class _Recorder:
+    """Preallocated columns for a fixed number of steps."""
+
+    def __init__(self, steps: int):
+        self.steps = steps
+        self.k = 0
+        self.data: Dict[str, np.ndarray] = {}
+
+    def put(self, name: str, value) -> None:
+        arr = self.data.get(name)
+        if arr is None:
+            value = np.asarray(value)
+            arr = np.zeros((self.steps,) + value.shape, dtype=value.dtype if value.dtype == bool else float)
+            self.data[name] = arr
+        arr[self.k] = value
+
+    def next(self) -> None:
+        self.k += 1
+
+    def columns(self) -> Dict[str, np.ndarray]:
+        return {k: v[: self.k] for k, v in self.data.items()}
+
+
+def _progress(label: str) -> Callable[[float], None]:
+    """A text progress bar on stderr (fraction in [0, 1])."""
+    state = {"last": -1}
+    step = 1 if sys.stderr.isatty() else 10
+
+    def update(fraction: float) -> None:
+        pct = int(100 * fraction) // step * step
+        if pct == state["last"]:
+            return
+        state["last"] = pct
+        bar = "#" * (pct // 4) + "-" * (25 - pct // 4)
+        sys.stderr.write(f"\r{label:<16} [{bar}] {pct:3d}%" if step == 1 else f"{label:<16} [{bar}] {pct:3d}%\n")
+        if pct >= 100 and step == 1:
+            sys.stderr.write("\n")
+        sys.stderr.flush()
+
+    return update
+
+
+def _part_stats(cols: Dict[str, np.ndarray], parts, settle: float = 0.0) -> Dict[str, dict]:
+    t = cols["time"]
+    out = {}
+    for label, start, end in parts:
+        m = (t >= start + settle) & (t < end)
+        if not np.any(m):
+            continue
+        out[label] = {
+            "start_s": start, "end_s": end,
+            "position_error_mean_m": float(np.mean(cols["position_error"][m])),
+            "position_error_sd_m": float(np.std(cols["position_error"][m])),
+            "orientation_error_mean_rad": float(np.mean(cols["orientation_error"][m])),
+            "orientation_error_sd_rad": float(np.std(cols["orientation_error"][m])),
+            "max_total_energy_J": float(np.max(cols["total_energy"][m])),
+            "max_controller_power_W": float(np.max(cols["controller_power"][m])),
+            "min_tank_energy_J": float(np.min(cols["tank_energy"][m])),
+        }
+    return out
+
+
+def _run_arm(name: str, duration: float, schedule: Callable[[float], dict], parts, force_window,
+             gui: bool, drive_inertia_scale: float, progress: bool, params: Optional[seaic.ControllerParams] = None,
+             hand: Optional[Hand] = None) -> ExperimentResult:
+    model = seaic.lwr4()
+    params = params or seaic.ControllerParams.paper(model.dof)
+    ctrl = seaic.Controller(model, params)
+    dt = 1e-3
+    steps = int(round(duration / dt))
+    sim = Simulation(gui=gui, drive_inertia=[drive_inertia_scale * v for v in LWR4_DRIVE_INERTIA],
+                     joint_names=model.joint_names, time_step=dt)
+    rec = _Recorder(steps)
+    bar = _progress(name) if progress else None
+    try:
+        sim.reset(ELBOW_LOW)
+        ctrl.set_reference(paper_reference(0.0))
+        ctrl.reset(ELBOW_LOW)
+        wall0 = time.perf_counter()
+        q_prev = None
+        tau_o_prev = None
+        paid = np.zeros(model.dof)
+        for k in range(steps):
+            t = k * dt
+            phase = schedule(t)
+            ctrl.set_energy_limit(phase["energy_limit"])
+            ctrl.set_power_limit(phase["power_limit"])
+            sim.set_tip_force(phase.get("tip_force", np.zeros(3)))
+            sim.attach_hand(hand if phase.get("hand", False) else None)
+            q, qd = sim.joint_state()
+            H_ref = paper_reference(t)
+            ctrl.set_reference(H_ref)
+            tau = ctrl.step(q, qd)
+            tel = ctrl.telemetry_dict()
+            f_ext = sim.external_force()
+            # Independent energy balance of the tanks: what they paid = Σ τ_o · Δq (τ_o = τ − Ĝ).
+            if q_prev is not None:
+                paid += tau_o_prev * (q - q_prev)
+            tau_o_prev = tau - tel["gravity_torque"]
+            q_prev = q
+            rec.put("time", t)
+            rec.put("part", phase["part"])
+            rec.put("q", q)
+            rec.put("qd", qd)
+            rec.put("tau", tau)
+            for key, value in tel.items():
+                if key in ("torque", "fault_code", "tip_pose"):
+                    continue
+                rec.put(key, value)
+            rec.put("tank_paid", paid)
+            rec.put("external_force", f_ext)
+            rec.put("hand_force", sim.last_hand_force)
+            rec.put("reference_position", H_ref[:3, 3])
+            rec.put("tip_position", tel["tip_pose"][:3, 3])
+            rec.next()
+            sim.step(tau, external_force=f_ext)
+            if bar is not None and (k % 500 == 0 or k == steps - 1):
+                bar((k + 1) / steps)
+        wall = time.perf_counter() - wall0
+    finally:
+        sim.close()
+    cols = rec.columns()
+    result = ExperimentResult(name, cols, parts, force_window)
+    result.summary = {
+        "experiment": name,
+        "duration_s": duration,
+        "wall_time_s": wall,
+        "real_time_factor": duration / wall if wall > 0 else float("inf"),
+        "time_step_s": dt,
+        "drive_inertia_kgm2": [drive_inertia_scale * v for v in LWR4_DRIVE_INERTIA],
+        "gains": {"K_t": np.asarray(params.K_t).tolist(), "K_o": np.asarray(params.K_o).tolist(),
+                  "K_c": np.asarray(params.K_c).tolist(), "B_diag": np.diag(params.B).tolist(),
+                  "E_max_J": params.E_max, "P_max_W": params.P_max,
+                  "tank_initial_energy_J": params.tank_initial_energy, "tank_epsilon_J": params.tank_epsilon},
+        "parts": _part_stats(cols, parts),
+        "faults": int(np.sum(cols["fault"])),
+        # Each tank against its independent balance H0 − Σ τ_o·Δq (no upper bound is set, so nothing is discarded).
+        "tank_balance_error_J": float(np.max(np.abs(cols["tank_energy"] - (cols["tank_energy"][0] - cols["tank_paid"])))),
+    }
+    return result
+
+
+def run_comanipulation(duration: float = 60.0, gui: bool = False, drive_inertia_scale: float = 1.0,
+                       progress: bool = False) -> ExperimentResult:
+    """Fig. 7: three parts of duration/3 each: limits off; limits on; limits on with the hand pushing."""
+    third = duration / 3.0
+    parts = [("limits off", 0.0, third), ("limits on", third, 2 * third), ("limits on + hand", 2 * third, duration)]
+
+    def schedule(t):
+        part = 0 if t < third else (1 if t < 2 * third else 2)
+        return {"part": part, "energy_limit": part > 0, "power_limit": part > 0, "hand": part == 2}
+
+    hand = Hand(grasp=_pushing_hand(2 * third), stiffness=300.0, damping=20.0, max_force=40.0)
+    result = _run_arm("comanipulation", duration, schedule, parts, None, gui, drive_inertia_scale, progress, hand=hand)
+    for label, stats in result.summary["parts"].items():
+        paper = PAPER_FIG7.get(label)
+        if paper:
+            stats["paper_position_error_mean_m"], stats["paper_position_error_sd_m"] = paper["position_error"]
+            stats["paper_orientation_error_mean_rad"], stats["paper_orientation_error_sd_rad"] = paper["orientation_error"]
+    result.summary["paper_note"] = "Fig. 7 ran on the real LWR 4+; the paper gives (mean, SD) of the errors per part."
+    result.summary["hand"] = {"stiffness_N_per_m": hand.stiffness, "damping_Ns_per_m": hand.damping,
+                              "max_force_N": hand.max_force, "push_amplitude_m": PUSH_AMPLITUDE,
+                              "push_directions_base": [list(map(float, d)) for d in PUSH_DIRECTIONS],
+                              "push_interval_s": PUSH_INTERVAL}
+    return result
+
+
+#: The simulated person of part 3: the grasp point follows the reference and is pushed, in turn, along
+#: each of these base-frame directions for PUSH_INTERVAL seconds (smooth raised-cosine profiles).
+PUSH_DIRECTIONS = np.array([[1, 0, 0], [0, 0, -1], [0, 1, 0], [-1, 0, 0], [0, 0, 1], [0, -1, 0],
+                            [1, 0, 1], [-1, 1, 0]], dtype=float)
+PUSH_DIRECTIONS /= np.linalg.norm(PUSH_DIRECTIONS, axis=1, keepdims=True)
+PUSH_AMPLITUDE = 0.10  # m
+PUSH_INTERVAL = 2.0  # s
+
+
+def _pushing_hand(t_grasp: float) -> Callable[[float], np.ndarray]:
+    def grasp(t: float) -> np.ndarray:
+        s = max(0.0, t - t_grasp)
+        i = int(s // PUSH_INTERVAL)
+        phase = (s % PUSH_INTERVAL) / PUSH_INTERVAL
+        amplitude = PUSH_AMPLITUDE * 0.5 * (1 - np.cos(2 * np.pi * phase))  # 0 → A → 0 within each push
+        return paper_reference(t)[:3, 3] + amplitude * PUSH_DIRECTIONS[i % len(PUSH_DIRECTIONS)]
+
+    return grasp
+
+
+def run_tanks(duration: float = 30.0, gui: bool = False, drive_inertia_scale: float = 1.0,
+              progress: bool = False, force_start: float = 15.0, force_length: float = 1.0,
+              init_phase: float = 5.0) -> ExperimentResult:
+    """Fig. 8: limits on after an initialisation phase; F = −10 N along base y at the tip for 1 s from 15 s."""
+    init_phase = min(init_phase, duration)
+    force_start = min(force_start, duration)
+    force_end = min(force_start + force_length, duration)
+    parts = [("initialisation (limits off)", 0.0, init_phase), ("limits on", init_phase, force_start),
+             ("force pulse", force_start, force_end), ("after the pulse", force_end, duration)]
+    parts = [p for p in parts if p[2] > p[1]]
+
+    def schedule(t):
+        on = t >= init_phase
+        pulse = force_start <= t < force_end
+        part = 0 if not on else (2 if pulse else (1 if t < force_start else 3))
+        return {"part": part, "energy_limit": on, "power_limit": on,
+                "tip_force": np.array([0.0, -10.0, 0.0]) if pulse else np.zeros(3)}
+
+    result = _run_arm("tanks", duration, schedule, parts, (force_start, force_end), gui, drive_inertia_scale,
+                      progress)
+    cols = result.columns
+    t = cols["time"]
+    before = np.searchsorted(t, force_start) - 1
+    after = min(np.searchsorted(t, force_end), len(t) - 1)
+    if before >= 0 and after > before:
+        result.summary["tank_change_during_pulse_J"] = (cols["tank_energy"][after] - cols["tank_energy"][before]).tolist()
+    result.summary["tank_used_J"] = (cols["tank_energy"][0] - cols["tank_energy"][-1]).tolist()
+    result.summary["paper_note"] = ("Fig. 8 (simulated in the paper): tanks start at 12 J; joints 1 and 3 slowly use "
+                                    "energy, joint 2 (near-zero velocity) does not; the tank levels rise with the force.")
+    return result
+
+
+# ---------------------------------------------------------------------------- 1-DOF
+ONEDOF = {"mass": 2.0, "stiffness": 200.0, "damping": 10.0, "E_max": 1.0, "P_max": 2.0,
+          "tank_initial_energy": 1.5, "tank_epsilon": 0.3, "step": 0.2, "step_period": 4.0,
+          "plant_friction": 4.0, "push_force": 15.0, "push_start": 12.0, "push_length": 1.0}
+
+
+def run_onedof(duration: float = 20.0, progress: bool = False, **overrides) -> ExperimentResult:
+    """A mass on a line (exact zero-order-hold integration) driven by OneDofController.
+
+    The reference steps between 0 and ``step`` every ``step_period/2`` (a step of 0.2 m at 200 N/m is 4 J in
+    the spring: the energy limit acts); moving towards it the power limit acts. The plant has viscous
+    friction (``plant_friction``, N s/m), so every move costs the tank energy (without it the tank would
+    only exchange the mass's kinetic energy): its small initial energy runs out, the controller is
+    decoupled (law 26), and a push of ``push_force`` away from the reference for ``push_length`` s puts
+    energy back into the tank.
+    """
+    cfg = dict(ONEDOF, **overrides)
+    params = seaic.OneDofParams(mass=cfg["mass"], stiffness=cfg["stiffness"], damping=cfg["damping"],
+                                E_max=cfg["E_max"], P_max=cfg["P_max"], tank_initial_energy=cfg["tank_initial_energy"],
+                                tank_epsilon=cfg["tank_epsilon"])
+    ctrl = seaic.OneDofController(params)
+    dt = 1e-3
+    steps = int(round(duration / dt))
+    rec = _Recorder(steps)
+    bar = _progress("onedof") if progress else None
+    x, v = 0.0, 0.0
+    ctrl.reset(x)
+    m = cfg["mass"]
+    push_end = cfg["push_start"] + cfg["push_length"]
+    wall0 = time.perf_counter()
+    paid = 0.0
+    for k in range(steps):
+        t = k * dt
+        x_d = cfg["step"] if (t % cfg["step_period"]) < cfg["step_period"] / 2 else 0.0
+        ctrl.set_reference(x_d)
+        F = ctrl.step(x, v)
+        tel = ctrl.telemetry
+        f_ext = -cfg["push_force"] * np.sign(x_d - x if x_d != x else 1.0) if cfg["push_start"] <= t < push_end else 0.0
+        rec.put("time", t)
+        rec.put("x", x)
+        rec.put("xd", v)
+        rec.put("reference", x_d)
+        for key in ("kinetic_energy", "initial_potential_energy", "potential_energy", "total_energy", "stiffness",
+                    "energy_scale", "damping", "damping_scale", "controller_power", "tank_energy", "force_before_tank",
+                    "force", "energy_limit_active", "power_limit_active", "tank_depleted", "fault"):
+            rec.put(key, getattr(tel, key))
+        rec.put("tank_paid", paid)
+        rec.put("external_force", f_ext)
+        rec.next()
+        # Exact integration of m ẍ = F + f_ext − c ẋ with the forces held over the period.
+        c_f = cfg["plant_friction"]
+        u = F + f_ext
+        if c_f > 0:
+            decay = np.exp(-c_f / m * dt)
+            v_new = v * decay + u / c_f * (1 - decay)
+            x_new = x + (m / c_f) * (v - u / c_f) * (1 - decay) + u / c_f * dt
+        else:
+            v_new = v + u / m * dt
+            x_new = x + v * dt + 0.5 * u / m * dt * dt
+        paid += F * (x_new - x)
+        x, v = x_new, v_new
+        if bar is not None and (k % 500 == 0 or k == steps - 1):
+            bar((k + 1) / steps)
+    wall = time.perf_counter() - wall0
+    cols = rec.columns()
+    parts = [("reference steps", 0.0, cfg["push_start"]), ("push", cfg["push_start"], min(push_end, duration)),
+             ("after the push", min(push_end, duration), duration)]
+    parts = [p for p in parts if p[2] > p[1]]
+    result = ExperimentResult("onedof", cols, parts, (cfg["push_start"], min(push_end, duration)))
+    tdata = cols["time"]
+    per_part = {}
+    for label, a_, b_ in parts:
+        msk = (tdata >= a_) & (tdata < b_)
+        per_part[label] = {
+            "position_error_mean_m": float(np.mean(np.abs(cols["reference"][msk] - cols["x"][msk]))),
+            "position_error_sd_m": float(np.std(np.abs(cols["reference"][msk] - cols["x"][msk]))),
+            "max_total_energy_J": float(np.max(cols["total_energy"][msk])),
+            "max_controller_power_W": float(np.max(cols["controller_power"][msk])),
+            "min_tank_energy_J": float(np.min(cols["tank_energy"][msk])),
+        }
+    result.summary = {
+        "experiment": "onedof", "duration_s": duration, "wall_time_s": wall,
+        "real_time_factor": duration / wall if wall > 0 else float("inf"), "time_step_s": dt,
+        "setup": cfg, "parts": per_part,
+        "energy_limit_steps": int(np.sum(cols["energy_limit_active"])),
+        "power_limit_steps": int(np.sum(cols["power_limit_active"])),
+        "tank_depleted_steps": int(np.sum(cols["tank_depleted"])),
+        "tank_balance_error_J": float(np.max(np.abs(cols["tank_energy"] - (cfg["tank_initial_energy"] - cols["tank_paid"])))),
+        "faults": int(np.sum(cols["fault"])),
+    }
+    return result
+
+
+# ---------------------------------------------------------------------------- output
+def write_csv(result: ExperimentResult, path: str) -> None:
+    cols = result.columns
+    header, blocks = [], []
+    for name, arr in cols.items():
+        arr2 = arr.reshape(len(arr), -1) if arr.ndim > 1 else arr.reshape(-1, 1)
+        if arr.ndim == 1:
+            header.append(name)
+        else:
+            header += [f"{name}_{i}" for i in range(arr2.shape[1])]
+        blocks.append(arr2.astype(float))
+    table = np.hstack(blocks)
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(header)
+        for row in table:
+            w.writerow([f"{v:.9g}" for v in row])
+
+
+def write_outputs(result: ExperimentResult, out_dir: str) -> List[str]:
+    """Writes <name>.csv (‖e_t‖, ‖e_o‖ are its position_error and orientation_error columns) and the PNG
+    figures into out_dir; returns the paths. The summaries go to summary.json (see write_summary)."""
+    from . import plots
+
+    os.makedirs(out_dir, exist_ok=True)
+    paths = []
+    csv_path = os.path.join(out_dir, f"{result.name}.csv")
+    write_csv(result, csv_path)
+    paths.append(csv_path)
+    paths += plots.plot(result, out_dir)
+    return paths
+
+
+def write_summary(results: List[ExperimentResult], out_dir: str) -> str:
+    """Writes summary.json: one entry per experiment run."""
+    os.makedirs(out_dir, exist_ok=True)
+    path = os.path.join(out_dir, "summary.json")
+    with open(path, "w") as f:
+        json.dump({r.name: r.summary for r in results}, f, indent=2, default=_json_default)
+    return path
+
+
+def _json_default(o):
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    if isinstance(o, (np.floating, np.integer, np.bool_)):
+        return o.item()
+    raise TypeError(type(o))
