@@ -54,6 +54,20 @@ double spring_energy(const RobotModel& m, RobotData& d, const SpatialSpring& s, 
   return s.energy(H_v0.inverse() * m.forward_kinematics(d, q));
 }
 
+// ∂V/∂q by central differences (h = 1e-6 rad).
+Eigen::VectorXd spring_energy_gradient(const RobotModel& m, RobotData& d, const SpatialSpring& s,
+                                       const Eigen::Matrix4d& H_v0, const Eigen::VectorXd& q) {
+  Eigen::VectorXd grad(q.size());
+  const double h = 1e-6;
+  for (int j = 0; j < q.size(); ++j) {
+    Eigen::VectorXd qp = q, qm = q;
+    qp(j) += h;
+    qm(j) -= h;
+    grad(j) = (spring_energy(m, d, s, H_v0, qp) - spring_energy(m, d, s, H_v0, qm)) / (2 * h);
+  }
+  return grad;
+}
+
 }  // namespace
 
 TEST(Controller, TorqueIsMinusTheGradientOfTheSpringEnergy) {
@@ -77,14 +91,7 @@ TEST(Controller, TorqueIsMinusTheGradientOfTheSpringEnergy) {
     const Eigen::VectorXd tau = c.step(q, Eigen::VectorXd::Zero(7));
     ASSERT_FALSE(c.telemetry().status.fault);
     const SpatialSpring s(p.K_o, p.K_t, p.K_c);
-    Eigen::VectorXd grad(7);
-    for (int j = 0; j < 7; ++j) {
-      const double h = 1e-6;
-      Eigen::VectorXd qp = q, qm = q;
-      qp(j) += h;
-      qm(j) -= h;
-      grad(j) = (spring_energy(m, d, s, H_v0, qp) - spring_energy(m, d, s, H_v0, qm)) / (2 * h);
-    }
+    const Eigen::VectorXd grad = spring_energy_gradient(m, d, s, H_v0, q);
     EXPECT_LT((tau + grad).norm(), 1e-6 * std::max(1.0, grad.norm())) << "trial " << trial;
     EXPECT_NEAR(c.telemetry().initial_potential_energy, spring_energy(m, d, s, H_v0, q), 1e-12);
   }
@@ -149,14 +156,7 @@ TEST(Controller, DampingScaleFollowsEquation22) {
   ASSERT_TRUE(c.set_reference(H_v0));
   // The spring torque (independently: −∂V/∂q by finite differences), and a velocity along it.
   const SpatialSpring s(p.K_o, p.K_t, p.K_c);
-  Eigen::VectorXd tau_s(7);
-  for (int j = 0; j < 7; ++j) {
-    const double h = 1e-6;
-    Eigen::VectorXd qp = q, qm = q;
-    qp(j) += h;
-    qm(j) -= h;
-    tau_s(j) = -(spring_energy(m, d, s, H_v0, qp) - spring_energy(m, d, s, H_v0, qm)) / (2 * h);
-  }
+  const Eigen::VectorXd tau_s = -spring_energy_gradient(m, d, s, H_v0, q);
   for (double speed : {0.001, 0.01, 0.05, 0.2}) {
     const Eigen::VectorXd qd = speed * tau_s.normalized();
     c.reset(q);
