@@ -86,7 +86,8 @@ if(SEAIC_BUILD_TESTS)
     tests/cpp/test_controller.cpp
     tests/cpp/test_params_tanks_onedof.cpp
   )
-  target_link_libraries(seaic_tests PRIVATE seaic::seaic GTest::gtest GTest::gtest_main)
+  find_package(Threads REQUIRED)
+  target_link_libraries(seaic_tests PRIVATE seaic::seaic GTest::gtest GTest::gtest_main Threads::Threads)
   target_compile_definitions(seaic_tests PRIVATE
     SEAIC_LWR4_URDF="${CMAKE_CURRENT_SOURCE_DIR}/urdf/kuka_lwr4plus.urdf")
   include(GoogleTest)

@@ -61,6 +61,8 @@ py::dict telemetry_dict(const seaic::Telemetry& t) {
   d["energy_limit_active"] = t.status.energy_limit_active;
   d["power_limit_active"] = t.status.power_limit_active;
   d["tank_guard_active"] = t.status.tank_guard_active;
+  d["torque_limit_active"] = t.status.torque_limit_active;
+  d["torque_rate_limit_active"] = t.status.torque_rate_limit_active;
   d["fault"] = t.status.fault;
   d["fault_code"] = std::string(seaic::to_string(t.status.fault_code));
   d["tank_depleted"] = Eigen::Array<bool, Eigen::Dynamic, 1>(t.status.tank_depleted);
@@ -132,7 +134,24 @@ and when a Controller is built or given them.)doc");
           "J: one value for all joints, or one per joint")
       .def_readwrite("tank_epsilon", &seaic::ControllerParams::tank_epsilon, "J")
       .def_readwrite("tank_max_energy", &seaic::ControllerParams::tank_max_energy, "J, or None for no bound")
-      .def_readwrite("period", &seaic::ControllerParams::period, "s, nominal control period (tank guard only)")
+      .def_readwrite("period", &seaic::ControllerParams::period, "s, nominal control period (tank guard, rate limit)")
+      .def_property(
+          "torque_limit",
+          [](const seaic::ControllerParams& p) -> py::object {
+            if (p.torque_limit.size() == 0) return py::none();
+            return py::cast(p.torque_limit);
+          },
+          [](seaic::ControllerParams& p, py::handle v) {
+            if (v.is_none()) {
+              p.torque_limit.resize(0);
+              return;
+            }
+            auto arr = as_float_array(v, "torque_limit");
+            if (arr.ndim() != 1) throw seaic::InvalidParameter("torque_limit", "expected a 1-D array (or None)");
+            p.torque_limit = Eigen::Map<const Eigen::VectorXd>(arr.data(), arr.size());
+          },
+          "N m per joint, or None for no limit")
+      .def_readwrite("torque_rate_limit", &seaic::ControllerParams::torque_rate_limit, "N m/s, or None")
       .def("__copy__", [](const seaic::ControllerParams& p) { return seaic::ControllerParams(p); })
       .def("copy", [](const seaic::ControllerParams& p) { return seaic::ControllerParams(p); });
 
@@ -151,6 +170,8 @@ and when a Controller is built or given them.)doc");
       .def_readonly("energy_limit_active", &seaic::StepStatus::energy_limit_active)
       .def_readonly("power_limit_active", &seaic::StepStatus::power_limit_active)
       .def_readonly("tank_guard_active", &seaic::StepStatus::tank_guard_active)
+      .def_readonly("torque_limit_active", &seaic::StepStatus::torque_limit_active)
+      .def_readonly("torque_rate_limit_active", &seaic::StepStatus::torque_rate_limit_active)
       .def_readonly("fault", &seaic::StepStatus::fault)
       .def_readonly("fault_code", &seaic::StepStatus::fault_code)
       .def_property_readonly("tank_depleted",
@@ -215,6 +236,10 @@ returns gravity compensation only (or zeros). A wrong-size q or qd raises ValueE
                              "A copy of the parameters; change them with set_params().")
       .def("set_params", &seaic::Controller::set_params, py::arg("params"),
            "Replace every parameter from the next step on (raises ValueError and keeps the old ones if invalid).")
+      .def("publish_params", &seaic::Controller::publish_params, py::arg("params"),
+           "From another thread: validate and hand over parameters; the next step applies them whole.")
+      .def("publish_reference", [](seaic::Controller& c, py::handle H) { c.publish_reference(matrix4(H, "H")); },
+           py::arg("H"), "From another thread: hand over a reference; the next step takes it.")
       .def("set_energy_limit", &seaic::Controller::set_energy_limit, py::arg("on"))
       .def("set_power_limit", &seaic::Controller::set_power_limit, py::arg("on"))
       .def_property_readonly("dof", &seaic::Controller::dof)

@@ -51,8 +51,9 @@ Controller::Controller(const RobotModel& model, const ControllerParams& params)
 Controller::Controller(std::shared_ptr<const RobotModel> model, const ControllerParams& params)
     : model_(std::move(model)),
       n_(model_->dof()),
-      params_(validated(params, n_)),
-      spring_(params_.K_o, params_.K_t, params_.K_c),
+      params_box_(validated(params, n_)),
+      reference_box_(Eigen::Matrix4d::Identity()),
+      spring_(params.K_o, params.K_t, params.K_c),
       data_(*model_),
       tanks_(n_),
       telemetry_(n_),
@@ -62,17 +63,31 @@ Controller::Controller(std::shared_ptr<const RobotModel> model, const Controller
       damping_torque_(Eigen::VectorXd::Zero(n_)),
       gate_out_(Eigen::VectorXd::Zero(n_)),
       momentum_(Eigen::VectorXd::Zero(n_)) {
-  initial_tank_energy_ = params_.initial_tank_energies(n_);
+  initial_tank_energy_ = Eigen::VectorXd::Zero(n_);
+  sent_previous_ = Eigen::VectorXd::Zero(n_);
+  apply_params();
   tanks_.reset(initial_tank_energy_);
   telemetry_.tank_energy = tanks_.energy();
 }
 
+void Controller::apply_params() noexcept {
+  const ControllerParams& p = params_box_.front();
+  spring_ = SpatialSpring(p.K_o, p.K_t, p.K_c);
+  p.initial_tank_energies(initial_tank_energy_);
+  tanks_.cap(max_energy_of(p));  // a lowered upper bound applies at once
+}
+
+void Controller::publish_params(const ControllerParams& params) {
+  params.validate(n_);
+  params_box_.publish(params);
+}
+
+void Controller::publish_reference(const Eigen::Matrix4d& H_v0) { reference_box_.publish(H_v0); }
+
 void Controller::set_params(const ControllerParams& params) {
   params.validate(n_);
-  params_ = params;
-  spring_ = SpatialSpring(params_.K_o, params_.K_t, params_.K_c);
-  initial_tank_energy_ = params_.initial_tank_energies(n_);
-  tanks_.cap(max_energy_of(params_));  // a lowered upper bound applies at once
+  params_box_.front() = params;
+  apply_params();
 }
 
 bool Controller::set_reference(const Eigen::Matrix4d& H) noexcept {
@@ -102,6 +117,7 @@ void Controller::reset(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept {
   tank_torque_previous_.setZero();
   latched_ = Fault::none;
   has_previous_ = false;
+  has_sent_ = false;
   if (q.size() != n_) {
     latched_ = Fault::wrong_size;
     return;
@@ -131,13 +147,21 @@ void Controller::fault_step(const Eigen::Ref<const Eigen::VectorXd>& q, Fault wh
   out.torque_before_tanks.setZero();
   out.gravity_torque.setZero();
   out.torque.setZero();
-  if (params_.gravity_compensation && q.size() == n_ && q.allFinite() && data_.compute_gravity_torques(q) &&
+  if (params_box_.front().gravity_compensation && q.size() == n_ && q.allFinite() && data_.compute_gravity_torques(q) &&
       data_.gravity_torques.allFinite()) {
     out.gravity_torque = data_.gravity_torques;
     out.torque = data_.gravity_torques;
   }
+  const Eigen::VectorXd& limit = params_box_.front().torque_limit;
+  out.status.torque_rate_limit_active = false;
+  out.status.torque_limit_active = false;
+  if (limit.size() == n_) {
+    out.status.torque_limit_active = (out.torque.array().abs() > limit.array()).any();
+    out.torque = out.torque.cwiseMax(-limit).cwiseMin(limit);
+  }
+  has_sent_ = false;  // the fault path is not rate-limited, and neither is the step after it
   out.tank_energy = tanks_.energy();
-  out.status.tank_depleted = (tanks_.energy().array() <= params_.tank_epsilon);
+  out.status.tank_depleted = (tanks_.energy().array() <= params_box_.front().tank_epsilon);
   out.kinetic_energy = out.initial_potential_energy = out.potential_energy = out.total_energy = 0.0;
   out.controller_power = out.delivered_power = 0.0;
   out.energy_scale = 0.0;
@@ -148,8 +172,38 @@ void Controller::fault_step(const Eigen::Ref<const Eigen::VectorXd>& q, Fault wh
   has_previous_ = false;
 }
 
+bool Controller::limit_output(Telemetry& out) noexcept {
+  const ControllerParams& p = params_box_.front();
+  out.status.torque_rate_limit_active = false;
+  out.status.torque_limit_active = false;
+  if (p.torque_rate_limit && has_sent_) {
+    const double step_max = *p.torque_rate_limit * p.period;
+    for (int i = 0; i < n_; ++i) {
+      const double lo = sent_previous_(i) - step_max, hi = sent_previous_(i) + step_max;
+      if (out.torque(i) < lo || out.torque(i) > hi) {
+        out.torque(i) = std::clamp(out.torque(i), lo, hi);
+        out.status.torque_rate_limit_active = true;
+      }
+    }
+  }
+  if (p.torque_limit.size() == n_) {
+    for (int i = 0; i < n_; ++i) {
+      const double L = p.torque_limit(i);
+      if (std::abs(out.torque(i)) > L) {
+        out.torque(i) = std::clamp(out.torque(i), -L, L);
+        out.status.torque_limit_active = true;
+      }
+    }
+  }
+  return out.status.torque_rate_limit_active || out.status.torque_limit_active;
+}
+
 void Controller::step(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& qd,
                       Telemetry& out) noexcept {
+  // ---- changes published by other threads, taken whole
+  if (params_box_.take()) apply_params();
+  if (reference_box_.take()) set_reference(reference_box_.front());
+
   // ---- input checks (latched faults first: they hold until reset)
   if (out.torque.size() != n_ || out.tank_energy.size() != n_ || out.status.tank_depleted.size() != n_ ||
       out.torque_before_tanks.size() != n_ || out.gravity_torque.size() != n_)
@@ -161,14 +215,14 @@ void Controller::step(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::R
   if (reference_fault_ != Fault::none) return fault_step(q, reference_fault_, out);
 
   // ---- 1. tanks: charge with the exact port energy of the last period
-  if (has_previous_ && params_.tanks) {
+  if (has_previous_ && params_box_.front().tanks) {
     dq_ = q - q_previous_;
-    tanks_.absorb(tank_torque_previous_, dq_, max_energy_of(params_));
+    tanks_.absorb(tank_torque_previous_, dq_, max_energy_of(params_box_.front()));
   }
 
   // ---- 2. kinematics, dynamics, spring
   if (!data_.compute_jacobian(q) || !data_.compute_mass_matrix(q)) return fault_step(q, Fault::model_failure, out);
-  if (params_.gravity_compensation) {
+  if (params_box_.front().gravity_compensation) {
     if (!data_.compute_gravity_torques(q)) return fault_step(q, Fault::model_failure, out);
     out.gravity_torque = data_.gravity_torques;
   } else {
@@ -184,9 +238,9 @@ void Controller::step(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::R
 
   // ---- 3. energy limit (19, corrected)
   double lambda = 1.0;
-  if (params_.energy_limit && T_k + V_initial > params_.E_max) {
+  if (params_box_.front().energy_limit && T_k + V_initial > params_box_.front().E_max) {
     // V_pi ≤ 0 here only for a large K_c far from the set point: nothing to scale, the spring is released.
-    lambda = V_initial > 0.0 ? std::clamp((params_.E_max - T_k) / V_initial, 0.0, 1.0) : 0.0;
+    lambda = V_initial > 0.0 ? std::clamp((params_box_.front().E_max - T_k) / V_initial, 0.0, 1.0) : 0.0;
   }
 
   // ---- 4. spring torque through the Jacobian: rotate [m; f] from tip into base coordinates
@@ -197,28 +251,30 @@ void Controller::step(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::R
   out.torque_before_tanks.noalias() = data_.jacobian.transpose() * W_base;
 
   // ---- 5-6. power limit (21-23)
-  damping_torque_.noalias() = params_.B * qd;
+  damping_torque_.noalias() = params_box_.front().B * qd;
   const double spring_power = out.torque_before_tanks.dot(qd);
   const double damping_power = qd.dot(damping_torque_);  // > 0 for q̇ ≠ 0 (B̄_i positive definite)
   double beta = 1.0;
-  if (params_.power_limit && spring_power - damping_power > params_.P_max && damping_power > 0.0) {
-    beta = (spring_power - params_.P_max) / damping_power;
+  if (params_box_.front().power_limit && spring_power - damping_power > params_box_.front().P_max && damping_power > 0.0) {
+    beta = (spring_power - params_box_.front().P_max) / damping_power;
   }
   out.torque_before_tanks.noalias() -= beta * damping_torque_;
 
   // ---- 7. tanks gate the torque; gravity compensation is added outside them
   bool guarded = false;
-  if (params_.tanks) {
-    guarded = tanks_.gate(out.torque_before_tanks, qd, params_.tank_epsilon, params_.period, DepletedLaw::fade,
+  if (params_box_.front().tanks) {
+    guarded = tanks_.gate(out.torque_before_tanks, qd, params_box_.front().tank_epsilon, params_box_.front().period, DepletedLaw::fade,
                           gate_out_, out.status.tank_depleted);
   } else {
     gate_out_ = out.torque_before_tanks;
-    out.status.tank_depleted = (tanks_.energy().array() <= params_.tank_epsilon);
+    out.status.tank_depleted = (tanks_.energy().array() <= params_box_.front().tank_epsilon);
   }
   out.torque = gate_out_ + out.gravity_torque;
 
   if (!out.torque.allFinite() || !std::isfinite(T_k) || !std::isfinite(V_initial))
     return fault_step(q, Fault::nonfinite_output, out);
+  const bool limited = limit_output(out);
+  if (limited) gate_out_ = out.torque - out.gravity_torque;  // what the tanks actually pay for
 
   // ---- telemetry and the state for the next charge
   out.kinetic_energy = T_k;
@@ -240,8 +296,10 @@ void Controller::step(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::R
   out.status.fault = false;
   out.status.fault_code = Fault::none;
 
+  sent_previous_ = out.torque;
+  has_sent_ = true;
   q_previous_ = q;
-  if (params_.tanks)
+  if (params_box_.front().tanks)
     tank_torque_previous_ = gate_out_;
   else
     tank_torque_previous_.setZero();

@@ -100,6 +100,16 @@ void ControllerParams::validate(int dof) const {
        << " J)";
     throw InvalidParameter("tank_epsilon", os.str());
   }
+  if (torque_limit.size() != 0) {
+    if (torque_limit.size() != dof) {
+      std::ostringstream os;
+      os << "expected size " << dof << " (or empty for none), got size " << torque_limit.size();
+      throw InvalidParameter("torque_limit", os.str());
+    }
+    if (!torque_limit.allFinite() || !(torque_limit.array() > 0.0).all())
+      throw InvalidParameter("torque_limit", "every entry must be finite and > 0 N m");
+  }
+  if (torque_rate_limit) require_positive(*torque_rate_limit, "torque_rate_limit", "N m/s");
   if (tank_max_energy) {
     if (!std::isfinite(*tank_max_energy)) throw InvalidParameter("tank_max_energy", "must be finite (or None for no bound)");
     const double highest = tank_initial_energy.maxCoeff();
@@ -111,9 +121,11 @@ void ControllerParams::validate(int dof) const {
   }
 }
 
-Eigen::VectorXd ControllerParams::initial_tank_energies(int dof) const {
-  if (tank_initial_energy.size() == 1) return Eigen::VectorXd::Constant(dof, tank_initial_energy(0));
-  return tank_initial_energy;
+void ControllerParams::initial_tank_energies(Eigen::Ref<Eigen::VectorXd> out) const noexcept {
+  if (tank_initial_energy.size() == 1)
+    out.setConstant(tank_initial_energy(0));
+  else
+    out = tank_initial_energy;
 }
 
 }  // namespace seaic

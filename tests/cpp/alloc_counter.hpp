@@ -17,11 +17,13 @@ class AllocationCounter {
   ~AllocationCounter();
   AllocationCounter(const AllocationCounter&) = delete;
   AllocationCounter& operator=(const AllocationCounter&) = delete;
-  /// Allocations seen since construction.
+  /// Allocations seen since construction, on every thread.
   std::size_t count() const;
+  /// Allocations made by the constructing thread since construction (call it from that thread).
+  std::size_t count_this_thread() const;
 
  private:
-  std::size_t start_;
+  std::size_t start_, thread_start_;
 };
 
 }  // namespace seaic_test

@@ -4,7 +4,9 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <atomic>
 #include <random>
+#include <thread>
 
 #include "alloc_counter.hpp"
 #include "seaic/controller.hpp"
@@ -369,4 +371,102 @@ TEST(Controller, ParametersChangeBetweenStepsAndBadOnesAreRefused) {
   EXPECT_THROW(c.set_params(bad), seaic::InvalidParameter);
   EXPECT_EQ(c.params().E_max, 1.0);  // the old values are kept
   EXPECT_EQ(c.params().K_t(0, 0), 500.0);
+}
+
+TEST(Controller, TorqueAndTorqueRateLimits) {
+  const RobotModel m = lwr4();
+  ControllerParams p = ControllerParams::paper(7);
+  p.torque_limit = Eigen::VectorXd::Constant(7, 20.0);
+  p.torque_rate_limit = 1000.0;  // N·m/s: at most 1 N·m per 1 ms step
+  p.energy_limit = false;
+  Controller c(m, p);
+  const Eigen::VectorXd q = elbow_low(), zero = Eigen::VectorXd::Zero(7);
+  const Eigen::Matrix4d H = pose_of(m, q);
+  c.set_reference(H);
+  c.reset(q);
+  const Eigen::VectorXd first = c.step(q, zero);  // first step after reset: not rate-limited
+  EXPECT_FALSE(c.telemetry().status.torque_rate_limit_active);
+  c.set_reference(offset(H, {0.0, 0.2, 0.0}, {0, 0, 0}));  // 40 N·m-class torques wanted at once
+  Eigen::VectorXd previous = first;
+  bool rate_seen = false, limit_seen = false;
+  for (int k = 0; k < 100; ++k) {
+    const Eigen::VectorXd tau = c.step(q, zero);
+    const auto& s = c.telemetry().status;
+    EXPECT_LE((tau - previous).cwiseAbs().maxCoeff(), 1.0 + 1e-12);
+    EXPECT_LE(tau.cwiseAbs().maxCoeff(), 20.0);
+    rate_seen |= s.torque_rate_limit_active;
+    limit_seen |= s.torque_limit_active;
+    previous = tau;
+  }
+  EXPECT_TRUE(rate_seen);
+  EXPECT_TRUE(limit_seen);
+  // The tanks pay for what was sent (the clamped torque less gravity compensation), not for τ_c.
+  const Eigen::VectorXd H_before = c.telemetry().tank_energy, sent = c.telemetry().torque - c.telemetry().gravity_torque;
+  ASSERT_TRUE(c.telemetry().status.torque_limit_active);
+  Eigen::VectorXd dq(7);
+  dq << 1e-3, -2e-3, 1e-3, 2e-3, -1e-3, 1e-3, -1e-3;
+  c.step(q + dq, zero);
+  EXPECT_LT((c.telemetry().tank_energy - (H_before - sent.cwiseProduct(dq))).cwiseAbs().maxCoeff(), 1e-14);
+  ControllerParams bad = p;
+  bad.torque_limit = Eigen::VectorXd::Constant(6, 1.0);
+  EXPECT_THROW(c.set_params(bad), seaic::InvalidParameter);
+  bad.torque_limit = Eigen::VectorXd::Constant(7, -1.0);
+  EXPECT_THROW(c.set_params(bad), seaic::InvalidParameter);
+  bad = p;
+  bad.torque_rate_limit = 0.0;
+  EXPECT_THROW(c.set_params(bad), seaic::InvalidParameter);
+}
+
+TEST(Controller, ParametersPublishedFromAnotherThreadApplyWholeWithoutAllocatingInTheStep) {
+  const RobotModel m = lwr4();
+  ControllerParams a = ControllerParams::paper(7), b = ControllerParams::paper(7);
+  b.K_t *= 0.5;
+  b.E_max = 2.0;
+  b.B *= 2.0;
+  b.power_limit = false;
+  b.tank_initial_energy = Eigen::VectorXd::Constant(7, 10.0);
+  Controller c(m, a);
+  const Eigen::VectorXd q = elbow_low(), qd = Eigen::VectorXd::Constant(7, 0.1);
+  const Eigen::Matrix4d H = pose_of(m, q), H2 = offset(H, {0.01, 0, 0}, {0, 0, 0});
+  c.set_reference(H);
+  c.reset(q);
+  std::atomic<bool> stop{false};
+  std::atomic<int> rejected{0};
+  std::thread writer([&] {
+    ControllerParams bad = a;
+    bad.P_max = -1;
+    for (int i = 0; !stop.load(); ++i) {
+      c.publish_params(i % 2 ? a : b);
+      c.publish_reference(i % 2 ? H : H2);
+      try {
+        c.publish_params(bad);
+      } catch (const seaic::InvalidParameter&) {
+        ++rejected;
+      }
+    }
+  });
+  int seen_a = 0, seen_b = 0;
+  std::size_t step_allocations = 0;
+  for (int k = 0; k < 20000; ++k) {
+    seaic_test::AllocationCounter counter;
+    c.step(q, qd);
+    step_allocations += counter.count_this_thread();
+    const ControllerParams& p = c.params();
+    const bool is_a = p.K_t(0, 0) == 1000.0 && p.E_max == 1.0 && p.B(0, 0) == 50.0 && p.power_limit &&
+                      p.tank_initial_energy.size() == 1;
+    const bool is_b = p.K_t(0, 0) == 500.0 && p.E_max == 2.0 && p.B(0, 0) == 100.0 && !p.power_limit &&
+                      p.tank_initial_energy.size() == 7;
+    ASSERT_TRUE(is_a || is_b) << "a torn parameter set at step " << k;
+    seen_a += is_a;
+    seen_b += is_b;
+    ASSERT_GT(p.P_max, 0.0);  // a rejected change is never applied
+    const Eigen::Matrix4d& r = c.reference();
+    ASSERT_TRUE(r == H || r == H2);
+  }
+  stop = true;
+  writer.join();
+  EXPECT_GT(seen_a, 0);
+  EXPECT_GT(seen_b, 0);
+  EXPECT_GT(rejected.load(), 0);
+  if (seaic_test::allocation_counting_available()) EXPECT_EQ(step_allocations, 0u);
 }

@@ -10,6 +10,7 @@
 #include "seaic/robot_model.hpp"
 #include "seaic/spatial_spring.hpp"
 #include "seaic/telemetry.hpp"
+#include "seaic/triple_buffer.hpp"
 
 namespace seaic {
 
@@ -27,6 +28,7 @@ namespace seaic {
 ///   5. power:  P_s = τ_sᵀ q̇, D = q̇ᵀ B̄_i q̇;  β = 1 if P_s − D ≤ P_max, else (P_s − P_max)/D  (β = 1 with the limit off)
 ///   6. τ_c = τ_s − β B̄_i q̇;  P_c = P_s − β D  (= P_max exactly when the limit acts)
 ///   7. τ_o = tank gate of τ_c (EnergyTanks, law (28), guard);  τ = τ_o + Ĝ(q) (if gravity compensation is on)
+///   8. optional torque-rate limit, then torque limit, on τ; the tanks are charged with what was sent.
 ///
 /// Preconditions: set_reference() before the first step; reset(q) before the first step of a run (a
 /// step without reset starts the run at its own q). The step is noexcept, allocates nothing and takes
@@ -34,7 +36,9 @@ namespace seaic {
 /// the torque is then Ĝ(q) when that is finite (and gravity compensation is on), else zero, and the
 /// tanks are frozen until reset(). It never returns NaN.
 ///
-/// Not thread-safe: one thread steps it; parameter changes are made between steps on that thread.
+/// Threads: one thread steps it (and may call every function). Other threads may only call
+/// publish_params() and publish_reference(): the step takes the latest published value whole at its start,
+/// through a lock-free triple buffer, without blocking.
 class Controller {
  public:
   /// @throws InvalidParameter if `params.validate(model->dof())` fails.
@@ -63,13 +67,20 @@ class Controller {
 
   /// Replaces every parameter (gains, limits, tank settings) from the next step on. Tank energies are
   /// kept (a new tank_initial_energy applies at the next reset); a lower tank_max_energy applies at once.
-  /// @throws InvalidParameter (the old parameters are kept).
+  /// The stepping thread only. @throws InvalidParameter (the old parameters are kept).
   void set_params(const ControllerParams& params);
-  const ControllerParams& params() const noexcept { return params_; }
+  /// From any other thread: validates `params` (in the caller's thread) and hands them to the step,
+  /// which applies them whole at its next start. Never blocks the step.
+  /// @throws InvalidParameter (nothing is published; the step keeps its values).
+  void publish_params(const ControllerParams& params);
+  /// From any other thread: hands a new reference H_v^0 to the step (taken at its next start, then as
+  /// set_reference()). Never blocks the step.
+  void publish_reference(const Eigen::Matrix4d& H_v0);
+  const ControllerParams& params() const noexcept { return params_box_.front(); }
   /// Switches the energy limit (λ) on or off from the next step on. noexcept.
-  void set_energy_limit(bool on) noexcept { params_.energy_limit = on; }
+  void set_energy_limit(bool on) noexcept { params_box_.front().energy_limit = on; }
   /// Switches the power limit (β) on or off from the next step on. noexcept.
-  void set_power_limit(bool on) noexcept { params_.power_limit = on; }
+  void set_power_limit(bool on) noexcept { params_box_.front().power_limit = on; }
 
   const RobotModel& model() const noexcept { return *model_; }
   int dof() const noexcept { return n_; }
@@ -78,10 +89,13 @@ class Controller {
 
  private:
   void fault_step(const Eigen::Ref<const Eigen::VectorXd>& q, Fault why, Telemetry& out) noexcept;
+  void apply_params() noexcept;  // derived state from params_box_.front()
+  bool limit_output(Telemetry& out) noexcept;
 
   std::shared_ptr<const RobotModel> model_;
   int n_;
-  ControllerParams params_;
+  TripleBuffer<ControllerParams> params_box_;
+  TripleBuffer<Eigen::Matrix4d> reference_box_;
   SpatialSpring spring_;
   RobotData data_;
   EnergyTanks tanks_;
@@ -94,7 +108,8 @@ class Controller {
   Fault latched_ = Fault::none;
 
   bool has_previous_ = false;
-  Eigen::VectorXd initial_tank_energy_;
+  bool has_sent_ = false;
+  Eigen::VectorXd initial_tank_energy_, sent_previous_;
   Eigen::VectorXd q_previous_, tank_torque_previous_, dq_, damping_torque_, gate_out_, momentum_;
 };
 

@@ -37,6 +37,14 @@ struct ControllerParams {
   /// no tank is driven below zero (the guard of docs/controller.md); the energy balance itself uses
   /// measured joint increments, not this value.
   double period = 1e-3;
+  /// Per-joint limit on the torque sent, N·m (n values, > 0), or empty for none. The output (gravity
+  /// compensation included) is clamped to ±torque_limit and `status.torque_limit_active` is set.
+  Eigen::VectorXd torque_limit;
+  /// Limit on the rate of change of the torque sent, N·m/s (> 0), or none (libfranka uses 1000). Each joint's
+  /// torque moves at most torque_rate_limit·period from the previous step's (not on the first step after
+  /// reset, nor on the fault path, which drops to gravity compensation at once); `status.torque_rate_limit_active`.
+  /// It has priority over the tanks: holding a torque the tanks refused is recorded as tank deficit.
+  std::optional<double> torque_rate_limit;
 
   /// The paper's Section V parameters for an n-joint arm: K_t = 1000 I, K_o = 100 I, K_c = 0,
   /// B = 50 I, E_max = 1 J, P_max = 2 W, tanks at 12 J.
@@ -44,12 +52,12 @@ struct ControllerParams {
 
   /// Checks every field for a robot with `dof` joints.
   /// @throws InvalidParameter naming the field (K_t, K_o, K_c, B, E_max, P_max, tank_initial_energy,
-  ///         tank_epsilon, tank_max_energy, period) and what is wrong with it.
+  ///         tank_epsilon, tank_max_energy, period, torque_limit, torque_rate_limit) and what is wrong.
   void validate(int dof) const;
 
-  /// Initial tank energies for `dof` joints (the single value repeated, or the vector as given).
-  /// Precondition: validate(dof) passed.
-  Eigen::VectorXd initial_tank_energies(int dof) const;
+  /// Initial tank energies for `dof` joints (the single value repeated, or the vector as given), written
+  /// into `out` (size dof; no allocation). Precondition: validate(dof) passed.
+  void initial_tank_energies(Eigen::Ref<Eigen::VectorXd> out) const noexcept;
 };
 
 }  // namespace seaic

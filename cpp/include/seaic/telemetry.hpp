@@ -28,6 +28,8 @@ struct StepStatus {
   bool energy_limit_active = false;  ///< λ < 1: the spring was scaled down to respect E_max
   bool power_limit_active = false;   ///< β > 1: the damping was scaled up to respect P_max
   bool tank_guard_active = false;    ///< a tank's foreseen draw was capped (see EnergyTanks)
+  bool torque_limit_active = false;       ///< the output was clamped to ±torque_limit
+  bool torque_rate_limit_active = false;  ///< the output's change was limited to torque_rate_limit·period
   bool fault = false;                ///< the step is in its fault state: the torque is G(q) if finite, else 0
   Fault fault_code = Fault::none;    ///< why, when fault is set
   Eigen::Array<bool, Eigen::Dynamic, 1> tank_depleted;  ///< per joint: H_n ≤ ε (output fading, eq. 28)
