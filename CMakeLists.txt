@@ -85,6 +85,7 @@ if(SEAIC_BUILD_TESTS)
     tests/cpp/test_spatial_spring.cpp
     tests/cpp/test_controller.cpp
     tests/cpp/test_params_tanks_onedof.cpp
+    tests/cpp/test_invariants.cpp
   )
   find_package(Threads REQUIRED)
   target_link_libraries(seaic_tests PRIVATE seaic::seaic GTest::gtest GTest::gtest_main Threads::Threads)

@@ -1,6 +1,6 @@
 // A test plant: the arm's own rigid-body model M(q) q̈ + C(q, q̇) q̇ = τ + τ_ext, plus drive (rotor)
 // inertia on the diagonal, integrated with semi-implicit Euler sub-steps over each held control period.
-// Gravity is left out (the controller under test runs with gravity compensation off).
+// Gravity (the model's own G(q)) is included when `gravity` is set.
 #pragma once
 
 #include <Eigen/Cholesky>
@@ -20,8 +20,8 @@ inline Eigen::VectorXd lwr4_drive_inertia() {
 
 class ExactPlant {
  public:
-  ExactPlant(const seaic::RobotModel& model, Eigen::VectorXd drive_inertia)
-      : model_(model), data_(model), armature_(std::move(drive_inertia)) {}
+  ExactPlant(const seaic::RobotModel& model, Eigen::VectorXd drive_inertia, bool gravity = false)
+      : model_(model), data_(model), armature_(std::move(drive_inertia)), gravity_(gravity) {}
 
   /// Advances by dt with the torque held, in `substeps` steps.
   void advance(const Eigen::VectorXd& tau, double dt, int substeps, const Eigen::VectorXd& tau_ext) {
@@ -31,7 +31,12 @@ class ExactPlant {
       data_.compute_coriolis_torques(q, qd);
       Eigen::MatrixXd M = data_.mass_matrix;
       M.diagonal() += armature_;
-      const Eigen::VectorXd qdd = M.llt().solve(tau + tau_ext - data_.coriolis_torques);
+      Eigen::VectorXd rhs = tau + tau_ext - data_.coriolis_torques;
+      if (gravity_) {
+        data_.compute_gravity_torques(q);
+        rhs -= data_.gravity_torques;
+      }
+      const Eigen::VectorXd qdd = M.llt().solve(rhs);
       qd += h * qdd;
       q += h * qd;
     }
@@ -48,6 +53,7 @@ class ExactPlant {
   const seaic::RobotModel& model_;
   seaic::RobotData data_;
   Eigen::VectorXd armature_;
+  bool gravity_;
 };
 
 }  // namespace seaic_test

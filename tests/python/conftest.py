@@ -27,3 +27,17 @@ def bullet():
 def random_configurations(model, count, seed):
     rng = np.random.default_rng(seed)
     return [rng.uniform(model.lower_limits, model.upper_limits) for _ in range(count)]
+
+
+def pytest_addoption(parser):
+    parser.addoption("--episodes", type=int, default=60,
+                     help="episodes of the PyBullet invariant suite (seeds 1..N; default 60)")
+    parser.addoption("--seed", type=int, default=None, help="run the one PyBullet episode with this seed")
+
+
+@pytest.fixture(scope="session")
+def episode_seeds(request):
+    seed = request.config.getoption("--seed")
+    if seed is not None:
+        return [seed]
+    return list(range(1, request.config.getoption("--episodes") + 1))
