@@ -221,9 +221,9 @@ void Controller::step(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::R
   }
 
   // ---- 2. kinematics, dynamics, spring
-  if (!data_.compute_jacobian(q) || !data_.compute_mass_matrix(q)) return fault_step(q, Fault::model_failure, out);
+  // One pass over the chain: tip pose, Jacobian, M(q) and G(q) together.
+  if (!data_.compute_all(q)) return fault_step(q, Fault::model_failure, out);
   if (params_box_.front().gravity_compensation) {
-    if (!data_.compute_gravity_torques(q)) return fault_step(q, Fault::model_failure, out);
     out.gravity_torque = data_.gravity_torques;
   } else {
     out.gravity_torque.setZero();

@@ -168,6 +168,7 @@ TEST(RobotModel, ComputeCallsAllocateNothing) {
     ok &= d.compute_mass_matrix(q);
     ok &= d.compute_gravity_torques(q);
     ok &= d.compute_coriolis_torques(q, qd);
+    ok &= d.compute_all(q);
   }
   EXPECT_EQ(counter.count(), 0u);
   EXPECT_TRUE(ok);
@@ -200,4 +201,57 @@ TEST(RobotModel, WrongSizeInputsAreRejected) {
   EXPECT_THROW(m.gravity_torques(d, nan_q), seaic::InvalidParameter);
   const RobotModel other = lwr4();
   EXPECT_THROW(other.forward_kinematics(d, Eigen::VectorXd::Zero(7)), seaic::InvalidParameter);
+}
+
+TEST(RobotModel, OnePassMatchesKdlSolvers) {
+  const RobotModel m = lwr4();
+  RobotData fused(m), kdl(m);
+  std::mt19937 rng(21);
+  double worst = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const Eigen::VectorXd q = random_q(m, rng);
+    ASSERT_TRUE(fused.compute_all(q));
+    ASSERT_TRUE(kdl.compute_jacobian(q) && kdl.compute_mass_matrix(q) && kdl.compute_gravity_torques(q));
+    auto rel = [](const auto& a, const auto& b) { return (a - b).cwiseAbs().maxCoeff() / std::max(1.0, b.cwiseAbs().maxCoeff()); };
+    worst = std::max({worst, rel(fused.tip_pose, kdl.tip_pose), rel(fused.jacobian, kdl.jacobian),
+                      rel(fused.mass_matrix, kdl.mass_matrix), rel(fused.gravity_torques, kdl.gravity_torques)});
+  }
+  EXPECT_LT(worst, 1e-12);
+}
+
+TEST(RobotModel, OnePassHandlesFixedAndPrismaticJoints) {
+  // A chain with a prismatic joint and fixed segments (a tool): the one pass against KDL's solvers.
+  const std::string xml = R"(<robot name="r">
+    <link name="base"/>
+    <link name="a"><inertial><origin xyz="0.1 0 0.2" rpy="0.1 0.2 0.3"/><mass value="2"/>
+      <inertia ixx="0.02" ixy="0.001" ixz="0" iyy="0.03" iyz="0.002" izz="0.04"/></inertial></link>
+    <link name="b"><inertial><origin xyz="0 0.05 0.1" rpy="0 0 0"/><mass value="1.5"/>
+      <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.012" iyz="0" izz="0.008"/></inertial></link>
+    <link name="c"><inertial><origin xyz="0.02 0 0" rpy="0 0 0"/><mass value="0.7"/>
+      <inertia ixx="0.002" ixy="0" ixz="0" iyy="0.003" iyz="0" izz="0.004"/></inertial></link>
+    <link name="tool"><inertial><origin xyz="0 0 0.05" rpy="0 0 0"/><mass value="0.3"/>
+      <inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial></link>
+    <joint name="j1" type="revolute"><parent link="base"/><child link="a"/><origin xyz="0 0 0.3" rpy="0.2 0 0"/>
+      <axis xyz="0 0 1"/><limit lower="-3" upper="3" velocity="1" effort="10"/></joint>
+    <joint name="j2" type="prismatic"><parent link="a"/><child link="b"/><origin xyz="0.2 0 0.1" rpy="0 0.3 0"/>
+      <axis xyz="1 1 0"/><limit lower="-0.5" upper="0.5" velocity="1" effort="10"/></joint>
+    <joint name="f" type="fixed"><parent link="b"/><child link="c"/><origin xyz="0 0.1 0" rpy="0 0 0.4"/></joint>
+    <joint name="j3" type="continuous"><parent link="c"/><child link="tool"/><origin xyz="0.05 0 0.02" rpy="0 0 0"/>
+      <axis xyz="0 1 0"/></joint>
+  </robot>)";
+  const RobotModel m = RobotModel::from_urdf_string(xml, "base", "tool");
+  ASSERT_EQ(m.dof(), 3);
+  RobotData fused(m), kdl(m);
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int trial = 0; trial < 50; ++trial) {
+    Eigen::VectorXd q(3);
+    q << 3 * u(rng), 0.5 * u(rng), 3 * u(rng);
+    ASSERT_TRUE(fused.compute_all(q));
+    ASSERT_TRUE(kdl.compute_jacobian(q) && kdl.compute_mass_matrix(q) && kdl.compute_gravity_torques(q));
+    EXPECT_LT((fused.tip_pose - kdl.tip_pose).cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_LT((fused.jacobian - kdl.jacobian).cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_LT((fused.mass_matrix - kdl.mass_matrix).cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_LT((fused.gravity_torques - kdl.gravity_torques).cwiseAbs().maxCoeff(), 1e-12);
+  }
 }

@@ -3,6 +3,7 @@
 
 #include <Eigen/Core>
 #include <memory>
+#include <vector>
 
 #include "seaic/robot_model.hpp"
 
@@ -38,6 +39,14 @@ class RobotData {
   bool compute_coriolis_torques(const Eigen::Ref<const Eigen::VectorXd>& q,
                                 const Eigen::Ref<const Eigen::VectorXd>& qd) noexcept;
 
+  /// Tip pose, Jacobian, M(q) and G(q) together, in one pass over the chain (what the controller needs).
+  /// Same results as the separate KDL solvers (checked to 1e-12 in the tests) at a fraction of the cost:
+  /// one forward pass gives every joint's axis and origin in the base frame; one backward pass
+  /// accumulates the composite mass, first moment and inertia of the links beyond each joint, from
+  /// which the Jacobian columns, the gravity torques and the mass matrix (composite-rigid-body
+  /// algorithm, spatial inertias about the base origin) follow.
+  bool compute_all(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept;
+
   Eigen::Matrix4d tip_pose = Eigen::Matrix4d::Identity();     ///< H_t^0
   Eigen::Matrix<double, 6, Eigen::Dynamic> jacobian;          ///< [v; ω] in frame 0, at the tip origin
   Eigen::MatrixXd mass_matrix;                                ///< M(q)
@@ -46,11 +55,14 @@ class RobotData {
 
  private:
   struct Solvers;
+  struct Link;  // one chain segment, prepared for compute_all
   bool load_q(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept;
 
   int dof_;
   std::shared_ptr<const KDL::Chain> chain_;  // keeps the chain the solvers refer to alive
   std::unique_ptr<Solvers> solvers_;
+  std::vector<Link> links_;
+  Eigen::Vector3d gravity_;
 };
 
 }  // namespace seaic
