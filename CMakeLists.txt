@@ -94,3 +94,8 @@ if(SEAIC_BUILD_TESTS)
   include(GoogleTest)
   gtest_discover_tests(seaic_tests DISCOVERY_TIMEOUT 60)
 endif()
+
+# ---------------------------------------------------------------- benchmarks (bench/README.md)
+if(SEAIC_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

@@ -225,9 +225,12 @@ returns gravity compensation only (or zeros). A wrong-size q or qd raises ValueE
            [](seaic::Controller& c, py::handle q, py::handle qd) {
              Vector qv(q, c.dof(), "q");
              Vector qdv(qd, c.dof(), "qd");
-             return Eigen::VectorXd(c.step(qv.map(), qdv.map()));
+             const Eigen::VectorXd& tau = c.step(qv.map(), qdv.map());
+             py::array_t<double> out(tau.size());  // one plain numpy allocation, no Eigen temporary
+             std::copy(tau.data(), tau.data() + tau.size(), out.mutable_data());
+             return out;
            },
-           py::arg("q"), py::arg("qd"))
+           py::arg("q"), py::arg("qd"), "One control step; returns the torque (n,), N m.")
       .def_property_readonly("telemetry", [](const seaic::Controller& c) { return seaic::Telemetry(c.telemetry()); },
                              "A snapshot of the last step.")
       .def("telemetry_dict", [](const seaic::Controller& c) { return telemetry_dict(c.telemetry()); },

@@ -1,0 +1,46 @@
+// Shared setup of the C++ benchmarks: the LWR 4+, a ring of configurations near the paper's posture
+// (so that no call is served from a cache of the previous q), and a reference 10 cm away.
+#pragma once
+
+#include <random>
+#include <vector>
+
+#include <Eigen/LU>
+
+#include "seaic/robot_data.hpp"
+#include "seaic/robot_model.hpp"
+
+namespace seaic_bench {
+
+struct Fixture {
+  Fixture()
+      : model(seaic::RobotModel::from_urdf_file(SEAIC_LWR4_URDF, "lwr_base_link", "lwr_7_link")), data(model) {
+    q0.resize(7);
+    q0 << 0, 101.29, 0, 81.86, 0, 70.57, 0;
+    q0 *= M_PI / 180.0;
+    qd = Eigen::VectorXd::Constant(7, 0.2);
+    std::mt19937 rng(1);
+    std::normal_distribution<double> n(0, 0.05);
+    for (int i = 0; i < 64; ++i) {
+      Eigen::VectorXd q = q0;
+      for (int j = 0; j < 7; ++j) q(j) += n(rng);
+      ring.push_back(q);
+    }
+    data.compute_forward_kinematics(q0);
+    reference = data.tip_pose;
+    reference(1, 3) += 0.1;
+    relative_pose = reference.inverse() * data.tip_pose;
+  }
+  const Eigen::VectorXd& next_q() {
+    index = (index + 1) & 63;
+    return ring[index];
+  }
+  seaic::RobotModel model;
+  seaic::RobotData data;
+  Eigen::VectorXd q0, qd;
+  std::vector<Eigen::VectorXd> ring;
+  std::size_t index = 0;
+  Eigen::Matrix4d reference, relative_pose;
+};
+
+}  // namespace seaic_bench

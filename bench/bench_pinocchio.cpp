@@ -1,0 +1,202 @@
+// The same controller step with Pinocchio's algorithms for the kinematics and dynamics (the spring,
+// the safety layer and the tanks are seaic's own classes, so only the dynamics differ), side by side
+// with seaic's step. Before timing, the two steps' torques must agree to 1e-9 over a run.
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <kdl/chain.hpp>
+#include <pinocchio/algorithm/crba.hpp>
+#include <pinocchio/algorithm/jacobian.hpp>
+#include <pinocchio/algorithm/kinematics.hpp>
+#include <pinocchio/algorithm/rnea.hpp>
+#include <pinocchio/multibody.hpp>
+
+#include "bench_common.hpp"
+#include "seaic/controller.hpp"
+
+namespace {
+
+Eigen::Vector3d to_eigen(const KDL::Vector& v) { return {v.x(), v.y(), v.z()}; }
+
+// A Pinocchio model of seaic's chain: each movable segment is a joint placed at the segment's pose at
+// q = 0, turning about its axis (which, for URDF chains, passes through that pose's origin).
+pinocchio::Model pinocchio_model(const seaic::RobotModel& m) {
+  pinocchio::Model model;
+  model.gravity.linear(m.gravity());
+  pinocchio::JointIndex parent = 0;
+  for (const KDL::Segment& seg : m.chain().segments) {
+    const KDL::Joint& j = seg.getJoint();
+    if (j.getType() != KDL::Joint::RotAxis && j.getType() != KDL::Joint::TransAxis) {
+      std::fprintf(stderr, "bench_pinocchio: fixed segments are not supported by this baseline\n");
+      std::exit(1);
+    }
+    const KDL::Frame F0 = seg.pose(0.0);
+    Eigen::Matrix3d R0;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) R0(r, c) = F0.M(r, c);
+    const pinocchio::SE3 placement(R0, to_eigen(F0.p));
+    const Eigen::Vector3d axis = R0.transpose() * to_eigen(j.JointAxis()).normalized();
+    if (j.getType() == KDL::Joint::RotAxis)
+      parent = model.addJoint(parent, pinocchio::JointModelRevoluteUnaligned(axis), placement, j.getName());
+    else
+      parent = model.addJoint(parent, pinocchio::JointModelPrismaticUnaligned(axis), placement, j.getName());
+    const KDL::RigidBodyInertia& I = seg.getInertia();
+    const Eigen::Vector3d c = to_eigen(I.getCOG());
+    Eigen::Matrix3d Io;
+    for (int k = 0; k < 3; ++k) {
+      KDL::Vector e = KDL::Vector::Zero();
+      e(k) = 1.0;
+      Io.col(k) = to_eigen(I.getRotationalInertia() * e);
+    }
+    const Eigen::Matrix3d Ic = Io - I.getMass() * (c.squaredNorm() * Eigen::Matrix3d::Identity() - c * c.transpose());
+    model.appendBodyToJoint(parent, pinocchio::Inertia(I.getMass(), c, Ic), pinocchio::SE3::Identity());
+  }
+  return model;
+}
+
+// seaic's control law (docs/controller.md) with Pinocchio supplying H_t^0, J, M and G.
+struct PinocchioStep {
+  PinocchioStep(const seaic::RobotModel& m, const seaic::ControllerParams& p)
+      : model(pinocchio_model(m)), data(model), params(p), spring(p.K_o, p.K_t, p.K_c), tanks(m.dof()),
+        J(6, m.dof()), n(m.dof()) {
+    J.setZero();
+    tau.setZero(n);
+    tau_c.setZero(n);
+    tau_o.setZero(n);
+    damping.setZero(n);
+    momentum.setZero(n);
+    q_prev.setZero(n);
+    held.setZero(n);
+    dq.setZero(n);
+    depleted.setConstant(n, false);
+  }
+  void reset(const Eigen::VectorXd& q, const Eigen::Matrix4d& reference) {
+    reference_inverse = reference.inverse();
+    Eigen::VectorXd h(n);
+    params.initial_tank_energies(h);
+    tanks.reset(h);
+    q_prev = q;
+    held.setZero();
+    first = true;
+  }
+  const Eigen::VectorXd& step(const Eigen::VectorXd& q, const Eigen::VectorXd& qd) {
+    if (!first) {
+      dq = q - q_prev;
+      tanks.absorb(held, dq, INFINITY);
+    }
+    first = false;
+    const pinocchio::JointIndex tip = model.njoints - 1;
+    pinocchio::computeJointJacobians(model, data, q);  // forward kinematics and every joint's Jacobian
+    pinocchio::getJointJacobian(model, data, tip, pinocchio::LOCAL_WORLD_ALIGNED, J);
+    pinocchio::crba(model, data, q, pinocchio::Convention::WORLD);
+    data.M.triangularView<Eigen::StrictlyLower>() = data.M.transpose().triangularView<Eigen::StrictlyLower>();
+    pinocchio::computeGeneralizedGravity(model, data, q);
+    Eigen::Matrix4d H = data.oMi[tip].toHomogeneousMatrix();
+    const Eigen::Matrix4d H_tv = reference_inverse * H;
+    seaic::Vector6d W;
+    double V;
+    spring.evaluate(H_tv, W, V);
+    momentum.noalias() = data.M * qd;
+    const double T = 0.5 * qd.dot(momentum);
+    double lambda = 1.0;
+    if (T + V > params.E_max) lambda = V > 0 ? std::clamp((params.E_max - T) / V, 0.0, 1.0) : 0.0;
+    const Eigen::Matrix3d R = H.topLeftCorner<3, 3>();
+    seaic::Vector6d Wb;
+    Wb.head<3>() = lambda * (R * W.tail<3>());
+    Wb.tail<3>() = lambda * (R * W.head<3>());
+    tau_c.noalias() = J.transpose() * Wb;
+    damping.noalias() = params.B * qd;
+    const double Ps = tau_c.dot(qd), D = qd.dot(damping);
+    const double beta = (Ps - D > params.P_max && D > 0) ? (Ps - params.P_max) / D : 1.0;
+    tau_c.noalias() -= beta * damping;
+    tanks.gate(tau_c, qd, params.tank_epsilon, params.period, seaic::DepletedLaw::fade, tau_o, depleted);
+    tau = tau_o + data.g;
+    held = tau_o;
+    q_prev = q;
+    return tau;
+  }
+  pinocchio::Model model;
+  pinocchio::Data data;
+  seaic::ControllerParams params;
+  seaic::SpatialSpring spring;
+  seaic::EnergyTanks tanks;
+  Eigen::Matrix<double, 6, Eigen::Dynamic> J;
+  int n;
+  Eigen::Matrix4d reference_inverse;
+  Eigen::VectorXd tau, tau_c, tau_o, damping, momentum, q_prev, held, dq;
+  Eigen::Array<bool, Eigen::Dynamic, 1> depleted;
+  bool first = true;
+};
+
+// The check that must pass before anything is timed.
+double check_agreement() {
+  static double checked = -1;  // Google Benchmark calls a benchmark function several times
+  if (checked >= 0) return checked;
+  seaic_bench::Fixture f;
+  const seaic::ControllerParams p = seaic::ControllerParams::paper(7);
+  seaic::Controller c(f.model, p);
+  PinocchioStep pin(f.model, p);
+  c.set_reference(f.reference);
+  c.reset(f.q0);
+  pin.reset(f.q0, f.reference);
+  double worst = 0;
+  for (int k = 0; k < 2000; ++k) {
+    const Eigen::VectorXd& q = f.next_q();
+    const Eigen::VectorXd a = c.step(q, f.qd);
+    const Eigen::VectorXd& b = pin.step(q, f.qd);
+    worst = std::max(worst, (a - b).cwiseAbs().maxCoeff() / std::max(1.0, a.cwiseAbs().maxCoeff()));
+  }
+  if (!(worst < 1e-9)) {
+    std::fprintf(stderr, "bench_pinocchio: disagreement above 1e-9: not timing\n");
+    std::exit(1);
+  }
+  checked = worst;
+  return worst;
+}
+
+void BM_PinocchioDynamics(benchmark::State& s) {  // H_t^0, J, M, G: the work of seaic's one pass
+  seaic_bench::Fixture f;
+  pinocchio::Model model = pinocchio_model(f.model);
+  pinocchio::Data data(model);
+  Eigen::Matrix<double, 6, Eigen::Dynamic> J(6, 7);
+  J.setZero();
+  for (auto _ : s) {
+    const Eigen::VectorXd& q = f.next_q();
+    pinocchio::computeJointJacobians(model, data, q);
+    pinocchio::getJointJacobian(model, data, model.njoints - 1, pinocchio::LOCAL_WORLD_ALIGNED, J);
+    pinocchio::crba(model, data, q, pinocchio::Convention::WORLD);
+    pinocchio::computeGeneralizedGravity(model, data, q);
+    benchmark::DoNotOptimize(data.g.data());
+    benchmark::DoNotOptimize(J.data());
+  }
+}
+
+void BM_PinocchioStep(benchmark::State& s) {
+  s.counters["agreement"] = check_agreement();
+  seaic_bench::Fixture f;
+  PinocchioStep pin(f.model, seaic::ControllerParams::paper(7));
+  pin.reset(f.q0, f.reference);
+  for (auto _ : s) benchmark::DoNotOptimize(pin.step(f.next_q(), f.qd).data());
+}
+
+void BM_SeaicStep(benchmark::State& s) {  // the same, in the same binary and run
+  seaic_bench::Fixture f;
+  seaic::Controller c(f.model, seaic::ControllerParams::paper(7));
+  c.set_reference(f.reference);
+  c.reset(f.q0);
+  for (auto _ : s) benchmark::DoNotOptimize(c.step(f.next_q(), f.qd).data());
+}
+
+void BM_SeaicOnePass(benchmark::State& s) {
+  seaic_bench::Fixture f;
+  for (auto _ : s) benchmark::DoNotOptimize(f.data.compute_all(f.next_q()));
+}
+
+}  // namespace
+
+BENCHMARK(BM_PinocchioDynamics);
+BENCHMARK(BM_SeaicOnePass);
+BENCHMARK(BM_PinocchioStep);
+BENCHMARK(BM_SeaicStep);

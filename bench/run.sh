@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# Runs every benchmark and prints the table (seaic, Pinocchio, NumPy, ratios):  bash bench/run.sh
+# --update-readme writes the table into bench/README.md as well.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/setup.sh > /dev/null
+venv="${SEAIC_VENV:-.venv}"
+"$venv/bin/python" -m pip install --disable-pip-version-check -q ".[sim]"
+
+# Pinocchio (PyPI's `pin`) in a venv of its own: only its headers are used, by bench_pinocchio.cpp.
+pin_prefix=""
+if [ ! -x build/bench/pin-venv/bin/python ]; then python3 -m venv build/bench/pin-venv; fi
+if build/bench/pin-venv/bin/python -m pip install --disable-pip-version-check -q pin; then
+  pin_prefix=$(build/bench/pin-venv/bin/python -c "import os, sysconfig; print(os.path.join(sysconfig.get_paths()['purelib'], 'cmeel.prefix'))")
+else
+  echo "note: could not install pin: the Pinocchio baseline is skipped"
+fi
+
+cmake -S . -B build/bench -G Ninja -DCMAKE_BUILD_TYPE=Release -DSEAIC_BUILD_TESTS=OFF -DSEAIC_BUILD_BENCHMARKS=ON \
+  -DSEAIC_PINOCCHIO_PREFIX="$pin_prefix" > /dev/null
+cmake --build build/bench
+out=build/bench/results
+mkdir -p "$out"
+flags=(--benchmark_repetitions=7 --benchmark_min_time=0.2 --benchmark_report_aggregates_only=true
+       --benchmark_out_format=json)
+build/bench/bench/seaic_bench "${flags[@]}" --benchmark_out="$out/seaic.json"
+if [ -x build/bench/bench/seaic_bench_pinocchio ]; then
+  build/bench/bench/seaic_bench_pinocchio "${flags[@]}" --benchmark_out="$out/pinocchio.json"
+fi
+"$venv/bin/python" bench/bench_python.py "$out/python.json" > /dev/null
+"$venv/bin/python" bench/report.py "$out" "$@"
