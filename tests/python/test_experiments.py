@@ -158,13 +158,28 @@ def test_limits_act_on_a_reference_step(model, energy_limit):
             assert power_steps > 100 and energy_steps == 0
 
 
-def test_no_power_injected_while_energy_at_or_above_limit(tanks, comanipulation):
-    for r in (tanks, comanipulation):
-        c = r.columns
-        above = _limits_on(r) & (c["total_energy"] > E_MAX * (1 + TOL))
-        if np.any(above):
-            assert np.max(c["controller_power"][above]) <= TOL
-    # With an external force the kinetic energy alone exceeds E_max at times: the spring is then released.
+def test_no_power_injected_while_energy_at_or_above_limit(model, comanipulation):
+    """A hard shove (150 N along y for 0.3 s) drives the arm's kinetic energy above E_max with the limits on:
+    while the total energy is above E_max the controller injects no power (λ = 0, only damping)."""
+    with Simulation(joint_names=model.joint_names) as sim:
+        ctrl = seaic.Controller(model, seaic.ControllerParams.paper(7))
+        H = model.forward_kinematics(ex.ELBOW_LOW)
+        sim.reset(ex.ELBOW_LOW)
+        ctrl.set_reference(H)
+        ctrl.reset(ex.ELBOW_LOW)
+        above = 0
+        for k in range(2000):
+            sim.set_tip_force([0.0, 150.0, 0.0] if 200 <= k < 500 else [0.0, 0.0, 0.0])
+            q, qd = sim.joint_state()
+            tau = ctrl.step(q, qd)
+            t = ctrl.telemetry
+            if t.total_energy > E_MAX * (1 + TOL):
+                above += 1
+                assert t.controller_power <= TOL, (k, t.controller_power)
+                assert t.energy_scale == 0.0
+            sim.step(tau)
+        assert above > 50, above  # the shove really took the energy above the limit
+    # And the simulated hand of part 3 pushes hard enough to matter.
     hand = comanipulation.columns["part"] == 2
     assert np.any(np.linalg.norm(comanipulation.columns["hand_force"][hand], axis=1) > 10.0)
 
