@@ -19,7 +19,7 @@ def _demo() -> int:
     import seaic
 
     model = seaic.lwr4()
-    q = np.deg2rad([0.0, 101.29, 0.0, 81.86, 0.0, 70.57, 0.0])  # well-conditioned posture (parameters.md)
+    q = np.deg2rad([0.0, 101.29, 0.0, 81.86, 0.0, 70.57, 0.0])  # well-conditioned elbow-low posture
     np.set_printoptions(precision=4, suppress=True, linewidth=120)
     print(f"{model!r}: joints {', '.join(model.joint_names)}")
     print("q (deg):", np.rad2deg(q))

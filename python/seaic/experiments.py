@@ -11,10 +11,10 @@ Each returns an ``ExperimentResult`` (time series, parts, summary); ``write_outp
 PNG plots and ``summary.json``.
 
 Choices, documented here and in the README: the initial joint configuration is the well-conditioned
-"elbow-low" posture of shared/lwr4/parameters.md, which puts the flange exactly on the reference at t = 0;
+"elbow-low" inverse-kinematics solution [0, 101.29, 0, 81.86, 0, 70.57, 0] deg, which puts the flange exactly on the reference at t = 0;
 the simulated arm carries the drives' reflected rotor inertia (``seaic.sim.LWR4_DRIVE_INERTIA``, scaled by
 ``drive_inertia_scale``) because the paper's damping of 50 N m s/rad on the bare links is unstable at
-1 kHz (shared/design/simulation.md); the controller's model is the links only, as in the paper (its KDL
+1 kHz (b·Δt/I ≈ 700 on the last joint); the controller's model is the links only, as in the paper (its KDL
 chain came from the URDF of the links), so its kinetic energy does not include the drives.
 """
 from __future__ import annotations
@@ -35,7 +35,7 @@ from .sim import LWR4_DRIVE_INERTIA, Hand, Simulation
 #: Reference (30): p = [−0.6, 0.3 sin(2πt/T), 0.6] m in the base frame, R = R_y(−90°), T = 4 s.
 REFERENCE_ROTATION = np.array([[0.0, 0.0, -1.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0]])
 REFERENCE_PERIOD = 4.0
-#: The well-conditioned solution of the reference at y = 0 (parameters.md), rad.
+#: The well-conditioned (elbow-low) solution of reference (30) at y = 0, rad.
 ELBOW_LOW = np.deg2rad([0.0, 101.29, 0.0, 81.86, 0.0, 70.57, 0.0])
 
 #: Fig. 7's tracking errors on the real robot: (mean, SD) of ‖e_t‖ (m) and ‖e_o‖ (rad) per part.

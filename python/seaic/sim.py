@@ -12,6 +12,7 @@ Frames: the robot's base link is placed at the world origin, so world coordinate
 """
 from __future__ import annotations
 
+import dataclasses
 import os
 import tempfile
 import xml.etree.ElementTree as ET
@@ -22,7 +23,7 @@ import numpy as np
 
 from . import LWR4_URDF
 
-#: Reflected rotor inertia of the LWR 4+ drives, kg m², joints 1-7 (shared/lwr4/parameters.md, S4:
+#: Reflected rotor inertia of the LWR 4+ drives, kg m², joints 1-7 (Jubien, Gautier, Janot 2014, identified base parameters:
 #: E1…A6 identified as 2.01, 1.92, 0.776, 0.391, 0.399; A1 and A2 are not separable in that
 #: identification and are taken as 2.0, the same order as E1 and A3).
 LWR4_DRIVE_INERTIA = (2.0, 2.0, 2.01, 1.92, 0.776, 0.391, 0.399)
@@ -123,7 +124,7 @@ class Simulation:
     def __init__(self, config: SimulationConfig | None = None, **overrides):
         import pybullet as pb
 
-        self.config = config or SimulationConfig()
+        self.config = dataclasses.replace(config) if config is not None else SimulationConfig()
         for k, v in overrides.items():
             if not hasattr(self.config, k):
                 raise TypeError(f"unexpected keyword argument '{k}'")

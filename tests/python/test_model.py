@@ -18,7 +18,7 @@ def test_lwr4_ships_with_the_package(model):
     assert M.shape == (7, 7) and np.allclose(M, M.T) and np.linalg.eigvalsh(M).min() > 0
 
 
-# Identified gravity torques (S4 in shared/lwr4/parameters.md): the CAD inertials of the URDF give
+# Identified gravity torques (Jubien, Gautier, Janot 2014, "S4"): the CAD inertials of the URDF give
 # about 10 % less; parameters.md states 10-15 %. Torques below 1 N·m are compared in absolute terms.
 S4 = [
     (np.deg2rad([0, 90, 0, 0, 0, 0, 0]), {1: -46.91, 3: 13.85, 5: -0.41}),

@@ -15,7 +15,7 @@ enum class DepletedLaw {
 
 /// n energy tanks, one per joint. Tank n stores H_n = ½ s_n² (J) and pays for the torque it passes.
 ///
-/// Discrete time (equations.md, Stramigioli et al. 2005): at each step the tank is charged with the
+/// Discrete time (Stramigioli et al. 2005, the paper's ref. [26]): at each step the tank is charged with the
 /// exact sampled-data port energy of the last period, `H_n ← H_n − τ_n(k−1)·(q_n(k) − q_n(k−1))`, the
 /// torque held over the period times the measured joint increment: no velocity integration, no dt.
 /// The energy balance H(k) = H(0) − Σ τ·Δq − discarded + deficit holds to rounding at every step.

@@ -49,7 +49,7 @@ struct OneDofTelemetry {
 
 /// The 1-DOF controller of the paper (eqs. 1-5) with its energy tank (eqs. 24-26):
 ///   x_e = x_d − x;  E_tot = ½ m ẋ² + ½ k0 x_e²
-///   k = k0 if E_tot ≤ E_max, else clamp((2 E_max − m ẋ²)/x_e², 0, k0)        (2, clamped at 0: equations.md)
+///   k = k0 if E_tot ≤ E_max, else clamp((2 E_max − m ẋ²)/x_e², 0, k0)        (2), clamped at 0 (docs/controller.md)
 ///   b = b0 if P_c(b0) ≤ P_max, else (k x_e ẋ − P_max)/ẋ²                      (4), ≥ b0 when it acts
 ///   F_c = k x_e − b ẋ;  the tank (law 26, DepletedLaw::decouple) passes F_c while H > ε or F_c ẋ < 0.
 /// The tank is charged with the exact port energy H ← H − F(k−1)(x(k) − x(k−1)). step() is noexcept

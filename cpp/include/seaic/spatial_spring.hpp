@@ -21,7 +21,7 @@ using Vector6d = Eigen::Matrix<double, 6, 1>;
 /// expressed in tip coordinates; it is minus the gradient of V along body twists [ω; v] of the tip:
 /// W^t · ξ = −dV/dε for H_t^v exp(ξ̂ ε). V is in J, zero at H_t^v = I, and ≥ 0 near it when K is
 /// positive definite (and everywhere when, in addition, G_o and G_t are positive semidefinite and K_c is small).
-/// The corrections to the paper's (17) are those of shared/design/equations.md (see docs/controller.md).
+/// The corrections to the paper's (17) are explained in docs/controller.md.
 ///
 /// Units: K_t in N/m, K_o in N·m/rad, K_c in N/rad (= N·m/m). No allocation; all functions noexcept.
 class SpatialSpring {
