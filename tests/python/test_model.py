@@ -44,8 +44,9 @@ def test_gravity_torques_against_cad_figures(model):
     assert G[[1, 3, 5]] == pytest.approx([-42.44, 12.18, -0.02], abs=0.01)
 
 
-def test_arrays_are_not_converted_element_by_element(model):
-    # Output arrays are numpy float64 of the right shapes; any array-like input is accepted.
+def test_array_likes_are_accepted_and_outputs_are_float64_arrays(model):
+    # Inputs are viewed in place as Eigen maps (a copy only for non-float64 or non-contiguous input);
+    # outputs are numpy float64 arrays of the right shapes.
     q = np.linspace(-0.5, 0.5, 7)
     assert model.forward_kinematics(q).shape == (4, 4)
     assert model.jacobian(tuple(q)).shape == (6, 7)
