@@ -1,6 +1,7 @@
 """Command line of seaic.
 
   seaic run comanipulation|tanks|onedof|all [--out DIR] [--duration S] [--gui] [--drive-inertia-scale X]
+                                            [--joint-friction F]
   seaic demo
 """
 from __future__ import annotations
@@ -64,9 +65,11 @@ def _run(args) -> int:
     for name in names:
         duration = args.duration if args.duration is not None else DEFAULT_DURATION[name]
         if name == "comanipulation":
-            r = ex.run_comanipulation(duration, gui=args.gui, drive_inertia_scale=args.drive_inertia_scale, progress=True)
+            r = ex.run_comanipulation(duration, gui=args.gui, drive_inertia_scale=args.drive_inertia_scale, progress=True,
+                                      joint_friction=args.joint_friction)
         elif name == "tanks":
-            r = ex.run_tanks(duration, gui=args.gui, drive_inertia_scale=args.drive_inertia_scale, progress=True)
+            r = ex.run_tanks(duration, gui=args.gui, drive_inertia_scale=args.drive_inertia_scale, progress=True,
+                             joint_friction=args.joint_friction)
         else:
             r = ex.run_onedof(duration, progress=True)
         written += ex.write_outputs(r, args.out)
@@ -91,11 +94,15 @@ def main(argv: list[str] | None = None) -> int:
     run.add_argument("--gui", action="store_true", help="show the PyBullet GUI (needs a display)")
     run.add_argument("--drive-inertia-scale", type=float, default=1.0,
                      help="scale of the drives' rotor inertia in the simulated arm (default 1: identified values)")
+    run.add_argument("--joint-friction", type=float, default=0.0,
+                     help="Coulomb friction in every simulated joint, N m (default 0, as PyBullet's defaults are zeroed)")
     args = parser.parse_args(argv)
     if args.command == "demo":
         return _demo()
     if args.duration is not None and not args.duration > 0:
         parser.error("--duration must be > 0")
+    if not args.joint_friction >= 0:
+        parser.error("--joint-friction must be >= 0")
     if not args.drive_inertia_scale > 0:
         parser.error("--drive-inertia-scale must be > 0 (the paper's damping is unstable on the bare links)")
     return _run(args)

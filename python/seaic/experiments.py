@@ -128,14 +128,14 @@ def _part_stats(cols: Dict[str, np.ndarray], parts, settle: float = 0.0) -> Dict
 
 def _run_arm(name: str, duration: float, schedule: Callable[[float], dict], parts, force_window,
              gui: bool, drive_inertia_scale: float, progress: bool, params: Optional[seaic.ControllerParams] = None,
-             hand: Optional[Hand] = None) -> ExperimentResult:
+             hand: Optional[Hand] = None, joint_friction: float = 0.0) -> ExperimentResult:
     model = seaic.lwr4()
     params = params or seaic.ControllerParams.paper(model.dof)
     ctrl = seaic.Controller(model, params)
     dt = 1e-3
     steps = int(round(duration / dt))
     sim = Simulation(gui=gui, drive_inertia=[drive_inertia_scale * v for v in LWR4_DRIVE_INERTIA],
-                     joint_names=model.joint_names, time_step=dt)
+                     joint_names=model.joint_names, time_step=dt, joint_friction=joint_friction)
     rec = _Recorder(steps)
     bar = _progress(name) if progress else None
     try:
@@ -194,6 +194,7 @@ def _run_arm(name: str, duration: float, schedule: Callable[[float], dict], part
         "real_time_factor": duration / wall if wall > 0 else float("inf"),
         "time_step_s": dt,
         "drive_inertia_kgm2": [drive_inertia_scale * v for v in LWR4_DRIVE_INERTIA],
+        "joint_friction_Nm": joint_friction,
         "gains": {"K_t": np.asarray(params.K_t).tolist(), "K_o": np.asarray(params.K_o).tolist(),
                   "K_c": np.asarray(params.K_c).tolist(), "B_diag": np.diag(params.B).tolist(),
                   "E_max_J": params.E_max, "P_max_W": params.P_max,
@@ -207,7 +208,7 @@ def _run_arm(name: str, duration: float, schedule: Callable[[float], dict], part
 
 
 def run_comanipulation(duration: float = 60.0, gui: bool = False, drive_inertia_scale: float = 1.0,
-                       progress: bool = False) -> ExperimentResult:
+                       progress: bool = False, joint_friction: float = 0.0) -> ExperimentResult:
     """Fig. 7: three parts of duration/3 each: limits off; limits on; limits on with the hand pushing."""
     third = duration / 3.0
     parts = [("limits off", 0.0, third), ("limits on", third, 2 * third), ("limits on + hand", 2 * third, duration)]
@@ -217,7 +218,8 @@ def run_comanipulation(duration: float = 60.0, gui: bool = False, drive_inertia_
         return {"part": part, "energy_limit": part > 0, "power_limit": part > 0, "hand": part == 2}
 
     hand = Hand(grasp=_pushing_hand(2 * third), stiffness=300.0, damping=20.0, max_force=40.0)
-    result = _run_arm("comanipulation", duration, schedule, parts, None, gui, drive_inertia_scale, progress, hand=hand)
+    result = _run_arm("comanipulation", duration, schedule, parts, None, gui, drive_inertia_scale, progress, hand=hand,
+                      joint_friction=joint_friction)
     for label, stats in result.summary["parts"].items():
         paper = PAPER_FIG7.get(label)
         if paper:
@@ -253,7 +255,7 @@ def _pushing_hand(t_grasp: float) -> Callable[[float], np.ndarray]:
 
 def run_tanks(duration: float = 30.0, gui: bool = False, drive_inertia_scale: float = 1.0,
               progress: bool = False, force_start: float = 15.0, force_length: float = 1.0,
-              init_phase: float = 5.0) -> ExperimentResult:
+              init_phase: float = 5.0, joint_friction: float = 0.0) -> ExperimentResult:
     """Fig. 8: limits on after an initialisation phase; F = −10 N along base y at the tip for 1 s from 15 s."""
     init_phase = min(init_phase, duration)
     force_start = min(force_start, duration)
@@ -270,7 +272,7 @@ def run_tanks(duration: float = 30.0, gui: bool = False, drive_inertia_scale: fl
                 "tip_force": np.array([0.0, -10.0, 0.0]) if pulse else np.zeros(3)}
 
     result = _run_arm("tanks", duration, schedule, parts, (force_start, force_end), gui, drive_inertia_scale,
-                      progress)
+                      progress, joint_friction=joint_friction)
     cols = result.columns
     t = cols["time"]
     before = np.searchsorted(t, force_start) - 1

@@ -214,7 +214,8 @@ def test_onedof_experiment_exercises_limits_and_tank():
 
 def test_cli_writes_every_file(tmp_path):
     out = tmp_path / "results"
-    proc = subprocess.run([sys.executable, "-m", "seaic", "run", "all", "--duration", "2", "--out", str(out)],
+    proc = subprocess.run([sys.executable, "-m", "seaic", "run", "all", "--duration", "2", "--out", str(out),
+                           "--joint-friction", "0.5"],
                           capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stderr
     assert "paper" in proc.stdout and "limits on + hand" in proc.stdout
@@ -223,6 +224,7 @@ def test_cli_writes_every_file(tmp_path):
         assert (out / name).stat().st_size > 0, name
     summary = json.loads((out / "summary.json").read_text())
     assert set(summary) == {"comanipulation", "tanks", "onedof"}
+    assert summary["tanks"]["joint_friction_Nm"] == 0.5
     for name, s in summary.items():
         assert s["wall_time_s"] > 0 and s["real_time_factor"] > 0
         for part in s["parts"].values():
