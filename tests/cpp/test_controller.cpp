@@ -431,13 +431,14 @@ TEST(Controller, ParametersPublishedFromAnotherThreadApplyWholeWithoutAllocating
   c.set_reference(H);
   c.reset(q);
   std::atomic<bool> stop{false};
-  std::atomic<int> rejected{0};
+  std::atomic<int> rejected{0}, published{0};
   std::thread writer([&] {
     ControllerParams bad = a;
     bad.P_max = -1;
     for (int i = 0; !stop.load(); ++i) {
       c.publish_params(i % 2 ? a : b);
       c.publish_reference(i % 2 ? H : H2);
+      ++published;
       try {
         c.publish_params(bad);
       } catch (const seaic::InvalidParameter&) {
@@ -445,9 +446,11 @@ TEST(Controller, ParametersPublishedFromAnotherThreadApplyWholeWithoutAllocating
       }
     }
   });
+  while (published.load() < 2) std::this_thread::yield();
   int seen_a = 0, seen_b = 0;
   std::size_t step_allocations = 0;
-  for (int k = 0; k < 20000; ++k) {
+  // At least 20 000 steps, and on until both parameter sets have been seen (a slow or busy machine).
+  for (int k = 0; k < 20000 || ((seen_a == 0 || seen_b == 0) && k < 2000000); ++k) {
     seaic_test::AllocationCounter counter;
     c.step(q, qd);
     step_allocations += counter.count_this_thread();
