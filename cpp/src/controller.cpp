@@ -37,6 +37,22 @@ const ControllerParams& validated(const ControllerParams& p, int dof) {
 double max_energy_of(const ControllerParams& p) {
   return p.tank_max_energy ? *p.tank_max_energy : std::numeric_limits<double>::infinity();
 }
+// True if a caller's record has room for n joints.
+bool fits(const Telemetry& out, int n) noexcept {
+  return out.torque.size() == n && out.gravity_torque.size() == n && out.torque_before_tanks.size() == n &&
+         out.tank_energy.size() == n && out.status.tank_depleted.size() == n;
+}
+// Clamps the output to ±limit (empty: no limit); sets status.torque_limit_active.
+void clamp_to_torque_limit(const Eigen::VectorXd& limit, Telemetry& out) noexcept {
+  out.status.torque_limit_active = false;
+  if (limit.size() != out.torque.size()) return;
+  for (Eigen::Index i = 0; i < limit.size(); ++i) {
+    if (std::abs(out.torque(i)) > limit(i)) {
+      out.torque(i) = std::clamp(out.torque(i), -limit(i), limit(i));
+      out.status.torque_limit_active = true;
+    }
+  }
+}
 // Rotation angle of R ∈ SO(3), robust near 0 and π.
 double rotation_angle(const Eigen::Matrix3d& R) noexcept {
   const double s = 0.5 * Eigen::Vector3d(R(2, 1) - R(1, 2), R(0, 2) - R(2, 0), R(1, 0) - R(0, 1)).norm();
@@ -137,31 +153,25 @@ const Eigen::VectorXd& Controller::step(const Eigen::Ref<const Eigen::VectorXd>&
 }
 
 void Controller::fault_step(const Eigen::Ref<const Eigen::VectorXd>& q, Fault why, Telemetry& out) noexcept {
+  const ControllerParams& p = params_box_.front();
   if (why != Fault::no_reference) latched_ = why;
   out.status.fault = true;
   out.status.fault_code = why;
   out.status.energy_limit_active = out.status.power_limit_active = out.status.tank_guard_active = false;
-  if (out.torque.size() != n_ || out.gravity_torque.size() != n_ || out.torque_before_tanks.size() != n_ ||
-      out.tank_energy.size() != n_ || out.status.tank_depleted.size() != n_)
-    return;  // a caller's record of the wrong size: nothing can be written safely
+  if (!fits(out, n_)) return;  // a caller's record of the wrong size: nothing can be written safely
   out.torque_before_tanks.setZero();
   out.gravity_torque.setZero();
   out.torque.setZero();
-  if (params_box_.front().gravity_compensation && q.size() == n_ && q.allFinite() && data_.compute_gravity_torques(q) &&
+  if (p.gravity_compensation && q.size() == n_ && q.allFinite() && data_.compute_gravity_torques(q) &&
       data_.gravity_torques.allFinite()) {
     out.gravity_torque = data_.gravity_torques;
     out.torque = data_.gravity_torques;
   }
-  const Eigen::VectorXd& limit = params_box_.front().torque_limit;
   out.status.torque_rate_limit_active = false;
-  out.status.torque_limit_active = false;
-  if (limit.size() == n_) {
-    out.status.torque_limit_active = (out.torque.array().abs() > limit.array()).any();
-    out.torque = out.torque.cwiseMax(-limit).cwiseMin(limit);
-  }
+  clamp_to_torque_limit(p.torque_limit, out);
   has_sent_ = false;  // the fault path is not rate-limited, and neither is the step after it
   out.tank_energy = tanks_.energy();
-  out.status.tank_depleted = (tanks_.energy().array() <= params_box_.front().tank_epsilon);
+  out.status.tank_depleted = (tanks_.energy().array() <= p.tank_epsilon);
   out.kinetic_energy = out.initial_potential_energy = out.potential_energy = out.total_energy = 0.0;
   out.controller_power = out.delivered_power = 0.0;
   out.energy_scale = 0.0;
@@ -175,7 +185,6 @@ void Controller::fault_step(const Eigen::Ref<const Eigen::VectorXd>& q, Fault wh
 bool Controller::limit_output(Telemetry& out) noexcept {
   const ControllerParams& p = params_box_.front();
   out.status.torque_rate_limit_active = false;
-  out.status.torque_limit_active = false;
   if (p.torque_rate_limit && has_sent_) {
     const double step_max = *p.torque_rate_limit * p.period;
     for (int i = 0; i < n_; ++i) {
@@ -186,15 +195,7 @@ bool Controller::limit_output(Telemetry& out) noexcept {
       }
     }
   }
-  if (p.torque_limit.size() == n_) {
-    for (int i = 0; i < n_; ++i) {
-      const double L = p.torque_limit(i);
-      if (std::abs(out.torque(i)) > L) {
-        out.torque(i) = std::clamp(out.torque(i), -L, L);
-        out.status.torque_limit_active = true;
-      }
-    }
-  }
+  clamp_to_torque_limit(p.torque_limit, out);
   return out.status.torque_rate_limit_active || out.status.torque_limit_active;
 }
 
@@ -204,10 +205,10 @@ void Controller::step(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::R
   if (params_box_.take()) apply_params();
   if (reference_box_.take()) set_reference(reference_box_.front());
 
+  const ControllerParams& p = params_box_.front();
+
   // ---- input checks (latched faults first: they hold until reset)
-  if (out.torque.size() != n_ || out.tank_energy.size() != n_ || out.status.tank_depleted.size() != n_ ||
-      out.torque_before_tanks.size() != n_ || out.gravity_torque.size() != n_)
-    return fault_step(q, Fault::wrong_size, out);
+  if (!fits(out, n_)) return fault_step(q, Fault::wrong_size, out);
   if (latched_ != Fault::none) return fault_step(q, latched_, out);
   if (q.size() != n_ || qd.size() != n_) return fault_step(q, Fault::wrong_size, out);
   if (!q.allFinite() || !qd.allFinite()) return fault_step(q, Fault::nonfinite_state, out);
@@ -215,15 +216,15 @@ void Controller::step(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::R
   if (reference_fault_ != Fault::none) return fault_step(q, reference_fault_, out);
 
   // ---- 1. tanks: charge with the exact port energy of the last period
-  if (has_previous_ && params_box_.front().tanks) {
+  if (has_previous_ && p.tanks) {
     dq_ = q - q_previous_;
-    tanks_.absorb(tank_torque_previous_, dq_, max_energy_of(params_box_.front()));
+    tanks_.absorb(tank_torque_previous_, dq_, max_energy_of(p));
   }
 
   // ---- 2. kinematics, dynamics, spring
   // One pass over the chain: tip pose, Jacobian, M(q) and G(q) together.
   if (!data_.compute_all(q)) return fault_step(q, Fault::model_failure, out);
-  if (params_box_.front().gravity_compensation) {
+  if (p.gravity_compensation) {
     out.gravity_torque = data_.gravity_torques;
   } else {
     out.gravity_torque.setZero();
@@ -238,9 +239,9 @@ void Controller::step(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::R
 
   // ---- 3. energy limit (19, corrected)
   double lambda = 1.0;
-  if (params_box_.front().energy_limit && T_k + V_initial > params_box_.front().E_max) {
+  if (p.energy_limit && T_k + V_initial > p.E_max) {
     // V_pi ≤ 0 here only for a large K_c far from the set point: nothing to scale, the spring is released.
-    lambda = V_initial > 0.0 ? std::clamp((params_box_.front().E_max - T_k) / V_initial, 0.0, 1.0) : 0.0;
+    lambda = V_initial > 0.0 ? std::clamp((p.E_max - T_k) / V_initial, 0.0, 1.0) : 0.0;
   }
 
   // ---- 4. spring torque through the Jacobian: rotate [m; f] from tip into base coordinates
@@ -251,23 +252,23 @@ void Controller::step(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::R
   out.torque_before_tanks.noalias() = data_.jacobian.transpose() * W_base;
 
   // ---- 5-6. power limit (21-23)
-  damping_torque_.noalias() = params_box_.front().B * qd;
+  damping_torque_.noalias() = p.B * qd;
   const double spring_power = out.torque_before_tanks.dot(qd);
   const double damping_power = qd.dot(damping_torque_);  // > 0 for q̇ ≠ 0 (B̄_i positive definite)
   double beta = 1.0;
-  if (params_box_.front().power_limit && spring_power - damping_power > params_box_.front().P_max && damping_power > 0.0) {
-    beta = (spring_power - params_box_.front().P_max) / damping_power;
+  if (p.power_limit && spring_power - damping_power > p.P_max && damping_power > 0.0) {
+    beta = (spring_power - p.P_max) / damping_power;
   }
   out.torque_before_tanks.noalias() -= beta * damping_torque_;
 
   // ---- 7. tanks gate the torque; gravity compensation is added outside them
   bool guarded = false;
-  if (params_box_.front().tanks) {
-    guarded = tanks_.gate(out.torque_before_tanks, qd, params_box_.front().tank_epsilon, params_box_.front().period, DepletedLaw::fade,
+  if (p.tanks) {
+    guarded = tanks_.gate(out.torque_before_tanks, qd, p.tank_epsilon, p.period, DepletedLaw::fade,
                           gate_out_, out.status.tank_depleted);
   } else {
     gate_out_ = out.torque_before_tanks;
-    out.status.tank_depleted = (tanks_.energy().array() <= params_box_.front().tank_epsilon);
+    out.status.tank_depleted = (tanks_.energy().array() <= p.tank_epsilon);
   }
   out.torque = gate_out_ + out.gravity_torque;
 
@@ -299,7 +300,7 @@ void Controller::step(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::R
   sent_previous_ = out.torque;
   has_sent_ = true;
   q_previous_ = q;
-  if (params_box_.front().tanks)
+  if (p.tanks)
     tank_torque_previous_ = gate_out_;
   else
     tank_torque_previous_.setZero();

@@ -17,15 +17,13 @@ void EnergyTanks::absorb(const Eigen::Ref<const Eigen::VectorXd>& torque_held,
                          const Eigen::Ref<const Eigen::VectorXd>& dq, double max_energy) noexcept {
   for (Eigen::Index n = 0; n < energy_.size(); ++n) {
     double H = energy_(n) - torque_held(n) * dq(n);
-    if (H > max_energy) {
-      discarded_(n) += H - max_energy;
-      H = max_energy;
-    } else if (H < 0.0) {
+    if (H < 0.0) {
       deficit_(n) += -H;
       H = 0.0;
     }
     energy_(n) = H;
   }
+  cap(max_energy);
 }
 
 void EnergyTanks::cap(double max_energy) noexcept {

@@ -110,12 +110,13 @@ TEST(Controller, EnergyScaleFollowsEquation19) {
   const Eigen::Matrix4d H = pose_of(m, q);
   const SpatialSpring s(p.K_o, p.K_t, p.K_c);
   const Eigen::MatrixXd M = m.mass_matrix(d, q);
-  struct Case { Eigen::Vector3d dp, rot; double speed; };
+  enum Branch { one, partial, zero };
+  struct Case { Eigen::Vector3d dp, rot; double speed; Branch branch; };
   const Case cases[] = {
-      {{0.02, 0, 0}, {0, 0, 0}, 0.0},     // V_pi = 0.2 J < E_max: λ = 1
-      {{0.05, 0, 0}, {0, 0, 0}, 0.0},     // V_pi = 1.25 J: λ = E_max / V_pi
-      {{0, 0.03, 0.01}, {0.2, 0, 0}, 0.3},  // both kinetic and spring energy
-      {{0.05, 0, 0}, {0, 0, 0}, 3.0},     // kinetic energy alone above E_max: λ = 0
+      {{0.02, 0, 0}, {0, 0, 0}, 0.0, one},         // V_pi = 0.2 J < E_max: λ = 1
+      {{0.05, 0, 0}, {0, 0, 0}, 0.0, partial},     // V_pi = 1.25 J: λ = E_max / V_pi
+      {{0, 0.03, 0.01}, {0.2, 0, 0}, 0.3, partial},  // both kinetic and spring energy
+      {{0.05, 0, 0}, {0, 0, 0}, 3.0, zero},        // kinetic energy alone above E_max: λ = 0
   };
   for (const Case& k : cases) {
     const Eigen::Matrix4d H_v0 = offset(H, k.dp, k.rot);
@@ -130,6 +131,10 @@ TEST(Controller, EnergyScaleFollowsEquation19) {
     EXPECT_NEAR(t.kinetic_energy, T_k, 1e-12);
     EXPECT_NEAR(t.initial_potential_energy, V_pi, 1e-12);
     EXPECT_NEAR(t.energy_scale, lambda, 1e-12);
+    // Each constructed state lands in the branch it was built for.
+    if (k.branch == one) EXPECT_EQ(t.energy_scale, 1.0);
+    if (k.branch == partial) EXPECT_TRUE(t.energy_scale > 0.0 && t.energy_scale < 1.0) << t.energy_scale;
+    if (k.branch == zero) EXPECT_GT(T_k, p.E_max);
     EXPECT_EQ(t.status.energy_limit_active, lambda < 1.0);
     if (lambda < 1.0 && T_k < p.E_max) EXPECT_NEAR(t.total_energy, p.E_max, 1e-12);
     if (T_k > p.E_max) {
