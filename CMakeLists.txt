@@ -31,10 +31,14 @@ endif()
 add_library(seaic STATIC
   cpp/src/robot_model.cpp
   cpp/src/robot_data.cpp
+  cpp/src/kdl_dynamics.cpp
+  cpp/src/algorithms.cpp
   cpp/src/spatial_spring.cpp
+  cpp/src/safety_layer.cpp
   cpp/src/controller_params.cpp
   cpp/src/energy_tanks.cpp
   cpp/src/controller.cpp
+  cpp/src/energy_monitor.cpp
   cpp/src/one_dof_controller.cpp
 )
 add_library(seaic::seaic ALIAS seaic)
@@ -67,8 +71,9 @@ endif()
 if(SEAIC_BUILD_PYTHON)
   find_package(Python 3.8 REQUIRED COMPONENTS Interpreter Development.Module)
   find_package(pybind11 CONFIG REQUIRED)
-  pybind11_add_module(_core MODULE cpp/bindings/module.cpp cpp/bindings/robot_model.cpp
-                      cpp/bindings/controller.cpp)
+  pybind11_add_module(_core MODULE cpp/bindings/module.cpp cpp/bindings/conversions.cpp
+                      cpp/bindings/robot_model.cpp cpp/bindings/params.cpp cpp/bindings/controller.cpp
+                      cpp/bindings/monitor.cpp)
   target_link_libraries(_core PRIVATE seaic::seaic)
   install(TARGETS _core LIBRARY DESTINATION seaic)
   install(FILES urdf/kuka_lwr4plus.urdf DESTINATION seaic/urdf)
@@ -86,6 +91,8 @@ if(SEAIC_BUILD_TESTS)
     tests/cpp/test_controller.cpp
     tests/cpp/test_params_tanks_onedof.cpp
     tests/cpp/test_invariants.cpp
+    tests/cpp/test_safety_layer.cpp
+    tests/cpp/test_safety.cpp
   )
   find_package(Threads REQUIRED)
   target_link_libraries(seaic_tests PRIVATE seaic::seaic GTest::gtest GTest::gtest_main Threads::Threads)

@@ -7,6 +7,7 @@
 
 #include <Eigen/LU>
 
+#include "seaic/kdl_dynamics.hpp"
 #include "seaic/robot_data.hpp"
 #include "seaic/robot_model.hpp"
 
@@ -14,7 +15,8 @@ namespace seaic_bench {
 
 struct Fixture {
   Fixture()
-      : model(seaic::RobotModel::from_urdf_file(SEAIC_LWR4_URDF, "lwr_base_link", "lwr_7_link")), data(model) {
+      : model(seaic::RobotModel::from_urdf_file(SEAIC_LWR4_URDF, "lwr_base_link", "lwr_7_link")), data(model),
+        kdl(model) {
     q0.resize(7);
     q0 << 0, 101.29, 0, 81.86, 0, 70.57, 0;
     q0 *= M_PI / 180.0;
@@ -37,6 +39,7 @@ struct Fixture {
   }
   seaic::RobotModel model;
   seaic::RobotData data;
+  seaic::KdlDynamics kdl;
   Eigen::VectorXd q0, qd;
   std::vector<Eigen::VectorXd> ring;
   std::size_t index = 0;

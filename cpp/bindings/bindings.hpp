@@ -1,10 +1,12 @@
-// Helpers shared by the binding translation units.
+// Helpers shared by the binding translation units: strict conversions from Python objects.
 #pragma once
 
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
 
+#include <optional>
 #include <sstream>
 #include <string>
 
@@ -13,50 +15,94 @@
 namespace seaic_py {
 
 namespace py = pybind11;
+
+/// Argument types that accept any Python object and are checked strictly by the conversions below (so that a
+/// bool, a complex or a string is refused by name), while the signatures name the type a caller should pass.
+struct ArrayLike {
+  py::object obj;
+};
+struct Real {
+  py::object obj;
+};
+struct Flag {
+  py::object obj;
+};
+
+}  // namespace seaic_py
+
+namespace pybind11 {
+namespace detail {
+#define SEAIC_PASS_THROUGH_CASTER(Type, Name)                                                       \
+  template <>                                                                                       \
+  struct type_caster<Type> {                                                                        \
+    PYBIND11_TYPE_CASTER(Type, const_name(Name));                                                   \
+    bool load(handle src, bool) {                                                                   \
+      if (!src || src.is_none()) return false;                                                      \
+      value.obj = reinterpret_borrow<object>(src);                                                  \
+      return true;                                                                                  \
+    }                                                                                               \
+    static handle cast(const Type& v, return_value_policy, handle) { return v.obj.inc_ref(); }      \
+  };
+SEAIC_PASS_THROUGH_CASTER(seaic_py::ArrayLike, "numpy.typing.ArrayLike")
+SEAIC_PASS_THROUGH_CASTER(seaic_py::Real, "float")
+SEAIC_PASS_THROUGH_CASTER(seaic_py::Flag, "bool")
+#undef SEAIC_PASS_THROUGH_CASTER
+}  // namespace detail
+}  // namespace pybind11
+
+namespace seaic_py {
+
 using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+using FloatArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
 
-/// A float64 C-contiguous view of `obj` (a copy only when obj is not already one: list, int array, ...).
-inline py::array_t<double, py::array::c_style | py::array::forcecast> as_float_array(py::handle obj, const char* name) {
-  auto arr = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(obj);
-  if (!arr) throw seaic::InvalidParameter(name, "must be an array of numbers");
-  return arr;
-}
+/// "(3, 3)" or "(7,)".
+std::string shape_of(const py::array& a);
 
-inline std::string shape_of(const py::array& a) {
-  std::ostringstream os;
-  os << "(";
-  for (py::ssize_t i = 0; i < a.ndim(); ++i) os << (i ? ", " : "") << a.shape(i) << (a.ndim() == 1 ? "," : "");
-  os << ")";
-  return os.str();
+/// A float64 C-contiguous view of `obj`: the array itself when it already is one (zero copy), else a
+/// converted copy of a real (integer or floating) array or sequence.
+/// @throws TypeError naming `name` for complex, bool, str, bytes, object, datetime or timedelta data.
+FloatArray as_float_array(py::handle obj, const char* name);
+
+/// A real number (Python int or float, NumPy integer or floating). @throws TypeError naming `name` otherwise
+/// (bool, complex, str, None, ...).
+double as_real(py::handle obj, const char* name);
+/// True or False (Python bool or NumPy bool_). @throws TypeError naming `name` otherwise.
+bool as_bool(py::handle obj, const char* name);
+
+/// A read-only float64 array holding a copy of `m` (an in-place edit raises instead of doing nothing).
+template <typename Derived>
+py::array read_only(const Eigen::DenseBase<Derived>& m) {
+  py::array a = py::cast(typename Derived::PlainObject(m));
+  a.attr("flags").attr("writeable") = false;
+  return a;
 }
 
 /// Holds a numpy array and exposes it as an Eigen vector of the expected size.
 struct Vector {
-  Vector(py::handle obj, Eigen::Index n, const char* name) : arr(as_float_array(obj, name)) {
-    if (arr.ndim() != 1 || arr.shape(0) != n) {
-      std::ostringstream os;
-      os << "expected size " << n << ", got " << (arr.ndim() == 1 ? "size " + std::to_string(arr.shape(0)) : "shape " + shape_of(arr));
-      throw seaic::InvalidParameter(name, os.str());
-    }
-  }
+  Vector(py::handle obj, Eigen::Index n, const char* name);
   Eigen::Map<const Eigen::VectorXd> map() const { return {arr.data(), static_cast<Eigen::Index>(arr.shape(0))}; }
-  py::array_t<double, py::array::c_style | py::array::forcecast> arr;
+  FloatArray arr;
 };
 
 /// Holds a numpy array and exposes it as an Eigen matrix of the expected shape (row-major view).
 struct Matrix {
-  Matrix(py::handle obj, Eigen::Index rows, Eigen::Index cols, const char* name) : arr(as_float_array(obj, name)) {
-    if (arr.ndim() != 2 || arr.shape(0) != rows || arr.shape(1) != cols) {
-      std::ostringstream os;
-      os << "expected shape (" << rows << ", " << cols << "), got shape " << shape_of(arr);
-      throw seaic::InvalidParameter(name, os.str());
-    }
-  }
+  Matrix(py::handle obj, Eigen::Index rows, Eigen::Index cols, const char* name);
   Eigen::Map<const RowMatrix> map() const { return {arr.data(), arr.shape(0), arr.shape(1)}; }
-  py::array_t<double, py::array::c_style | py::array::forcecast> arr;
+  FloatArray arr;
 };
 
+/// A 1-D real array of any length.
+Eigen::VectorXd any_vector(py::handle obj, const char* name);
+/// A 2-D real array of any shape.
+Eigen::MatrixXd any_matrix(py::handle obj, const char* name);
+
+void bind_errors(py::module_& m);
 void bind_robot_model(py::module_& m);
+void bind_spring(py::module_& m);
+void bind_params(py::module_& m);
+void bind_telemetry(py::module_& m);
 void bind_controller(py::module_& m);
+void bind_one_dof(py::module_& m);
+void bind_monitor(py::module_& m);
 
 }  // namespace seaic_py

@@ -1,44 +1,47 @@
-#include <pybind11/stl.h>
-
-#include "bindings.hpp"
+// seaic.SpatialSpring, seaic.Telemetry, seaic.Controller, seaic.OneDofController.
+#include "fields.hpp"
 #include "seaic/controller.hpp"
 #include "seaic/one_dof_controller.hpp"
 #include "seaic/spatial_spring.hpp"
 
 namespace seaic_py {
 
-std::shared_ptr<const seaic::RobotModel> model_of(const py::object& obj);
+std::shared_ptr<const seaic::RobotModel> model_of(const py::handle& obj);
 
 namespace {
 
-Eigen::Matrix3d matrix3(py::handle obj, const char* name) { return Matrix(obj, 3, 3, name).map(); }
-Eigen::Matrix4d matrix4(py::handle obj, const char* name) { return Matrix(obj, 4, 4, name).map(); }
-
-Eigen::MatrixXd any_matrix(py::handle obj, const char* name) {
-  auto arr = as_float_array(obj, name);
-  if (arr.ndim() != 2) throw seaic::InvalidParameter(name, "expected a 2-D array, got shape " + shape_of(arr));
-  return Eigen::Map<const RowMatrix>(arr.data(), arr.shape(0), arr.shape(1));
+Eigen::Matrix3d symmetric3(py::handle obj, const char* name) {
+  const Eigen::Matrix3d K = Matrix(obj, 3, 3, name).map();
+  if (!K.allFinite()) throw seaic::InvalidParameter(name, "contains NaN or Inf");
+  if ((K - K.transpose()).cwiseAbs().maxCoeff() > 1e-12 * std::max(1.0, K.cwiseAbs().maxCoeff()))
+    throw seaic::InvalidParameter(name, "must be symmetric");
+  return K;
 }
 
-// Sets attributes from keyword arguments, so that Params(K_t=..., E_max=...) works; unknown names are
-// a TypeError, like any Python constructor.
-void apply_kwargs(py::object self, const py::kwargs& kwargs) {
-  for (auto item : kwargs) {
-    const std::string key = py::str(item.first);
-    if (!py::hasattr(self, key.c_str()) || key.rfind("_", 0) == 0)
-      throw py::type_error("unexpected keyword argument '" + key + "'");
-    self.attr(key.c_str()) = item.second;
-  }
+}  // namespace
+
+void bind_spring(py::module_& m) {
+  using S = seaic::SpatialSpring;
+  py::class_<S>(m, "SpatialSpring", R"doc(
+The geometric spatial spring on SE(3) (paper eqs. 7-11, 16-17 with the corrections of docs/controller.md).
+
+H_tv = inv(H_v0) @ H_t0 is the tip in the virtual frame; wrench() is [moment; force] on the manipulator in tip
+coordinates (the paper's order), energy() in J (0 at H_tv = I).)doc")
+      .def(py::init([](ArrayLike K_o, ArrayLike K_t, ArrayLike K_c) {
+             return S(symmetric3(K_o.obj, "K_o"), symmetric3(K_t.obj, "K_t"), symmetric3(K_c.obj, "K_c"));
+           }),
+           py::kw_only(), py::arg("K_o"), py::arg("K_t"), py::arg("K_c"),
+           "Rotational (N m/rad), translational (N/m) and coupling stiffness, 3x3 symmetric.")
+      .def("wrench", [](const S& s, ArrayLike H) { return seaic::Vector6d(s.wrench(Matrix(H.obj, 4, 4, "H_tv").map())); },
+           py::arg("H_tv"), "W^t = [m; f] (6,), N m and N, tip coordinates.")
+      .def("energy", [](const S& s, ArrayLike H) { return s.energy(Matrix(H.obj, 4, 4, "H_tv").map()); },
+           py::arg("H_tv"), "V(H_tv), J.")
+      .def_property_readonly("G_o", [](const S& s) { return read_only(s.G_o()); }, "co-stiffness tr(K_o)/2 I - K_o")
+      .def_property_readonly("G_t", [](const S& s) { return read_only(s.G_t()); }, "co-stiffness tr(K_t)/2 I - K_t")
+      .def_property_readonly("G_c", [](const S& s) { return read_only(s.G_c()); }, "co-stiffness tr(K_c)/2 I - K_c");
 }
 
-// Params(**fields): a default object, then each field set through its Python property (so that the
-// same conversions and checks apply).
-template <typename Params>
-Params from_kwargs(const py::kwargs& kwargs) {
-  py::object obj = py::cast(Params());
-  apply_kwargs(obj, kwargs);
-  return obj.cast<Params>();
-}
+namespace {
 
 py::dict telemetry_dict(const seaic::Telemetry& t) {
   py::dict d;
@@ -49,114 +52,41 @@ py::dict telemetry_dict(const seaic::Telemetry& t) {
   d["energy_scale"] = t.energy_scale;
   d["controller_power"] = t.controller_power;
   d["damping_scale"] = t.damping_scale;
+  d["damping_power"] = t.damping_power;
+  d["damping_cap_ratio"] = t.damping_cap_ratio;
   d["delivered_power"] = t.delivered_power;
+  d["delivered_energy"] = t.delivered_energy;
+  d["total_tank_deficit"] = t.total_tank_deficit;
   d["position_error"] = t.position_error;
   d["orientation_error"] = t.orientation_error;
-  d["tank_energy"] = Eigen::VectorXd(t.tank_energy);
-  d["torque_before_tanks"] = Eigen::VectorXd(t.torque_before_tanks);
-  d["gravity_torque"] = Eigen::VectorXd(t.gravity_torque);
-  d["torque"] = Eigen::VectorXd(t.torque);
-  d["spring_wrench"] = Eigen::VectorXd(t.spring_wrench);
-  d["tip_pose"] = Eigen::Matrix4d(t.tip_pose);
-  d["energy_limit_active"] = t.status.energy_limit_active;
-  d["power_limit_active"] = t.status.power_limit_active;
-  d["tank_guard_active"] = t.status.tank_guard_active;
-  d["torque_limit_active"] = t.status.torque_limit_active;
-  d["torque_rate_limit_active"] = t.status.torque_rate_limit_active;
-  d["fault"] = t.status.fault;
-  d["fault_code"] = std::string(seaic::to_string(t.status.fault_code));
-  d["tank_depleted"] = Eigen::Array<bool, Eigen::Dynamic, 1>(t.status.tank_depleted);
+  d["tank_energy"] = read_only(t.tank_energy);
+  d["tank_deficit"] = read_only(t.tank_deficit);
+  d["damping_torque"] = read_only(t.damping_torque);
+  d["torque_before_tanks"] = read_only(t.torque_before_tanks);
+  d["gravity_torque"] = read_only(t.gravity_torque);
+  d["torque"] = read_only(t.torque);
+  d["spring_wrench"] = read_only(t.spring_wrench);
+  d["tip_pose"] = read_only(t.tip_pose);
+  const seaic::StepStatus& s = t.status;
+  d["energy_limit_active"] = s.energy_limit_active;
+  d["power_limit_active"] = s.power_limit_active;
+  d["damping_capped"] = s.damping_capped;
+  d["spring_power_limited"] = s.spring_power_limited;
+  d["delivered_power_limited"] = s.delivered_power_limited;
+  d["tank_guard_active"] = s.tank_guard_active;
+  d["torque_limit_active"] = s.torque_limit_active;
+  d["torque_rate_limit_active"] = s.torque_rate_limit_active;
+  d["gravity_limited"] = s.gravity_limited;
+  d["fault"] = s.fault;
+  d["fault_code"] = s.fault_code;
+  d["tank_depleted"] = read_only(s.tank_depleted);
   return d;
 }
 
 }  // namespace
 
-void bind_controller(py::module_& m) {
-  // ---------------------------------------------------------------- SpatialSpring
-  py::class_<seaic::SpatialSpring>(m, "SpatialSpring", R"doc(
-The geometric spatial spring on SE(3) (paper eqs. 7-11, 16-17 with the corrections of docs/controller.md).
-
-SpatialSpring(K_o, K_t, K_c): rotational (N m/rad), translational (N/m) and coupling stiffness, 3x3.
-wrench(H_tv) -> (6,) [moment; force] on the manipulator in tip coordinates (the paper's order);
-energy(H_tv) -> float, J (0 at H_tv = I). H_tv = inv(H_v0) @ H_t0 is the tip in the virtual frame.)doc")
-      .def(py::init([](py::handle K_o, py::handle K_t, py::handle K_c) {
-             const Eigen::Matrix3d o = matrix3(K_o, "K_o"), t = matrix3(K_t, "K_t"), c = matrix3(K_c, "K_c");
-             for (const auto& [K, name] : {std::pair<const Eigen::Matrix3d&, const char*>{o, "K_o"}, {t, "K_t"}, {c, "K_c"}}) {
-               if (!K.allFinite()) throw seaic::InvalidParameter(name, "contains NaN or Inf");
-               if ((K - K.transpose()).cwiseAbs().maxCoeff() > 1e-12 * std::max(1.0, K.cwiseAbs().maxCoeff()))
-                 throw seaic::InvalidParameter(name, "must be symmetric");
-             }
-             return seaic::SpatialSpring(o, t, c);
-           }),
-           py::arg("K_o"), py::arg("K_t"), py::arg("K_c"))
-      .def("wrench", [](const seaic::SpatialSpring& s, py::handle H) { return seaic::Vector6d(s.wrench(matrix4(H, "H_tv"))); },
-           py::arg("H_tv"))
-      .def("energy", [](const seaic::SpatialSpring& s, py::handle H) { return s.energy(matrix4(H, "H_tv")); }, py::arg("H_tv"))
-      .def_property_readonly("G_o", [](const seaic::SpatialSpring& s) { return Eigen::Matrix3d(s.G_o()); })
-      .def_property_readonly("G_t", [](const seaic::SpatialSpring& s) { return Eigen::Matrix3d(s.G_t()); })
-      .def_property_readonly("G_c", [](const seaic::SpatialSpring& s) { return Eigen::Matrix3d(s.G_c()); });
-
-  // ---------------------------------------------------------------- ControllerParams
-  py::class_<seaic::ControllerParams> params(m, "ControllerParams", R"doc(
-Gains, limits and tank settings of seaic.Controller. Defaults: the paper's Section V values (K_t = 1000 I N/m,
-K_o = 100 I N m/rad, K_c = 0, E_max = 1 J, P_max = 2 W, tanks at 12 J), except B, which must be set
-(n x n, N m s/rad), e.g. ControllerParams(B=50*np.eye(7)) or ControllerParams.paper(7).
-Invalid values raise ValueError (seaic.InvalidParameterError, .parameter names the field) in validate()
-and when a Controller is built or given them.)doc");
-  params.def(py::init(&from_kwargs<seaic::ControllerParams>), "ControllerParams(**fields): defaults, then the given fields.")
-      .def_static("paper", &seaic::ControllerParams::paper, py::arg("dof"), "The paper's Section V parameters, B = 50 I.")
-      .def("validate", &seaic::ControllerParams::validate, py::arg("dof"))
-      .def_property("K_t", [](const seaic::ControllerParams& p) { return p.K_t; },
-                    [](seaic::ControllerParams& p, py::handle v) { p.K_t = matrix3(v, "K_t"); }, "N/m, 3x3")
-      .def_property("K_o", [](const seaic::ControllerParams& p) { return p.K_o; },
-                    [](seaic::ControllerParams& p, py::handle v) { p.K_o = matrix3(v, "K_o"); }, "N m/rad, 3x3")
-      .def_property("K_c", [](const seaic::ControllerParams& p) { return p.K_c; },
-                    [](seaic::ControllerParams& p, py::handle v) { p.K_c = matrix3(v, "K_c"); }, "N/rad, 3x3")
-      .def_property("B", [](const seaic::ControllerParams& p) { return p.B; },
-                    [](seaic::ControllerParams& p, py::handle v) { p.B = any_matrix(v, "B"); }, "N m s/rad, n x n")
-      .def_readwrite("E_max", &seaic::ControllerParams::E_max, "J")
-      .def_readwrite("P_max", &seaic::ControllerParams::P_max, "W")
-      .def_readwrite("energy_limit", &seaic::ControllerParams::energy_limit)
-      .def_readwrite("power_limit", &seaic::ControllerParams::power_limit)
-      .def_readwrite("tanks", &seaic::ControllerParams::tanks)
-      .def_readwrite("gravity_compensation", &seaic::ControllerParams::gravity_compensation)
-      .def_property(
-          "tank_initial_energy",
-          [](const seaic::ControllerParams& p) -> py::object {
-            if (p.tank_initial_energy.size() == 1) return py::float_(p.tank_initial_energy(0));
-            return py::cast(p.tank_initial_energy);
-          },
-          [](seaic::ControllerParams& p, py::handle v) {
-            auto arr = as_float_array(v, "tank_initial_energy");
-            if (arr.ndim() > 1) throw seaic::InvalidParameter("tank_initial_energy", "expected a number or a 1-D array");
-            p.tank_initial_energy = Eigen::Map<const Eigen::VectorXd>(arr.data(), arr.size());
-          },
-          "J: one value for all joints, or one per joint")
-      .def_readwrite("tank_epsilon", &seaic::ControllerParams::tank_epsilon, "J")
-      .def_readwrite("tank_max_energy", &seaic::ControllerParams::tank_max_energy, "J, or None for no bound")
-      .def_readwrite("period", &seaic::ControllerParams::period, "s, nominal control period (tank guard, rate limit)")
-      .def_property(
-          "torque_limit",
-          [](const seaic::ControllerParams& p) -> py::object {
-            if (p.torque_limit.size() == 0) return py::none();
-            return py::cast(p.torque_limit);
-          },
-          [](seaic::ControllerParams& p, py::handle v) {
-            if (v.is_none()) {
-              p.torque_limit.resize(0);
-              return;
-            }
-            auto arr = as_float_array(v, "torque_limit");
-            if (arr.ndim() != 1) throw seaic::InvalidParameter("torque_limit", "expected a 1-D array (or None)");
-            p.torque_limit = Eigen::Map<const Eigen::VectorXd>(arr.data(), arr.size());
-          },
-          "N m per joint, or None for no limit")
-      .def_readwrite("torque_rate_limit", &seaic::ControllerParams::torque_rate_limit, "N m/s, or None")
-      .def("__copy__", [](const seaic::ControllerParams& p) { return seaic::ControllerParams(p); })
-      .def("copy", [](const seaic::ControllerParams& p) { return seaic::ControllerParams(p); });
-
-  // ---------------------------------------------------------------- Telemetry
-  py::enum_<seaic::Fault>(m, "Fault")
+void bind_telemetry(py::module_& m) {
+  py::enum_<seaic::Fault>(m, "Fault", "Why a step is in its fault state (latched until reset, except no_reference).")
       .value("none", seaic::Fault::none)
       .value("nonfinite_state", seaic::Fault::nonfinite_state)
       .value("nonfinite_reference", seaic::Fault::nonfinite_reference)
@@ -164,130 +94,143 @@ and when a Controller is built or given them.)doc");
       .value("wrong_size", seaic::Fault::wrong_size)
       .value("model_failure", seaic::Fault::model_failure)
       .value("nonfinite_output", seaic::Fault::nonfinite_output)
-      .value("no_reference", seaic::Fault::no_reference);
+      .value("no_reference", seaic::Fault::no_reference)
+      .value("energy_overdraft", seaic::Fault::energy_overdraft);
 
-  py::class_<seaic::StepStatus>(m, "StepStatus", "Status flags of one step.")
-      .def_readonly("energy_limit_active", &seaic::StepStatus::energy_limit_active)
-      .def_readonly("power_limit_active", &seaic::StepStatus::power_limit_active)
-      .def_readonly("tank_guard_active", &seaic::StepStatus::tank_guard_active)
-      .def_readonly("torque_limit_active", &seaic::StepStatus::torque_limit_active)
-      .def_readonly("torque_rate_limit_active", &seaic::StepStatus::torque_rate_limit_active)
-      .def_readonly("fault", &seaic::StepStatus::fault)
-      .def_readonly("fault_code", &seaic::StepStatus::fault_code)
-      .def_property_readonly("tank_depleted",
-                             [](const seaic::StepStatus& s) { return Eigen::Array<bool, Eigen::Dynamic, 1>(s.tank_depleted); });
+  using SS = seaic::StepStatus;
+  py::class_<SS>(m, "StepStatus", "Status flags of one step (see docs/controller.md).")
+      .def_readonly("energy_limit_active", &SS::energy_limit_active)
+      .def_readonly("power_limit_active", &SS::power_limit_active)
+      .def_readonly("damping_capped", &SS::damping_capped)
+      .def_readonly("spring_power_limited", &SS::spring_power_limited)
+      .def_readonly("delivered_power_limited", &SS::delivered_power_limited)
+      .def_readonly("tank_guard_active", &SS::tank_guard_active)
+      .def_readonly("torque_limit_active", &SS::torque_limit_active)
+      .def_readonly("torque_rate_limit_active", &SS::torque_rate_limit_active)
+      .def_readonly("gravity_limited", &SS::gravity_limited)
+      .def_readonly("fault", &SS::fault)
+      .def_readonly("fault_code", &SS::fault_code)
+      .def_property_readonly("tank_depleted", [](const SS& s) { return read_only(s.tank_depleted); });
 
-  auto vec = [](Eigen::VectorXd seaic::Telemetry::*field) {
-    return [field](const seaic::Telemetry& t) { return Eigen::VectorXd(t.*field); };
-  };
-  py::class_<seaic::Telemetry>(m, "Telemetry", "A snapshot of what one Controller step computed (J, W, N m, m, rad).")
-      .def_readonly("kinetic_energy", &seaic::Telemetry::kinetic_energy)
-      .def_readonly("initial_potential_energy", &seaic::Telemetry::initial_potential_energy)
-      .def_readonly("potential_energy", &seaic::Telemetry::potential_energy)
-      .def_readonly("total_energy", &seaic::Telemetry::total_energy)
-      .def_readonly("energy_scale", &seaic::Telemetry::energy_scale)
-      .def_readonly("controller_power", &seaic::Telemetry::controller_power)
-      .def_readonly("damping_scale", &seaic::Telemetry::damping_scale)
-      .def_readonly("delivered_power", &seaic::Telemetry::delivered_power)
-      .def_readonly("position_error", &seaic::Telemetry::position_error)
-      .def_readonly("orientation_error", &seaic::Telemetry::orientation_error)
-      .def_property_readonly("spring_wrench", [](const seaic::Telemetry& t) { return seaic::Vector6d(t.spring_wrench); })
-      .def_property_readonly("tip_pose", [](const seaic::Telemetry& t) { return Eigen::Matrix4d(t.tip_pose); })
-      .def_property_readonly("tank_energy", vec(&seaic::Telemetry::tank_energy))
-      .def_property_readonly("torque_before_tanks", vec(&seaic::Telemetry::torque_before_tanks))
-      .def_property_readonly("gravity_torque", vec(&seaic::Telemetry::gravity_torque))
-      .def_property_readonly("torque", vec(&seaic::Telemetry::torque))
-      .def_readonly("status", &seaic::Telemetry::status)
+  using T = seaic::Telemetry;
+  auto vec = [](Eigen::VectorXd T::*field) { return [field](const T& t) { return read_only(t.*field); }; };
+  py::class_<T>(m, "Telemetry", "A snapshot of what one Controller step computed (J, W, N m, m, rad).")
+      .def_readonly("kinetic_energy", &T::kinetic_energy)
+      .def_readonly("initial_potential_energy", &T::initial_potential_energy)
+      .def_readonly("potential_energy", &T::potential_energy)
+      .def_readonly("total_energy", &T::total_energy)
+      .def_readonly("energy_scale", &T::energy_scale)
+      .def_readonly("controller_power", &T::controller_power)
+      .def_readonly("damping_scale", &T::damping_scale)
+      .def_readonly("damping_power", &T::damping_power)
+      .def_readonly("damping_cap_ratio", &T::damping_cap_ratio)
+      .def_readonly("delivered_power", &T::delivered_power)
+      .def_readonly("delivered_energy", &T::delivered_energy)
+      .def_readonly("total_tank_deficit", &T::total_tank_deficit)
+      .def_readonly("position_error", &T::position_error)
+      .def_readonly("orientation_error", &T::orientation_error)
+      .def_property_readonly("spring_wrench", [](const T& t) { return read_only(t.spring_wrench); })
+      .def_property_readonly("tip_pose", [](const T& t) { return read_only(t.tip_pose); })
+      .def_property_readonly("tank_energy", vec(&T::tank_energy))
+      .def_property_readonly("tank_deficit", vec(&T::tank_deficit))
+      .def_property_readonly("damping_torque", vec(&T::damping_torque))
+      .def_property_readonly("torque_before_tanks", vec(&T::torque_before_tanks))
+      .def_property_readonly("gravity_torque", vec(&T::gravity_torque))
+      .def_property_readonly("torque", vec(&T::torque))
+      .def_readonly("status", &T::status)
       .def("as_dict", &telemetry_dict, "Every field (and status flag) in a dict, for logging.");
+}
 
-  // ---------------------------------------------------------------- Controller
-  py::class_<seaic::Controller>(m, "Controller", R"doc(
-The Safety- and Energy-Aware Impedance Controller (see docs/controller.md for the control law).
+namespace {
 
-Controller(model, params); set_reference(H_v0) (4x4, base frame; returns False if H is not a finite rigid
-transform, and the next step faults); reset(q); step(q, qd) -> torque (n,), N m, gravity compensation
-included when on. step never raises for NaN/Inf input: it reports a latched fault in telemetry.status and
-returns gravity compensation only (or zeros). A wrong-size q or qd raises ValueError.)doc")
-      .def(py::init([](const py::object& model, const seaic::ControllerParams& p) {
-             return std::make_unique<seaic::Controller>(model_of(model), p);
-           }),
-           py::arg("model"), py::arg("params"))
-      .def("set_reference", [](seaic::Controller& c, py::handle H) { return c.set_reference(matrix4(H, "H")); },
-           py::arg("H"))
-      .def_property_readonly("reference", [](const seaic::Controller& c) { return Eigen::Matrix4d(c.reference()); })
-      .def("reset",
-           [](seaic::Controller& c, py::handle q) {
-             Vector qv(q, c.dof(), "q");
-             c.reset(qv.map());
-           },
-           py::arg("q"))
-      .def("step",
-           [](seaic::Controller& c, py::handle q, py::handle qd) {
-             Vector qv(q, c.dof(), "q");
-             Vector qdv(qd, c.dof(), "qd");
-             const Eigen::VectorXd& tau = c.step(qv.map(), qdv.map());
-             py::array_t<double> out(tau.size());  // one plain numpy allocation, no Eigen temporary
-             std::copy(tau.data(), tau.data() + tau.size(), out.mutable_data());
-             return out;
-           },
-           py::arg("q"), py::arg("qd"), "One control step; returns the torque (n,), N m.")
-      .def_property_readonly("telemetry", [](const seaic::Controller& c) { return seaic::Telemetry(c.telemetry()); },
+void bind_controller_setup(py::class_<seaic::Controller>& cls) {
+  using C = seaic::Controller;
+  cls.def(py::init([](py::handle model, const seaic::ControllerParams& p) { return std::make_unique<C>(model_of(model), p); }),
+          py::arg("model"), py::arg("params"), "Raises seaic.InvalidParameter if params.validate(model.dof) fails.")
+      .def_static("check_reference", [](ArrayLike H) { return C::check_reference(Matrix(H.obj, 4, 4, "H_v0").map()); },
+                  py::arg("H_v0"), "Fault.none, or why the reference would fault.")
+      .def("set_reference", [](C& c, ArrayLike H) { return c.set_reference(Matrix(H.obj, 4, 4, "H_v0").map()); },
+           py::arg("H_v0"),
+           "Sets the reference H_v^0 (4x4, base frame). Returns False for a reference whose use would fault "
+           "(not finite, not rigid, farther than 1e6 m); the next step then faults.")
+      .def_property_readonly("reference", [](const C& c) { return read_only(c.reference()); })
+      .def("reset", [](C& c, ArrayLike q) { c.reset(Vector(q.obj, c.dof(), "q").map()); }, py::arg("q"),
+           "Starts a run at q: tanks to their initial energy, fault cleared (the rate limit ramps from the last torque).")
+      .def("set_params", &C::set_params, py::arg("params"),
+           "Replaces every parameter from the next step on (raises seaic.InvalidParameter and keeps the old ones).")
+      .def("set_params", [](C& c, const Snapshot<seaic::ControllerParams>& s) { c.set_params(s.value); }, py::arg("params"))
+      .def("publish_params", &C::publish_params, py::arg("params"),
+           "From another thread: validates and hands over parameters; the next step applies them whole.")
+      .def("publish_reference", [](C& c, ArrayLike H) { c.publish_reference(Matrix(H.obj, 4, 4, "H_v0").map()); },
+           py::arg("H_v0"), "From another thread: validates (raises seaic.InvalidParameter) and hands over a reference.")
+      .def("set_energy_limit", [](C& c, Flag on) { c.set_energy_limit(as_bool(on.obj, "on")); }, py::arg("on"))
+      .def("set_power_limit", [](C& c, Flag on) { c.set_power_limit(as_bool(on.obj, "on")); }, py::arg("on"));
+}
+
+void bind_controller_step(py::class_<seaic::Controller>& cls) {
+  using C = seaic::Controller;
+  cls.def(
+         "step",
+         [](C& c, ArrayLike q, ArrayLike qd) {
+           const Vector qv(q.obj, c.dof(), "q"), qdv(qd.obj, c.dof(), "qd");
+           const Eigen::VectorXd& tau = c.step(qv.map(), qdv.map());
+           py::array_t<double> out(tau.size());  // one plain numpy allocation, no Eigen temporary
+           std::copy(tau.data(), tau.data() + tau.size(), out.mutable_data());
+           return out;
+         },
+         py::arg("q"), py::arg("qd"),
+         "One control step at the measured q (rad), qd (rad/s); returns the torque to send (n,), N m, gravity "
+         "compensation included when on. Never raises for NaN/Inf: the fault is in telemetry.status.")
+      .def_property_readonly("telemetry", [](const C& c) { return seaic::Telemetry(c.telemetry()); },
                              "A snapshot of the last step.")
-      .def("telemetry_dict", [](const seaic::Controller& c) { return telemetry_dict(c.telemetry()); },
-           "The last step's telemetry as a dict.")
-      .def_property_readonly("params", [](const seaic::Controller& c) { return seaic::ControllerParams(c.params()); },
-                             "A copy of the parameters; change them with set_params().")
-      .def("set_params", &seaic::Controller::set_params, py::arg("params"),
-           "Replace every parameter from the next step on (raises ValueError and keeps the old ones if invalid).")
-      .def("publish_params", &seaic::Controller::publish_params, py::arg("params"),
-           "From another thread: validate and hand over parameters; the next step applies them whole.")
-      .def("publish_reference", [](seaic::Controller& c, py::handle H) { c.publish_reference(matrix4(H, "H")); },
-           py::arg("H"), "From another thread: hand over a reference; the next step takes it.")
-      .def("set_energy_limit", &seaic::Controller::set_energy_limit, py::arg("on"))
-      .def("set_power_limit", &seaic::Controller::set_power_limit, py::arg("on"))
-      .def_property_readonly("dof", &seaic::Controller::dof)
-      .def_property_readonly("tank_energy", [](const seaic::Controller& c) { return Eigen::VectorXd(c.tanks().energy()); })
-      .def_property_readonly("tank_discarded", [](const seaic::Controller& c) { return Eigen::VectorXd(c.tanks().discarded()); })
-      .def_property_readonly("tank_deficit", [](const seaic::Controller& c) { return Eigen::VectorXd(c.tanks().deficit()); });
+      .def("telemetry_dict", [](const C& c) { return telemetry_dict(c.telemetry()); }, "The last step's telemetry as a dict.")
+      .def_property_readonly("params", [](const C& c) { return Snapshot<seaic::ControllerParams>{c.params()}; },
+                             "A read-only snapshot of the parameters in force; params.copy() is editable.")
+      .def_property_readonly("dof", &C::dof)
+      .def_property_readonly("tank_energy", [](const C& c) { return read_only(c.tanks().energy()); }, "J (n,)")
+      .def_property_readonly("tank_discarded", [](const C& c) { return read_only(c.tanks().discarded()); }, "J (n,)")
+      .def_property_readonly("tank_deficit", [](const C& c) { return read_only(c.tanks().deficit()); }, "J (n,)");
+}
 
-  // ---------------------------------------------------------------- 1-DOF
-  py::class_<seaic::OneDofParams>(m, "OneDofParams", "Parameters of OneDofController (kg, N/m, N s/m, J, W, s).")
-      .def(py::init(&from_kwargs<seaic::OneDofParams>), "OneDofParams(**fields): defaults, then the given fields.")
-      .def("validate", &seaic::OneDofParams::validate)
-      .def_readwrite("mass", &seaic::OneDofParams::mass)
-      .def_readwrite("stiffness", &seaic::OneDofParams::stiffness)
-      .def_readwrite("damping", &seaic::OneDofParams::damping)
-      .def_readwrite("E_max", &seaic::OneDofParams::E_max)
-      .def_readwrite("P_max", &seaic::OneDofParams::P_max)
-      .def_readwrite("energy_limit", &seaic::OneDofParams::energy_limit)
-      .def_readwrite("power_limit", &seaic::OneDofParams::power_limit)
-      .def_readwrite("tank", &seaic::OneDofParams::tank)
-      .def_readwrite("tank_initial_energy", &seaic::OneDofParams::tank_initial_energy)
-      .def_readwrite("tank_epsilon", &seaic::OneDofParams::tank_epsilon)
-      .def_readwrite("tank_max_energy", &seaic::OneDofParams::tank_max_energy)
-      .def_readwrite("period", &seaic::OneDofParams::period);
+}  // namespace
 
-  py::class_<seaic::OneDofTelemetry>(m, "OneDofTelemetry")
-#define SEAIC_FIELD(name) .def_readonly(#name, &seaic::OneDofTelemetry::name)
+void bind_controller(py::module_& m) {
+  py::class_<seaic::Controller> cls(m, "Controller", R"doc(
+The Safety- and Energy-Aware Impedance Controller (docs/controller.md has the control law).
+
+Controller(model, params); set_reference(H_v0); reset(q); step(q, qd) -> torque. step never raises for NaN/Inf
+input: it reports a latched fault in telemetry.status and returns the safe stop (gravity compensation plus
+damping). A wrong-size q or qd raises seaic.InvalidParameter, a non-numeric one TypeError.)doc");
+  bind_controller_setup(cls);
+  bind_controller_step(cls);
+}
+
+void bind_one_dof(py::module_& m) {
+  using T = seaic::OneDofTelemetry;
+  py::class_<T>(m, "OneDofTelemetry", "What one OneDofController step computed (J, W, N, m).")
+#define SEAIC_FIELD(name) .def_readonly(#name, &T::name)
       SEAIC_FIELD(kinetic_energy) SEAIC_FIELD(initial_potential_energy) SEAIC_FIELD(potential_energy)
       SEAIC_FIELD(total_energy) SEAIC_FIELD(stiffness) SEAIC_FIELD(energy_scale) SEAIC_FIELD(damping)
-      SEAIC_FIELD(damping_scale) SEAIC_FIELD(controller_power) SEAIC_FIELD(tank_energy)
-      SEAIC_FIELD(force_before_tank) SEAIC_FIELD(force) SEAIC_FIELD(energy_limit_active)
-      SEAIC_FIELD(power_limit_active) SEAIC_FIELD(tank_depleted) SEAIC_FIELD(tank_guard_active) SEAIC_FIELD(fault)
+      SEAIC_FIELD(damping_scale) SEAIC_FIELD(controller_power) SEAIC_FIELD(tank_energy) SEAIC_FIELD(tank_deficit)
+      SEAIC_FIELD(delivered_energy) SEAIC_FIELD(force_before_tank) SEAIC_FIELD(force) SEAIC_FIELD(energy_limit_active)
+      SEAIC_FIELD(power_limit_active) SEAIC_FIELD(tank_depleted) SEAIC_FIELD(tank_guard_active)
+      SEAIC_FIELD(damping_capped) SEAIC_FIELD(fault)
 #undef SEAIC_FIELD
       ;
-
-  py::class_<seaic::OneDofController>(m, "OneDofController", R"doc(
-The 1-DOF safety- and energy-aware impedance controller for a mass on a line (paper eqs. 1-5, 24-26).
-OneDofController(params); set_reference(x_d); reset(x); step(x, xd) -> force (N); telemetry.)doc")
+  using C = seaic::OneDofController;
+  py::class_<C>(m, "OneDofController", R"doc(
+The 1-DOF safety- and energy-aware impedance controller for a mass on a line (paper eqs. 1-5, 24-26), on the
+arm's safety layer and tank core. set_reference(x_d); reset(x); step(x, xd) -> force (N).)doc")
       .def(py::init<const seaic::OneDofParams&>(), py::arg("params"))
-      .def("set_reference", &seaic::OneDofController::set_reference, py::arg("x_d"))
-      .def_property_readonly("reference", &seaic::OneDofController::reference)
-      .def("reset", &seaic::OneDofController::reset, py::arg("x"))
-      .def("step", &seaic::OneDofController::step, py::arg("x"), py::arg("xd"))
-      .def_property_readonly("telemetry", [](const seaic::OneDofController& c) { return c.telemetry(); })
-      .def_property_readonly("params", [](const seaic::OneDofController& c) { return c.params(); })
-      .def("set_params", &seaic::OneDofController::set_params, py::arg("params"));
+      .def("set_reference", [](C& c, Real x) { c.set_reference(as_real(x.obj, "x_d")); }, py::arg("x_d"), "m")
+      .def_property_readonly("reference", &C::reference)
+      .def("reset", [](C& c, Real x) { c.reset(as_real(x.obj, "x")); }, py::arg("x"), "m")
+      .def("step", [](C& c, Real x, Real xd) { return c.step(as_real(x.obj, "x"), as_real(xd.obj, "xd")); },
+           py::arg("x"), py::arg("xd"), "One step at x (m), xd (m/s); returns the force, N.")
+      .def_property_readonly("telemetry", [](const C& c) { return c.telemetry(); })
+      .def_property_readonly("params", [](const C& c) { return Snapshot<seaic::OneDofParams>{c.params()}; },
+                             "A read-only snapshot; params.copy() is editable.")
+      .def("set_params", &C::set_params, py::arg("params"));
 }
 
 }  // namespace seaic_py

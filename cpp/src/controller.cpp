@@ -1,6 +1,5 @@
 #include "seaic/controller.hpp"
 
-#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -17,42 +16,40 @@ const char* to_string(Fault fault) noexcept {
     case Fault::model_failure: return "model_failure";
     case Fault::nonfinite_output: return "nonfinite_output";
     case Fault::no_reference: return "no_reference";
+    case Fault::energy_overdraft: return "energy_overdraft";
   }
   return "unknown";
 }
 
 Telemetry::Telemetry(int dof)
     : tank_energy(Eigen::VectorXd::Zero(dof)),
+      tank_deficit(Eigen::VectorXd::Zero(dof)),
+      damping_torque(Eigen::VectorXd::Zero(dof)),
       torque_before_tanks(Eigen::VectorXd::Zero(dof)),
       gravity_torque(Eigen::VectorXd::Zero(dof)),
       torque(Eigen::VectorXd::Zero(dof)) {
-  status.tank_depleted = Eigen::Array<bool, Eigen::Dynamic, 1>::Constant(dof, false);
+  status.tank_depleted = VectorXb::Constant(dof, false);
+}
+
+bool Telemetry::fits(int n) const noexcept {
+  return torque.size() == n && gravity_torque.size() == n && torque_before_tanks.size() == n &&
+         damping_torque.size() == n && tank_energy.size() == n && tank_deficit.size() == n &&
+         status.tank_depleted.size() == n;
 }
 
 namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+std::shared_ptr<const RobotModel> checked(std::shared_ptr<const RobotModel> model) {
+  if (!model) throw InvalidParameter("model", "is null");
+  return model;
+}
 const ControllerParams& validated(const ControllerParams& p, int dof) {
   p.validate(dof);
   return p;
 }
-double max_energy_of(const ControllerParams& p) {
-  return p.tank_max_energy ? *p.tank_max_energy : std::numeric_limits<double>::infinity();
-}
-// True if a caller's record has room for n joints.
-bool fits(const Telemetry& out, int n) noexcept {
-  return out.torque.size() == n && out.gravity_torque.size() == n && out.torque_before_tanks.size() == n &&
-         out.tank_energy.size() == n && out.status.tank_depleted.size() == n;
-}
-// Clamps the output to ±limit (empty: no limit); sets status.torque_limit_active.
-void clamp_to_torque_limit(const Eigen::VectorXd& limit, Telemetry& out) noexcept {
-  out.status.torque_limit_active = false;
-  if (limit.size() != out.torque.size()) return;
-  for (Eigen::Index i = 0; i < limit.size(); ++i) {
-    if (std::abs(out.torque(i)) > limit(i)) {
-      out.torque(i) = std::clamp(out.torque(i), -limit(i), limit(i));
-      out.status.torque_limit_active = true;
-    }
-  }
-}
+double max_energy_of(const ControllerParams& p) { return p.tank_max_energy ? *p.tank_max_energy : kInf; }
 // Rotation angle of R ∈ SO(3), robust near 0 and π.
 double rotation_angle(const Eigen::Matrix3d& R) noexcept {
   const double s = 0.5 * Eigen::Vector3d(R(2, 1) - R(1, 2), R(0, 2) - R(2, 0), R(1, 0) - R(0, 1)).norm();
@@ -65,75 +62,113 @@ Controller::Controller(const RobotModel& model, const ControllerParams& params)
     : Controller(std::make_shared<const RobotModel>(model), params) {}
 
 Controller::Controller(std::shared_ptr<const RobotModel> model, const ControllerParams& params)
-    : model_(std::move(model)),
+    : model_(checked(std::move(model))),
       n_(model_->dof()),
-      params_box_(validated(params, n_)),
-      reference_box_(Eigen::Matrix4d::Identity()),
+      params_box_(Stamped<ControllerParams>{validated(params, n_), 0}),
+      reference_box_(Stamped<Eigen::Matrix4d>{Eigen::Matrix4d::Identity(), 0}),
       spring_(params.K_o, params.K_t, params.K_c),
       data_(*model_),
+      damping_(n_),
       tanks_(n_),
       telemetry_(n_),
+      initial_tank_energy_(Eigen::VectorXd::Zero(n_)),
       q_previous_(Eigen::VectorXd::Zero(n_)),
-      tank_torque_previous_(Eigen::VectorXd::Zero(n_)),
+      output_previous_(Eigen::VectorXd::Zero(n_)),
       dq_(Eigen::VectorXd::Zero(n_)),
-      damping_torque_(Eigen::VectorXd::Zero(n_)),
-      gate_out_(Eigen::VectorXd::Zero(n_)),
-      momentum_(Eigen::VectorXd::Zero(n_)) {
-  initial_tank_energy_ = Eigen::VectorXd::Zero(n_);
-  sent_previous_ = Eigen::VectorXd::Zero(n_);
+      momentum_(Eigen::VectorXd::Zero(n_)),
+      inertia_(Eigen::VectorXd::Zero(n_)),
+      lower_(Eigen::VectorXd::Zero(n_)),
+      upper_(Eigen::VectorXd::Zero(n_)) {
   apply_params();
   tanks_.reset(initial_tank_energy_);
   telemetry_.tank_energy = tanks_.energy();
 }
 
+// ---------------------------------------------------------------- changes
 void Controller::apply_params() noexcept {
-  const ControllerParams& p = params_box_.front();
+  const ControllerParams& p = params();
   spring_ = SpatialSpring(p.K_o, p.K_t, p.K_c);
   p.initial_tank_energies(initial_tank_energy_);
   tanks_.cap(max_energy_of(p));  // a lowered upper bound applies at once
 }
 
-void Controller::publish_params(const ControllerParams& params) {
-  params.validate(n_);
-  params_box_.publish(params);
-}
-
-void Controller::publish_reference(const Eigen::Matrix4d& H_v0) { reference_box_.publish(H_v0); }
-
-void Controller::set_params(const ControllerParams& params) {
-  params.validate(n_);
-  params_box_.front() = params;
-  apply_params();
-}
-
-bool Controller::set_reference(const Eigen::Matrix4d& H) noexcept {
-  reference_ = H;
-  has_reference_ = true;
-  if (!H.allFinite()) {
-    reference_fault_ = Fault::nonfinite_reference;
-    return false;
-  }
+Fault Controller::check_reference(const Eigen::Matrix4d& H) noexcept {
+  if (!H.allFinite()) return Fault::nonfinite_reference;
   const Eigen::Matrix3d R = H.topLeftCorner<3, 3>();
   const bool rigid = (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() < 1e-6 &&
                      std::abs(R.determinant() - 1.0) < 1e-6 && H(3, 0) == 0.0 && H(3, 1) == 0.0 && H(3, 2) == 0.0 &&
                      H(3, 3) == 1.0;
-  if (!rigid) {
-    reference_fault_ = Fault::invalid_reference;
-    return false;
-  }
-  reference_fault_ = Fault::none;
+  if (!rigid || !(H.topRightCorner<3, 1>().norm() <= max_reference_distance)) return Fault::invalid_reference;
+  return Fault::none;
+}
+
+void Controller::apply_reference() noexcept {
+  const Eigen::Matrix4d& H = reference();
+  has_reference_ = true;
+  reference_fault_ = check_reference(H);
+  if (reference_fault_ != Fault::none) return;
+  const Eigen::Matrix3d R = H.topLeftCorner<3, 3>();
   reference_inverse_.setIdentity();
   reference_inverse_.topLeftCorner<3, 3>() = R.transpose();
   reference_inverse_.topRightCorner<3, 1>() = -R.transpose() * H.topRightCorner<3, 1>();
-  return true;
+}
+
+void Controller::publish_params(const ControllerParams& params) {
+  params.validate(n_);
+  std::lock_guard<std::mutex> lock(publishing_);
+  params_box_.publish(Stamped<ControllerParams>{params, next_order()});
+}
+
+void Controller::publish_reference(const Eigen::Matrix4d& H_v0) {
+  const Fault f = check_reference(H_v0);
+  if (f == Fault::nonfinite_reference) throw InvalidParameter("H_v0", "contains NaN or Inf");
+  if (f == Fault::invalid_reference)
+    throw InvalidParameter("H_v0", "is not a rigid transform (orthonormal rotation with det 1, last row [0 0 0 1]) "
+                                   "within 1e6 m of the base");
+  std::lock_guard<std::mutex> lock(publishing_);
+  reference_box_.publish(Stamped<Eigen::Matrix4d>{H_v0, next_order()});
+}
+
+void Controller::set_params(const ControllerParams& params) {
+  publish_params(params);
+  take_published_changes();  // ours, or a newer one published since: the last call wins
+}
+
+void Controller::set_energy_limit(bool on) noexcept {
+  energy_limit_override_ = Override{on, next_order()};
+  params_box_.front().value.energy_limit = on;
+}
+
+void Controller::set_power_limit(bool on) noexcept {
+  power_limit_override_ = Override{on, next_order()};
+  params_box_.front().value.power_limit = on;
+}
+
+bool Controller::set_reference(const Eigen::Matrix4d& H) noexcept {
+  reference_box_.front() = Stamped<Eigen::Matrix4d>{H, next_order()};
+  apply_reference();
+  return reference_fault_ == Fault::none;
+}
+
+void Controller::take_published_changes() noexcept {
+  if (params_box_.take()) {
+    Stamped<ControllerParams>& taken = params_box_.front();
+    if (energy_limit_override_.order > taken.order) taken.value.energy_limit = energy_limit_override_.value;
+    if (power_limit_override_.order > taken.order) taken.value.power_limit = power_limit_override_.value;
+    apply_params();
+  }
+  const Stamped<Eigen::Matrix4d> before = reference_box_.front();
+  if (reference_box_.take()) {
+    if (reference_box_.front().order < before.order) reference_box_.front() = before;  // set_reference() was later
+    apply_reference();
+  }
 }
 
 void Controller::reset(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept {
   tanks_.reset(initial_tank_energy_);
-  tank_torque_previous_.setZero();
+  delivered_energy_ = 0.0;
   latched_ = Fault::none;
-  has_previous_ = false;
-  has_sent_ = false;
+  has_previous_ = bill_previous_ = false;
   if (q.size() != n_) {
     latched_ = Fault::wrong_size;
     return;
@@ -143,168 +178,258 @@ void Controller::reset(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept {
     return;
   }
   q_previous_ = q;
-  has_previous_ = true;
+  has_previous_ = true;  // the drive holds output_previous_ until the next step: it is delivered energy
 }
 
+// ---------------------------------------------------------------- the step
 const Eigen::VectorXd& Controller::step(const Eigen::Ref<const Eigen::VectorXd>& q,
                                         const Eigen::Ref<const Eigen::VectorXd>& qd) noexcept {
   step(q, qd, telemetry_);
   return telemetry_.torque;
 }
 
-void Controller::fault_step(const Eigen::Ref<const Eigen::VectorXd>& q, Fault why, Telemetry& out) noexcept {
-  const ControllerParams& p = params_box_.front();
-  if (why != Fault::no_reference) latched_ = why;
-  out.status.fault = true;
-  out.status.fault_code = why;
-  out.status.energy_limit_active = out.status.power_limit_active = out.status.tank_guard_active = false;
-  if (!fits(out, n_)) return;  // a caller's record of the wrong size: nothing can be written safely
-  out.torque_before_tanks.setZero();
-  out.gravity_torque.setZero();
-  out.torque.setZero();
-  if (p.gravity_compensation && q.size() == n_ && q.allFinite() && data_.compute_gravity_torques(q) &&
-      data_.gravity_torques.allFinite()) {
-    out.gravity_torque = data_.gravity_torques;
-    out.torque = data_.gravity_torques;
-  }
-  out.status.torque_rate_limit_active = false;
-  clamp_to_torque_limit(p.torque_limit, out);
-  has_sent_ = false;  // the fault path is not rate-limited, and neither is the step after it
-  out.tank_energy = tanks_.energy();
-  out.status.tank_depleted = (tanks_.energy().array() <= p.tank_epsilon);
-  out.kinetic_energy = out.initial_potential_energy = out.potential_energy = out.total_energy = 0.0;
-  out.controller_power = out.delivered_power = 0.0;
-  out.energy_scale = 0.0;
-  out.damping_scale = 1.0;
-  out.spring_wrench.setZero();
-  // Nothing was sent from the tanks this step: the next charge must not bill this period.
-  tank_torque_previous_.setZero();
-  has_previous_ = false;
+Fault Controller::check_inputs(const Eigen::Ref<const Eigen::VectorXd>& q,
+                               const Eigen::Ref<const Eigen::VectorXd>& qd) const noexcept {
+  if (latched_ != Fault::none) return latched_;
+  if (q.size() != n_ || qd.size() != n_) return Fault::wrong_size;
+  if (!q.allFinite() || !qd.allFinite()) return Fault::nonfinite_state;
+  if (!has_reference_) return Fault::no_reference;
+  return reference_fault_;
 }
 
-bool Controller::limit_output(Telemetry& out) noexcept {
-  const ControllerParams& p = params_box_.front();
-  out.status.torque_rate_limit_active = false;
-  if (p.torque_rate_limit && has_sent_) {
-    const double step_max = *p.torque_rate_limit * p.period;
-    for (int i = 0; i < n_; ++i) {
-      const double lo = sent_previous_(i) - step_max, hi = sent_previous_(i) + step_max;
-      if (out.torque(i) < lo || out.torque(i) > hi) {
-        out.torque(i) = std::clamp(out.torque(i), lo, hi);
-        out.status.torque_rate_limit_active = true;
-      }
-    }
-  }
-  clamp_to_torque_limit(p.torque_limit, out);
-  return out.status.torque_rate_limit_active || out.status.torque_limit_active;
+bool Controller::charge_tanks(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept {
+  if (!has_previous_) return true;
+  const ControllerParams& p = params();
+  dq_ = q - q_previous_;
+  delivered_energy_ += output_previous_.dot(dq_);
+  if (bill_previous_) tanks_.absorb(output_previous_, dq_, max_energy_of(p));
+  return !(tanks_.total_deficit() > p.overdraft_tolerance);
 }
 
-void Controller::step(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& qd,
+double Controller::kinetic_energy(const Eigen::Ref<const Eigen::VectorXd>& qd) noexcept {
+  momentum_.noalias() = data_.mass_matrix * qd;  // into the workspace: a product temporary would allocate
+  double T = 0.5 * qd.dot(momentum_);
+  if (!params().kinetic_energy_includes_armature) T -= 0.5 * qd.cwiseAbs2().dot(model_->armature());
+  return T;
+}
+
+bool Controller::step(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& qd,
                       Telemetry& out) noexcept {
-  // ---- changes published by other threads, taken whole
-  if (params_box_.take()) apply_params();
-  if (reference_box_.take()) set_reference(reference_box_.front());
-
-  const ControllerParams& p = params_box_.front();
-
-  // ---- input checks (latched faults first: they hold until reset)
-  if (!fits(out, n_)) return fault_step(q, Fault::wrong_size, out);
-  if (latched_ != Fault::none) return fault_step(q, latched_, out);
-  if (q.size() != n_ || qd.size() != n_) return fault_step(q, Fault::wrong_size, out);
-  if (!q.allFinite() || !qd.allFinite()) return fault_step(q, Fault::nonfinite_state, out);
-  if (!has_reference_) return fault_step(q, Fault::no_reference, out);
-  if (reference_fault_ != Fault::none) return fault_step(q, reference_fault_, out);
+  if (!out.fits(n_)) {  // nothing can be written safely: refuse the record, leave the controller as it is
+    out.status.fault = true;
+    out.status.fault_code = Fault::wrong_size;
+    return false;
+  }
+  take_published_changes();
+  const ControllerParams& p = params();
+  const Fault input = check_inputs(q, qd);
+  if (input != Fault::none) {
+    if (has_previous_ && q.size() == n_ && q.allFinite()) delivered_energy_ += output_previous_.dot(q - q_previous_);
+    return fault_step(q, qd, input, out), true;
+  }
 
   // ---- 1. tanks: charge with the exact port energy of the last period
-  if (has_previous_ && p.tanks) {
-    dq_ = q - q_previous_;
-    tanks_.absorb(tank_torque_previous_, dq_, max_energy_of(p));
-  }
+  if (!charge_tanks(q)) return fault_step(q, qd, Fault::energy_overdraft, out), true;
 
-  // ---- 2. kinematics, dynamics, spring
-  // One pass over the chain: tip pose, Jacobian, M(q) and G(q) together.
-  if (!data_.compute_all(q)) return fault_step(q, Fault::model_failure, out);
-  if (p.gravity_compensation) {
+  // ---- 2. kinematics, dynamics, spring, kinetic energy
+  data_.compute_all(q);  // sizes checked: cannot fail
+  if (p.gravity_compensation)
     out.gravity_torque = data_.gravity_torques;
-  } else {
+  else
     out.gravity_torque.setZero();
-  }
   const Eigen::Matrix4d& H_t0 = data_.tip_pose;
   const Eigen::Matrix4d H_tv = reference_inverse_ * H_t0;
   Vector6d W_initial;
   double V_initial = 0.0;
   spring_.evaluate(H_tv, W_initial, V_initial);
-  momentum_.noalias() = data_.mass_matrix * qd;  // into the workspace: a product temporary would allocate
-  const double T_k = 0.5 * qd.dot(momentum_);
+  const double T_k = kinetic_energy(qd);
 
   // ---- 3. energy limit (19, corrected)
-  double lambda = 1.0;
-  if (p.energy_limit && T_k + V_initial > p.E_max) {
-    // V_pi ≤ 0 here only for a large K_c far from the set point: nothing to scale, the spring is released.
-    lambda = V_initial > 0.0 ? std::clamp((p.E_max - T_k) / V_initial, 0.0, 1.0) : 0.0;
-  }
+  const double lambda = energy_scale(T_k, V_initial, p.E_max, p.energy_limit);
 
-  // ---- 4. spring torque through the Jacobian: rotate [m; f] from tip into base coordinates
+  // ---- 4. spring torque τ_s through the Jacobian: [m; f] from tip into base coordinates
   const Eigen::Matrix3d R_t0 = H_t0.topLeftCorner<3, 3>();
   Vector6d W_base;  // [f; m] in base coordinates, KDL's row order
   W_base.head<3>() = lambda * (R_t0 * W_initial.tail<3>());
   W_base.tail<3>() = lambda * (R_t0 * W_initial.head<3>());
   out.torque_before_tanks.noalias() = data_.jacobian.transpose() * W_base;
-
-  // ---- 5-6. power limit (21-23)
-  damping_torque_.noalias() = p.B * qd;
   const double spring_power = out.torque_before_tanks.dot(qd);
-  const double damping_power = qd.dot(damping_torque_);  // > 0 for q̇ ≠ 0 (B̄_i positive definite)
-  double beta = 1.0;
-  if (p.power_limit && spring_power - damping_power > p.P_max && damping_power > 0.0) {
-    beta = (spring_power - p.P_max) / damping_power;
-  }
-  out.torque_before_tanks.noalias() -= beta * damping_torque_;
 
-  // ---- 7. tanks gate the torque; gravity compensation is added outside them
+  // ---- 5. damping the sampled loop can absorb, scaled by β for the power limit (21-23)
+  if (!damping_.prepare(data_.mass_matrix, p.B, qd, p.period, p.damping_bound))
+    return fault_step(q, qd, Fault::model_failure, out), true;
+  const PowerScaling scaling = limit_power(spring_power, damping_, p.P_max, p.power_limit);
+  damping_.torque(scaling.damping_scale, out.damping_torque);
+  out.damping_torque = -out.damping_torque;
+
+  // ---- 6. τ_c = α τ_s − B_a(β) q̇
+  out.torque_before_tanks *= scaling.spring_scale;
+  out.torque_before_tanks += out.damping_torque;
+
+  // ---- 7. tanks gate the torque (out.torque holds τ_o until gravity compensation is added)
   bool guarded = false;
   if (p.tanks) {
-    guarded = tanks_.gate(out.torque_before_tanks, qd, p.tank_epsilon, p.period, DepletedLaw::fade,
-                          gate_out_, out.status.tank_depleted);
+    damping_.effective_inertia(inertia_);
+    guarded = tanks_.gate(out.torque_before_tanks, qd, inertia_, p.tank_epsilon, p.period, DepletedLaw::fade,
+                          out.torque, out.status.tank_depleted);
   } else {
-    gate_out_ = out.torque_before_tanks;
+    out.torque = out.torque_before_tanks;
     out.status.tank_depleted = (tanks_.energy().array() <= p.tank_epsilon);
   }
-  out.torque = gate_out_ + out.gravity_torque;
 
+  // ---- 8. output limits and the delivered-power guard; τ = τ_o + Ĝ(q)
+  limit_output(p, qd, T_k, out);
+  const double delivered_power = out.torque.dot(qd);
+  out.torque += out.gravity_torque;
   if (!out.torque.allFinite() || !std::isfinite(T_k) || !std::isfinite(V_initial))
-    return fault_step(q, Fault::nonfinite_output, out);
-  const bool limited = limit_output(out);
-  if (limited) gate_out_ = out.torque - out.gravity_torque;  // what the tanks actually pay for
+    return fault_step(q, qd, Fault::nonfinite_output, out), true;
 
-  // ---- telemetry and the state for the next charge
+  // ---- telemetry, and the state for the next charge
+  const double damping_power = damping_.power(scaling.damping_scale);
+  const double requested = scaling.damping_scale * damping_.requested_power();
+  const double spring_scale = lambda * scaling.spring_scale;
   out.kinetic_energy = T_k;
   out.initial_potential_energy = V_initial;
-  out.potential_energy = lambda * V_initial;
-  out.total_energy = T_k + lambda * V_initial;
-  out.energy_scale = lambda;
-  out.damping_scale = beta;
-  out.controller_power = spring_power - beta * damping_power;
-  out.delivered_power = gate_out_.dot(qd);
+  out.potential_energy = spring_scale * V_initial;
+  out.total_energy = T_k + spring_scale * V_initial;
+  out.energy_scale = spring_scale;
+  out.damping_scale = scaling.damping_scale;
+  out.damping_power = damping_power;
+  out.damping_cap_ratio = requested > 0.0 ? damping_power / requested : 1.0;
+  out.controller_power = scaling.spring_scale * spring_power - damping_power;
+  out.delivered_power = delivered_power;
   out.position_error = H_tv.topRightCorner<3, 1>().norm();
   out.orientation_error = rotation_angle(H_tv.topLeftCorner<3, 3>());
-  out.spring_wrench = lambda * W_initial;
+  out.spring_wrench = spring_scale * W_initial;
   out.tip_pose = H_t0;
-  out.tank_energy = tanks_.energy();
-  out.status.energy_limit_active = lambda < 1.0;
-  out.status.power_limit_active = beta > 1.0;
+  out.status.energy_limit_active = spring_scale < 1.0;
+  out.status.power_limit_active = scaling.damping_scale > 1.0;
+  out.status.damping_capped = damping_.capped(scaling.damping_scale);
+  out.status.spring_power_limited = scaling.spring_scale < 1.0;
   out.status.tank_guard_active = guarded;
   out.status.fault = false;
   out.status.fault_code = Fault::none;
+  record(q, out);
+  return true;
+}
 
-  sent_previous_ = out.torque;
-  has_sent_ = true;
+void Controller::limit_output(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd, double T_k,
+                              Telemetry& out) noexcept {
+  StepStatus& s = out.status;
+  s.torque_rate_limit_active = s.torque_limit_active = s.gravity_limited = s.delivered_power_limited = false;
+  const bool rate = p.torque_rate_limit.has_value(), torque = p.torque_limit.size() == n_;
+  const double step_max = rate ? *p.torque_rate_limit * p.period : kInf;
+  for (int i = 0; i < n_; ++i) {
+    // The box of τ_o: the rate limit around the last τ_o sent, and the torque limit less gravity compensation.
+    double lo = rate ? output_previous_(i) - step_max : -kInf, hi = rate ? output_previous_(i) + step_max : kInf;
+    bool lo_rate = rate, hi_rate = rate;
+    if (torque) {
+      const double g = out.gravity_torque(i), lim = p.torque_limit(i);
+      s.gravity_limited |= std::abs(g) > lim;
+      const double lo_t = -lim - g, hi_t = lim - g;
+      if (lo_t > lo) lo = lo_t, lo_rate = false;
+      if (hi_t < hi) hi = hi_t, hi_rate = false;
+      if (lo > hi) {  // the rate box lies outside the torque limit's: the torque limit has priority
+        lo = hi = (output_previous_(i) + step_max < lo_t) ? lo_t : hi_t;
+        lo_rate = hi_rate = false;
+      }
+    }
+    double& tau = out.torque(i);
+    if (tau < lo) {
+      tau = lo;
+      (lo_rate ? s.torque_rate_limit_active : s.torque_limit_active) = true;
+    } else if (tau > hi) {
+      tau = hi;
+      (hi_rate ? s.torque_rate_limit_active : s.torque_limit_active) = true;
+    }
+    lower_(i) = lo;
+    upper_(i) = hi;
+  }
+  double cap = kInf;
+  if (p.power_limit) cap = p.P_max;
+  if (p.energy_limit && T_k >= p.E_max) cap = std::min(cap, 0.0);  // λ = 0: no power into the arm
+  if (cap < kInf) s.delivered_power_limited = limit_delivered_power(out.torque, qd, lower_, upper_, cap).acted;
+}
+
+void Controller::record(const Eigen::Ref<const Eigen::VectorXd>& q, Telemetry& out) noexcept {
+  const ControllerParams& p = params();
+  out.tank_energy = tanks_.energy();
+  out.tank_deficit = tanks_.deficit();
+  out.total_tank_deficit = tanks_.total_deficit();
+  out.delivered_energy = delivered_energy_;
+  output_previous_ = out.torque - out.gravity_torque;
   q_previous_ = q;
-  if (p.tanks)
-    tank_torque_previous_ = gate_out_;
-  else
-    tank_torque_previous_.setZero();
   has_previous_ = true;
+  bill_previous_ = p.tanks && !out.status.fault;
+}
+
+void Controller::fault_step(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& qd,
+                            Fault why, Telemetry& out) noexcept {
+  const ControllerParams& p = params();
+  if (why != Fault::no_reference) latched_ = why;
+  StepStatus& s = out.status;
+  s.energy_limit_active = s.power_limit_active = s.damping_capped = s.spring_power_limited = false;
+  s.delivered_power_limited = s.tank_guard_active = s.torque_limit_active = s.torque_rate_limit_active = false;
+  s.gravity_limited = false;
+  s.fault = true;
+  s.fault_code = why;
+  const bool q_ok = q.size() == n_ && q.allFinite(), qd_ok = qd.size() == n_ && qd.allFinite();
+  out.kinetic_energy = out.initial_potential_energy = kNaN;
+  out.position_error = out.orientation_error = kNaN;
+  out.tip_pose.setConstant(kNaN);
+  out.damping_power = 0.0;
+  out.damping_cap_ratio = 1.0;
+  out.spring_wrench.setZero();
+  out.gravity_torque.setZero();
+  out.damping_torque.setZero();
+  if (q_ok && data_.compute_all(q) && data_.tip_pose.allFinite()) {
+    out.tip_pose = data_.tip_pose;
+    if (has_reference_ && reference_fault_ == Fault::none) {
+      const Eigen::Matrix4d H_tv = reference_inverse_ * data_.tip_pose;
+      out.position_error = H_tv.topRightCorner<3, 1>().norm();
+      out.orientation_error = rotation_angle(H_tv.topLeftCorner<3, 3>());
+      out.initial_potential_energy = spring_.energy(H_tv);
+    }
+    if (p.gravity_compensation && data_.gravity_torques.allFinite()) out.gravity_torque = data_.gravity_torques;
+    // The safe stop's damping: B̄ bounded for the sampled loop at β = 1, which removes energy by construction.
+    if (qd_ok && damping_.prepare(data_.mass_matrix, p.B, qd, p.period, p.damping_bound)) {
+      out.kinetic_energy = kinetic_energy(qd);
+      damping_.torque(1.0, out.damping_torque);
+      out.damping_torque = -out.damping_torque;
+      out.damping_power = damping_.power(1.0);
+      const double requested = damping_.requested_power();
+      out.damping_cap_ratio = requested > 0.0 ? out.damping_power / requested : 1.0;
+      s.damping_capped = damping_.capped(1.0);
+      if (!out.damping_torque.allFinite()) out.damping_torque.setZero();
+    }
+  }
+  out.torque_before_tanks = out.damping_torque;
+  out.torque = out.damping_torque;
+  if (why == Fault::no_reference) {
+    limit_output(p, qd, 0.0, out);  // not latched (q̇ was checked before): the rate limit still holds
+  } else if (p.torque_limit.size() == n_) {
+    for (int i = 0; i < n_; ++i) {  // latched: the torque limit only (the controller's part drops at once)
+      const double g = out.gravity_torque(i), lim = p.torque_limit(i);
+      s.gravity_limited |= std::abs(g) > lim;
+      const double limited = std::clamp(out.torque(i), -lim - g, lim - g);
+      s.torque_limit_active |= limited != out.torque(i);
+      out.torque(i) = limited;
+    }
+  }
+  out.delivered_power = qd_ok ? out.torque.dot(qd) : kNaN;
+  out.torque += out.gravity_torque;
+  out.potential_energy = 0.0;
+  out.total_energy = out.kinetic_energy;
+  out.energy_scale = 0.0;
+  out.damping_scale = 1.0;
+  out.controller_power = qd_ok ? out.torque_before_tanks.dot(qd) : kNaN;
+  s.tank_depleted = (tanks_.energy().array() <= p.tank_epsilon);
+  // Nothing passed through the tanks: the next charge must not bill this period (the tanks are frozen).
+  if (q_ok)
+    record(q, out);
+  else
+    record(q_previous_, out);
+  has_previous_ = q_ok;
 }
 
 }  // namespace seaic

@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <cmath>
 #include <sstream>
+#include <string>
 
 #include "seaic/errors.hpp"
 #include "seaic/spatial_spring.hpp"
@@ -46,12 +47,14 @@ void require_positive(double x, const char* name, const char* unit) {
 }  // namespace
 
 ControllerParams ControllerParams::paper(int dof) {
+  if (dof < 1) throw InvalidParameter("dof", "a controller needs at least one joint (got " + std::to_string(dof) + ")");
   ControllerParams p;
   p.B = 50.0 * Eigen::MatrixXd::Identity(dof, dof);
   return p;
 }
 
 void ControllerParams::validate(int dof) const {
+  if (dof < 1) throw InvalidParameter("dof", "a controller needs at least one joint (got " + std::to_string(dof) + ")");
   require_spd(K_t, "K_t");
   require_spd(K_o, "K_o");
   {
@@ -110,6 +113,16 @@ void ControllerParams::validate(int dof) const {
       throw InvalidParameter("torque_limit", "every entry must be finite and > 0 N m");
   }
   if (torque_rate_limit) require_positive(*torque_rate_limit, "torque_rate_limit", "N m/s");
+  if (!(damping_bound > 0.0 && damping_bound <= 2.0)) {
+    std::ostringstream os;
+    os << "must be in (0, 2] (got " << damping_bound << "): above 2 the held damping pumps energy into the arm";
+    throw InvalidParameter("damping_bound", os.str());
+  }
+  if (!(std::isfinite(overdraft_tolerance) && overdraft_tolerance >= 0.0)) {
+    std::ostringstream os;
+    os << "must be finite and >= 0 J (got " << overdraft_tolerance << ")";
+    throw InvalidParameter("overdraft_tolerance", os.str());
+  }
   if (tank_max_energy) {
     if (!std::isfinite(*tank_max_energy)) throw InvalidParameter("tank_max_energy", "must be finite (or None for no bound)");
     const double highest = tank_initial_energy.maxCoeff();

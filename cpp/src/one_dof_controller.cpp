@@ -1,6 +1,5 @@
 #include "seaic/one_dof_controller.hpp"
 
-#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -16,7 +15,6 @@ void require_positive(double x, const char* name) {
     throw InvalidParameter(name, os.str());
   }
 }
-using Vector1d = Eigen::Matrix<double, 1, 1>;
 }  // namespace
 
 void OneDofParams::validate() const {
@@ -31,74 +29,103 @@ void OneDofParams::validate() const {
   if (!(tank_epsilon < tank_initial_energy)) throw InvalidParameter("tank_epsilon", "must be below tank_initial_energy");
   if (tank_max_energy && !(std::isfinite(*tank_max_energy) && *tank_max_energy >= tank_initial_energy))
     throw InvalidParameter("tank_max_energy", "must be finite and >= tank_initial_energy (or None)");
+  if (!(damping_bound > 0.0 && damping_bound <= 2.0)) throw InvalidParameter("damping_bound", "must be in (0, 2]");
+  if (!(std::isfinite(overdraft_tolerance) && overdraft_tolerance >= 0.0))
+    throw InvalidParameter("overdraft_tolerance", "must be finite and >= 0 J");
 }
 
-OneDofController::OneDofController(const OneDofParams& params) : params_(params), tank_(1) {
+OneDofController::OneDofController(const OneDofParams& params)
+    : params_(params),
+      damping_(1),
+      mass_(Eigen::MatrixXd::Zero(1, 1)),
+      damping_gain_(Eigen::MatrixXd::Zero(1, 1)),
+      velocity_(Eigen::VectorXd::Zero(1)),
+      force_(Eigen::VectorXd::Zero(1)) {
   params_.validate();
   reset(0.0);
   has_previous_ = false;
 }
 
+double OneDofController::max_energy() const noexcept {
+  return params_.tank_max_energy ? *params_.tank_max_energy : std::numeric_limits<double>::infinity();
+}
+
 void OneDofController::set_params(const OneDofParams& params) {
   params.validate();
   params_ = params;
-  tank_.cap(params_.tank_max_energy ? *params_.tank_max_energy : std::numeric_limits<double>::infinity());
+  const TankCharge c = charge_tank(tank_, 0.0, 0.0, max_energy());  // a lowered bound applies at once
+  tank_ = c.energy;
 }
 
 void OneDofController::reset(double x) noexcept {
-  const Vector1d initial(params_.tank_initial_energy);
-  tank_.reset(initial);
-  force_previous_ = 0.0;
+  tank_ = params_.tank_initial_energy;
+  deficit_ = delivered_ = 0.0;
   latched_ = !std::isfinite(x);
   x_previous_ = x;
   has_previous_ = !latched_;
-  telemetry_.tank_energy = tank_.energy()(0);
+  bill_previous_ = false;
+  telemetry_.tank_energy = tank_;
+}
+
+double OneDofController::fault_step() noexcept {
+  latched_ = true;
+  OneDofTelemetry& t = telemetry_;
+  t = OneDofTelemetry{};
+  t.fault = true;
+  t.tank_energy = tank_;
+  t.tank_deficit = deficit_;
+  t.delivered_energy = delivered_;
+  t.tank_depleted = !(tank_ > params_.tank_epsilon);
+  force_previous_ = 0.0;
+  has_previous_ = bill_previous_ = false;
+  return 0.0;
 }
 
 double OneDofController::step(double x, double xd) noexcept {
-  OneDofTelemetry& t = telemetry_;
-  if (latched_ || !std::isfinite(x) || !std::isfinite(xd) || !std::isfinite(reference_)) {
-    latched_ = true;
-    t = OneDofTelemetry{};
-    t.fault = true;
-    t.tank_energy = tank_.energy()(0);
-    t.tank_depleted = !(t.tank_energy > params_.tank_epsilon);
-    force_previous_ = 0.0;
-    has_previous_ = false;
-    return 0.0;
-  }
-  const double max_energy = params_.tank_max_energy ? *params_.tank_max_energy : std::numeric_limits<double>::infinity();
-  if (has_previous_ && params_.tank) {
-    const Vector1d held(force_previous_), dx(x - x_previous_);  // real vectors: no temporaries behind the Refs
-    tank_.absorb(held, dx, max_energy);
+  const OneDofParams& p = params_;
+  if (latched_ || !std::isfinite(x) || !std::isfinite(xd) || !std::isfinite(reference_)) return fault_step();
+
+  // 1. tank: the exact port energy of the last period
+  if (has_previous_) {
+    delivered_ += force_previous_ * (x - x_previous_);
+    if (bill_previous_) {
+      const TankCharge c = charge_tank(tank_, force_previous_, x - x_previous_, max_energy());
+      tank_ = c.energy;
+      deficit_ += c.deficit;
+      if (deficit_ > p.overdraft_tolerance) return fault_step();
+    }
   }
 
-  const double m = params_.mass, k0 = params_.stiffness, b0 = params_.damping;
+  // 2-3. energies and the energy limit (2)
+  const double m = p.mass, k0 = p.stiffness;
   const double x_e = reference_ - x;
   const double T_k = 0.5 * m * xd * xd;
   const double V_i = 0.5 * k0 * x_e * x_e;
-  double k = k0;
-  if (params_.energy_limit && T_k + V_i > params_.E_max)
-    k = x_e != 0.0 ? std::clamp((2.0 * params_.E_max - m * xd * xd) / (x_e * x_e), 0.0, k0) : 0.0;
-  double b = b0;
-  const double spring_power = k * x_e * xd;
-  if (params_.power_limit && spring_power - b0 * xd * xd > params_.P_max && xd != 0.0)
-    b = (spring_power - params_.P_max) / (xd * xd);
-  const double F_c = k * x_e - b * xd;
+  const double lambda = energy_scale(T_k, V_i, p.E_max, p.energy_limit);
 
+  // 4. damping the sampled loop can absorb, scaled for the power limit (4)
+  mass_(0, 0) = m;
+  damping_gain_(0, 0) = p.damping;
+  velocity_(0) = xd;
+  damping_.prepare(mass_, damping_gain_, velocity_, p.period, p.damping_bound);  // m > 0: cannot fail
+  const double spring_power = lambda * k0 * x_e * xd;
+  const PowerScaling scaling = limit_power(spring_power, damping_, p.P_max, p.power_limit);
+  damping_.torque(scaling.damping_scale, force_);
+  const double k = lambda * scaling.spring_scale * k0;
+  const double b = xd != 0.0 ? force_(0) / xd : std::min(scaling.damping_scale * p.damping, p.damping_bound * m / p.period);
+
+  // 5. F_c and the tank (26)
+  const double F_c = k * x_e - force_(0);
   double F = F_c;
-  bool depleted = false, guarded = false;
-  if (params_.tank) {
-    const Vector1d force(F_c), velocity(xd);
-    Vector1d out;
-    Eigen::Array<bool, 1, 1> dep;
-    guarded = tank_.gate(force, velocity, params_.tank_epsilon, params_.period, DepletedLaw::decouple, out, dep);
-    F = out(0);
-    depleted = dep(0);
+  TankGate gate;
+  if (p.tank) {
+    gate = gate_tank(tank_, F_c, xd, m, p.tank_epsilon, p.period, DepletedLaw::decouple);
+    F = gate.torque;
   } else {
-    depleted = !(tank_.energy()(0) > params_.tank_epsilon);
+    gate.depleted = !(tank_ > p.tank_epsilon);
   }
 
+  OneDofTelemetry& t = telemetry_;
   t.kinetic_energy = T_k;
   t.initial_potential_energy = V_i;
   t.potential_energy = 0.5 * k * x_e * x_e;
@@ -106,20 +133,24 @@ double OneDofController::step(double x, double xd) noexcept {
   t.stiffness = k;
   t.energy_scale = k / k0;
   t.damping = b;
-  t.damping_scale = b / b0;
+  t.damping_scale = scaling.damping_scale;
   t.controller_power = F_c * xd;
-  t.tank_energy = tank_.energy()(0);
+  t.tank_energy = tank_;
+  t.tank_deficit = deficit_;
+  t.delivered_energy = delivered_;
   t.force_before_tank = F_c;
   t.force = F;
   t.energy_limit_active = k < k0;
-  t.power_limit_active = b > b0;
-  t.tank_depleted = depleted;
-  t.tank_guard_active = guarded;
+  t.power_limit_active = scaling.damping_scale > 1.0;
+  t.damping_capped = damping_.capped(scaling.damping_scale);
+  t.tank_depleted = gate.depleted;
+  t.tank_guard_active = gate.guarded;
   t.fault = false;
 
   x_previous_ = x;
-  force_previous_ = params_.tank ? F : 0.0;
+  force_previous_ = F;
   has_previous_ = true;
+  bill_previous_ = p.tank;
   return F;
 }
 

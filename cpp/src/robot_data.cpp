@@ -1,33 +1,12 @@
 #include "seaic/robot_data.hpp"
 
-#include <kdl/chain.hpp>
-#include <kdl/chaindynparam.hpp>
-#include <kdl/chainfksolverpos_recursive.hpp>
-#include <kdl/chainjnttojacsolver.hpp>
-#include <kdl/jacobian.hpp>
-#include <kdl/jntarray.hpp>
-#include <kdl/jntspaceinertiamatrix.hpp>
-
 #include <Eigen/Geometry>
+#include <kdl/chain.hpp>
 
 namespace seaic {
 
-// KDL's solvers and arrays, each made once (JntArray and Jacobian allocate on construction).
-// The solvers keep a reference to the chain, which RobotData keeps alive through its shared pointer.
-struct RobotData::Solvers {
-  Solvers(const KDL::Chain& chain, const Eigen::Vector3d& g, int n)
-      : fk(chain), jac(chain), dyn(chain, KDL::Vector(g.x(), g.y(), g.z())), q(n), qd(n), out(n), J(n), M(n) {}
-  KDL::ChainFkSolverPos_recursive fk;
-  KDL::ChainJntToJacSolver jac;
-  KDL::ChainDynParam dyn;
-  KDL::JntArray q, qd, out;
-  KDL::Jacobian J;
-  KDL::JntSpaceInertiaMatrix M;
-  KDL::Frame frame;
-};
-
-// A chain segment as compute_all uses it: its pose at q is T(o) R(a, q) T(−o) F0 (revolute) or
-// T(a q) F0 (prismatic), with o, a, F0 in the parent's frame (KDL's Segment::pose semantics).
+// A chain segment as the passes use it: its pose at q is T(o) R(a, q) T(−o) F0 (revolute) or T(a q) F0
+// (prismatic), with o, a, F0 in the parent's frame (KDL's Segment::pose semantics).
 struct RobotData::Link {
   enum Type { fixed, revolute, prismatic } type = fixed;
   int joint = -1;  // index in q of the movable joint, -1 for fixed
@@ -35,15 +14,17 @@ struct RobotData::Link {
   Eigen::Matrix3d R0 = Eigen::Matrix3d::Identity();
   Eigen::Vector3d p0 = Eigen::Vector3d::Zero();
   double mass = 0;
-  Eigen::Vector3d com = Eigen::Vector3d::Zero();             // in the segment's (tip) frame
-  Eigen::Matrix3d inertia_com = Eigen::Matrix3d::Zero();     // about the CoM, in the segment's frame
-  // Per call: the segment's pose in the base frame, its joint's axis and origin in the base frame,
-  // and the composite (this link and all beyond it) mass, first moment and inertia about the base origin.
+  Eigen::Vector3d com = Eigen::Vector3d::Zero();          // in the segment's (tip) frame
+  Eigen::Matrix3d inertia_com = Eigen::Matrix3d::Zero();  // about the CoM, in the segment's frame
+  // Per call: the segment's pose in the base frame, its joint's axis and origin in the base frame;
+  // compute_all: the composite (this link and all beyond it) mass, first moment and inertia about the base
+  // origin; Newton-Euler: the link's force and its moment about the base origin.
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
   Eigen::Vector3d p = Eigen::Vector3d::Zero(), z = Eigen::Vector3d::Zero(), o = Eigen::Vector3d::Zero();
   double M = 0;
   Eigen::Vector3d h = Eigen::Vector3d::Zero();
   Eigen::Matrix3d J = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d f = Eigen::Vector3d::Zero(), n = Eigen::Vector3d::Zero();
 };
 
 namespace {
@@ -54,18 +35,14 @@ Eigen::Matrix3d to_eigen(const KDL::Rotation& R) {
     for (int c = 0; c < 3; ++c) m(r, c) = R(r, c);
   return m;
 }
-Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d S;
-  S << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return S;
-}
 }  // namespace
 
 RobotData::RobotData(const RobotModel& model)
     : dof_(model.dof()),
+      model_identity_(model.identity()),
       chain_(model.shared_chain()),
-      solvers_(std::make_unique<Solvers>(*chain_, model.gravity(), model.dof())),
-      gravity_(model.gravity()) {
+      gravity_(model.gravity()),
+      armature_(model.armature()) {
   jacobian.setZero(6, dof_);
   mass_matrix.setZero(dof_, dof_);
   gravity_torques.setZero(dof_);
@@ -101,65 +78,8 @@ RobotData::RobotData(const RobotModel& model)
 
 RobotData::~RobotData() = default;
 
-bool RobotData::load_q(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept {
+bool RobotData::forward_pass(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept {
   if (q.size() != dof_) return false;
-  solvers_->q.data = q;
-  return true;
-}
-
-namespace {
-void frame_to_matrix(const KDL::Frame& f, Eigen::Matrix4d& H) {
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) H(r, c) = f.M(r, c);
-    H(r, 3) = f.p(r);
-  }
-  H.row(3) << 0, 0, 0, 1;
-}
-}  // namespace
-
-bool RobotData::compute_forward_kinematics(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept {
-  if (!load_q(q)) return false;
-  if (solvers_->fk.JntToCart(solvers_->q, solvers_->frame) < 0) return false;
-  frame_to_matrix(solvers_->frame, tip_pose);
-  return true;
-}
-
-bool RobotData::compute_jacobian(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept {
-  if (!compute_forward_kinematics(q)) return false;
-  // KDL's JntToJac gives the Jacobian in the base frame with its reference point at the tip origin.
-  if (solvers_->jac.JntToJac(solvers_->q, solvers_->J) < 0) return false;
-  jacobian = solvers_->J.data;
-  return true;
-}
-
-bool RobotData::compute_mass_matrix(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept {
-  if (!load_q(q)) return false;
-  if (solvers_->dyn.JntToMass(solvers_->q, solvers_->M) < 0) return false;
-  mass_matrix = solvers_->M.data;
-  return true;
-}
-
-bool RobotData::compute_gravity_torques(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept {
-  if (!load_q(q)) return false;
-  if (solvers_->dyn.JntToGravity(solvers_->q, solvers_->out) < 0) return false;
-  gravity_torques = solvers_->out.data;
-  return true;
-}
-
-bool RobotData::compute_coriolis_torques(const Eigen::Ref<const Eigen::VectorXd>& q,
-                                         const Eigen::Ref<const Eigen::VectorXd>& qd) noexcept {
-  if (!load_q(q) || qd.size() != dof_) return false;
-  solvers_->qd.data = qd;
-  // KDL's JntToCoriolis returns the vector C(q, q̇)q̇, not the matrix C.
-  if (solvers_->dyn.JntToCoriolis(solvers_->q, solvers_->qd, solvers_->out) < 0) return false;
-  coriolis_torques = solvers_->out.data;
-  return true;
-}
-
-bool RobotData::compute_all(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept {
-  if (q.size() != dof_) return false;
-  const int ns = static_cast<int>(links_.size());
-  // Forward pass: segment poses, joint axes and origins in the base frame.
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
   Eigen::Vector3d p = Eigen::Vector3d::Zero();
   for (Link& l : links_) {
@@ -184,6 +104,17 @@ bool RobotData::compute_all(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept
   tip_pose.setIdentity();
   tip_pose.topLeftCorner<3, 3>() = R;
   tip_pose.topRightCorner<3, 1>() = p;
+  return true;
+}
+
+bool RobotData::compute_forward_kinematics(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept {
+  return forward_pass(q);
+}
+
+bool RobotData::compute_all(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept {
+  if (!forward_pass(q)) return false;
+  const int ns = static_cast<int>(links_.size());
+  const Eigen::Vector3d p = tip_pose.topRightCorner<3, 1>();
 
   // Backward pass: composite mass M, first moment h = Σ m c and inertia J about the base origin.
   double M = 0;
@@ -230,6 +161,49 @@ bool RobotData::compute_all(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept
       mass_matrix(j.joint, col) = m_jk;
       mass_matrix(col, j.joint) = m_jk;
     }
+  }
+  mass_matrix.diagonal() += armature_;
+  return true;
+}
+
+bool RobotData::compute_coriolis_torques(const Eigen::Ref<const Eigen::VectorXd>& q,
+                                         const Eigen::Ref<const Eigen::VectorXd>& qd) noexcept {
+  if (qd.size() != dof_ || !forward_pass(q)) return false;
+  // Forward: angular velocity ω and acceleration α of each link, and the acceleration a of its frame origin,
+  // with q̈ = 0 and no gravity; then each link's Newton-Euler force and moment (about the base origin).
+  Eigen::Vector3d w = Eigen::Vector3d::Zero(), alpha = Eigen::Vector3d::Zero(), a = Eigen::Vector3d::Zero();
+  Eigen::Vector3d p_prev = Eigen::Vector3d::Zero();
+  auto carried = [&](const Eigen::Vector3d& r) -> Eigen::Vector3d { return a + alpha.cross(r) + w.cross(w.cross(r)); };
+  for (Link& l : links_) {
+    if (l.type == Link::revolute) {
+      const Eigen::Vector3d a_o = carried(l.o - p_prev);  // the joint origin moves with the parent
+      const Eigen::Vector3d wz = l.z * qd(l.joint);
+      alpha = alpha + w.cross(wz);
+      w = w + wz;
+      const Eigen::Vector3d r = l.p - l.o;
+      a = a_o + alpha.cross(r) + w.cross(w.cross(r));
+    } else if (l.type == Link::prismatic) {
+      a = carried(l.p - p_prev) + 2.0 * w.cross(l.z * qd(l.joint));
+    } else {
+      a = carried(l.p - p_prev);
+    }
+    p_prev = l.p;
+    const Eigen::Vector3d rc = l.R * l.com;
+    const Eigen::Vector3d a_c = a + alpha.cross(rc) + w.cross(w.cross(rc));
+    const Eigen::Matrix3d I = l.R * l.inertia_com * l.R.transpose();
+    l.f = l.mass * a_c;
+    l.n = I * alpha + w.cross(I * w) + (l.p + rc).cross(l.f);
+  }
+  // Backward: the force and moment each joint transmits to the links beyond it.
+  Eigen::Vector3d F = Eigen::Vector3d::Zero(), N = Eigen::Vector3d::Zero();
+  for (int s = static_cast<int>(links_.size()) - 1; s >= 0; --s) {
+    const Link& l = links_[s];
+    F += l.f;
+    N += l.n;
+    if (l.type == Link::revolute)
+      coriolis_torques(l.joint) = l.z.dot(N - l.o.cross(F));
+    else if (l.type == Link::prismatic)
+      coriolis_torques(l.joint) = l.z.dot(F);
   }
   return true;
 }

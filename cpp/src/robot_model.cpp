@@ -4,6 +4,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <kdl/chain.hpp>
 #include <mutex>
@@ -12,9 +13,18 @@
 #include <urdf_parser/urdf_parser.h>
 
 #include "seaic/errors.hpp"
-#include "seaic/robot_data.hpp"
 
 namespace seaic {
+
+struct RobotModel::Impl {
+  std::shared_ptr<const KDL::Chain> chain;
+  int dof = 0;
+  std::vector<std::string> joint_names;
+  Eigen::VectorXd lower, upper, velocity, effort, armature;
+  std::string base_link, tip_link, urdf_xml;
+  Eigen::Vector3d gravity = Eigen::Vector3d(0, 0, -9.81);
+};
+
 namespace {
 
 // Collects what urdfdom reports through console_bridge while one document is parsed, so that the
@@ -114,6 +124,9 @@ void reject_non_finite_attributes(const std::string& xml, const std::string& sou
 
 RobotModel RobotModel::from_urdf_file(const std::string& path, const std::string& base_link,
                                       const std::string& tip_link, const Eigen::Vector3d& gravity) {
+  if (path.find('\0') != std::string::npos) throw InvalidParameter("path", "contains a NUL character");
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw FileNotFoundError("'" + path + "' is a directory, not a URDF file");
   std::ifstream file(path, std::ios::in | std::ios::binary);
   if (!file) throw FileNotFoundError("URDF file not found or not readable: '" + path + "'");
   std::ostringstream content;
@@ -164,7 +177,7 @@ RobotModel RobotModel::build(const std::string& xml, const std::string& source, 
     throw ModelError(source + ": tip link '" + tip_link + "' is not below base link '" + base_link + "'");
 
   auto chain = std::make_shared<KDL::Chain>();
-  RobotModel model;
+  auto model = std::make_shared<RobotModel::Impl>();
   std::vector<double> lower, upper, velocity, effort;
   for (auto it = path.rbegin(); it != path.rend(); ++it) {
     const urdf::Link& link = **it;
@@ -215,7 +228,7 @@ RobotModel RobotModel::build(const std::string& xml, const std::string& source, 
         throw ModelError(os.str());
       }
       if (vel < 0 || eff < 0) throw ModelError(jwhere + ": velocity and effort limits must be >= 0");
-      model.joint_names_.push_back(joint.name);
+      model->joint_names.push_back(joint.name);
       lower.push_back(lo);
       upper.push_back(hi);
       velocity.push_back(vel);
@@ -224,74 +237,47 @@ RobotModel RobotModel::build(const std::string& xml, const std::string& source, 
     chain->addSegment(KDL::Segment(link.name, kdl_joint, origin, to_kdl_inertia(link, source)));
   }
 
-  model.chain_ = std::move(chain);
-  model.dof_ = static_cast<int>(model.joint_names_.size());
-  if (model.dof_ == 0) throw ModelError(source + ": no movable joint between '" + base_link + "' and '" + tip_link + "'");
+  model->chain = std::move(chain);
+  model->dof = static_cast<int>(model->joint_names.size());
+  if (model->dof == 0) throw ModelError(source + ": no movable joint between '" + base_link + "' and '" + tip_link + "'");
   auto to_vec = [](const std::vector<double>& v) { return Eigen::Map<const Eigen::VectorXd>(v.data(), v.size()).eval(); };
-  model.lower_ = to_vec(lower);
-  model.upper_ = to_vec(upper);
-  model.velocity_ = to_vec(velocity);
-  model.effort_ = to_vec(effort);
-  model.base_link_ = base_link;
-  model.tip_link_ = tip_link;
-  model.gravity_ = gravity;
-  return model;
+  model->lower = to_vec(lower);
+  model->upper = to_vec(upper);
+  model->velocity = to_vec(velocity);
+  model->effort = to_vec(effort);
+  model->armature = Eigen::VectorXd::Zero(model->dof);
+  model->base_link = base_link;
+  model->tip_link = tip_link;
+  model->gravity = gravity;
+  model->urdf_xml = xml;
+  return RobotModel(std::move(model));
 }
 
-// ---- throwing convenience wrappers ----
-namespace {
-void check_vector(const Eigen::Ref<const Eigen::VectorXd>& v, int n, const char* name) {
-  if (v.size() != n) {
+RobotModel RobotModel::with_armature(const Eigen::VectorXd& armature) const {
+  if (armature.size() != dof()) {
     std::ostringstream os;
-    os << "expected size " << n << ", got size " << v.size();
-    throw InvalidParameter(name, os.str());
+    os << "expected " << dof() << " values (one per joint), got " << armature.size();
+    throw InvalidParameter("armature", os.str());
   }
-  if (!v.allFinite()) throw InvalidParameter(name, "contains NaN or Inf");
-}
-void check_data(const RobotData& data, const RobotModel& model) {
-  if (!data.belongs_to(model)) throw InvalidParameter("data", "this RobotData workspace was made for another RobotModel");
-}
-void check_ok(bool ok, const char* what) {
-  if (!ok) throw Error(std::string("KDL failed to compute ") + what);
-}
-}  // namespace
-
-const Eigen::Matrix4d& RobotModel::forward_kinematics(RobotData& data, const Eigen::Ref<const Eigen::VectorXd>& q) const {
-  check_data(data, *this);
-  check_vector(q, dof_, "q");
-  check_ok(data.compute_forward_kinematics(q), "the tip pose");
-  return data.tip_pose;
+  if (!armature.allFinite() || (armature.array() < 0.0).any())
+    throw InvalidParameter("armature", "every value must be finite and >= 0 kg m^2");
+  auto impl = std::make_shared<Impl>(*impl_);
+  impl->armature = armature;
+  return RobotModel(std::move(impl));
 }
 
-const Eigen::Matrix<double, 6, Eigen::Dynamic>& RobotModel::jacobian(RobotData& data,
-                                                                     const Eigen::Ref<const Eigen::VectorXd>& q) const {
-  check_data(data, *this);
-  check_vector(q, dof_, "q");
-  check_ok(data.compute_jacobian(q), "the Jacobian");
-  return data.jacobian;
-}
-
-const Eigen::MatrixXd& RobotModel::mass_matrix(RobotData& data, const Eigen::Ref<const Eigen::VectorXd>& q) const {
-  check_data(data, *this);
-  check_vector(q, dof_, "q");
-  check_ok(data.compute_mass_matrix(q), "the mass matrix");
-  return data.mass_matrix;
-}
-
-const Eigen::VectorXd& RobotModel::gravity_torques(RobotData& data, const Eigen::Ref<const Eigen::VectorXd>& q) const {
-  check_data(data, *this);
-  check_vector(q, dof_, "q");
-  check_ok(data.compute_gravity_torques(q), "the gravity torques");
-  return data.gravity_torques;
-}
-
-const Eigen::VectorXd& RobotModel::coriolis_torques(RobotData& data, const Eigen::Ref<const Eigen::VectorXd>& q,
-                                                    const Eigen::Ref<const Eigen::VectorXd>& qd) const {
-  check_data(data, *this);
-  check_vector(q, dof_, "q");
-  check_vector(qd, dof_, "qd");
-  check_ok(data.compute_coriolis_torques(q, qd), "the Coriolis torques");
-  return data.coriolis_torques;
-}
+int RobotModel::dof() const noexcept { return impl_->dof; }
+const std::vector<std::string>& RobotModel::joint_names() const noexcept { return impl_->joint_names; }
+const Eigen::VectorXd& RobotModel::lower_limits() const noexcept { return impl_->lower; }
+const Eigen::VectorXd& RobotModel::upper_limits() const noexcept { return impl_->upper; }
+const Eigen::VectorXd& RobotModel::velocity_limits() const noexcept { return impl_->velocity; }
+const Eigen::VectorXd& RobotModel::effort_limits() const noexcept { return impl_->effort; }
+const Eigen::VectorXd& RobotModel::armature() const noexcept { return impl_->armature; }
+const std::string& RobotModel::base_link() const noexcept { return impl_->base_link; }
+const std::string& RobotModel::tip_link() const noexcept { return impl_->tip_link; }
+const Eigen::Vector3d& RobotModel::gravity() const noexcept { return impl_->gravity; }
+const std::string& RobotModel::urdf_xml() const noexcept { return impl_->urdf_xml; }
+const KDL::Chain& RobotModel::chain() const noexcept { return *impl_->chain; }
+std::shared_ptr<const KDL::Chain> RobotModel::shared_chain() const noexcept { return impl_->chain; }
 
 }  // namespace seaic

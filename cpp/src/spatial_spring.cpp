@@ -5,12 +5,6 @@
 namespace seaic {
 namespace {
 
-Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d S;
-  S << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return S;
-}
-
 // 2 as(A) = A − Aᵀ, returned as the vector of that skew matrix: vee(2 as(A)).
 Eigen::Vector3d vee_twice_as(const Eigen::Matrix3d& A) {
   return Eigen::Vector3d(A(2, 1) - A(1, 2), A(0, 2) - A(2, 0), A(1, 0) - A(0, 1));

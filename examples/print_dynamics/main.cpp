@@ -13,7 +13,7 @@ int main(int argc, char** argv) {
     Eigen::VectorXd q(7);
     q << 0, 101.29, 0, 81.86, 0, 70.57, 0;
     q *= M_PI / 180.0;
-    if (!data.compute_mass_matrix(q) || !data.compute_gravity_torques(q)) return 1;
+    if (!data.compute_all(q)) return 1;
     std::cout << "M(q) =\n" << data.mass_matrix << "\nG(q) = " << data.gravity_torques.transpose() << "\n";
   } catch (const seaic::Error& e) {
     std::cerr << "error: " << e.what() << "\n";

@@ -3,8 +3,9 @@
 //   rt_host [seconds=5] [--no-rt] [urdf]
 //
 // The loop wakes at absolute times (clock_nanosleep, CLOCK_MONOTONIC, TIMER_ABSTIME), reads the plant's
-// state, runs Controller::step (noexcept, allocation-free, lock-free) and applies the torque to the plant,
-// which is the arm's own rigid-body model plus the drives' rotor inertia, integrated with two sub-steps.
+// state, runs Controller::step (noexcept, allocation-free, lock-free), feeds the independent EnergyMonitor
+// (likewise) and applies the torque to the plant, which is the arm's own rigid-body model with the drives'
+// rotor inertia as armature, integrated with two sub-steps.
 // It asks for SCHED_FIFO and mlockall and says so when it is not permitted (it then runs as a normal
 // process). A second thread changes the controller's limits every 0.5 s through publish_params(), as an
 // operator's UI would. At the end it prints the step time and wake-up jitter percentiles (jitter: how late
@@ -27,6 +28,7 @@
 #include <vector>
 
 #include <seaic/controller.hpp>
+#include <seaic/energy_monitor.hpp>
 
 namespace {
 
@@ -46,19 +48,16 @@ void add_ns(timespec& t, long ns) {
   }
 }
 
-// The plant: M(q) q̈ + C(q, q̇) q̇ + G(q) = τ, M including the drives' rotor inertia. Allocation-free.
+// The plant: M(q) q̈ + C(q, q̇) q̇ + G(q) = τ, M including the model's armature (the drives). Allocation-free.
 class Plant {
  public:
-  Plant(const seaic::RobotModel& model, const Eigen::VectorXd& drives)
-      : data_(model), drives_(drives), llt_(model.dof()), M_(model.dof(), model.dof()), rhs_(model.dof()),
-        qdd_(model.dof()) {}
+  explicit Plant(const seaic::RobotModel& model)
+      : data_(model), llt_(model.dof()), M_(model.dof(), model.dof()), rhs_(model.dof()), qdd_(model.dof()) {}
   void advance(const Eigen::VectorXd& tau, double dt) {
     for (int s = 0; s < 2; ++s) {
-      data_.compute_mass_matrix(q);
+      data_.compute_all(q);
       data_.compute_coriolis_torques(q, qd);
-      data_.compute_gravity_torques(q);
       M_ = data_.mass_matrix;
-      M_.diagonal() += drives_;
       rhs_ = tau - data_.coriolis_torques - data_.gravity_torques;
       llt_.compute(M_);
       qdd_ = llt_.solve(rhs_);
@@ -70,7 +69,6 @@ class Plant {
 
  private:
   seaic::RobotData data_;
-  Eigen::VectorXd drives_;
   Eigen::LLT<Eigen::MatrixXd> llt_;
   Eigen::MatrixXd M_;
   Eigen::VectorXd rhs_, qdd_;
@@ -106,17 +104,24 @@ int main(int argc, char** argv) {
   // ---- setup: everything that allocates or may throw happens here
   std::shared_ptr<const seaic::RobotModel> model;
   std::unique_ptr<seaic::Controller> ctrl;
+  std::unique_ptr<seaic::EnergyMonitor> monitor;
+  seaic::ControllerParams params;
   try {
+    Eigen::VectorXd drives(7);
+    drives << 2.0, 2.0, 2.01, 1.92, 0.776, 0.391, 0.399;  // reflected rotor inertia, kg m² (parameters.md, S4)
     model = std::make_shared<const seaic::RobotModel>(
-        seaic::RobotModel::from_urdf_file(urdf, "lwr_base_link", "lwr_7_link"));
-    ctrl = std::make_unique<seaic::Controller>(model, seaic::ControllerParams::paper(model->dof()));
+        seaic::RobotModel::from_urdf_file(urdf, "lwr_base_link", "lwr_7_link").with_armature(drives));
+    params = seaic::ControllerParams::paper(model->dof());
+    params.kinetic_energy_includes_armature = false;  // the paper's link-only energy
+    ctrl = std::make_unique<seaic::Controller>(model, params);
+    seaic::MonitorConfig envelope = seaic::MonitorConfig::from(params);
+    envelope.P_max = 4.0;  // the monitor holds the envelope: the operator thread switches P_max between 2 and 4 W
+    monitor = std::make_unique<seaic::EnergyMonitor>(model, envelope);
   } catch (const seaic::Error& e) {
     std::fprintf(stderr, "setup failed: %s\n", e.what());
     return 1;
   }
-  Eigen::VectorXd drives(7);
-  drives << 2.0, 2.0, 2.01, 1.92, 0.776, 0.391, 0.399;  // reflected rotor inertia, kg m² (parameters.md, S4)
-  Plant plant(*model, drives);
+  Plant plant(*model);
   plant.q.resize(7);
   plant.q << 0, 101.29, 0, 81.86, 0, 70.57, 0;
   plant.q *= M_PI / 180.0;
@@ -126,6 +131,7 @@ int main(int argc, char** argv) {
   reference.topRightCorner<3, 1>() << -0.6, 0.0, 0.6;
   ctrl->set_reference(reference);
   ctrl->reset(plant.q);
+  monitor->reset(plant.q);
 
   const long cycles = static_cast<long>(seconds * 1000.0);
   std::vector<double> step_us, jitter_us, plant_us;
@@ -147,10 +153,10 @@ int main(int argc, char** argv) {
   else if (sched_err == 0)
     std::printf("running with SCHED_FIFO priority 80\n");
 
-  // An operator thread changes the limits now and then; the loop never waits for it.
+  // An operator thread changes the limits now and then; the loop never waits for it. It works on its own copy of
+  // the parameters (Controller::params() belongs to the stepping thread).
   std::atomic<bool> stop{false};
-  std::thread operator_thread([&] {
-    seaic::ControllerParams p = ctrl->params();
+  std::thread operator_thread([&ctrl, &stop, p = params]() mutable {
     for (int i = 0; !stop.load(); ++i) {
       p.P_max = (i % 2) ? 2.0 : 4.0;
       ctrl->publish_params(p);
@@ -174,6 +180,7 @@ int main(int argc, char** argv) {
     ctrl->set_reference(reference);
     const Eigen::VectorXd& tau = ctrl->step(plant.q, plant.qd);
     const long long done = now_ns();
+    monitor->update(t, plant.q, plant.qd, tau, ctrl->telemetry().potential_energy);
     faults += ctrl->telemetry().status.fault;
     step_us.push_back((done - woke) * 1e-3);
     jitter_us.push_back((woke - target) * 1e-3);
@@ -205,5 +212,9 @@ int main(int argc, char** argv) {
               percentile(plant_us, 50), percentile(plant_us, 99), percentile(plant_us, 100));
   std::printf("final: total energy %.4f J (E_max %.1f), position error %.4f m, tank energy min %.3f J\n",
               tel.total_energy, ctrl->params().E_max, tel.position_error, tel.tank_energy.minCoeff());
-  return faults == 0 ? 0 : 1;
+  const seaic::MonitorReport& r = monitor->report();
+  std::printf("monitor: %lld samples, violations energy %lld, power %lld, tank %lld\n", static_cast<long long>(r.steps),
+              static_cast<long long>(r.energy.count), static_cast<long long>(r.power.count),
+              static_cast<long long>(r.tank.count));
+  return faults == 0 && r.ok() ? 0 : 1;
 }

@@ -12,23 +12,34 @@ import os as _os
 from ._core import (  # noqa: F401
     Controller,
     ControllerParams,
+    ControllerParamsSnapshot,
+    EnergyMonitor,
     Error,
     Fault,
+    FileNotFoundError,
+    InvalidParameter,
     InvalidParameterError,
     ModelError,
+    MonitorConfig,
+    MonitorConfigSnapshot,
+    MonitorReport,
     OneDofController,
     OneDofParams,
+    OneDofParamsSnapshot,
     OneDofTelemetry,
     RobotModel,
     SpatialSpring,
     StepStatus,
     Telemetry,
+    ViolationRecord,
 )
 
 __all__ = [
-    "Controller", "ControllerParams", "Error", "Fault", "InvalidParameterError", "ModelError",
-    "OneDofController", "OneDofParams", "OneDofTelemetry", "RobotModel", "SpatialSpring", "StepStatus",
-    "Telemetry", "LWR4_URDF", "lwr4",
+    "Controller", "ControllerParams", "ControllerParamsSnapshot", "EnergyMonitor", "Error", "Fault",
+    "FileNotFoundError", "InvalidParameter", "InvalidParameterError", "ModelError", "MonitorConfig",
+    "MonitorConfigSnapshot", "MonitorReport", "OneDofController", "OneDofParams", "OneDofParamsSnapshot",
+    "OneDofTelemetry", "RobotModel", "SpatialSpring", "StepStatus", "Telemetry", "ViolationRecord",
+    "LWR4_URDF", "lwr4",
 ]
 __version__ = "0.1.0"
 

@@ -50,9 +50,15 @@ def _table(results) -> str:
                          f"{s['max_total_energy_J']:>8.3f} {s['max_controller_power_W']:>8.3f} {s['min_tank_energy_J']:>10.3f}")
     lines.append("")
     for r in results:
-        lines.append(f"{r.name}: {r.summary['duration_s']:.1f} s simulated in {r.summary['wall_time_s']:.2f} s "
-                     f"(real-time factor {r.summary['real_time_factor']:.1f}), tank balance error "
-                     f"{r.summary['tank_balance_error_J']:.1e} J, faults {r.summary['faults']}")
+        s = r.summary
+        extra = ""
+        if "monitor" in s:
+            m = s["monitor"]
+            extra = (f", tank deficit {s['tank_deficit_J']:.1e} J, monitor violations "
+                     f"{m['energy']['count']}/{m['power']['count']}/{m['tank']['count']} (energy/power/tank)")
+        lines.append(f"{r.name}: {s['duration_s']:.1f} s simulated in {s['wall_time_s']:.2f} s "
+                     f"(real-time factor {s['real_time_factor']:.1f}), tank balance error "
+                     f"{s['tank_balance_error_J']:.1e} J, faults {s['faults']}{extra}")
     return "\n".join(lines)
 
 
@@ -64,12 +70,12 @@ def _run(args) -> int:
     t0 = time.perf_counter()
     for name in names:
         duration = args.duration if args.duration is not None else DEFAULT_DURATION[name]
+        cfg = ex.RunConfig(duration=duration, gui=args.gui, drive_inertia_scale=args.drive_inertia_scale,
+                           joint_friction=args.joint_friction, progress=True)
         if name == "comanipulation":
-            r = ex.run_comanipulation(duration, gui=args.gui, drive_inertia_scale=args.drive_inertia_scale, progress=True,
-                                      joint_friction=args.joint_friction)
+            r = ex.run_comanipulation(cfg)
         elif name == "tanks":
-            r = ex.run_tanks(duration, gui=args.gui, drive_inertia_scale=args.drive_inertia_scale, progress=True,
-                             joint_friction=args.joint_friction)
+            r = ex.run_tanks(cfg)
         else:
             r = ex.run_onedof(duration, progress=True)
         written += ex.write_outputs(r, args.out)
@@ -79,6 +85,21 @@ def _run(args) -> int:
     print(f"\nwrote {len(written)} files to {args.out} in {time.perf_counter() - t0:.1f} s:")
     for p in written:
         print("  " + p)
+    return _verdict(results)
+
+
+def _verdict(results) -> int:
+    """Prints the monitor's verdict; 1 (with one line saying what broke) if a guarantee broke, else 0."""
+    from . import experiments as ex
+
+    problems = ex.verdict(results)
+    if problems:
+        more = f" (and {len(problems) - 1} more, see summary.json)" if len(problems) > 1 else ""
+        print("\nVIOLATION: " + problems[0] + more)
+        return 1
+    steps = sum(r.summary["monitor"]["steps"] for r in results if "monitor" in r.summary)
+    print(f"\nmonitor: no violation in {steps} monitored steps (energy, power, tank ledger); tank balance <= 1e-9 J, "
+          "no deficit, no fault")
     return 0
 
 
@@ -103,8 +124,8 @@ def main(argv: list[str] | None = None) -> int:
         parser.error("--duration must be > 0")
     if not args.joint_friction >= 0:
         parser.error("--joint-friction must be >= 0")
-    if not args.drive_inertia_scale > 0:
-        parser.error("--drive-inertia-scale must be > 0 (the paper's damping is unstable on the bare links)")
+    if not args.drive_inertia_scale >= 0:
+        parser.error("--drive-inertia-scale must be >= 0 (0: the bare links)")
     return _run(args)
 
 

@@ -20,6 +20,7 @@ chain came from the URDF of the links), so its kinetic energy does not include t
 from __future__ import annotations
 
 import csv
+import dataclasses
 import json
 import os
 import sys
@@ -87,23 +88,12 @@ class _Recorder:
         return {k: v[: self.k] for k, v in self.data.items()}
 
 
-def _progress(label: str) -> Callable[[float], None]:
-    """A text progress bar on stderr (fraction in [0, 1])."""
-    state = {"last": -1}
-    step = 1 if sys.stderr.isatty() else 10
+def _progress(label: str, steps: int, enabled: bool):
+    """A tqdm progress bar on stderr, shown only when asked for and stderr is a terminal."""
+    from tqdm import tqdm
 
-    def update(fraction: float) -> None:
-        pct = int(100 * fraction) // step * step
-        if pct == state["last"]:
-            return
-        state["last"] = pct
-        bar = "#" * (pct // 4) + "-" * (25 - pct // 4)
-        sys.stderr.write(f"\r{label:<16} [{bar}] {pct:3d}%" if step == 1 else f"{label:<16} [{bar}] {pct:3d}%\n")
-        if pct >= 100 and step == 1:
-            sys.stderr.write("\n")
-        sys.stderr.flush()
-
-    return update
+    return tqdm(total=steps, desc=label, unit="step", unit_scale=True, leave=True, mininterval=0.5,
+                disable=not enabled or not sys.stderr.isatty())
 
 
 def _part_stats(cols: Dict[str, np.ndarray], parts, settle: float = 0.0) -> Dict[str, dict]:
@@ -126,90 +116,168 @@ def _part_stats(cols: Dict[str, np.ndarray], parts, settle: float = 0.0) -> Dict
     return out
 
 
-def _run_arm(name: str, duration: float, schedule: Callable[[float], dict], parts, force_window,
-             gui: bool, drive_inertia_scale: float, progress: bool, params: Optional[seaic.ControllerParams] = None,
-             hand: Optional[Hand] = None, joint_friction: float = 0.0) -> ExperimentResult:
-    model = seaic.lwr4()
-    params = params or seaic.ControllerParams.paper(model.dof)
+@dataclass
+class RunConfig:
+    """What every arm experiment can be told. ``params`` None: the paper's gains on this robot (limits switched
+    by the experiment's schedule)."""
+
+    duration: Optional[float] = None             #: s; None: the experiment's default
+    drive_inertia_scale: float = 1.0             #: scale of the drives' rotor inertia, in the plant and the model
+    joint_friction: float = 0.0                  #: Coulomb friction in every simulated joint, N m
+    gui: bool = False
+    progress: bool = False                       #: a progress bar on stderr (only when it is a terminal)
+    params: Optional[seaic.ControllerParams] = None
+    #: A test double between controller and robot: ``torque_filter(step, tau, q, qd) -> tau`` is what is sent.
+    torque_filter: Optional[Callable[[int, np.ndarray, np.ndarray, np.ndarray], np.ndarray]] = None
+
+
+def _config(config: Optional[RunConfig], fields: dict) -> RunConfig:
+    cfg = dataclasses.replace(config) if config is not None else RunConfig()
+    for key, value in fields.items():
+        if not hasattr(cfg, key):
+            raise TypeError(f"unexpected keyword argument '{key}'")
+        setattr(cfg, key, value)
+    return cfg
+
+
+def lwr4_paper_setup(drive_inertia_scale: float = 1.0):
+    """The LWR 4+ of the paper's experiments: ``(model, params, drives)``. The simulated arm carries the drives'
+    rotor inertia ``drives`` (kg m²); the controller's model knows it as armature, so that the sampled-data
+    damping bound sees the inertia the drives really move, but its energy is the links' only, as in the paper
+    (``params.kinetic_energy_includes_armature = False``); ``params`` are the paper's Section V values."""
+    drives = [drive_inertia_scale * v for v in LWR4_DRIVE_INERTIA]
+    model = seaic.lwr4().with_armature(drives)
+    params = seaic.ControllerParams.paper(model.dof)
+    params.kinetic_energy_includes_armature = False
+    return model, params, drives
+
+
+def _lwr4_setup(cfg: RunConfig):
+    model, params, drives = lwr4_paper_setup(cfg.drive_inertia_scale)
+    return model, (cfg.params.copy() if cfg.params is not None else params), drives
+
+
+def _run_arm(name: str, cfg: RunConfig, schedule: Callable[[float], dict], parts, force_window,
+             hand: Optional[Hand] = None) -> ExperimentResult:
+    model, params, drives = _lwr4_setup(cfg)
     ctrl = seaic.Controller(model, params)
-    dt = 1e-3
-    steps = int(round(duration / dt))
-    sim = Simulation(gui=gui, drive_inertia=[drive_inertia_scale * v for v in LWR4_DRIVE_INERTIA],
-                     joint_names=model.joint_names, time_step=dt, joint_friction=joint_friction)
+    monitor = seaic.EnergyMonitor(model, seaic.MonitorConfig.from_params(params))
+    dt = params.period
+    steps = int(round(cfg.duration / dt))
+    sim = Simulation(gui=cfg.gui, drive_inertia=drives, joint_names=model.joint_names, time_step=dt,
+                     joint_friction=cfg.joint_friction)
     rec = _Recorder(steps)
-    bar = _progress(name) if progress else None
     try:
         sim.reset(ELBOW_LOW)
         ctrl.set_reference(paper_reference(0.0))
         ctrl.reset(ELBOW_LOW)
+        monitor.reset(ELBOW_LOW)
         wall0 = time.perf_counter()
-        q_prev = None
-        tau_o_prev = None
-        paid = np.zeros(model.dof)
-        for k in range(steps):
-            t = k * dt
-            phase = schedule(t)
-            ctrl.set_energy_limit(phase["energy_limit"])
-            ctrl.set_power_limit(phase["power_limit"])
-            sim.set_tip_force(phase.get("tip_force", np.zeros(3)))
-            sim.attach_hand(hand if phase.get("hand", False) else None)
-            q, qd = sim.joint_state()
-            H_ref = paper_reference(t)
-            ctrl.set_reference(H_ref)
-            tau = ctrl.step(q, qd)
-            tel = ctrl.telemetry_dict()
-            f_ext = sim.external_force()
-            # Independent energy balance of the tanks: what they paid = Σ τ_o · Δq (τ_o = τ − Ĝ).
-            if q_prev is not None:
-                paid += tau_o_prev * (q - q_prev)
-            tau_o_prev = tau - tel["gravity_torque"]
-            q_prev = q
-            rec.put("time", t)
-            rec.put("part", phase["part"])
-            rec.put("q", q)
-            rec.put("qd", qd)
-            rec.put("tau", tau)
-            for key, value in tel.items():
-                if key in ("torque", "fault_code", "tip_pose"):
-                    continue
-                rec.put(key, value)
-            rec.put("tank_paid", paid)
-            rec.put("external_force", f_ext)
-            rec.put("hand_force", sim.last_hand_force)
-            rec.put("reference_position", H_ref[:3, 3])
-            rec.put("tip_position", tel["tip_pose"][:3, 3])
-            rec.next()
-            sim.step(tau, external_force=f_ext)
-            if bar is not None and (k % 500 == 0 or k == steps - 1):
-                bar((k + 1) / steps)
+        with _progress(name, steps, cfg.progress) as bar:
+            for k in range(steps):
+                _arm_step(k, k * dt, sim, ctrl, monitor, schedule, hand, cfg.torque_filter, rec)
+                bar.update(1)
         wall = time.perf_counter() - wall0
     finally:
         sim.close()
-    cols = rec.columns()
-    result = ExperimentResult(name, cols, parts, force_window)
-    result.summary = {
+    result = ExperimentResult(name, rec.columns(), parts, force_window)
+    result.summary = _arm_summary(name, cfg, params, drives, result, monitor, wall, dt)
+    return result
+
+
+def _arm_step(k, t, sim, ctrl, monitor, schedule, hand, torque_filter, rec) -> None:
+    """One control period: schedule, measurement, controller, monitor, record, plant."""
+    phase = schedule(t)
+    ctrl.set_energy_limit(phase["energy_limit"])
+    ctrl.set_power_limit(phase["power_limit"])
+    monitor.arm(phase["energy_limit"], phase["power_limit"])
+    sim.set_tip_force(phase.get("tip_force", np.zeros(3)))
+    sim.attach_hand(hand if phase.get("hand", False) else None)
+    q, qd = sim.joint_state()
+    H_ref = paper_reference(t)
+    ctrl.set_reference(H_ref)
+    tau = ctrl.step(q, qd)
+    if torque_filter is not None:
+        tau = np.asarray(torque_filter(k, tau.copy(), q, qd), dtype=float)
+    tel = ctrl.telemetry_dict()
+    clean = monitor.update(t, q, qd, tau, tel["potential_energy"])
+    f_ext = sim.external_force()
+    rec.put("time", t)
+    rec.put("part", phase["part"])
+    rec.put("q", q)
+    rec.put("qd", qd)
+    rec.put("tau", tau)
+    for key, value in tel.items():
+        if key not in ("torque", "fault_code", "tip_pose"):
+            rec.put(key, value)
+    rec.put("monitor_kinetic_energy", monitor.kinetic_energy)
+    rec.put("monitor_delivered_power", monitor.delivered_power)
+    rec.put("monitor_tank_ledger", monitor.tank_ledger)
+    rec.put("monitor_violation", not clean)
+    rec.put("external_force", f_ext)
+    rec.put("hand_force", sim.last_hand_force)
+    rec.put("reference_position", H_ref[:3, 3])
+    rec.put("tip_position", tel["tip_pose"][:3, 3])
+    rec.next()
+    sim.step(tau, external_force=f_ext)
+
+
+def _arm_summary(name, cfg, params, drives, result, monitor, wall, dt) -> dict:
+    cols = result.columns
+    return {
         "experiment": name,
-        "duration_s": duration,
+        "duration_s": cfg.duration,
         "wall_time_s": wall,
-        "real_time_factor": duration / wall if wall > 0 else float("inf"),
+        "real_time_factor": cfg.duration / wall if wall > 0 else float("inf"),
         "time_step_s": dt,
-        "drive_inertia_kgm2": [drive_inertia_scale * v for v in LWR4_DRIVE_INERTIA],
-        "joint_friction_Nm": joint_friction,
+        "drive_inertia_kgm2": list(drives),
+        "joint_friction_Nm": cfg.joint_friction,
+        "controller_model": {"armature_kgm2": list(drives),
+                             "kinetic_energy_includes_armature": params.kinetic_energy_includes_armature},
         "gains": {"K_t": np.asarray(params.K_t).tolist(), "K_o": np.asarray(params.K_o).tolist(),
                   "K_c": np.asarray(params.K_c).tolist(), "B_diag": np.diag(params.B).tolist(),
                   "E_max_J": params.E_max, "P_max_W": params.P_max,
                   "tank_initial_energy_J": params.tank_initial_energy, "tank_epsilon_J": params.tank_epsilon},
-        "parts": _part_stats(cols, parts),
+        "parts": _part_stats(cols, result.parts),
         "faults": int(np.sum(cols["fault"])),
-        # Each tank against its independent balance H0 − Σ τ_o·Δq (no upper bound is set, so nothing is discarded).
-        "tank_balance_error_J": float(np.max(np.abs(cols["tank_energy"] - (cols["tank_energy"][0] - cols["tank_paid"])))),
+        # Each tank against the monitor's ledger: H0 − Σ τ_o·Δq from the torques sent and the measured joints.
+        "tank_balance_error_J": float(np.max(np.abs(cols["tank_energy"] - cols["monitor_tank_ledger"]))),
+        "tank_deficit_J": float(cols["total_tank_deficit"][-1]),
+        "delivered_energy_J": float(cols["delivered_energy"][-1]),
+        "damping_capped_steps": int(np.sum(cols["damping_capped"])),
+        "monitor": monitor.report_dict(),
     }
-    return result
 
 
-def run_comanipulation(duration: float = 60.0, gui: bool = False, drive_inertia_scale: float = 1.0,
-                       progress: bool = False, joint_friction: float = 0.0) -> ExperimentResult:
-    """Fig. 7: three parts of duration/3 each: limits off; limits on; limits on with the hand pushing."""
+def verdict(results: List[ExperimentResult]) -> List[str]:
+    """One line per broken guarantee (empty: nothing broke), the monitor's violations first in the order they
+    began: a monitor violation, a tank balance error above 1e-9 J, a tank deficit, a fault."""
+    lines = []
+    for r in results:
+        s = r.summary
+        seen = []
+        for kind, what in (("energy", "energy above E_max"), ("power", "delivered power above P_max"),
+                           ("tank", "energy delivered beyond the tanks")):
+            v = s.get("monitor", {}).get(kind)
+            if v and v["count"]:
+                seen.append((v["first_step"], f"{r.name}: the monitor saw {what} on {v['count']} steps, first at t = "
+                                              f"{v['first_time']:.3f} s (step {v['first_step']}), worst {v['worst_excess']:.3g}"))
+        lines += [line for _, line in sorted(seen)]
+        if not s.get("tank_balance_error_J", 0.0) <= 1e-9:
+            lines.append(f"{r.name}: tank balance error {s['tank_balance_error_J']:.3g} J > 1e-9 J")
+        if s.get("tank_deficit_J", 0.0) > 0.0:
+            lines.append(f"{r.name}: tank deficit {s['tank_deficit_J']:.3g} J")
+        if s.get("faults", 0):
+            lines.append(f"{r.name}: {s['faults']} faulted steps")
+    return lines
+
+
+def run_comanipulation(config: Optional[RunConfig] = None, **fields) -> ExperimentResult:
+    """Fig. 7: three parts of duration/3 each (default 60 s): limits off; limits on; limits on with the hand
+    pushing. ``fields`` override RunConfig's."""
+    cfg = _config(config, fields)
+    cfg.duration = 60.0 if cfg.duration is None else cfg.duration
+    duration = cfg.duration
     third = duration / 3.0
     parts = [("limits off", 0.0, third), ("limits on", third, 2 * third), ("limits on + hand", 2 * third, duration)]
 
@@ -218,8 +286,7 @@ def run_comanipulation(duration: float = 60.0, gui: bool = False, drive_inertia_
         return {"part": part, "energy_limit": part > 0, "power_limit": part > 0, "hand": part == 2}
 
     hand = Hand(grasp=_pushing_hand(2 * third), stiffness=300.0, damping=20.0, max_force=40.0)
-    result = _run_arm("comanipulation", duration, schedule, parts, None, gui, drive_inertia_scale, progress, hand=hand,
-                      joint_friction=joint_friction)
+    result = _run_arm("comanipulation", cfg, schedule, parts, None, hand=hand)
     for label, stats in result.summary["parts"].items():
         paper = PAPER_FIG7.get(label)
         if paper:
@@ -253,10 +320,13 @@ def _pushing_hand(t_grasp: float) -> Callable[[float], np.ndarray]:
     return grasp
 
 
-def run_tanks(duration: float = 30.0, gui: bool = False, drive_inertia_scale: float = 1.0,
-              progress: bool = False, force_start: float = 15.0, force_length: float = 1.0,
-              init_phase: float = 5.0, joint_friction: float = 0.0) -> ExperimentResult:
-    """Fig. 8: limits on after an initialisation phase; F = −10 N along base y at the tip for 1 s from 15 s."""
+def run_tanks(config: Optional[RunConfig] = None, force_start: float = 15.0, force_length: float = 1.0,
+              init_phase: float = 5.0, **fields) -> ExperimentResult:
+    """Fig. 8 (default 30 s): limits on after an initialisation phase; F = −10 N along base y at the tip for 1 s
+    from 15 s. ``fields`` override RunConfig's."""
+    cfg = _config(config, fields)
+    cfg.duration = 30.0 if cfg.duration is None else cfg.duration
+    duration = cfg.duration
     init_phase = min(init_phase, duration)
     force_start = min(force_start, duration)
     force_end = min(force_start + force_length, duration)
@@ -271,8 +341,7 @@ def run_tanks(duration: float = 30.0, gui: bool = False, drive_inertia_scale: fl
         return {"part": part, "energy_limit": on, "power_limit": on,
                 "tip_force": np.array([0.0, -10.0, 0.0]) if pulse else np.zeros(3)}
 
-    result = _run_arm("tanks", duration, schedule, parts, (force_start, force_end), gui, drive_inertia_scale,
-                      progress, joint_friction=joint_friction)
+    result = _run_arm("tanks", cfg, schedule, parts, (force_start, force_end))
     cols = result.columns
     t = cols["time"]
     before = np.searchsorted(t, force_start) - 1
@@ -309,13 +378,13 @@ def run_onedof(duration: float = 20.0, progress: bool = False, **overrides) -> E
     dt = 1e-3
     steps = int(round(duration / dt))
     rec = _Recorder(steps)
-    bar = _progress("onedof") if progress else None
     x, v = 0.0, 0.0
     ctrl.reset(x)
     m = cfg["mass"]
     push_end = cfg["push_start"] + cfg["push_length"]
     wall0 = time.perf_counter()
     paid = 0.0
+    bar = _progress("onedof", steps, progress)
     for k in range(steps):
         t = k * dt
         x_d = cfg["step"] if (t % cfg["step_period"]) < cfg["step_period"] / 2 else 0.0
@@ -346,8 +415,8 @@ def run_onedof(duration: float = 20.0, progress: bool = False, **overrides) -> E
             x_new = x + v * dt + 0.5 * u / m * dt * dt
         paid += F * (x_new - x)
         x, v = x_new, v_new
-        if bar is not None and (k % 500 == 0 or k == steps - 1):
-            bar((k + 1) / steps)
+        bar.update(1)
+    bar.close()
     wall = time.perf_counter() - wall0
     cols = rec.columns()
     parts = [("reference steps", 0.0, cfg["push_start"]), ("push", cfg["push_start"], min(push_end, duration)),

@@ -189,6 +189,19 @@ class Simulation:
         states = self.pb.getJointStates(self.body, self.joints, physicsClientId=self.client)
         return np.array([s[0] for s in states]), np.array([s[1] for s in states])
 
+    def mass_matrix(self, q) -> np.ndarray:
+        """PyBullet's own joint-space mass matrix at q (the controlled joints; the others at their current
+        positions), kg m²: the simulated arm's inertia, drive rotors included when attached."""
+        pb = self.pb
+        movable = [i for i in range(pb.getNumJoints(self.body, physicsClientId=self.client))
+                   if pb.getJointInfo(self.body, i, physicsClientId=self.client)[2] in (pb.JOINT_REVOLUTE, pb.JOINT_PRISMATIC)]
+        positions = {i: pb.getJointState(self.body, i, physicsClientId=self.client)[0] for i in movable}
+        for j, qi in zip(self.joints, q):
+            positions[j] = float(qi)
+        M = np.array(pb.calculateMassMatrix(self.body, [positions[i] for i in movable], physicsClientId=self.client))
+        index = [movable.index(j) for j in self.joints]
+        return M[np.ix_(index, index)]
+
     def tip_state(self):
         """PyBullet's tip position and velocity in the world (= base) frame (position good to ~2e-7 m)."""
         s = self.pb.getLinkState(self.body, self.tip, computeLinkVelocity=1, computeForwardKinematics=1,

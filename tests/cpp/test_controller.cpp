@@ -9,7 +9,9 @@
 #include <thread>
 
 #include "alloc_counter.hpp"
+#include "seaic/algorithms.hpp"
 #include "seaic/controller.hpp"
+#include "seaic/energy_monitor.hpp"
 #include "seaic/errors.hpp"
 #include "plant.hpp"
 #include "test_util.hpp"
@@ -24,16 +26,11 @@ using seaic_test::random_q;
 
 namespace {
 
-// The well-conditioned posture of parameters.md: the tip is at the paper's reference for y = 0.
-Eigen::VectorXd elbow_low() {
-  Eigen::VectorXd q(7);
-  q << 0, 101.29, 0, 81.86, 0, 70.57, 0;
-  return q * M_PI / 180.0;
-}
+using seaic_test::elbow_low;
 
 Eigen::Matrix4d pose_of(const RobotModel& m, const Eigen::VectorXd& q) {
   RobotData d(m);
-  return m.forward_kinematics(d, q);
+  return seaic::forward_kinematics(m, d, q);
 }
 
 Eigen::Matrix4d offset(const Eigen::Matrix4d& H, const Eigen::Vector3d& dp, const Eigen::Vector3d& rot) {
@@ -53,7 +50,7 @@ ControllerParams spring_only() {
 // V(q): the spring energy of the tip against the reference, from the model's pose.
 double spring_energy(const RobotModel& m, RobotData& d, const SpatialSpring& s, const Eigen::Matrix4d& H_v0,
                      const Eigen::VectorXd& q) {
-  return s.energy(H_v0.inverse() * m.forward_kinematics(d, q));
+  return s.energy(H_v0.inverse() * seaic::forward_kinematics(m, d, q));
 }
 
 // ∂V/∂q by central differences (h = 1e-6 rad).
@@ -109,7 +106,7 @@ TEST(Controller, EnergyScaleFollowsEquation19) {
   const Eigen::VectorXd q = elbow_low();
   const Eigen::Matrix4d H = pose_of(m, q);
   const SpatialSpring s(p.K_o, p.K_t, p.K_c);
-  const Eigen::MatrixXd M = m.mass_matrix(d, q);
+  const Eigen::MatrixXd M = seaic::mass_matrix(m, d, q);
   enum Branch { one, partial, zero };
   struct Case { Eigen::Vector3d dp, rot; double speed; Branch branch; };
   const Case cases[] = {
@@ -151,7 +148,8 @@ TEST(Controller, EnergyScaleFollowsEquation19) {
 }
 
 TEST(Controller, DampingScaleFollowsEquation22) {
-  const RobotModel m = lwr4();
+  // With the drives' armature in the model the sampled-data bound does not act at 1 kHz: β is eq. (22).
+  const RobotModel m = lwr4().with_armature(seaic_test::lwr4_drive_inertia());
   RobotData d(m);
   ControllerParams p = ControllerParams::paper(7);
   p.energy_limit = false;
@@ -173,6 +171,8 @@ TEST(Controller, DampingScaleFollowsEquation22) {
     const double beta = P_s - D <= p.P_max ? 1.0 : (P_s - p.P_max) / D;
     EXPECT_NEAR(t.damping_scale, beta, 1e-6 * beta) << speed;
     EXPECT_EQ(t.status.power_limit_active, beta > 1.0);
+    EXPECT_FALSE(t.status.damping_capped);
+    EXPECT_EQ(t.damping_cap_ratio, 1.0);
     EXPECT_GE(t.damping_scale, 1.0);
     if (beta > 1.0) {
       // P_c = P_max exactly, from the torque actually computed.
@@ -196,7 +196,7 @@ RunResult closed_loop_run(unsigned seed, int steps, double jitter) {
   p.tank_initial_energy = Eigen::VectorXd::Constant(1, 0.8);
   p.tank_epsilon = 0.5;
   Controller c(m, p);
-  seaic_test::ExactPlant plant(m, seaic_test::lwr4_drive_inertia());
+  seaic_test::ExactPlant plant(m.with_armature(seaic_test::lwr4_drive_inertia()));
   std::mt19937 rng(seed);
   std::normal_distribution<double> n(0, 1);
   std::uniform_real_distribution<double> u(1.0 - jitter, 1.0 + jitter);
@@ -265,7 +265,7 @@ TEST(Controller, FaultOnNonFiniteInputIsLatchedUntilReset) {
   const Eigen::VectorXd tau = c.step(q, bad);
   EXPECT_TRUE(c.telemetry().status.fault);
   EXPECT_EQ(c.telemetry().status.fault_code, seaic::Fault::nonfinite_state);
-  EXPECT_LT((tau - m.gravity_torques(d, q)).norm(), 1e-12);  // gravity compensation only
+  EXPECT_LT((tau - seaic::gravity_torques(m, d, q)).norm(), 1e-12);  // gravity compensation only
   c.step(q, Eigen::VectorXd::Zero(7));  // good input again: still latched
   EXPECT_TRUE(c.telemetry().status.fault);
   Eigen::VectorXd nan_q = q;
@@ -328,6 +328,15 @@ TEST(Controller, StepAllocatesNothingOnAnyPath) {
   const Eigen::VectorXd along = 0.05 * drain.telemetry().torque_before_tanks.normalized();
   Eigen::VectorXd q_drain = q;
   bool seen_energy = false, seen_power = false, seen_depleted = false, seen_fault = false, seen_guard = false;
+  bool seen_capped = false, seen_overdraft = false;
+  // An overdraft: the tanks billed for a jump in q along the torque they passed.
+  Controller overdrawn(m, p);
+  overdrawn.set_reference(far);
+  overdrawn.set_energy_limit(false);
+  overdrawn.set_power_limit(false);
+  overdrawn.reset(q);
+  const Eigen::VectorXd jumped = q + 0.5 * (overdrawn.step(q, zero) - overdrawn.telemetry().gravity_torque).normalized();
+  seaic::EnergyMonitor monitor(m, seaic::MonitorConfig::from(p));
   seaic_test::AllocationCounter counter;
   for (int i = 0; i < 100000; ++i) {
     switch (i % 10) {
@@ -350,7 +359,16 @@ TEST(Controller, StepAllocatesNothingOnAnyPath) {
         q_drain += 1e-3 * along;
         break;
     }
+    if (i % 1000 == 0) {  // the overdraft fault and its safe stop, and the monitor
+      overdrawn.reset(q);
+      overdrawn.step(q, zero);
+      overdrawn.step(jumped, qd);
+      seen_overdraft |= overdrawn.telemetry().status.fault_code == seaic::Fault::energy_overdraft;
+      monitor.reset(q);
+      monitor.update(0.0, q1, qd, overdrawn.telemetry().torque, 0.5);
+    }
     const auto& s = (i % 10 == 3) ? external.status : (i % 10 == 9) ? drain.telemetry().status : c.telemetry().status;
+    seen_capped |= s.damping_capped;
     seen_energy |= s.energy_limit_active;
     seen_power |= s.power_limit_active;
     seen_depleted |= s.tank_depleted.any();
@@ -362,6 +380,9 @@ TEST(Controller, StepAllocatesNothingOnAnyPath) {
   EXPECT_TRUE(seen_power);
   EXPECT_TRUE(seen_depleted);
   EXPECT_TRUE(seen_fault);
+  EXPECT_TRUE(seen_guard);
+  EXPECT_TRUE(seen_capped);
+  EXPECT_TRUE(seen_overdraft);
 }
 
 TEST(Controller, ParametersChangeBetweenStepsAndBadOnesAreRefused) {
@@ -454,8 +475,9 @@ TEST(Controller, ParametersPublishedFromAnotherThreadApplyWholeWithoutAllocating
   while (published.load() < 2) std::this_thread::yield();
   int seen_a = 0, seen_b = 0;
   std::size_t step_allocations = 0;
+  std::string torn;  // a failure inside the loop ends it and is reported after the writer has been joined
   // At least 20 000 steps, and on until both parameter sets have been seen (a slow or busy machine).
-  for (int k = 0; k < 20000 || ((seen_a == 0 || seen_b == 0) && k < 2000000); ++k) {
+  for (int k = 0; torn.empty() && (k < 20000 || ((seen_a == 0 || seen_b == 0) && k < 2000000)); ++k) {
     seaic_test::AllocationCounter counter;
     c.step(q, qd);
     step_allocations += counter.count_this_thread();
@@ -464,15 +486,16 @@ TEST(Controller, ParametersPublishedFromAnotherThreadApplyWholeWithoutAllocating
                       p.tank_initial_energy.size() == 1;
     const bool is_b = p.K_t(0, 0) == 500.0 && p.E_max == 2.0 && p.B(0, 0) == 100.0 && !p.power_limit &&
                       p.tank_initial_energy.size() == 7;
-    ASSERT_TRUE(is_a || is_b) << "a torn parameter set at step " << k;
+    if (!(is_a || is_b)) torn = "a torn parameter set at step " + std::to_string(k);
+    if (!(p.P_max > 0.0)) torn = "a rejected change applied at step " + std::to_string(k);
+    const Eigen::Matrix4d& r = c.reference();
+    if (!(r == H || r == H2)) torn = "a torn reference at step " + std::to_string(k);
     seen_a += is_a;
     seen_b += is_b;
-    ASSERT_GT(p.P_max, 0.0);  // a rejected change is never applied
-    const Eigen::Matrix4d& r = c.reference();
-    ASSERT_TRUE(r == H || r == H2);
   }
   stop = true;
   writer.join();
+  EXPECT_EQ(torn, "");
   EXPECT_GT(seen_a, 0);
   EXPECT_GT(seen_b, 0);
   EXPECT_GT(rejected.load(), 0);

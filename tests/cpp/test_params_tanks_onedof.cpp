@@ -57,28 +57,47 @@ TEST(ControllerParams, EveryBadFieldIsRejectedByName) {
   expect_rejected([](auto& p) { p.tank_max_energy = NAN; }, "tank_max_energy");
 }
 
+TEST(EnergyTanks, GuardForeseesTheHeldTorquesOwnMotion) {
+  // A joint at rest on a light link (1e-4 kg·m²): a held 10 N·m moves it by ½ τ Δt²/m and draws ½ τ² Δt²/m =
+  // 0.5 J in one period, five times what the tank holds. The guard foresees that draw (over two periods) and
+  // leaves a torque whose realized draw, even over a period twice the nominal one, is within half the tank.
+  const double m = 1e-4, dt = 1e-3, H = 0.1;
+  for (double qd : {0.0, 0.5, -0.5}) {
+    const seaic::TankGate g = seaic::gate_tank(H, 10.0, qd, m, 0.01, dt, seaic::DepletedLaw::fade);
+    EXPECT_TRUE(g.guarded);
+    for (double period : {dt, 2 * dt}) {
+      const double dq = qd * period + 0.5 * g.torque / m * period * period;  // the realized increment
+      EXPECT_LE(g.torque * dq, seaic::tank_guard_fraction * H * (1 + 1e-12)) << qd << " " << period;
+    }
+    const double h = seaic::tank_guard_horizon * dt;
+    EXPECT_NEAR(g.torque * (qd * h + 0.5 * g.torque / m * h * h), seaic::tank_guard_fraction * H, 1e-12);
+  }
+  // On a heavy link the forecast is the paper's τ·q̇·Δt, and a small draw passes unchanged.
+  EXPECT_FALSE(seaic::gate_tank(12.0, 10.0, 0.5, 2.0, 0.5, dt, seaic::DepletedLaw::fade).guarded);
+}
+
 TEST(EnergyTanks, OutputIsContinuousAcrossEpsilon) {
   seaic::EnergyTanks tanks(1);
   const double eps = 0.5;
-  Eigen::VectorXd tau(1), qd(1), out_above(1), out_below(1);
+  Eigen::VectorXd tau(1), qd(1), out_above(1), out_below(1), heavy = Eigen::VectorXd::Constant(1, 1e3);
   Eigen::Array<bool, Eigen::Dynamic, 1> dep(1);
   tau << 7.0;
   qd << 0.1;
   for (double delta : {1e-3, 1e-6, 1e-9}) {
     tanks.reset(Eigen::VectorXd::Constant(1, eps * (1 + delta)));
-    tanks.gate(tau, qd, eps, 1e-3, seaic::DepletedLaw::fade, out_above, dep);
+    tanks.gate(tau, qd, heavy, eps, 1e-3, seaic::DepletedLaw::fade, out_above, dep);
     EXPECT_FALSE(dep(0));
     tanks.reset(Eigen::VectorXd::Constant(1, eps * (1 - delta)));
-    tanks.gate(tau, qd, eps, 1e-3, seaic::DepletedLaw::fade, out_below, dep);
+    tanks.gate(tau, qd, heavy, eps, 1e-3, seaic::DepletedLaw::fade, out_below, dep);
     EXPECT_TRUE(dep(0));
     EXPECT_NEAR(out_above(0), out_below(0), 2 * 7.0 * delta);
   }
   // Depleted: τ_o = τ_c H/ε (28)-(29); empty: no torque.
   tanks.reset(Eigen::VectorXd::Constant(1, 0.25));
-  tanks.gate(tau, qd, eps, 1e-3, seaic::DepletedLaw::fade, out_below, dep);
+  tanks.gate(tau, qd, heavy, eps, 1e-3, seaic::DepletedLaw::fade, out_below, dep);
   EXPECT_DOUBLE_EQ(out_below(0), 3.5);
   tanks.reset(Eigen::VectorXd::Constant(1, 0.0));
-  tanks.gate(tau, qd, eps, 1e-3, seaic::DepletedLaw::fade, out_below, dep);
+  tanks.gate(tau, qd, heavy, eps, 1e-3, seaic::DepletedLaw::fade, out_below, dep);
   EXPECT_EQ(out_below(0), 0.0);
 }
 
@@ -98,14 +117,14 @@ TEST(EnergyTanks, ExactChargeUpperBoundAndGuard) {
   tanks.absorb(Eigen::Vector2d(10.0, 0.0), Eigen::Vector2d(0.3, 0.0), 2.5);
   EXPECT_EQ(tanks.energy()(0), 0.0);
   EXPECT_DOUBLE_EQ(tanks.deficit()(0), 0.5);
-  // Guard: the foreseen draw τ q̇ Δt may take at most half of what a tank holds.
+  // Guard: on heavy links the draw foreseen over two periods, τ q̇ 2Δt, may take at most half of a tank.
   Eigen::Vector2d out;
   Eigen::Array<bool, Eigen::Dynamic, 1> dep(2);
   tanks.reset(Eigen::Vector2d(1.0, 1.0));
-  const bool guarded = tanks.gate(Eigen::Vector2d(100.0, 1.0), Eigen::Vector2d(10.0, 1.0), 0.5, 1e-3,
-                                  seaic::DepletedLaw::fade, out, dep);
+  const bool guarded = tanks.gate(Eigen::Vector2d(100.0, 1.0), Eigen::Vector2d(10.0, 1.0), Eigen::Vector2d::Constant(INFINITY),
+                                  0.5, 1e-3, seaic::DepletedLaw::fade, out, dep);
   EXPECT_TRUE(guarded);
-  EXPECT_NEAR(out(0) * 10.0 * 1e-3, 0.5, 1e-15);
+  EXPECT_NEAR(out(0) * 10.0 * 2e-3, 0.5, 1e-12);
   EXPECT_EQ(out(1), 1.0);
 }
 

@@ -8,7 +8,9 @@
 
 #include "alloc_counter.hpp"
 #include "seaic/errors.hpp"
+#include "seaic/kdl_dynamics.hpp"
 #include "seaic/robot_data.hpp"
+#include "seaic/algorithms.hpp"
 #include "seaic/robot_model.hpp"
 #include "test_util.hpp"
 
@@ -34,7 +36,7 @@ TEST(RobotModel, LoadsTheLwr4Chain) {
 TEST(RobotModel, ZeroConfigurationPointsStraightUp) {
   const RobotModel m = lwr4();
   RobotData d(m);
-  const Eigen::Matrix4d H = m.forward_kinematics(d, Eigen::VectorXd::Zero(7));
+  const Eigen::Matrix4d H = seaic::forward_kinematics(m, d, Eigen::VectorXd::Zero(7));
   EXPECT_TRUE((H.topLeftCorner<3, 3>().isIdentity(1e-14)));
   EXPECT_NEAR(H(0, 3), 0.0, 1e-14);
   EXPECT_NEAR(H(1, 3), 0.0, 1e-14);
@@ -47,7 +49,7 @@ TEST(RobotModel, ArmHorizontalClosedForm) {
   RobotData d(m);
   Eigen::VectorXd q = Eigen::VectorXd::Zero(7);
   q(1) = M_PI / 2;
-  const Eigen::Matrix4d H = m.forward_kinematics(d, q);
+  const Eigen::Matrix4d H = seaic::forward_kinematics(m, d, q);
   EXPECT_NEAR(H(0, 3), -(0.2 + 0.2 + 0.2 + 0.19 + 0.078), 1e-12);
   EXPECT_NEAR(H(2, 3), 0.3105, 1e-12);
 }
@@ -58,15 +60,15 @@ TEST(RobotModel, JacobianMatchesFiniteDifferencesOfThePose) {
   std::mt19937 rng(7);
   for (int trial = 0; trial < 50; ++trial) {
     const Eigen::VectorXd q = random_q(m, rng);
-    const Eigen::MatrixXd J = m.jacobian(d, q);
-    const Eigen::Matrix4d H = m.forward_kinematics(d, q);
+    const Eigen::MatrixXd J = seaic::jacobian(m, d, q);
+    const Eigen::Matrix4d H = seaic::forward_kinematics(m, d, q);
     const double h = 1e-6;
     for (int j = 0; j < 7; ++j) {
       Eigen::VectorXd qp = q, qm = q;
       qp(j) += h;
       qm(j) -= h;
-      const Eigen::Matrix4d Hp = m.forward_kinematics(d, qp);
-      const Eigen::Matrix4d Hm = m.forward_kinematics(d, qm);
+      const Eigen::Matrix4d Hp = seaic::forward_kinematics(m, d, qp);
+      const Eigen::Matrix4d Hm = seaic::forward_kinematics(m, d, qm);
       const Eigen::Vector3d v = (Hp.topRightCorner<3, 1>() - Hm.topRightCorner<3, 1>()) / (2 * h);
       // Angular velocity in the base frame: Ṙ Rᵀ = ω̃.
       const Eigen::Matrix3d W = (Hp.topLeftCorner<3, 3>() - Hm.topLeftCorner<3, 3>()) / (2 * h) *
@@ -83,7 +85,7 @@ TEST(RobotModel, MassMatrixIsSymmetricPositiveDefinite) {
   RobotData d(m);
   std::mt19937 rng(11);
   for (int trial = 0; trial < 50; ++trial) {
-    const Eigen::MatrixXd M = m.mass_matrix(d, random_q(m, rng));
+    const Eigen::MatrixXd M = seaic::mass_matrix(m, d, random_q(m, rng));
     EXPECT_LT((M - M.transpose()).norm(), 1e-14 * M.norm());
     Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(M);
     EXPECT_GT(eig.eigenvalues().minCoeff(), 0.0);
@@ -101,18 +103,18 @@ TEST(RobotModel, CoriolisMatchesLagrangeFiniteDifferences) {
     Eigen::VectorXd qd(7);
     for (int i = 0; i < 7; ++i) qd(i) = u(rng);
     const double h = 1e-6;
-    const Eigen::MatrixXd Mp = m.mass_matrix(d, q + h * qd);
-    const Eigen::MatrixXd Mm = m.mass_matrix(d, q - h * qd);
+    const Eigen::MatrixXd Mp = seaic::mass_matrix(m, d, q + h * qd);
+    const Eigen::MatrixXd Mm = seaic::mass_matrix(m, d, q - h * qd);
     Eigen::VectorXd expected = (Mp - Mm) / (2 * h) * qd;
     for (int j = 0; j < 7; ++j) {
       Eigen::VectorXd qp = q, qm = q;
       qp(j) += h;
       qm(j) -= h;
-      const double Tp = qd.dot(m.mass_matrix(d, qp) * qd);
-      const double Tm = qd.dot(m.mass_matrix(d, qm) * qd);
+      const double Tp = qd.dot(seaic::mass_matrix(m, d, qp) * qd);
+      const double Tm = qd.dot(seaic::mass_matrix(m, d, qm) * qd);
       expected(j) -= 0.5 * (Tp - Tm) / (2 * h);
     }
-    const Eigen::VectorXd c = m.coriolis_torques(d, q, qd);
+    const Eigen::VectorXd c = seaic::coriolis_torques(m, d, q, qd);
     EXPECT_LT((c - expected).norm(), 1e-7 * std::max(1.0, expected.norm())) << "trial " << trial;
   }
 }
@@ -133,7 +135,7 @@ TEST(RobotModel, GravityTorquesAreTheGradientOfPotentialEnergy) {
     double U = 0;
     for (int i = 0; i < 7; ++i) {
       RobotData ds(sub[i]);
-      const Eigen::Matrix4d H = sub[i].forward_kinematics(ds, q.head(i + 1));
+      const Eigen::Matrix4d H = seaic::forward_kinematics(sub[i], ds, q.head(i + 1));
       const Eigen::Vector3d c = H.topLeftCorner<3, 3>() * com[i] + H.topRightCorner<3, 1>();
       U += mass[i] * 9.81 * c.z();
     }
@@ -142,7 +144,7 @@ TEST(RobotModel, GravityTorquesAreTheGradientOfPotentialEnergy) {
   std::mt19937 rng(5);
   for (int trial = 0; trial < 20; ++trial) {
     const Eigen::VectorXd q = random_q(m, rng);
-    const Eigen::VectorXd G = m.gravity_torques(d, q);
+    const Eigen::VectorXd G = seaic::gravity_torques(m, d, q);
     for (int j = 0; j < 7; ++j) {
       const double h = 1e-6;
       Eigen::VectorXd qp = q, qm = q;
@@ -157,6 +159,7 @@ TEST(RobotModel, ComputeCallsAllocateNothing) {
   if (!seaic_test::allocation_counting_available()) GTEST_SKIP() << "malloc interposition unavailable (sanitizer build)";
   const RobotModel m = lwr4();
   RobotData d(m);
+  seaic::KdlDynamics kdl(m);
   std::mt19937 rng(1);
   const Eigen::VectorXd q = random_q(m, rng);
   const Eigen::VectorXd qd = Eigen::VectorXd::Constant(7, 0.3);
@@ -164,11 +167,10 @@ TEST(RobotModel, ComputeCallsAllocateNothing) {
   seaic_test::AllocationCounter counter;
   for (int i = 0; i < 1000; ++i) {
     ok &= d.compute_forward_kinematics(q);
-    ok &= d.compute_jacobian(q);
-    ok &= d.compute_mass_matrix(q);
-    ok &= d.compute_gravity_torques(q);
     ok &= d.compute_coriolis_torques(q, qd);
     ok &= d.compute_all(q);
+    ok &= kdl.compute_jacobian(q) && kdl.compute_mass_matrix(q) && kdl.compute_gravity_torques(q);
+    ok &= kdl.compute_coriolis_torques(q, qd);
   }
   EXPECT_EQ(counter.count(), 0u);
   EXPECT_TRUE(ok);
@@ -188,33 +190,38 @@ TEST(RobotModel, WrongSizeInputsAreRejected) {
   const RobotModel m = lwr4();
   RobotData d(m);
   try {
-    m.mass_matrix(d, Eigen::VectorXd::Zero(3));
+    seaic::mass_matrix(m, d, Eigen::VectorXd::Zero(3));
     FAIL() << "no exception";
   } catch (const seaic::InvalidParameter& e) {
     EXPECT_EQ(e.parameter(), "q");
     EXPECT_NE(std::string(e.what()).find("expected size 7, got size 3"), std::string::npos) << e.what();
   }
-  EXPECT_THROW(m.coriolis_torques(d, Eigen::VectorXd::Zero(7), Eigen::VectorXd::Zero(6)), seaic::InvalidParameter);
-  EXPECT_FALSE(d.compute_jacobian(Eigen::VectorXd::Zero(8)));
+  EXPECT_THROW(seaic::coriolis_torques(m, d, Eigen::VectorXd::Zero(7), Eigen::VectorXd::Zero(6)), seaic::InvalidParameter);
+  EXPECT_FALSE(d.compute_all(Eigen::VectorXd::Zero(8)));
   Eigen::VectorXd nan_q = Eigen::VectorXd::Zero(7);
   nan_q(2) = NAN;
-  EXPECT_THROW(m.gravity_torques(d, nan_q), seaic::InvalidParameter);
+  EXPECT_THROW(seaic::gravity_torques(m, d, nan_q), seaic::InvalidParameter);
   const RobotModel other = lwr4();
-  EXPECT_THROW(other.forward_kinematics(d, Eigen::VectorXd::Zero(7)), seaic::InvalidParameter);
+  EXPECT_THROW(seaic::forward_kinematics(other, d, Eigen::VectorXd::Zero(7)), seaic::InvalidParameter);
 }
 
 TEST(RobotModel, OnePassMatchesKdlSolvers) {
   const RobotModel m = lwr4();
-  RobotData fused(m), kdl(m);
+  RobotData fused(m);
+  seaic::KdlDynamics kdl(m);
   std::mt19937 rng(21);
   double worst = 0;
   for (int trial = 0; trial < 200; ++trial) {
     const Eigen::VectorXd q = random_q(m, rng);
     ASSERT_TRUE(fused.compute_all(q));
     ASSERT_TRUE(kdl.compute_jacobian(q) && kdl.compute_mass_matrix(q) && kdl.compute_gravity_torques(q));
+    Eigen::VectorXd qd(7);
+    for (int i = 0; i < 7; ++i) qd(i) = std::uniform_real_distribution<double>(-2, 2)(rng);
+    ASSERT_TRUE(fused.compute_coriolis_torques(q, qd) && kdl.compute_coriolis_torques(q, qd));
     auto rel = [](const auto& a, const auto& b) { return (a - b).cwiseAbs().maxCoeff() / std::max(1.0, b.cwiseAbs().maxCoeff()); };
     worst = std::max({worst, rel(fused.tip_pose, kdl.tip_pose), rel(fused.jacobian, kdl.jacobian),
-                      rel(fused.mass_matrix, kdl.mass_matrix), rel(fused.gravity_torques, kdl.gravity_torques)});
+                      rel(fused.mass_matrix, kdl.mass_matrix), rel(fused.gravity_torques, kdl.gravity_torques),
+                      rel(fused.coriolis_torques, kdl.coriolis_torques)});
   }
   EXPECT_LT(worst, 1e-12);
 }
@@ -241,7 +248,8 @@ TEST(RobotModel, OnePassHandlesFixedAndPrismaticJoints) {
   </robot>)";
   const RobotModel m = RobotModel::from_urdf_string(xml, "base", "tool");
   ASSERT_EQ(m.dof(), 3);
-  RobotData fused(m), kdl(m);
+  RobotData fused(m);
+  seaic::KdlDynamics kdl(m);
   std::mt19937 rng(4);
   std::uniform_real_distribution<double> u(-1, 1);
   for (int trial = 0; trial < 50; ++trial) {
@@ -253,5 +261,8 @@ TEST(RobotModel, OnePassHandlesFixedAndPrismaticJoints) {
     EXPECT_LT((fused.jacobian - kdl.jacobian).cwiseAbs().maxCoeff(), 1e-12);
     EXPECT_LT((fused.mass_matrix - kdl.mass_matrix).cwiseAbs().maxCoeff(), 1e-12);
     EXPECT_LT((fused.gravity_torques - kdl.gravity_torques).cwiseAbs().maxCoeff(), 1e-12);
+    Eigen::Vector3d qd(2 * u(rng), 0.5 * u(rng), 2 * u(rng));
+    ASSERT_TRUE(fused.compute_coriolis_torques(q, qd) && kdl.compute_coriolis_torques(q, qd));
+    EXPECT_LT((fused.coriolis_torques - kdl.coriolis_torques).cwiseAbs().maxCoeff(), 1e-12);
   }
 }

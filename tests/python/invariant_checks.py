@@ -1,7 +1,17 @@
-"""Per-step invariants shared by the PyBullet suites (each check names what failed)."""
+"""Per-step invariants shared by the PyBullet suites, checked from the plant's state (each check names what
+failed).
+
+Independent of the controller's own numbers: the arm's kinetic energy and the gravity torque come from
+seaic.EnergyMonitor's own code path (KDL's solvers), and, where the simulated plant is the controller's model
+(no drive rotors attached), from PyBullet's mass matrix too; the tank ledger is the initial energy less the
+work of the torques actually sent (less the monitor's gravity compensation) over the measured joint increments;
+the tank deficit must be exactly zero.
+"""
 from __future__ import annotations
 
 import numpy as np
+
+import seaic
 
 TOL = 1e-9
 
@@ -9,65 +19,94 @@ TOL = 1e-9
 class InvariantTracker:
     """Checks every step of one run and keeps the maxima for the report.
 
-    At every step: λ ∈ [0, 1]; β ≥ 1 and finite; P_c ≤ P_max(1 + 1e-9) with the power limit on;
-    E_tot ≤ E_max(1 + 1e-9) while T_k < E_max and there is no external force, with the energy limit on;
-    no power injected (P_c ≤ 1e-9) while E_tot > E_max; tanks ≥ 0 and equal to their exact balance
-    (H0 − Σ τ_o·Δq − discarded + deficit, with τ_o = τ − Ĝ the torque the tanks paid for); torques finite.
+    At every step: λ ∈ [0, 1]; β ≥ 1 and finite; the controller's kinetic energy equals the arm's (monitor, and
+    the plant's own when ``plant_mass_matrix`` is given); with the energy limit on, E_tot ≤ E_max(1 + 1e-9)
+    while the arm's T < E_max, and no power delivered while T ≥ E_max; with the power limit on, the power of
+    what was sent (less gravity compensation) ≤ P_max(1 + 1e-9); tanks ≥ 0, equal to the monitor's ledger, and
+    no deficit at all; torques finite.
     """
 
-    def __init__(self, ctrl, label: str):
+    def __init__(self, ctrl, model, label: str, plant_mass_matrix=None):
         self.ctrl = ctrl
         self.label = label
-        self.h0 = ctrl.tank_energy.copy()
-        self.paid = np.zeros_like(self.h0)
-        self.q_prev = None
-        self.tau_o_prev = None
+        self.monitor = seaic.EnergyMonitor(model, seaic.MonitorConfig.from_params(ctrl.params))
+        self.plant_mass_matrix = plant_mass_matrix
+        self.started = False
+        self.time = 0.0
         self.energy_over = -np.inf
         self.power_over = -np.inf
         self.injected_above = -np.inf
         self.lowest_tank = np.inf
         self.balance_error = 0.0
-        self.counts = {"energy": 0, "power": 0, "depleted": 0, "fault": 0}
+        self.plant_energy_error = 0.0
+        self.max_plant_kinetic_energy = 0.0
+        self.counts = {"energy": 0, "power": 0, "depleted": 0, "fault": 0, "capped": 0}
 
-    def check(self, step: int, q, tau, external_force_norm: float = 0.0, allow_fault: bool = False):
+    def check(self, step: int, q, qd, tau, allow_fault: bool = False, dt: float = 1e-3):
+        q, qd = np.asarray(q, dtype=float), np.asarray(qd, dtype=float)
+        if not self.started:
+            self.monitor.reset(q)
+            self.started = True
         t = self.ctrl.telemetry_dict()
         p = self.ctrl.params
         where = f"{self.label}, step {step}"
+        self.monitor.arm(p.energy_limit, p.power_limit)
+        self.monitor.update(self.time, q, qd, tau, t["potential_energy"])
+        self.time += dt
         assert np.all(np.isfinite(tau)), f"{where}: non-finite torque {tau}"
         if t["fault"]:
             assert allow_fault, f"{where}: unexpected fault {t['fault_code']}"
             self.counts["fault"] += 1
         else:
-            assert 0.0 <= t["energy_scale"] <= 1.0, f"{where}: lambda = {t['energy_scale']}"
-            assert t["damping_scale"] >= 1.0 and np.isfinite(t["damping_scale"]), f"{where}: beta = {t['damping_scale']}"
-            if p.power_limit:
-                assert t["controller_power"] <= p.P_max * (1 + TOL), f"{where}: P_c = {t['controller_power']} > P_max"
-                self.power_over = max(self.power_over, (t["controller_power"] - p.P_max) / p.P_max)
-            if p.energy_limit:
-                if t["kinetic_energy"] < p.E_max and external_force_norm == 0.0:
-                    assert t["total_energy"] <= p.E_max * (1 + TOL), f"{where}: E_tot = {t['total_energy']} > E_max"
-                if t["kinetic_energy"] < p.E_max:
-                    self.energy_over = max(self.energy_over, (t["total_energy"] - p.E_max) / p.E_max)
-                if t["total_energy"] > p.E_max * (1 + TOL):
-                    assert t["controller_power"] <= TOL, f"{where}: P_c = {t['controller_power']} while E_tot > E_max"
-                    self.injected_above = max(self.injected_above, t["controller_power"])
-        if self.q_prev is not None:
-            self.paid += self.tau_o_prev * (q - self.q_prev)
-        expected = self.h0 - self.paid - self.ctrl.tank_discarded + self.ctrl.tank_deficit
-        err = float(np.max(np.abs(t["tank_energy"] - expected)))
-        assert err < 1e-9, f"{where}: tank balance off by {err} J"
-        assert np.min(t["tank_energy"]) >= 0.0, f"{where}: tank below zero"
-        self.balance_error = max(self.balance_error, err)
-        self.lowest_tank = min(self.lowest_tank, float(np.min(t["tank_energy"])))
+            self._check_step(where, p, t, q, qd)
+        self._check_tanks(where, p, t)
         self.counts["energy"] += bool(t["energy_limit_active"])
         self.counts["power"] += bool(t["power_limit_active"])
+        self.counts["capped"] += bool(t["damping_capped"])
         self.counts["depleted"] += bool(np.any(t["tank_depleted"]))
-        self.tau_o_prev = tau - t["gravity_torque"]
-        self.q_prev = np.array(q, dtype=float)
         return t
 
-    def restart_balance(self):
-        """After a reset the tanks start again from their initial energy."""
-        self.h0 = self.ctrl.tank_energy.copy()
-        self.paid[:] = 0.0
-        self.q_prev = None
+    def _check_step(self, where, p, t, q, qd):
+        assert 0.0 <= t["energy_scale"] <= 1.0, f"{where}: lambda = {t['energy_scale']}"
+        assert t["damping_scale"] >= 1.0 and np.isfinite(t["damping_scale"]), f"{where}: beta = {t['damping_scale']}"
+        T = self.monitor.kinetic_energy
+        assert abs(t["kinetic_energy"] - T) <= 1e-9 * max(1.0, T), f"{where}: T_k {t['kinetic_energy']} J, arm {T} J"
+        if self.plant_mass_matrix is not None:  # the simulated arm is the controller's model: its own energy
+            T_plant = self.plant_kinetic_energy(q, qd)
+            self.max_plant_kinetic_energy = max(self.max_plant_kinetic_energy, T_plant)
+            self.plant_energy_error = max(self.plant_energy_error, abs(T_plant - T))
+            assert abs(T_plant - T) <= 1e-9 * max(1.0, T), f"{where}: plant kinetic energy {T_plant} J, monitor {T} J"
+        P = self.monitor.delivered_power
+        if p.energy_limit:
+            if T < p.E_max:
+                E = self.monitor.total_energy
+                assert E <= p.E_max * (1 + TOL), f"{where}: E_tot = {E} J > E_max"
+                self.energy_over = max(self.energy_over, (E - p.E_max) / p.E_max)
+            else:
+                assert P <= TOL, f"{where}: {P} W delivered while T = {T} J >= E_max"
+                self.injected_above = max(self.injected_above, P)
+        if p.power_limit:
+            assert P <= p.P_max * (1 + TOL), f"{where}: delivered power {P} W > P_max"
+            assert t["controller_power"] <= p.P_max * (1 + TOL), f"{where}: P_c = {t['controller_power']} W > P_max"
+            self.power_over = max(self.power_over, (P - p.P_max) / p.P_max)
+
+    def _check_tanks(self, where, p, t):
+        if p.tanks:
+            err = float(np.max(np.abs(t["tank_energy"] - self.monitor.tank_ledger)))
+            assert err < TOL, f"{where}: tank balance off by {err} J"
+            assert np.min(t["tank_energy"]) >= 0.0, f"{where}: tank below zero"
+            self.balance_error = max(self.balance_error, err)
+            self.lowest_tank = min(self.lowest_tank, float(np.min(t["tank_energy"])))
+        assert t["total_tank_deficit"] == 0.0 and np.all(self.ctrl.tank_deficit == 0.0), \
+            f"{where}: tank deficit {t['total_tank_deficit']} J"
+        report = self.monitor.report
+        assert report.power.count == 0 and report.tank.count == 0, \
+            f"{where}: the monitor saw {report.power.count} power and {report.tank.count} tank violations"
+
+    def plant_kinetic_energy(self, q, qd) -> float:
+        """The plant's own kinetic energy (its mass matrix, e.g. PyBullet's), J."""
+        return float(0.5 * qd @ self.plant_mass_matrix(q) @ qd)
+
+    def restart_balance(self, q):
+        """After a controller reset the tanks start again from their initial energy: so does the ledger."""
+        self.monitor.reset(np.asarray(q, dtype=float))

@@ -48,7 +48,7 @@ def test_spring_wrench_is_minus_energy_gradient():
     worst = 0.0
     for _ in range(50):
         K_c = rng.normal(size=(3, 3)) * 5
-        spring = seaic.SpatialSpring(random_spd(rng, 20), random_spd(rng, 500), K_c + K_c.T)
+        spring = seaic.SpatialSpring(K_o=random_spd(rng, 20), K_t=random_spd(rng, 500), K_c=K_c + K_c.T)
         H = twist_exp(rng.normal(size=6) * 0.7)
         W = spring.wrench(H)
         for _ in range(3):
@@ -62,9 +62,9 @@ def test_spring_wrench_is_minus_energy_gradient():
 
 def test_spring_rejects_bad_stiffness():
     with pytest.raises(ValueError, match="K_t: expected shape \\(3, 3\\)"):
-        seaic.SpatialSpring(np.eye(3), np.eye(2), np.zeros((3, 3)))
+        seaic.SpatialSpring(K_o=np.eye(3), K_t=np.eye(2), K_c=np.zeros((3, 3)))
     with pytest.raises(ValueError, match="K_c: must be symmetric"):
-        seaic.SpatialSpring(np.eye(3), np.eye(3), np.triu(np.ones((3, 3))))
+        seaic.SpatialSpring(K_o=np.eye(3), K_t=np.eye(3), K_c=np.triu(np.ones((3, 3))))
 
 
 def _spring_only():
@@ -88,7 +88,7 @@ def test_torque_is_minus_gradient_of_spring_energy_through_the_arm(model):
         assert ctrl.set_reference(H_v0)
         ctrl.reset(q)
         tau = ctrl.step(q, np.zeros(7))
-        spring = seaic.SpatialSpring(params.K_o, params.K_t, params.K_c)
+        spring = seaic.SpatialSpring(K_o=params.K_o, K_t=params.K_t, K_c=params.K_c)
         inv = np.linalg.inv(H_v0)
         V = lambda qq: spring.energy(inv @ model.forward_kinematics(qq))  # noqa: E731
         grad = np.array([(V(q + 1e-6 * e) - V(q - 1e-6 * e)) / 2e-6 for e in np.eye(7)])
@@ -102,7 +102,7 @@ def test_energy_and_damping_scales_follow_the_paper(model):
     ctrl = seaic.Controller(model, params)
     q = ELBOW_LOW
     H = model.forward_kinematics(q)
-    spring = seaic.SpatialSpring(params.K_o, params.K_t, params.K_c)
+    spring = seaic.SpatialSpring(K_o=params.K_o, K_t=params.K_t, K_c=params.K_c)
     M = model.mass_matrix(q)
     rng = np.random.default_rng(2)
     seen = set()
@@ -150,7 +150,7 @@ def test_limits_can_be_switched_between_steps(model):
     ctrl.set_energy_limit(False)
     ctrl.step(ELBOW_LOW, np.zeros(7))
     assert ctrl.telemetry.energy_scale == 1.0
-    p = ctrl.params
+    p = ctrl.params.copy()
     p.E_max = 10.0
     p.energy_limit = True
     ctrl.set_params(p)
@@ -182,7 +182,7 @@ def test_wrong_sizes_raise_value_error(model):
     ctrl = seaic.Controller(model, seaic.ControllerParams.paper(7))
     with pytest.raises(ValueError, match="qd: expected size 7, got size 6"):
         ctrl.step(np.zeros(7), np.zeros(6))
-    with pytest.raises(ValueError, match="H: expected shape \\(4, 4\\)"):
+    with pytest.raises(ValueError, match="H_v0: expected shape \\(4, 4\\)"):
         ctrl.set_reference(np.eye(3))
 
 
@@ -212,7 +212,7 @@ def test_bad_shapes_are_refused_when_set():
 
 def test_rejected_params_keep_the_old_ones(model):
     ctrl = seaic.Controller(model, seaic.ControllerParams.paper(7))
-    bad = ctrl.params
+    bad = ctrl.params.copy()
     bad.P_max = -1
     with pytest.raises(ValueError, match="P_max"):
         ctrl.set_params(bad)
@@ -230,18 +230,22 @@ def test_tank_initial_energy_per_joint(model):
 
 
 def test_paper_gains_loop_tracks_a_fixed_reference(model):
-    """The README loop: paper gains, exact-model plant with drive inertia; the tip settles on the reference."""
-    ctrl = seaic.Controller(model, seaic.ControllerParams(B=50 * np.eye(7)))
+    """The README loop: paper gains, the drives as armature, exact-model plant; the tip settles on the reference
+    and the monitor sees nothing wrong."""
+    model = model.with_armature([2.0, 2.0, 2.01, 1.92, 0.776, 0.391, 0.399])
+    params = seaic.ControllerParams(B=50 * np.eye(7))
+    ctrl = seaic.Controller(model, params)
+    monitor = seaic.EnergyMonitor(model, seaic.MonitorConfig.from_params(params))
     q, qd = ELBOW_LOW.copy(), np.zeros(7)
     H = model.forward_kinematics(q)
     H[1, 3] += 0.05
     ctrl.set_reference(H)
     ctrl.reset(q)
-    drives = np.diag([2.0, 2.0, 2.01, 1.92, 0.776, 0.391, 0.399])
-    for _ in range(3000):
+    monitor.reset(q)
+    for k in range(3000):
         tau = ctrl.step(q, qd)
-        qdd = np.linalg.solve(model.mass_matrix(q) + drives,
-                              tau - model.gravity_torques(q) - model.coriolis_torques(q, qd))
+        assert monitor.update(k * 1e-3, q, qd, tau, ctrl.telemetry.potential_energy)
+        qdd = np.linalg.solve(model.mass_matrix(q), tau - model.gravity_torques(q) - model.coriolis_torques(q, qd))
         qd += 1e-3 * qdd
         q += 1e-3 * qd
         t = ctrl.telemetry

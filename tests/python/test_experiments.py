@@ -20,6 +20,16 @@ TOL = 1e-9
 
 
 @pytest.fixture(scope="module")
+def model():
+    """The controller's model of the experiments (links, drives as armature, link-only energy)."""
+    return ex.lwr4_paper_setup()[0]
+
+
+def paper_params():
+    return ex.lwr4_paper_setup()[1]
+
+
+@pytest.fixture(scope="module")
 def comanipulation():
     return ex.run_comanipulation(duration=6.0)  # three parts of 2 s, the last with the hand
 
@@ -30,7 +40,8 @@ def tanks():
     return ex.run_tanks(duration=4.0, init_phase=0.5, force_start=2.0, force_length=1.0)
 
 
-def test_drive_inertia_urdf_is_physical_and_adds_the_rotor(tmp_path, model):
+def test_drive_inertia_urdf_is_physical_and_adds_the_rotor(tmp_path):
+    model = seaic.lwr4()  # the links only
     path = urdf_with_drive_inertia(seaic.LWR4_URDF, LWR4_DRIVE_INERTIA, str(tmp_path / "drives.urdf"))
     drives = seaic.RobotModel.from_urdf_file(path, "lwr_base_link", "lwr_7_link")  # seaic validates the tensors
     rng = np.random.default_rng(0)
@@ -47,7 +58,7 @@ def test_simulation_matches_the_model_and_holds_still(model):
     """With the controller's gravity compensation and no reference error the arm does not move: PyBullet's
     velocity motors are off, damping is zero, and its gravity equals the model's."""
     with Simulation(joint_names=model.joint_names) as sim:
-        ctrl = seaic.Controller(model, seaic.ControllerParams.paper(7))
+        ctrl = seaic.Controller(model, paper_params())
         sim.reset(ex.ELBOW_LOW)
         ctrl.set_reference(model.forward_kinematics(ex.ELBOW_LOW))
         ctrl.reset(ex.ELBOW_LOW)
@@ -89,7 +100,7 @@ def test_limits_off_converges_to_a_fixed_reference(model):
     (measured: the error falls by ~0.39 per second). A 7 cm, 0.06 rad step must end below 0.1 mm and 1e-4
     rad after 8 s, falling every second."""
     with Simulation(joint_names=model.joint_names) as sim:
-        p = seaic.ControllerParams.paper(7)
+        p = paper_params()
         p.energy_limit = p.power_limit = False
         ctrl = seaic.Controller(model, p)
         H = model.forward_kinematics(ex.ELBOW_LOW)
@@ -134,7 +145,7 @@ def test_limits_act_on_a_reference_step(model, energy_limit):
     the arm accelerates; with the power limit alone the spring's 11 J would drive far more than P_max, and
     β must cap it. The invariants hold at every step."""
     with Simulation(joint_names=model.joint_names) as sim:
-        params = seaic.ControllerParams.paper(7)
+        params = paper_params()
         params.energy_limit = energy_limit
         ctrl = seaic.Controller(model, params)
         H = model.forward_kinematics(ex.ELBOW_LOW)
@@ -162,7 +173,7 @@ def test_no_power_injected_while_energy_at_or_above_limit(model, comanipulation)
     """A hard shove (150 N along y for 0.3 s) drives the arm's kinetic energy above E_max with the limits on:
     while the total energy is above E_max the controller injects no power (λ = 0, only damping)."""
     with Simulation(joint_names=model.joint_names) as sim:
-        ctrl = seaic.Controller(model, seaic.ControllerParams.paper(7))
+        ctrl = seaic.Controller(model, paper_params())
         H = model.forward_kinematics(ex.ELBOW_LOW)
         sim.reset(ex.ELBOW_LOW)
         ctrl.set_reference(H)

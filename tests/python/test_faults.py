@@ -9,15 +9,25 @@ import pytest
 pytest.importorskip("pybullet")
 
 import seaic  # noqa: E402
-from seaic.experiments import ELBOW_LOW  # noqa: E402
+from seaic.experiments import ELBOW_LOW, lwr4_paper_setup  # noqa: E402
 from seaic.sim import LWR4_DRIVE_INERTIA, Simulation, urdf_with_drive_inertia  # noqa: E402
 
 from invariant_checks import InvariantTracker  # noqa: E402
 
 
+@pytest.fixture(scope="module")
+def model():
+    """The controller's model as in the experiments (seaic.experiments.lwr4_paper_setup)."""
+    return lwr4_paper_setup()[0]
+
+
+def paper_params():
+    return lwr4_paper_setup()[1]
+
+
 def _setup(model, params=None, q0=ELBOW_LOW, offset=(0.0, 0.1, 0.0), **sim_args):
     sim = Simulation(joint_names=model.joint_names, **sim_args)
-    ctrl = seaic.Controller(model, params or seaic.ControllerParams.paper(7))
+    ctrl = seaic.Controller(model, params or paper_params())
     sim.reset(q0)
     H = model.forward_kinematics(q0)
     H[:3, 3] += offset
@@ -37,7 +47,7 @@ def test_dropped_cycles(model):
     """1-50 consecutive cycles lost (the drive holds the last torque), every ~0.2 s for 6 s."""
     rng = np.random.default_rng(11)
     sim, ctrl, _ = _setup(model)
-    tracker = InvariantTracker(ctrl, "dropped cycles")
+    tracker = InvariantTracker(ctrl, model, "dropped cycles")
     next_drop, dropped, longest, k = 200, 0, 0, 0
     tau = np.zeros(7)
     with sim:
@@ -51,20 +61,22 @@ def test_dropped_cycles(model):
                 next_drop = k + int(rng.integers(150, 250))
             q, qd = sim.joint_state()
             tau = ctrl.step(q, qd)
-            tracker.check(k, q, tau)
+            tracker.check(k, q, qd, tau)
             sim.step(tau)
             k += 1
     print(f"[fault/dropped cycles] {dropped} cycles dropped (longest run {longest}); lowest tank "
           f"{tracker.lowest_tank:.4g} J, tank deficit {ctrl.tank_deficit.sum():.3g} J, balance error "
-          f"{tracker.balance_error:.2g} J, max (P_c-P_max)/P_max {tracker.power_over:.2g}")
-    assert dropped > 100
+          f"{tracker.balance_error:.2g} J, max (P-P_max)/P_max {tracker.power_over:.2g}")
+    assert dropped > 100 and longest >= 40
+    assert ctrl.tank_deficit.sum() == 0.0 and tracker.monitor.report.ok
+    assert tracker.balance_error < 1e-9
 
 
 def test_time_step_jitter(model):
     """Periods of 0.5-1.5 ms, with spikes to 10 ms on 1 % of the cycles; the controller assumes 1 ms."""
     rng = np.random.default_rng(12)
     sim, ctrl, _ = _setup(model, offset=(0.1, 0.1, -0.05))
-    tracker = InvariantTracker(ctrl, "jitter")
+    tracker = InvariantTracker(ctrl, model, "jitter")
     spikes, k = 0, 0
     with sim:
         while sim.time < 6.0:
@@ -73,7 +85,7 @@ def test_time_step_jitter(model):
             sim.pb.setTimeStep(dt, physicsClientId=sim.client)
             q, qd = sim.joint_state()
             tau = ctrl.step(q, qd)
-            tracker.check(k, q, tau)
+            tracker.check(k, q, qd, tau)
             sim.pb.setJointMotorControlArray(sim.body, sim.joints, sim.pb.TORQUE_CONTROL, forces=list(map(float, tau)),
                                              physicsClientId=sim.client)
             sim.pb.stepSimulation(physicsClientId=sim.client)
@@ -83,6 +95,7 @@ def test_time_step_jitter(model):
           f"deficit {ctrl.tank_deficit.sum():.3g} J, balance error {tracker.balance_error:.2g} J, "
           f"limits acting: energy {tracker.counts['energy']} power {tracker.counts['power']} steps")
     assert spikes > 10
+    assert ctrl.tank_deficit.sum() == 0.0 and tracker.monitor.report.ok
 
 
 def test_sensor_noise_drains_the_tanks_as_predicted(model):
@@ -90,7 +103,7 @@ def test_sensor_noise_drains_the_tanks_as_predicted(model):
     −τ(k−1)·(q(k) − q(k−1)); with τ = −K_q n_q − B n_qd (K_q the controller's joint stiffness) and independent
     noise samples, its expectation is −σ_q² K_q,nn per cycle: the noise drains the tanks at a predictable rate."""
     sigma_q, sigma_qd, steps = 2e-3, 1e-2, 5000
-    params = seaic.ControllerParams.paper(7)
+    params = paper_params()
     sim, ctrl, H = _setup(model, params, offset=(0.0, 0.0, 0.0))
     # The controller's joint stiffness at the rest point, by central differences of its torque.
     probe = seaic.Controller(model, params)
@@ -105,15 +118,15 @@ def test_sensor_noise_drains_the_tanks_as_predicted(model):
         tm = probe.step(ELBOW_LOW - e, np.zeros(7)) - probe.telemetry.gravity_torque
         K_q[:, j] = -(tp - tm) / 2e-6
     rng = np.random.default_rng(13)
-    tracker = InvariantTracker(ctrl, "sensor noise")
+    tracker = InvariantTracker(ctrl, model, "sensor noise")
     with sim:
         for k in range(steps):
             q, qd = sim.joint_state()
             qn, qdn = q + rng.normal(0, sigma_q, 7), qd + rng.normal(0, sigma_qd, 7)
             tau = ctrl.step(qn, qdn)
-            tracker.check(k, qn, tau)
+            tracker.check(k, qn, qdn, tau)
             sim.step(tau)
-    measured = ctrl.tank_energy - tracker.h0
+    measured = ctrl.tank_energy - params.tank_initial_energy
     predicted = -steps * sigma_q ** 2 * np.diag(K_q)
     print(f"[fault/sensor noise] sigma_q {sigma_q} rad, sigma_qd {sigma_qd} rad/s, {steps} cycles: tank change "
           f"measured {np.array2string(measured, precision=3)} J, predicted {np.array2string(predicted, precision=3)} J")
@@ -124,12 +137,13 @@ def test_sensor_noise_drains_the_tanks_as_predicted(model):
 
 @pytest.mark.parametrize("where", ["q", "qd", "reference"])
 def test_nan_bursts(model, where):
-    """Bursts of 1-20 NaN/Inf samples: a latched fault whose torque is gravity compensation (zero when q itself
-    is NaN, as G(q) is then unknown), never NaN, never an exception; the host resets on the first good sample
-    and the run goes on with every invariant."""
+    """Bursts of 1-20 NaN/Inf samples: a latched fault whose torque is the safe stop — gravity compensation plus
+    damping that removes energy when q and q̇ are finite, gravity compensation alone when q̇ is not, zero when q
+    itself is NaN (G(q) is then unknown) — never NaN, never an exception; the host resets on the first good
+    sample and the run goes on with every invariant."""
     rng = np.random.default_rng(14)
     sim, ctrl, H = _setup(model, offset=(0.05, 0.05, 0.0))
-    tracker = InvariantTracker(ctrl, f"NaN in {where}")
+    tracker = InvariantTracker(ctrl, model, f"NaN in {where}")
     bursts = faults = 0
     burst_left = 0
     worst_g = 0.0
@@ -153,19 +167,27 @@ def test_nan_bursts(model, where):
             elif ctrl.telemetry.status.fault:
                 ctrl.set_reference(H)
                 ctrl.reset(q)  # what a host does once its samples are good again
-                tracker.restart_balance()
+                tracker.restart_balance(q)
             tau = ctrl.step(qs, qds)
             assert np.all(np.isfinite(tau))
-            if ctrl.telemetry.status.fault:
+            t = ctrl.telemetry
+            if t.status.fault:
                 faults += 1
-                expected = np.zeros(7) if where == "q" else model.gravity_torques(q)
+                if where == "q":
+                    expected = np.zeros(7)
+                elif where == "qd":
+                    expected = model.gravity_torques(q)
+                    assert np.all(t.damping_torque == 0.0)
+                else:
+                    expected = model.gravity_torques(q) + t.damping_torque
+                    assert t.damping_torque @ qd <= 0.0  # the safe stop's damping removes energy
                 worst_g = max(worst_g, float(np.max(np.abs(tau - expected))))
-                tracker.q_prev = None  # nothing from the tanks was sent on a faulted cycle
             else:
-                tracker.check(k, q, tau)
+                tracker.check(k, q, qd, tau)
             sim.step(tau)
+    safe = {"q": "zero", "qd": "G(q)", "reference": "G(q) + dissipative damping"}[where]
     print(f"[fault/NaN in {where}] {bursts} bursts, {faults} faulted cycles; torque on faulted cycles equals "
-          f"{'zero' if where == 'q' else 'G(q)'} to {worst_g:.2g} N m; lowest tank {tracker.lowest_tank:.4g} J")
+          f"{safe} to {worst_g:.2g} N m; lowest tank {tracker.lowest_tank:.4g} J")
     assert bursts > 5 and faults >= bursts
     assert worst_g < 1e-12
 
@@ -182,11 +204,11 @@ def _wall(sim, face_x, stiffness=2e4, damping=50.0):
 
 def _press(model, plant_model, limits, release_at=None, duration=3.0):
     """The tool moves towards a stiff wall (2e4 N/m, face at x = −0.68 m) with its reference 0.2 m behind it."""
-    params = seaic.ControllerParams.paper(7)
+    params = paper_params()
     params.energy_limit = params.power_limit = limits
     sim, ctrl, _ = _setup(model, params, offset=(-0.2, 0.0, 0.0))
     wall = _wall(sim, -0.68)
-    tracker = InvariantTracker(ctrl, f"wall, limits {'on' if limits else 'off'}")
+    tracker = InvariantTracker(ctrl, model, f"wall, limits {'on' if limits else 'off'}")
     out = {"wall_work": 0.0, "max_force": 0.0, "ke_at_contact": None, "T_k_at_contact": None,
            "max_ke_after_release": 0.0, "max_total_after_release": 0.0}
     with sim:
@@ -195,7 +217,7 @@ def _press(model, plant_model, limits, release_at=None, duration=3.0):
                 sim.pb.resetBasePositionAndOrientation(wall, [10, 10, 10], [0, 0, 0, 1], physicsClientId=sim.client)
             q, qd = sim.joint_state()
             tau = ctrl.step(q, qd)
-            t = tracker.check(k, q, tau)
+            t = tracker.check(k, q, qd, tau)
             contacts = sim.pb.getContactPoints(sim.body, wall, physicsClientId=sim.client)
             force = sum(c[9] for c in contacts)
             if contacts and out["ke_at_contact"] is None:
@@ -218,7 +240,8 @@ def test_stiff_wall_contact(model, plant_model):
           f"{on['max_force']:.3g} N | limits off: {off['wall_work']:.3g} J, {off['ke_at_contact']:.3g} J "
           f"(T_k {off['T_k_at_contact']:.3g} J), {off['max_force']:.3g} N")
     assert on["ke_at_contact"] is not None and off["ke_at_contact"] is not None
-    assert on["T_k_at_contact"] <= 1.0
+    assert on["ke_at_contact"] <= 1.0  # the plant's kinetic energy (links and rotors) at contact, against E_max
+    assert on["ke_at_contact"] < 0.1 * off["ke_at_contact"]
     assert on["wall_work"] < off["wall_work"]
     assert on["max_force"] < off["max_force"]
     assert on["max_force"] < 60.0  # λ caps the spring at E_max: F ≤ sqrt(2 K_t E_max) ≈ 45 N plus transients
@@ -231,6 +254,7 @@ def test_loss_of_contact_while_pressing(model, plant_model):
           f"with limits on (controller's total energy ≤ {on['max_total_after_release']:.3g} J, E_max 1 J), "
           f"{off['max_ke_after_release']:.3g} J with limits off")
     assert on["max_total_after_release"] <= 1.0 * (1 + 1e-9)
+    assert on["max_ke_after_release"] <= 1.0  # the plant's, links and rotors, against E_max
     assert on["max_ke_after_release"] < 0.5 * off["max_ke_after_release"]
 
 
@@ -242,13 +266,13 @@ def test_singular_configurations(model, name, q0):
     J = model.jacobian(q0)
     smallest = np.linalg.svd(J, compute_uv=False)[-1]
     sim, ctrl, _ = _setup(model, q0=q0, offset=(0.1, -0.1, 0.05))
-    tracker = InvariantTracker(ctrl, name)
+    tracker = InvariantTracker(ctrl, model, name)
     peak_tau = peak_qd = 0.0
     with sim:
         for k in range(3000):
             q, qd = sim.joint_state()
             tau = ctrl.step(q, qd)
-            tracker.check(k, q, tau)
+            tracker.check(k, q, qd, tau)
             peak_tau = max(peak_tau, float(np.max(np.abs(tau - ctrl.telemetry.gravity_torque))))
             peak_qd = max(peak_qd, float(np.max(np.abs(qd))))
             sim.step(tau)
@@ -259,6 +283,10 @@ def test_singular_configurations(model, name, q0):
         assert smallest < 1e-6  # a true singularity: J loses rank
     else:
         assert np.linalg.norm(J[:, 4] - J[:, 6]) < 1e-12  # A4 and A6 coaxial: the arm loses its redundancy
+    # The outcome: bounded motion (E_max = 1 J bounds the speed), progress towards the reference, no deficit.
+    assert peak_qd < 1.0 and peak_tau < 50.0
+    assert ctrl.telemetry.position_error < 0.9 * np.linalg.norm([0.1, -0.1, 0.05])
+    assert ctrl.tank_deficit.sum() == 0.0
 
 
 def test_joint_limits(model):
@@ -273,13 +301,13 @@ def test_joint_limits(model):
     target[:3, 3] = Rz @ H[:3, 3]
     sim, ctrl, _ = _setup(model, q0=q0, offset=(0, 0, 0))
     ctrl.set_reference(target)
-    tracker = InvariantTracker(ctrl, "joint limits")
+    tracker = InvariantTracker(ctrl, model, "joint limits")
     max_q1 = 0.0
     with sim:
         for k in range(6000):
             q, qd = sim.joint_state()
             tau = ctrl.step(q, qd)
-            tracker.check(k, q, tau)
+            tracker.check(k, q, qd, tau)
             max_q1 = max(max_q1, abs(q[0]))
             sim.step(tau)
     print(f"[fault/joint limits] |A1| reached {np.rad2deg(max_q1):.2f} deg (limit 170.00); final position error "

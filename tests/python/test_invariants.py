@@ -1,19 +1,26 @@
-"""Randomized invariant suite on PyBullet: seeded episodes of 2 s with random initial states, reference
-steps of up to 0.5 m and 90°, random gains, E_max in [0.25, 2.5] J, P_max in [2, 80] W, force pulses and the
-simulated hand. Replay one episode: pytest tests/python/test_invariants.py --seed S; a longer run:
+"""Randomized invariant suite on PyBullet: seeded episodes of 2 s on the LWR 4+ with its drives, on the KUKA
+iiwa that pybullet_data ships (a last link of 0.001 kg·m²) and on random chains with light distal links; random
+initial states, reference steps of up to 0.5 m and 90°, random gains, SPD damping of 10-100 N·m·s/rad, E_max in
+[0.25, 2.5] J, P_max in [2, 80] W, force pulses and the simulated hand. Checked from the plant's state
+(invariant_checks). Replay one episode: pytest tests/python/test_invariants.py --seed S; a longer run:
 pytest tests/python/test_invariants.py --episodes 1000."""
 from __future__ import annotations
+
+import os
 
 import numpy as np
 import pytest
 
-pytest.importorskip("pybullet")
+pybullet_data = pytest.importorskip("pybullet_data")
 
 import seaic  # noqa: E402
 from seaic.experiments import ELBOW_LOW  # noqa: E402
 from seaic.sim import LWR4_DRIVE_INERTIA, Hand, Simulation  # noqa: E402
 
 from invariant_checks import InvariantTracker  # noqa: E402
+
+IIWA = os.path.join(pybullet_data.getDataPath(), "kuka_iiwa", "model.urdf")
+IIWA_Q0 = np.array([0.0, 0.5, 0.0, -1.2, 0.0, 0.8, 0.0])
 
 
 def _rotation(rng, max_angle):
@@ -24,76 +31,138 @@ def _rotation(rng, max_angle):
     return np.eye(3) + np.sin(a) * K + (1 - np.cos(a)) * K @ K
 
 
-def run_episode(model, sim, seed):
-    rng = np.random.default_rng(seed)
-    p = seaic.ControllerParams.paper(7)
+def random_chain_urdf(rng, n: int) -> str:
+    """A serial chain of n revolute joints (axes alternating z and y); links are solid boxes of 0.3-5 kg and
+    3-30 cm sides, CoM and principal axes offset at random: principal moments down to about 5e-5 kg m²."""
+    parts = ['<robot name="chain"><link name="base"/>']
+    for i in range(1, n + 1):
+        m = np.exp(rng.uniform(np.log(0.3), np.log(5.0)))
+        x, y, z = np.exp(rng.uniform(np.log(0.03), np.log(0.3), 3))
+        com = [0.05 * (rng.uniform() - 0.5), 0.05 * (rng.uniform() - 0.5), 0.1 * rng.uniform()]
+        rpy = rng.uniform(0, 1, 3)
+        parts.append(
+            f'<link name="l{i}"><inertial><origin xyz="{float(com[0])!r} {float(com[1])!r} {float(com[2])!r}" '
+            f'rpy="{float(rpy[0])!r} {float(rpy[1])!r} {float(rpy[2])!r}"/><mass value="{float(m)!r}"/>'
+            f'<inertia ixx="{float(m / 12 * (y * y + z * z))!r}" iyy="{float(m / 12 * (x * x + z * z))!r}" '
+            f'izz="{float(m / 12 * (x * x + y * y))!r}" ixy="0" ixz="0" iyz="0"/></inertial></link>')
+        length = 0.1 if i == 1 else 0.05 + 0.3 * rng.uniform()
+        tilt = 0.2 * (rng.uniform(0, 1, 2) - 0.5)
+        parts.append(
+            f'<joint name="j{i}" type="revolute"><parent link="{"base" if i == 1 else f"l{i - 1}"}"/>'
+            f'<child link="l{i}"/><origin xyz="0 0 {float(length)!r}" rpy="{float(tilt[0])!r} {float(tilt[1])!r} 0"/>'
+            f'<axis xyz="{"0 0 1" if i % 2 else "0 1 0"}"/><limit lower="-3" upper="3" velocity="3" effort="200"/></joint>')
+    parts.append("</robot>")
+    return "".join(parts)
+
+
+def episode_robot(rng, tmp_path, seed):
+    """50 % the LWR 4+ with its drives (the controller knows them as armature), 25 % pybullet_data's iiwa,
+    25 % a random light chain. Returns (label, model, simulation config, q0, plant_is_model)."""
+    pick = rng.uniform()
+    if pick < 0.5:
+        model = seaic.lwr4().with_armature(LWR4_DRIVE_INERTIA)
+        q0 = np.clip(ELBOW_LOW + rng.uniform(-0.3, 0.3, 7), model.lower_limits, model.upper_limits)
+        return "LWR 4+ with drives", model, dict(drive_inertia=LWR4_DRIVE_INERTIA), q0, False
+    if pick < 0.75:
+        model = seaic.RobotModel.from_urdf_file(IIWA, "lbr_iiwa_link_0", "lbr_iiwa_link_7")
+        sim = dict(urdf_path=IIWA, tip_link="lbr_iiwa_link_7", drive_inertia=None)
+        return "pybullet_data iiwa", model, sim, IIWA_Q0 + rng.uniform(-0.3, 0.3, 7), True
+    n = int(rng.integers(3, 8))
+    path = tmp_path / f"chain-{seed}.urdf"
+    path.write_text(random_chain_urdf(rng, n))
+    model = seaic.RobotModel.from_urdf_file(path, "base", f"l{n}")
+    sim = dict(urdf_path=str(path), tip_link=f"l{n}", drive_inertia=None)
+    return f"random {n}-joint chain", model, sim, rng.uniform(-1, 1, n), True
+
+
+def episode_params(rng, n: int, lwr: bool):
+    p = seaic.ControllerParams.paper(n)
     p.K_t = np.diag(rng.uniform(200, 2000) * rng.uniform(0.8, 1.2, 3))
     p.K_o = np.diag(rng.uniform(20, 200) * rng.uniform(0.8, 1.2, 3))
     kc = 0.1 * np.sqrt(p.K_t[0, 0] * p.K_o[0, 0]) * rng.uniform()
     A = rng.uniform(-1, 1, (3, 3)) * kc / 3
     p.K_c = (A + A.T) / 2
-    p.B = np.diag(rng.uniform(10, 80, 7))
+    Q = np.linalg.qr(rng.normal(size=(n, n)))[0] if rng.uniform() < 0.5 else np.eye(n)
+    B = Q @ np.diag(rng.uniform(10, 100, n)) @ Q.T
+    p.B = (B + B.T) / 2
     p.E_max = rng.uniform(0.25, 2.5)
     p.P_max = rng.uniform(2.0, 80.0)
     p.tank_initial_energy = rng.uniform(0.5, 12.0)
     p.tank_epsilon = rng.uniform(0.05, 0.4)
+    if lwr:
+        p.kinetic_energy_includes_armature = bool(rng.uniform() < 0.5)
+    return p
+
+
+def run_episode(seed, tmp_path):
+    rng = np.random.default_rng(seed)
+    label, model, sim_args, q0, plant_is_model = episode_robot(rng, tmp_path, seed)
+    n = model.dof
+    p = episode_params(rng, n, not plant_is_model)
     ctrl = seaic.Controller(model, p)
-    q0 = np.clip(ELBOW_LOW + rng.uniform(-0.3, 0.3, 7), model.lower_limits, model.upper_limits)
-    sim.reset(q0, rng.normal(size=7) * 0.2)
-    H0 = model.forward_kinematics(q0)
+    with Simulation(joint_names=model.joint_names, **sim_args) as sim:
+        q0 = np.clip(q0, model.lower_limits, model.upper_limits)
+        sim.reset(q0, rng.normal(size=n) * 0.2)
+        H0 = model.forward_kinematics(q0)
 
-    def reference():
-        H = H0.copy()
-        d = rng.normal(size=3)
-        H[:3, 3] += rng.uniform(0, 0.5) * d / np.linalg.norm(d)
-        H[:3, :3] = _rotation(rng, np.pi / 2) @ H0[:3, :3]
-        return H
+        def reference():
+            H = H0.copy()
+            d = rng.normal(size=3)
+            H[:3, 3] += rng.uniform(0, 0.5) * d / np.linalg.norm(d)
+            H[:3, :3] = _rotation(rng, np.pi / 2) @ H0[:3, :3]
+            return H
 
-    ctrl.set_reference(reference())
-    q, _ = sim.joint_state()
-    ctrl.reset(q)
-    steps = 2000
-    pulse_start, pulse_len = rng.integers(0, steps), rng.integers(200, 500)
-    pulse = rng.uniform(0, 40) * (lambda v: v / np.linalg.norm(v))(rng.normal(size=3))
-    offset = rng.uniform(-0.1, 0.1, 3)
-    hand = Hand(grasp=lambda t: H0[:3, 3] + offset * np.sin(2 * np.pi * t), stiffness=300.0, damping=20.0,
-                max_force=40.0) if rng.uniform() < 0.5 else None
-    change, switch = rng.integers(0, steps), rng.integers(0, steps)
-    flip_energy, flip_power = rng.uniform() < 0.5, rng.uniform() < 0.5
-    tracker = InvariantTracker(ctrl, f"seed {seed} (replay: pytest tests/python/test_invariants.py --seed {seed})")
-    for k in range(steps):
-        if k == change:
-            ctrl.set_reference(reference())
-        if k == switch:
-            if flip_energy:
-                ctrl.set_energy_limit(not ctrl.params.energy_limit)
-            if flip_power:
-                ctrl.set_power_limit(not ctrl.params.power_limit)
-        sim.set_tip_force(pulse if pulse_start <= k < pulse_start + pulse_len else np.zeros(3))
-        sim.attach_hand(hand if k > steps // 2 else None)
-        q, qd = sim.joint_state()
-        tau = ctrl.step(q, qd)
-        f = sim.external_force()
-        tracker.check(k, q, tau, float(np.linalg.norm(f)))
-        sim.step(tau, external_force=f)
-    return tracker
+        ctrl.set_reference(reference())
+        q, _ = sim.joint_state()
+        ctrl.reset(q)
+        steps = 2000
+        pulse_start, pulse_len = rng.integers(0, steps), rng.integers(200, 500)
+        pulse = rng.uniform(0, 40) * (lambda v: v / np.linalg.norm(v))(rng.normal(size=3))
+        offset = rng.uniform(-0.1, 0.1, 3)
+        hand = Hand(grasp=lambda t: H0[:3, 3] + offset * np.sin(2 * np.pi * t), stiffness=300.0, damping=20.0,
+                    max_force=40.0) if rng.uniform() < 0.5 else None
+        change, switch = rng.integers(0, steps), rng.integers(0, steps)
+        flip_energy, flip_power = rng.uniform() < 0.5, rng.uniform() < 0.5
+        tracker = InvariantTracker(ctrl, model, f"seed {seed} ({label}; replay: pytest tests/python/test_invariants.py "
+                                   f"--seed {seed})", plant_mass_matrix=sim.mass_matrix if plant_is_model else None)
+        for k in range(steps):
+            if k == change:
+                ctrl.set_reference(reference())
+            if k == switch:
+                if flip_energy:
+                    ctrl.set_energy_limit(not ctrl.params.energy_limit)
+                if flip_power:
+                    ctrl.set_power_limit(not ctrl.params.power_limit)
+            sim.set_tip_force(pulse if pulse_start <= k < pulse_start + pulse_len else np.zeros(3))
+            sim.attach_hand(hand if k > steps // 2 else None)
+            q, qd = sim.joint_state()
+            tau = ctrl.step(q, qd)
+            f = sim.external_force()
+            tracker.check(k, q, qd, tau)
+            sim.step(tau, external_force=f)
+    return label, tracker
 
 
-def test_random_episodes_on_pybullet(model, episode_seeds):
-    trackers = []
-    with Simulation(joint_names=model.joint_names) as sim:
-        for seed in episode_seeds:
-            trackers.append((seed, run_episode(model, sim, seed)))
-    e = max(trackers, key=lambda st: st[1].energy_over)
-    pw = max(trackers, key=lambda st: st[1].power_over)
-    lo = min(trackers, key=lambda st: st[1].lowest_tank)
-    counts = {k: sum(t.counts[k] for _, t in trackers) for k in ("energy", "power", "depleted")}
-    print(f"[invariants/pybullet] episodes {len(trackers)} (seeds {episode_seeds[0]}..{episode_seeds[-1]}), "
-          f"{2000 * len(trackers)} steps: max (E_tot-E_max)/E_max = {e[1].energy_over:.3g} (seed {e[0]}), "
-          f"max (P_c-P_max)/P_max = {pw[1].power_over:.3g} (seed {pw[0]}), "
-          f"max P_c while E_tot > E_max = {max(t.injected_above for _, t in trackers):.3g} W, "
-          f"lowest tank = {lo[1].lowest_tank:.3g} J (seed {lo[0]}), "
-          f"max tank balance error = {max(t.balance_error for _, t in trackers):.3g} J; steps with the energy "
-          f"limit acting {counts['energy']}, power limit {counts['power']}, a tank depleted {counts['depleted']}")
-    if len(trackers) > 20:
-        assert counts["energy"] > 0 and counts["power"] > 0 and counts["depleted"] > 0
+def test_random_episodes_on_pybullet(episode_seeds, tmp_path):
+    runs = [(seed,) + run_episode(seed, tmp_path) for seed in episode_seeds]
+    e = max(runs, key=lambda r: r[2].energy_over)
+    pw = max(runs, key=lambda r: r[2].power_over)
+    lo = min(runs, key=lambda r: r[2].lowest_tank)
+    counts = {k: sum(r[2].counts[k] for r in runs) for k in ("energy", "power", "depleted", "capped")}
+    kind = [("random chains" if r[1].startswith("random") else r[1]) for r in runs]
+    robots = {k: kind.count(k) for k in sorted(set(kind))}
+    light = [r[2] for r in runs if r[2].plant_mass_matrix is not None]
+    print(f"[invariants/pybullet] episodes {len(runs)} (seeds {episode_seeds[0]}..{episode_seeds[-1]}; "
+          f"{', '.join(f'{v} {k}' for k, v in robots.items())}), {2000 * len(runs)} steps: "
+          f"max (E_tot-E_max)/E_max = {e[2].energy_over:.3g} (seed {e[0]}), "
+          f"max (P-P_max)/P_max = {pw[2].power_over:.3g} (seed {pw[0]}), "
+          f"max delivered power while T >= E_max = {max(r[2].injected_above for r in runs):.3g} W, "
+          f"lowest tank = {lo[2].lowest_tank:.3g} J (seed {lo[0]}), "
+          f"max tank balance error = {max(r[2].balance_error for r in runs):.3g} J, tank deficit 0 J, "
+          f"controller vs PyBullet kinetic energy on the model-exact plants <= "
+          f"{max([t.plant_energy_error for t in light] or [0.0]):.2g} J; steps with the energy limit acting "
+          f"{counts['energy']}, power limit {counts['power']}, damping bound {counts['capped']}, "
+          f"a tank depleted {counts['depleted']}")
+    if len(runs) > 20:
+        assert counts["energy"] > 0 and counts["power"] > 0 and counts["depleted"] > 0 and counts["capped"] > 0
+        assert len(robots) == 3

@@ -2,12 +2,16 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <atomic>
+#include <cstdint>
 #include <memory>
+#include <mutex>
 
 #include "seaic/controller_params.hpp"
 #include "seaic/energy_tanks.hpp"
 #include "seaic/robot_data.hpp"
 #include "seaic/robot_model.hpp"
+#include "seaic/safety_layer.hpp"
 #include "seaic/spatial_spring.hpp"
 #include "seaic/telemetry.hpp"
 #include "seaic/triple_buffer.hpp"
@@ -20,46 +24,60 @@ namespace seaic {
 /// Frames: 0 = the model's base link, t = its tip link, v = the virtual (reference) frame.
 /// H_v^0 is given by set_reference(); H_t^v = (H_v^0)⁻¹ H_t^0.
 ///
-/// Each step, with the measured q, q̇ (rad, rad/s):
-///   1. tanks:  H_n ← H_n − τ_o,n(k−1)·(q_n(k) − q_n(k−1))          (exact port energy of the last period)
-///   2. spring: W_i^t, V_pi from the initial stiffnesses (SpatialSpring);  T_k = ½ q̇ᵀ M(q) q̇
-///   3. energy: λ = 1 if T_k + V_pi ≤ E_max, else clamp((E_max − T_k)/V_pi, 0, 1)  (λ = 1 with the limit off)
-///   4. torque: τ_s = λ Jᵀ [R_t^0 f_i; R_t^0 m_i]  (J: base frame, tip origin, rows [v; ω])
-///   5. power:  P_s = τ_sᵀ q̇, D = q̇ᵀ B̄_i q̇;  β = 1 if P_s − D ≤ P_max, else (P_s − P_max)/D  (β = 1 with the limit off)
-///   6. τ_c = τ_s − β B̄_i q̇;  P_c = P_s − β D  (= P_max exactly when the limit acts)
-///   7. τ_o = tank gate of τ_c (EnergyTanks, law (28), guard);  τ = τ_o + Ĝ(q) (if gravity compensation is on)
-///   8. optional torque-rate limit, then torque limit, on τ; the tanks are charged with what was sent.
+/// Each step, with the measured q, q̇ (rad, rad/s), M = M(q) + diag(armature) of the model:
+///   1. tanks:   H_n ← H_n − τ_o,n(k−1)·(q_n(k) − q_n(k−1))   (exact port energy of the last period; a total
+///               deficit above overdraft_tolerance latches energy_overdraft)
+///   2. spring:  W_i^t, V_pi from the initial stiffnesses (SpatialSpring);  T_k = ½ q̇ᵀ M q̇
+///   3. energy:  λ = energy_scale(T_k, V_pi, E_max)   (λ = 1 if T_k + V_pi ≤ E_max, else clamp((E_max − T_k)/V_pi, 0, 1))
+///   4. torque:  τ_s = λ Jᵀ [R_t^0 f_i; R_t^0 m_i]    (J: base frame, tip origin, rows [v; ω])
+///   5. damping: B_a(β) = B̄ with every mode of M⁻¹B̄ held at the sampled-data bound (SampledDamping);
+///               β = smallest β ≥ 1 with τ_sᵀq̇ − q̇ᵀB_a(β)q̇ ≤ P_max (limit_power; if even the bounded damping
+///               cannot, the spring is scaled by α as well)
+///   6. τ_c = α τ_s − B_a(β) q̇;  P_c = α τ_sᵀq̇ − q̇ᵀB_a(β)q̇   (= P_max exactly when the limit acts)
+///   7. tanks:   τ_o = tank gate of τ_c (gate_tank: law (28), guard)
+///   8. output:  τ_o clamped to the rate limit's and the torque limit's boxes; then the joints that deliver
+///               power are lowered until τ_oᵀq̇ ≤ P_max (and ≤ 0 while T_k ≥ E_max); τ = τ_o + Ĝ(q)
 ///
 /// Preconditions: set_reference() before the first step; reset(q) before the first step of a run (a
 /// step without reset starts the run at its own q). The step is noexcept, allocates nothing and takes
-/// no lock; on non-finite or wrong-size input it enters a latched fault state (Telemetry::status):
-/// the torque is then Ĝ(q) when that is finite (and gravity compensation is on), else zero, and the
-/// tanks are frozen until reset(). It never returns NaN.
+/// no lock. On non-finite or wrong-size input, a bad reference, an overdraft or a non-finite result it
+/// enters a fault state (Telemetry::status; latched until reset() except no_reference) whose output is the
+/// safe stop: τ = Ĝ(q) − B_a(1) q̇ when q and q̇ are finite (gravity compensation plus damping that removes
+/// energy by construction, paid by no tank), Ĝ(q) when only q is, else zero. It never returns NaN.
 ///
 /// Threads: one thread steps it (and may call every function). Other threads may only call
 /// publish_params() and publish_reference(): the step takes the latest published value whole at its start,
-/// through a lock-free triple buffer, without blocking.
+/// through a lock-free triple buffer, without blocking. Every change, from whichever entry point and thread,
+/// is ordered by one counter: the last call wins.
 class Controller {
  public:
   /// @throws InvalidParameter if `params.validate(model->dof())` fails.
   Controller(std::shared_ptr<const RobotModel> model, const ControllerParams& params);
   Controller(const RobotModel& model, const ControllerParams& params);
 
-  /// Sets the reference H_v^0 (4×4, base frame). noexcept and allocation-free, for use every cycle.
-  /// @return false if H is not finite or not a rigid transform; the next step then faults (latched).
-  bool set_reference(const Eigen::Matrix4d& H_v0) noexcept;
-  const Eigen::Matrix4d& reference() const noexcept { return reference_; }
+  /// Checks a reference H_v^0 (4×4, base frame): Fault::none, nonfinite_reference, or invalid_reference (not a
+  /// rigid transform to 1e-6, or a translation beyond max_reference_distance). noexcept.
+  static Fault check_reference(const Eigen::Matrix4d& H_v0) noexcept;
+  /// References farther than this from the base are refused (the spring's energy would overflow), m.
+  static constexpr double max_reference_distance = 1e6;
 
-  /// Starts a run at q: tanks to their initial energy, fault cleared, the held torque forgotten.
-  /// noexcept and allocation-free; a q of the wrong size or non-finite latches a fault.
+  /// Sets the reference H_v^0 (4×4, base frame). noexcept and allocation-free, for use every cycle.
+  /// @return false if check_reference() refuses it; the next step then faults (latched).
+  bool set_reference(const Eigen::Matrix4d& H_v0) noexcept;
+  const Eigen::Matrix4d& reference() const noexcept { return reference_box_.front().value; }
+
+  /// Starts a run at q: tanks to their initial energy, the delivered energy to zero, fault cleared. The last
+  /// torque sent is kept: the rate limit ramps from it. noexcept and allocation-free; a q of the wrong size or
+  /// non-finite latches a fault.
   void reset(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept;
 
   /// One control step; returns the torque to send (n), also in telemetry().torque.
   const Eigen::VectorXd& step(const Eigen::Ref<const Eigen::VectorXd>& q,
                               const Eigen::Ref<const Eigen::VectorXd>& qd) noexcept;
   /// One control step writing into a caller-owned record made with Telemetry(dof()).
-  /// If `out` has the wrong size the step faults (wrong_size) without writing vectors.
-  void step(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& qd,
+  /// @return false, with out.status.fault set and fault_code wrong_size but nothing else written and the
+  ///         controller untouched (no latch), if `out` does not have dof() entries.
+  bool step(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& qd,
             Telemetry& out) noexcept;
 
   /// The record of the last step(q, qd).
@@ -73,14 +91,16 @@ class Controller {
   /// which applies them whole at its next start. Never blocks the step.
   /// @throws InvalidParameter (nothing is published; the step keeps its values).
   void publish_params(const ControllerParams& params);
-  /// From any other thread: hands a new reference H_v^0 to the step (taken at its next start, then as
-  /// set_reference()). Never blocks the step.
+  /// From any other thread: validates H_v^0 in the caller's thread and hands it to the step (taken at its
+  /// next start, then as set_reference()). Never blocks the step.
+  /// @throws InvalidParameter("H_v0") if check_reference() refuses it (nothing is published).
   void publish_reference(const Eigen::Matrix4d& H_v0);
-  const ControllerParams& params() const noexcept { return params_box_.front(); }
-  /// Switches the energy limit (λ) on or off from the next step on. noexcept.
-  void set_energy_limit(bool on) noexcept { params_box_.front().energy_limit = on; }
-  /// Switches the power limit (β) on or off from the next step on. noexcept.
-  void set_power_limit(bool on) noexcept { params_box_.front().power_limit = on; }
+  /// The parameters in force. The stepping thread only (another thread reads a value the step may replace).
+  const ControllerParams& params() const noexcept { return params_box_.front().value; }
+  /// Switches the energy limit (λ) on or off from the next step on. noexcept; the stepping thread.
+  void set_energy_limit(bool on) noexcept;
+  /// Switches the power limit (β) on or off from the next step on. noexcept; the stepping thread.
+  void set_power_limit(bool on) noexcept;
 
   const RobotModel& model() const noexcept { return *model_; }
   int dof() const noexcept { return n_; }
@@ -88,29 +108,54 @@ class Controller {
   const EnergyTanks& tanks() const noexcept { return tanks_; }
 
  private:
-  void fault_step(const Eigen::Ref<const Eigen::VectorXd>& q, Fault why, Telemetry& out) noexcept;
-  void apply_params() noexcept;  // derived state from params_box_.front()
-  bool limit_output(Telemetry& out) noexcept;
+  template <typename T>
+  struct Stamped {
+    T value;
+    std::uint64_t order = 0;  // position of the call that made this value in the order of every change
+  };
+
+  // The stages of step(), in order.
+  void take_published_changes() noexcept;
+  Fault check_inputs(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& qd) const noexcept;
+  bool charge_tanks(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept;
+  double kinetic_energy(const Eigen::Ref<const Eigen::VectorXd>& qd) noexcept;
+  void limit_output(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd, double T_k,
+                    Telemetry& out) noexcept;
+  void record(const Eigen::Ref<const Eigen::VectorXd>& q, Telemetry& out) noexcept;
+  void fault_step(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& qd, Fault why,
+                  Telemetry& out) noexcept;
+
+  void apply_params() noexcept;  // derived state from the parameters in force
+  void apply_reference() noexcept;
+  std::uint64_t next_order() noexcept { return order_.fetch_add(1, std::memory_order_relaxed) + 1; }
+
+  struct Override {  // a switch set by set_energy_limit()/set_power_limit(), kept over older publications
+    bool value = false;
+    std::uint64_t order = 0;
+  };
 
   std::shared_ptr<const RobotModel> model_;
   int n_;
-  TripleBuffer<ControllerParams> params_box_;
-  TripleBuffer<Eigen::Matrix4d> reference_box_;
+  std::atomic<std::uint64_t> order_{0};
+  std::mutex publishing_;  // orders publications among writer threads (the step never takes it)
+  Override energy_limit_override_, power_limit_override_;
+  TripleBuffer<Stamped<ControllerParams>> params_box_;
+  TripleBuffer<Stamped<Eigen::Matrix4d>> reference_box_;
   SpatialSpring spring_;
   RobotData data_;
+  SampledDamping damping_;
   EnergyTanks tanks_;
   Telemetry telemetry_;
 
-  Eigen::Matrix4d reference_ = Eigen::Matrix4d::Identity();
   Eigen::Matrix4d reference_inverse_ = Eigen::Matrix4d::Identity();
   bool has_reference_ = false;
   Fault reference_fault_ = Fault::none;
   Fault latched_ = Fault::none;
 
-  bool has_previous_ = false;
-  bool has_sent_ = false;
-  Eigen::VectorXd initial_tank_energy_, sent_previous_;
-  Eigen::VectorXd q_previous_, tank_torque_previous_, dq_, damping_torque_, gate_out_, momentum_;
+  bool has_previous_ = false;  // q_previous_ and output_previous_ describe the period just ended
+  bool bill_previous_ = false;  // the tanks were on when output_previous_ was sent: they pay for it
+  double delivered_energy_ = 0.0;
+  Eigen::VectorXd initial_tank_energy_, q_previous_, output_previous_, dq_, momentum_, inertia_, lower_, upper_;
 };
 
 }  // namespace seaic

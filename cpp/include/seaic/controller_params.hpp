@@ -4,6 +4,8 @@
 #include <Eigen/Core>
 #include <optional>
 
+#include "seaic/errors.hpp"
+
 namespace seaic {
 
 /// Gains, limits and energy-tank settings of `Controller`. Plain data; `validate()` checks it.
@@ -40,19 +42,32 @@ struct ControllerParams {
   /// Per-joint limit on the torque sent, N·m (n values, > 0), or empty for none. The output (gravity
   /// compensation included) is clamped to ±torque_limit and `status.torque_limit_active` is set.
   Eigen::VectorXd torque_limit;
-  /// Limit on the rate of change of the torque sent, N·m/s (> 0), or none (libfranka uses 1000). Each joint's
-  /// torque moves at most torque_rate_limit·period from the previous step's (not on the first step after
-  /// reset, nor on the fault path, which drops to gravity compensation at once); `status.torque_rate_limit_active`.
-  /// It has priority over the tanks: holding a torque the tanks refused is recorded as tank deficit.
+  /// Limit on the rate of change of the controller's torque τ_o (gravity compensation excluded), N·m/s (> 0),
+  /// or none (libfranka uses 1000). Each joint's τ_o moves at most torque_rate_limit·period from the last one
+  /// sent, on every step, after reset and across non-latched faults (not on a latched fault, which drops to
+  /// its safe output at once); `status.torque_rate_limit_active`. It has priority over the tanks: holding a
+  /// torque the tanks refused is billed to them (and an overdraft beyond overdraft_tolerance is a fault).
   std::optional<double> torque_rate_limit;
+  /// The sampled-data damping bound (dimensionless, 0 < bound ≤ 2): the damping applied never exceeds a modal
+  /// rate of bound/period on the model's M(q) (SampledDamping). 1 (the default) holds a mode at most at
+  /// deadbeat, so the held damping torque never reverses a motion; 2 is the edge of energy removal.
+  double damping_bound = 1.0;
+  /// Largest total tank deficit tolerated, J (≥ 0): a tank overdrawn by more (the energy one period actually
+  /// drew exceeded what it held) latches the `energy_overdraft` fault.
+  double overdraft_tolerance = 1e-9;
+  /// Whether T_k includes the model's armature: ½ q̇ᵀ (M + diag(armature)) q̇ (true) or the links only,
+  /// ½ q̇ᵀ M q̇, as in the paper (false). The damping bound always uses M + diag(armature).
+  bool kinetic_energy_includes_armature = true;
 
   /// The paper's Section V parameters for an n-joint arm: K_t = 1000 I, K_o = 100 I, K_c = 0,
   /// B = 50 I, E_max = 1 J, P_max = 2 W, tanks at 12 J.
+  /// @throws InvalidParameter("dof") if dof < 1.
   static ControllerParams paper(int dof);
 
   /// Checks every field for a robot with `dof` joints.
   /// @throws InvalidParameter naming the field (K_t, K_o, K_c, B, E_max, P_max, tank_initial_energy,
-  ///         tank_epsilon, tank_max_energy, period, torque_limit, torque_rate_limit) and what is wrong.
+  ///         tank_epsilon, tank_max_energy, period, torque_limit, torque_rate_limit, damping_bound,
+  ///         overdraft_tolerance) and what is wrong; "dof" if dof < 1.
   void validate(int dof) const;
 
   /// Initial tank energies for `dof` joints (the single value repeated, or the vector as given), written

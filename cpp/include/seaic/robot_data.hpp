@@ -6,63 +6,58 @@
 #include <vector>
 
 #include "seaic/robot_model.hpp"
+#include "seaic/types.hpp"
 
 namespace seaic {
 
-/// One workspace for the kinematics and dynamics of one RobotModel (Pinocchio's Model/Data split).
+/// One workspace for the kinematics and dynamics of one RobotModel (Pinocchio's Model/Data split): seaic's
+/// own dynamics engine over the model's chain.
 ///
-/// Everything is allocated in the constructor; the compute_* functions allocate nothing, take no
-/// lock and never throw. Each writes its result into the public fields below and returns false
-/// (leaving the field unspecified) if an input has the wrong size or KDL reports an error.
-/// A workspace is not thread-safe: use one per thread. It keeps the model's chain alive.
+/// compute_all() makes one pass over the chain for the tip pose, the geometric Jacobian, M(q) (composite
+/// rigid bodies, plus the model's armature on the diagonal) and G(q); compute_coriolis_torques() runs the
+/// recursive Newton-Euler algorithm with q̈ = 0 and no gravity. Both are checked against KDL's solvers
+/// (KdlDynamics) to 1e-12 in the tests.
+///
+/// Everything is allocated in the constructor; the compute functions allocate nothing, take no lock and
+/// never throw. Each writes its results into the public fields below and returns false (leaving them
+/// unspecified) if an input has the wrong size. A workspace is not thread-safe: use one per thread. It
+/// keeps the model's chain alive.
 class RobotData {
  public:
-  /// @throws nothing but std::bad_alloc.
+  /// @throws std::bad_alloc only.
   explicit RobotData(const RobotModel& model);
   ~RobotData();
   RobotData(const RobotData&) = delete;
   RobotData& operator=(const RobotData&) = delete;
 
   int dof() const noexcept { return dof_; }
-  /// True if this workspace was made for `model` (or a copy of it: copies share one chain).
-  bool belongs_to(const RobotModel& model) const noexcept { return chain_.get() == &model.chain(); }
+  /// True if this workspace was made for `model` (or a copy of it).
+  bool belongs_to(const RobotModel& model) const noexcept { return model_identity_ == model.identity(); }
 
-  /// Tip pose H_t^0 into `tip_pose`.
+  /// Tip pose H_t^0 into `tip_pose` (the forward pass only).
   bool compute_forward_kinematics(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept;
-  /// Tip pose into `tip_pose` and Jacobian into `jacobian` (rows [v; ω], base frame, tip origin).
-  bool compute_jacobian(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept;
-  /// M(q) into `mass_matrix`.
-  bool compute_mass_matrix(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept;
-  /// G(q) into `gravity_torques` (the torque that holds the arm still).
-  bool compute_gravity_torques(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept;
-  /// C(q, q̇)q̇ into `coriolis_torques`.
+  /// Tip pose, Jacobian, M(q) and G(q) in one pass.
+  bool compute_all(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept;
+  /// C(q, q̇)q̇ into `coriolis_torques` (the vector, not the matrix C); also updates `tip_pose`.
   bool compute_coriolis_torques(const Eigen::Ref<const Eigen::VectorXd>& q,
                                 const Eigen::Ref<const Eigen::VectorXd>& qd) noexcept;
 
-  /// Tip pose, Jacobian, M(q) and G(q) together, in one pass over the chain (what the controller needs).
-  /// Same results as the separate KDL solvers (checked to 1e-12 in the tests) at a fraction of the cost:
-  /// one forward pass gives every joint's axis and origin in the base frame; one backward pass
-  /// accumulates the composite mass, first moment and inertia of the links beyond each joint, from
-  /// which the Jacobian columns, the gravity torques and the mass matrix (composite-rigid-body
-  /// algorithm, spatial inertias about the base origin) follow.
-  bool compute_all(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept;
-
-  Eigen::Matrix4d tip_pose = Eigen::Matrix4d::Identity();     ///< H_t^0
-  Eigen::Matrix<double, 6, Eigen::Dynamic> jacobian;          ///< [v; ω] in frame 0, at the tip origin
-  Eigen::MatrixXd mass_matrix;                                ///< M(q)
-  Eigen::VectorXd gravity_torques;                            ///< G(q)
-  Eigen::VectorXd coriolis_torques;                           ///< C(q, q̇)q̇
+  Eigen::Matrix4d tip_pose = Eigen::Matrix4d::Identity();  ///< H_t^0
+  Matrix6Xd jacobian;                                       ///< rows [v; ω], frame 0, reference point at the tip origin
+  Eigen::MatrixXd mass_matrix;                              ///< M(q) + diag(armature), kg·m² / kg
+  Eigen::VectorXd gravity_torques;                          ///< G(q), the torque that holds the arm, N·m / N
+  Eigen::VectorXd coriolis_torques;                         ///< C(q, q̇)q̇, N·m / N
 
  private:
-  struct Solvers;
-  struct Link;  // one chain segment, prepared for compute_all
-  bool load_q(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept;
+  struct Link;  // one chain segment, prepared for the passes
+  bool forward_pass(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept;
 
   int dof_;
-  std::shared_ptr<const KDL::Chain> chain_;  // keeps the chain the solvers refer to alive
-  std::unique_ptr<Solvers> solvers_;
+  const void* model_identity_;
+  std::shared_ptr<const KDL::Chain> chain_;  // keeps the chain alive for the model's other workspaces
   std::vector<Link> links_;
   Eigen::Vector3d gravity_;
+  Eigen::VectorXd armature_;
 };
 
 }  // namespace seaic

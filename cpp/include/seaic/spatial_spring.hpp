@@ -3,9 +3,9 @@
 
 #include <Eigen/Core>
 
-namespace seaic {
+#include "seaic/types.hpp"
 
-using Vector6d = Eigen::Matrix<double, 6, 1>;
+namespace seaic {
 
 /// A spatial (6-DOF) spring between the tip frame t and a virtual frame v (Stramigioli's geometric
 /// spring, paper §III-B), with stiffness K = [[K_o, K_c], [K_cᵀ, K_t]] at the set point.

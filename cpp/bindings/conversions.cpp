@@ -1,0 +1,126 @@
+// Strict conversions from Python objects, and the exception mapping.
+#include <pybind11/stl.h>
+
+#include "bindings.hpp"
+
+namespace seaic_py {
+
+std::string shape_of(const py::array& a) {
+  std::ostringstream os;
+  os << "(";
+  for (py::ssize_t i = 0; i < a.ndim(); ++i) os << (i ? ", " : "") << a.shape(i) << (a.ndim() == 1 ? "," : "");
+  os << ")";
+  return os.str();
+}
+
+namespace {
+std::string type_name(py::handle obj) { return py::str(py::type::handle_of(obj).attr("__name__")); }
+}  // namespace
+
+FloatArray as_float_array(py::handle obj, const char* name) {
+  if (py::isinstance<py::array_t<double, py::array::c_style>>(obj)) return py::reinterpret_borrow<FloatArray>(obj);
+  if (py::isinstance<py::str>(obj) || py::isinstance<py::bytes>(obj))
+    throw py::type_error(std::string(name) + ": expected an array of real numbers, got " + type_name(obj));
+  py::array a;
+  try {
+    a = py::array::ensure(obj);
+  } catch (py::error_already_set&) {
+    a = py::array();
+  }
+  if (!a) throw py::type_error(std::string(name) + ": expected an array of real numbers, got " + type_name(obj));
+  const char kind = a.dtype().kind();
+  if (kind != 'f' && kind != 'i' && kind != 'u')
+    throw py::type_error(std::string(name) + ": expected an array of real numbers, got an array of dtype " +
+                         std::string(py::str(a.dtype())));
+  return FloatArray::ensure(a);
+}
+
+double as_real(py::handle obj, const char* name) {
+  if (PyBool_Check(obj.ptr()) || !(PyFloat_Check(obj.ptr()) || PyLong_Check(obj.ptr()) ||
+                                   py::isinstance(obj, py::module_::import("numpy").attr("integer")) ||
+                                   py::isinstance(obj, py::module_::import("numpy").attr("floating"))))
+    throw py::type_error(std::string(name) + ": expected a real number, got " + type_name(obj));
+  return py::cast<double>(py::float_(py::reinterpret_borrow<py::object>(obj)));
+}
+
+bool as_bool(py::handle obj, const char* name) {
+  if (PyBool_Check(obj.ptr())) return obj.ptr() == Py_True;
+  if (py::isinstance(obj, py::module_::import("numpy").attr("bool_"))) return py::cast<bool>(py::bool_(py::reinterpret_borrow<py::object>(obj)));
+  throw py::type_error(std::string(name) + ": expected True or False, got " + type_name(obj));
+}
+
+Vector::Vector(py::handle obj, Eigen::Index n, const char* name) : arr(as_float_array(obj, name)) {
+  if (arr.ndim() != 1 || arr.shape(0) != n) {
+    std::ostringstream os;
+    os << "expected size " << n << ", got "
+       << (arr.ndim() == 1 ? "size " + std::to_string(arr.shape(0)) : "shape " + shape_of(arr));
+    throw seaic::InvalidParameter(name, os.str());
+  }
+}
+
+Matrix::Matrix(py::handle obj, Eigen::Index rows, Eigen::Index cols, const char* name) : arr(as_float_array(obj, name)) {
+  if (arr.ndim() != 2 || arr.shape(0) != rows || arr.shape(1) != cols) {
+    std::ostringstream os;
+    os << "expected shape (" << rows << ", " << cols << "), got shape " << shape_of(arr);
+    throw seaic::InvalidParameter(name, os.str());
+  }
+}
+
+Eigen::VectorXd any_vector(py::handle obj, const char* name) {
+  FloatArray a = as_float_array(obj, name);
+  if (a.ndim() != 1) throw seaic::InvalidParameter(name, "expected a 1-D array, got shape " + shape_of(a));
+  return Eigen::Map<const Eigen::VectorXd>(a.data(), a.shape(0));
+}
+
+Eigen::MatrixXd any_matrix(py::handle obj, const char* name) {
+  FloatArray a = as_float_array(obj, name);
+  if (a.ndim() != 2) throw seaic::InvalidParameter(name, "expected a 2-D array, got shape " + shape_of(a));
+  return Eigen::Map<const RowMatrix>(a.data(), a.shape(0), a.shape(1));
+}
+
+// Exceptions. C++ and Python mirror each other, name for name:
+//   seaic::Error             -> seaic.Error (RuntimeError)
+//   seaic::ModelError        -> seaic.ModelError (seaic.Error, ValueError)
+//   seaic::InvalidParameter  -> seaic.InvalidParameter (seaic.Error, ValueError; `.parameter` names the field;
+//                               also available as seaic.InvalidParameterError)
+//   seaic::FileNotFoundError -> seaic.FileNotFoundError (seaic.Error, FileNotFoundError)
+// Wrong Python types (a complex array, a bool for a number) raise the built-in TypeError naming the argument.
+void bind_errors(py::module_& m) {
+  auto make = [&](const char* name, py::tuple bases, const char* doc) {
+    PyObject* t = PyErr_NewExceptionWithDoc((std::string("seaic._core.") + name).c_str(), doc, bases.ptr(), nullptr);
+    if (!t) throw py::error_already_set();
+    py::object type = py::reinterpret_steal<py::object>(t);
+    m.attr(name) = type;
+    return type;
+  };
+  // Held for the life of the process (never destroyed after the interpreter).
+  static py::object& error = *new py::object(
+      make("Error", py::make_tuple(py::handle(PyExc_RuntimeError)), "Base of every error seaic raises."));
+  static py::object& model_error = *new py::object(make("ModelError", py::make_tuple(error, py::handle(PyExc_ValueError)),
+                                                        "A robot description is malformed or cannot be modelled."));
+  static py::object& invalid = *new py::object(
+      make("InvalidParameter", py::make_tuple(error, py::handle(PyExc_ValueError)),
+           "A parameter or argument is out of range or has the wrong size; .parameter names it."));
+  static py::object& not_found =
+      *new py::object(make("FileNotFoundError", py::make_tuple(error, py::handle(PyExc_FileNotFoundError)),
+                           "A file does not exist, cannot be read, or is not a regular file."));
+  m.attr("InvalidParameterError") = invalid;
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const seaic::FileNotFoundError& e) {
+      py::object instance = not_found(2, e.what());  // errno ENOENT, message
+      PyErr_SetObject(not_found.ptr(), instance.ptr());
+    } catch (const seaic::InvalidParameter& e) {
+      py::object instance = invalid(e.what());
+      instance.attr("parameter") = e.parameter();
+      PyErr_SetObject(invalid.ptr(), instance.ptr());
+    } catch (const seaic::ModelError& e) {
+      PyErr_SetString(model_error.ptr(), e.what());
+    } catch (const seaic::Error& e) {
+      PyErr_SetString(error.ptr(), e.what());
+    }
+  });
+}
+
+}  // namespace seaic_py

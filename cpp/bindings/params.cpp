@@ -1,0 +1,117 @@
+// seaic.ControllerParams and seaic.OneDofParams (and their read-only snapshots).
+#include "fields.hpp"
+#include "seaic/controller_params.hpp"
+#include "seaic/one_dof_controller.hpp"
+
+namespace seaic_py {
+namespace {
+
+using CP = seaic::ControllerParams;
+using OP = seaic::OneDofParams;
+
+py::object optional_real(const std::optional<double>& v) { return v ? py::object(py::float_(*v)) : py::none(); }
+std::optional<double> to_optional_real(py::handle v, const char* name) {
+  if (v.is_none()) return std::nullopt;
+  return as_real(v, name);
+}
+
+#define SEAIC_REAL(S, field, doc) \
+  Field<S>{#field, "float", [](const S& p) -> py::object { return py::float_(p.field); }, [](S& p, py::handle v) { p.field = as_real(v, #field); }, doc}
+#define SEAIC_FLAG(S, field, doc) \
+  Field<S>{#field, "bool", [](const S& p) -> py::object { return py::bool_(p.field); }, [](S& p, py::handle v) { p.field = as_bool(v, #field); }, doc}
+#define SEAIC_OPTIONAL_REAL(S, field, doc)                                                           \
+  Field<S>{#field, "float | None", [](const S& p) -> py::object { return optional_real(p.field); }, \
+           [](S& p, py::handle v) { p.field = to_optional_real(v, #field); }, doc}
+#define SEAIC_MATRIX3(field, doc)                                                                    \
+  Field<CP>{#field, "numpy.typing.ArrayLike", [](const CP& p) -> py::object { return read_only(p.field); }, \
+            [](CP& p, py::handle v) { p.field = Matrix(v, 3, 3, #field).map(); }, doc}
+
+py::object tank_energy_get(const CP& p) {
+  if (p.tank_initial_energy.size() == 1) return py::float_(p.tank_initial_energy(0));
+  return read_only(p.tank_initial_energy);
+}
+void tank_energy_set(CP& p, py::handle v) {
+  FloatArray a = as_float_array(v, "tank_initial_energy");
+  if (a.ndim() > 1) throw seaic::InvalidParameter("tank_initial_energy", "expected a number or a 1-D array");
+  p.tank_initial_energy = Eigen::Map<const Eigen::VectorXd>(a.data(), a.size());
+}
+py::object torque_limit_get(const CP& p) {
+  return p.torque_limit.size() == 0 ? py::none() : py::object(read_only(p.torque_limit));
+}
+void torque_limit_set(CP& p, py::handle v) {
+  if (v.is_none())
+    p.torque_limit.resize(0);
+  else
+    p.torque_limit = any_vector(v, "torque_limit");
+}
+
+std::vector<Field<CP>> controller_fields() {
+  return {
+      SEAIC_MATRIX3(K_t, "Translational stiffness K_t at the set point, N/m (3x3, symmetric positive definite)."),
+      SEAIC_MATRIX3(K_o, "Rotational stiffness K_o, N m/rad (3x3, SPD; its eigenvalues obey the triangle inequality)."),
+      SEAIC_MATRIX3(K_c, "Coupling stiffness K_c, N/rad (3x3, symmetric; [[K_o, K_c], [K_c^T, K_t]] positive definite)."),
+      Field<CP>{"B", "numpy.typing.ArrayLike", [](const CP& p) -> py::object { return read_only(p.B); },
+                [](CP& p, py::handle v) { p.B = any_matrix(v, "B"); },
+                "Initial joint damping B, N m s/rad (n x n, SPD); beta scales it up (eq. 23)."},
+      SEAIC_REAL(CP, E_max, "Energy limit, J (> 0): kinetic plus spring energy is capped here by lambda (eq. 19)."),
+      SEAIC_REAL(CP, P_max, "Power limit, W (> 0): the power of spring plus damping is capped here by beta (eq. 22)."),
+      SEAIC_FLAG(CP, energy_limit, "Scale the spring with lambda."),
+      SEAIC_FLAG(CP, power_limit, "Scale the damping with beta."),
+      SEAIC_FLAG(CP, tanks, "Pass the torque through the energy tanks (eqs. 27-29)."),
+      SEAIC_FLAG(CP, gravity_compensation, "Add G(q) to the output (not paid from the tanks)."),
+      Field<CP>{"tank_initial_energy", "numpy.typing.ArrayLike", &tank_energy_get, &tank_energy_set,
+                "Initial energy of each tank, J: one value for every joint, or one per joint."},
+      SEAIC_REAL(CP, tank_epsilon, "Depletion threshold epsilon, J: 0 < epsilon < every initial energy (eq. 28)."),
+      SEAIC_OPTIONAL_REAL(CP, tank_max_energy, "Upper bound of every tank, J (>= initial energy), or None."),
+      SEAIC_REAL(CP, period, "Nominal control period, s (> 0): tank guard, rate limit, sampled-data damping bound."),
+      Field<CP>{"torque_limit", "numpy.typing.ArrayLike | None", &torque_limit_get, &torque_limit_set,
+                "Per-joint limit on the torque sent, N m (n values, > 0), or None."},
+      SEAIC_OPTIONAL_REAL(CP, torque_rate_limit, "Limit on the rate of change of tau_o (gravity excluded), N m/s, or None."),
+      SEAIC_REAL(CP, damping_bound, "Sampled-data damping bound, (0, 2]: no damping mode beyond bound/period on M(q)."),
+      SEAIC_REAL(CP, overdraft_tolerance, "Largest total tank deficit tolerated before the energy_overdraft fault, J."),
+      SEAIC_FLAG(CP, kinetic_energy_includes_armature, "T_k with the model's armature (True) or the links only (False)."),
+  };
+}
+
+std::vector<Field<OP>> one_dof_fields() {
+  return {
+      SEAIC_REAL(OP, mass, "Moving mass m, kg (> 0)."),
+      SEAIC_REAL(OP, stiffness, "k0, N/m (> 0)."),
+      SEAIC_REAL(OP, damping, "b0, N s/m (> 0)."),
+      SEAIC_REAL(OP, E_max, "J (> 0)."),
+      SEAIC_REAL(OP, P_max, "W (> 0)."),
+      SEAIC_FLAG(OP, energy_limit, "Scale k (eq. 2)."),
+      SEAIC_FLAG(OP, power_limit, "Scale b (eq. 4)."),
+      SEAIC_FLAG(OP, tank, "Pass the force through the tank (eq. 26)."),
+      SEAIC_REAL(OP, tank_initial_energy, "J (> epsilon)."),
+      SEAIC_REAL(OP, tank_epsilon, "J (> 0)."),
+      SEAIC_OPTIONAL_REAL(OP, tank_max_energy, "J (>= initial), or None."),
+      SEAIC_REAL(OP, period, "Nominal control period, s."),
+      SEAIC_REAL(OP, damping_bound, "Sampled-data bound on b period / m, (0, 2]."),
+      SEAIC_REAL(OP, overdraft_tolerance, "J (>= 0)."),
+  };
+}
+
+CP default_controller_params() { return CP{}; }
+OP default_one_dof_params() { return OP{}; }
+
+}  // namespace
+
+void bind_params(py::module_& m) {
+  bind_fields<CP>(m, "ControllerParams", controller_fields(), R"doc(
+Gains, limits and tank settings of seaic.Controller (keyword arguments only). Defaults: the paper's Section V
+values (K_t = 1000 I N/m, K_o = 100 I N m/rad, K_c = 0, E_max = 1 J, P_max = 2 W, tanks at 12 J), except B,
+which must be set (n x n, N m s/rad), e.g. ControllerParams(B=50*np.eye(7)) or ControllerParams.paper(7).
+Array fields read back as read-only arrays: assign a new array to change one. Invalid values raise
+seaic.InvalidParameter (a ValueError; .parameter names the field) in validate() and when a Controller is built or
+given them; a wrong type (a bool for a number, a complex array) raises TypeError at once.)doc",
+                  &default_controller_params)
+      .def_static("paper", &CP::paper, py::arg("dof"), "The paper's Section V parameters for dof joints, B = 50 I.")
+      .def("validate", &CP::validate, py::arg("dof"), "Checks every field for a robot with dof joints.");
+  bind_fields<OP>(m, "OneDofParams", one_dof_fields(),
+                  "Parameters of OneDofController (kg, N/m, N s/m, J, W, s), keyword arguments only.",
+                  &default_one_dof_params)
+      .def("validate", &OP::validate, "Checks every field.");
+}
+
+}  // namespace seaic_py

@@ -1,0 +1,34 @@
+// seaic: checked model computations (free functions over a model and its workspace, as in Pinocchio).
+// They validate their inputs and throw; the real-time path is RobotData's noexcept compute functions.
+#pragma once
+
+#include <Eigen/Core>
+
+#include "seaic/robot_data.hpp"
+#include "seaic/robot_model.hpp"
+
+namespace seaic {
+
+/// Tip pose H_t^0 (4×4 homogeneous transform, base frame) at q.
+/// @throws InvalidParameter("data") if `data` was made for another model; InvalidParameter("q") on a wrong
+///         size, a non-finite q, or a q so large that the result is not finite.
+const Eigen::Matrix4d& forward_kinematics(const RobotModel& model, RobotData& data,
+                                          const Eigen::Ref<const Eigen::VectorXd>& q);
+/// Geometric Jacobian (6×n): rows [linear; angular], base frame, reference point at the tip origin.
+/// @throws as forward_kinematics().
+const Matrix6Xd& jacobian(const RobotModel& model, RobotData& data, const Eigen::Ref<const Eigen::VectorXd>& q);
+/// Joint-space mass matrix M(q) + diag(armature) (n×n, symmetric positive definite), kg·m² / kg.
+/// @throws as forward_kinematics().
+const Eigen::MatrixXd& mass_matrix(const RobotModel& model, RobotData& data,
+                                   const Eigen::Ref<const Eigen::VectorXd>& q);
+/// Gravity torques G(q) (n): the joint torques that hold the arm still against gravity, N·m / N.
+/// @throws as forward_kinematics().
+const Eigen::VectorXd& gravity_torques(const RobotModel& model, RobotData& data,
+                                       const Eigen::Ref<const Eigen::VectorXd>& q);
+/// Coriolis and centrifugal torques C(q, q̇)q̇ (n), N·m / N.
+/// @throws as forward_kinematics(), and InvalidParameter("qd") for q̇.
+const Eigen::VectorXd& coriolis_torques(const RobotModel& model, RobotData& data,
+                                        const Eigen::Ref<const Eigen::VectorXd>& q,
+                                        const Eigen::Ref<const Eigen::VectorXd>& qd);
+
+}  // namespace seaic

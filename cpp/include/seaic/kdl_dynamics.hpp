@@ -1,0 +1,53 @@
+// seaic: Orocos KDL's own solvers over a RobotModel's chain: the independent reference engine.
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+
+#include "seaic/robot_model.hpp"
+#include "seaic/types.hpp"
+
+namespace seaic {
+
+/// KDL's recursive solvers (ChainFkSolverPos_recursive, ChainJntToJacSolver, ChainDynParam) over the
+/// model's chain, with the model's armature added to M. A code path of its own, independent of RobotData's
+/// one-pass engine: the EnergyMonitor computes with it, and the tests check RobotData against it.
+///
+/// KDL's arrays and solvers are made once here (JntArray and Jacobian allocate on construction; the solvers
+/// keep a reference to the chain, which this object keeps alive). The compute functions are noexcept,
+/// allocation-free, check every KDL return code and return false on a wrong size or a KDL error.
+class KdlDynamics {
+ public:
+  /// @throws std::bad_alloc only.
+  explicit KdlDynamics(const RobotModel& model);
+  ~KdlDynamics();
+  KdlDynamics(const KdlDynamics&) = delete;
+  KdlDynamics& operator=(const KdlDynamics&) = delete;
+
+  int dof() const noexcept { return dof_; }
+  bool compute_forward_kinematics(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept;
+  /// Tip pose and Jacobian (rows [v; ω], base frame, tip origin).
+  bool compute_jacobian(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept;
+  /// M(q) + diag(armature).
+  bool compute_mass_matrix(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept;
+  bool compute_gravity_torques(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept;
+  /// C(q, q̇)q̇ (KDL's JntToCoriolis returns the vector, not the matrix).
+  bool compute_coriolis_torques(const Eigen::Ref<const Eigen::VectorXd>& q,
+                                const Eigen::Ref<const Eigen::VectorXd>& qd) noexcept;
+
+  Eigen::Matrix4d tip_pose = Eigen::Matrix4d::Identity();
+  Matrix6Xd jacobian;
+  Eigen::MatrixXd mass_matrix;
+  Eigen::VectorXd gravity_torques;
+  Eigen::VectorXd coriolis_torques;
+
+ private:
+  struct Solvers;
+  bool load_q(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept;
+  int dof_;
+  std::shared_ptr<const KDL::Chain> chain_;
+  std::unique_ptr<Solvers> solvers_;
+  Eigen::VectorXd armature_;
+};
+
+}  // namespace seaic

@@ -1,0 +1,165 @@
+#include "seaic/energy_monitor.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "seaic/errors.hpp"
+
+namespace seaic {
+namespace {
+std::shared_ptr<const RobotModel> checked(std::shared_ptr<const RobotModel> model) {
+  if (!model) throw InvalidParameter("model", "is null");
+  return model;
+}
+const MonitorConfig& validated(const MonitorConfig& c, int dof) {
+  c.validate(dof);
+  return c;
+}
+void require_positive(double x, const char* name) {
+  if (!(std::isfinite(x) && x > 0.0)) {
+    std::ostringstream os;
+    os << "must be finite and > 0 (got " << x << ")";
+    throw InvalidParameter(name, os.str());
+  }
+}
+void require_non_negative(double x, const char* name) {
+  if (!(std::isfinite(x) && x >= 0.0)) {
+    std::ostringstream os;
+    os << "must be finite and >= 0 (got " << x << ")";
+    throw InvalidParameter(name, os.str());
+  }
+}
+}  // namespace
+
+MonitorConfig MonitorConfig::from(const ControllerParams& p) {
+  MonitorConfig c;
+  c.E_max = p.E_max;
+  c.P_max = p.P_max;
+  c.energy_limit = p.energy_limit;
+  c.power_limit = p.power_limit;
+  c.tanks = p.tanks;
+  c.gravity_compensation = p.gravity_compensation;
+  c.kinetic_energy_includes_armature = p.kinetic_energy_includes_armature;
+  c.tank_initial_energy = p.tank_initial_energy;
+  c.tank_max_energy = p.tank_max_energy;
+  return c;
+}
+
+void MonitorConfig::validate(int dof) const {
+  require_positive(E_max, "E_max");
+  require_positive(P_max, "P_max");
+  require_non_negative(energy_tolerance, "energy_tolerance");
+  require_non_negative(power_tolerance, "power_tolerance");
+  require_non_negative(tank_tolerance, "tank_tolerance");
+  if (tank_initial_energy.size() != 1 && tank_initial_energy.size() != dof)
+    throw InvalidParameter("tank_initial_energy", "expected 1 or " + std::to_string(dof) + " values");
+  if (!tank_initial_energy.allFinite() || (tank_initial_energy.array() < 0.0).any())
+    throw InvalidParameter("tank_initial_energy", "every value must be finite and >= 0 J");
+  if (tank_max_energy) require_non_negative(*tank_max_energy, "tank_max_energy");
+}
+
+EnergyMonitor::EnergyMonitor(const RobotModel& model, const MonitorConfig& config)
+    : EnergyMonitor(std::make_shared<const RobotModel>(model), config) {}
+
+EnergyMonitor::EnergyMonitor(std::shared_ptr<const RobotModel> model, const MonitorConfig& config)
+    : model_(checked(std::move(model))),
+      config_(validated(config, model_->dof())),
+      kdl_(*model_),
+      ledger_(Eigen::VectorXd::Zero(model_->dof())),
+      q_previous_(Eigen::VectorXd::Zero(model_->dof())),
+      output_previous_(Eigen::VectorXd::Zero(model_->dof())),
+      output_(Eigen::VectorXd::Zero(model_->dof())),
+      momentum_(Eigen::VectorXd::Zero(model_->dof())),
+      initial_(Eigen::VectorXd::Zero(model_->dof())) {
+  if (config_.tank_initial_energy.size() == 1)
+    initial_.setConstant(config_.tank_initial_energy(0));
+  else
+    initial_ = config_.tank_initial_energy;
+  ledger_ = initial_;
+}
+
+void EnergyMonitor::reset(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept {
+  report_ = MonitorReport{};
+  ledger_ = initial_;
+  report_.min_tank_ledger = ledger_.minCoeff();
+  output_previous_.setZero();
+  has_previous_ = q.size() == ledger_.size() && q.allFinite();
+  if (has_previous_) q_previous_ = q;
+}
+
+void EnergyMonitor::arm(bool energy_limit, bool power_limit) noexcept {
+  config_.energy_limit = energy_limit;
+  config_.power_limit = power_limit;
+}
+
+void EnergyMonitor::count(ViolationRecord& r, double t, double excess) noexcept {
+  if (r.count == 0) {
+    r.first_step = report_.steps;
+    r.first_time = t;
+  }
+  ++r.count;
+  if (!(excess <= r.worst_excess)) {  // NaN counts as worst
+    r.worst_excess = excess;
+    r.worst_time = t;
+  }
+}
+
+bool EnergyMonitor::update(double t, const Eigen::Ref<const Eigen::VectorXd>& q,
+                           const Eigen::Ref<const Eigen::VectorXd>& qd, const Eigen::Ref<const Eigen::VectorXd>& torque,
+                           double spring_energy) noexcept {
+  const int n = model_->dof();
+  const MonitorConfig& c = config_;
+  const std::int64_t before = report_.energy.count + report_.power.count + report_.tank.count;
+  const bool sizes = q.size() == n && qd.size() == n && torque.size() == n;
+  if (!sizes || !q.allFinite() || !qd.allFinite() || !torque.allFinite() || !std::isfinite(spring_energy) ||
+      !kdl_.compute_mass_matrix(q) || (c.gravity_compensation && !kdl_.compute_gravity_torques(q))) {
+    constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+    if (c.energy_limit) count(report_.energy, t, nan);
+    if (c.power_limit) count(report_.power, t, nan);
+    if (c.tanks) count(report_.tank, t, nan);
+    has_previous_ = false;
+    ++report_.steps;
+    return false;
+  }
+
+  // The tank ledger: the port energy of the period just ended, with the torque held over it.
+  if (has_previous_) {
+    const double max_energy = c.tank_max_energy ? *c.tank_max_energy : std::numeric_limits<double>::infinity();
+    for (int i = 0; i < n; ++i) {
+      const double work = output_previous_(i) * (q(i) - q_previous_(i));
+      report_.delivered_energy += work;
+      ledger_(i) = std::min(ledger_(i) - work, max_energy);
+    }
+    const double lowest = ledger_.minCoeff();
+    report_.min_tank_ledger = std::min(report_.min_tank_ledger, lowest);
+    if (c.tanks && lowest < -c.tank_tolerance) count(report_.tank, t, -lowest);
+  }
+
+  // The arm's energy, from the monitor's own M(q).
+  momentum_.noalias() = kdl_.mass_matrix * qd;
+  kinetic_energy_ = 0.5 * qd.dot(momentum_);
+  if (!c.kinetic_energy_includes_armature) kinetic_energy_ -= 0.5 * qd.cwiseAbs2().dot(model_->armature());
+  total_energy_ = kinetic_energy_ + spring_energy;
+  report_.max_kinetic_energy = std::max(report_.max_kinetic_energy, kinetic_energy_);
+  report_.max_total_energy = std::max(report_.max_total_energy, total_energy_);
+  if (c.energy_limit && total_energy_ > c.E_max * (1.0 + c.energy_tolerance))
+    count(report_.energy, t, total_energy_ - c.E_max);
+
+  // The power delivered by what was sent less the monitor's own gravity compensation.
+  output_ = torque;
+  if (c.gravity_compensation) output_ -= kdl_.gravity_torques;
+  delivered_power_ = output_.dot(qd);
+  report_.max_delivered_power = report_.steps == 0 ? delivered_power_ : std::max(report_.max_delivered_power, delivered_power_);
+  if (c.power_limit && delivered_power_ > c.P_max * (1.0 + c.power_tolerance))
+    count(report_.power, t, delivered_power_ - c.P_max);
+
+  output_previous_ = output_;
+  q_previous_ = q;
+  has_previous_ = true;
+  ++report_.steps;
+  return report_.energy.count + report_.power.count + report_.tank.count == before;
+}
+
+}  // namespace seaic

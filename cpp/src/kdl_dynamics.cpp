@@ -1,0 +1,83 @@
+#include "seaic/kdl_dynamics.hpp"
+
+#include <kdl/chain.hpp>
+#include <kdl/chaindynparam.hpp>
+#include <kdl/chainfksolverpos_recursive.hpp>
+#include <kdl/chainjnttojacsolver.hpp>
+#include <kdl/jacobian.hpp>
+#include <kdl/jntarray.hpp>
+#include <kdl/jntspaceinertiamatrix.hpp>
+
+namespace seaic {
+
+struct KdlDynamics::Solvers {
+  Solvers(const KDL::Chain& chain, const Eigen::Vector3d& g, int n)
+      : fk(chain), jac(chain), dyn(chain, KDL::Vector(g.x(), g.y(), g.z())), q(n), qd(n), out(n), J(n), M(n) {}
+  KDL::ChainFkSolverPos_recursive fk;
+  KDL::ChainJntToJacSolver jac;
+  KDL::ChainDynParam dyn;
+  KDL::JntArray q, qd, out;
+  KDL::Jacobian J;
+  KDL::JntSpaceInertiaMatrix M;
+  KDL::Frame frame;
+};
+
+KdlDynamics::KdlDynamics(const RobotModel& model)
+    : dof_(model.dof()),
+      chain_(model.shared_chain()),
+      solvers_(std::make_unique<Solvers>(*chain_, model.gravity(), model.dof())),
+      armature_(model.armature()) {
+  jacobian.setZero(6, dof_);
+  mass_matrix.setZero(dof_, dof_);
+  gravity_torques.setZero(dof_);
+  coriolis_torques.setZero(dof_);
+}
+
+KdlDynamics::~KdlDynamics() = default;
+
+bool KdlDynamics::load_q(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept {
+  if (q.size() != dof_) return false;
+  solvers_->q.data = q;
+  return true;
+}
+
+bool KdlDynamics::compute_forward_kinematics(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept {
+  if (!load_q(q) || solvers_->fk.JntToCart(solvers_->q, solvers_->frame) < 0) return false;
+  const KDL::Frame& f = solvers_->frame;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) tip_pose(r, c) = f.M(r, c);
+    tip_pose(r, 3) = f.p(r);
+  }
+  tip_pose.row(3) << 0, 0, 0, 1;
+  return true;
+}
+
+bool KdlDynamics::compute_jacobian(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept {
+  if (!compute_forward_kinematics(q) || solvers_->jac.JntToJac(solvers_->q, solvers_->J) < 0) return false;
+  jacobian = solvers_->J.data;
+  return true;
+}
+
+bool KdlDynamics::compute_mass_matrix(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept {
+  if (!load_q(q) || solvers_->dyn.JntToMass(solvers_->q, solvers_->M) < 0) return false;
+  mass_matrix = solvers_->M.data;
+  mass_matrix.diagonal() += armature_;
+  return true;
+}
+
+bool KdlDynamics::compute_gravity_torques(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept {
+  if (!load_q(q) || solvers_->dyn.JntToGravity(solvers_->q, solvers_->out) < 0) return false;
+  gravity_torques = solvers_->out.data;
+  return true;
+}
+
+bool KdlDynamics::compute_coriolis_torques(const Eigen::Ref<const Eigen::VectorXd>& q,
+                                           const Eigen::Ref<const Eigen::VectorXd>& qd) noexcept {
+  if (!load_q(q) || qd.size() != dof_) return false;
+  solvers_->qd.data = qd;
+  if (solvers_->dyn.JntToCoriolis(solvers_->q, solvers_->qd, solvers_->out) < 0) return false;
+  coriolis_torques = solvers_->out.data;
+  return true;
+}
+
+}  // namespace seaic

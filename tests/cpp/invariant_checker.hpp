@@ -1,0 +1,83 @@
+// The per-step invariants of the suites, checked from the plant's state, not from the controller's numbers:
+// the kinetic energy and the gravity torque come from the EnergyMonitor's own code path (KDL's solvers), the
+// tank ledger from the torques actually sent times the plant's joint increments, and the tank deficit must be
+// exactly zero. check() returns what broke ("" if nothing).
+#pragma once
+
+#include <cmath>
+#include <memory>
+#include <sstream>
+#include <string>
+
+#include "seaic/controller.hpp"
+#include "seaic/energy_monitor.hpp"
+
+namespace seaic_test {
+
+struct InvariantChecker {
+  static constexpr double tol = 1e-9;
+
+  InvariantChecker(std::shared_ptr<const seaic::RobotModel> model, const seaic::ControllerParams& p,
+                   const Eigen::VectorXd& q0)
+      : monitor(model, seaic::MonitorConfig::from(p)) {
+    monitor.reset(q0);
+  }
+
+  /// One step: the plant's q, q̇ (what the controller was given), the torque sent, the telemetry, the controller.
+  std::string check(const seaic::Controller& c, double time, const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
+                    const Eigen::VectorXd& tau, const seaic::Telemetry& t) {
+    const seaic::ControllerParams& p = c.params();
+    monitor.arm(p.energy_limit, p.power_limit);
+    monitor.update(time, q, qd, tau, t.potential_energy);
+    std::ostringstream fail;
+    if (!tau.allFinite()) fail << "non-finite torque; ";
+    if (t.status.fault) fail << "fault " << seaic::to_string(t.status.fault_code) << "; ";
+    if (!(t.energy_scale >= 0.0 && t.energy_scale <= 1.0)) fail << "lambda " << t.energy_scale << "; ";
+    if (!(t.damping_scale >= 1.0 && std::isfinite(t.damping_scale))) fail << "beta " << t.damping_scale << "; ";
+    // The controller's kinetic energy is the arm's (the monitor's own M(q)).
+    const double T = monitor.kinetic_energy();
+    if (!(std::abs(t.kinetic_energy - T) <= 1e-9 * std::max(1.0, T)))
+      fail << "kinetic energy " << t.kinetic_energy << " J, the arm's " << T << " J; ";
+    const double P = monitor.delivered_power();
+    if (p.energy_limit) {
+      if (T < p.E_max) {
+        energy_over = std::max(energy_over, (monitor.total_energy() - p.E_max) / p.E_max);
+        if (monitor.total_energy() > p.E_max * (1 + tol)) fail << "E_tot " << monitor.total_energy() << " J > E_max; ";
+      } else {
+        injected_above = std::max(injected_above, P);
+        if (P > tol) fail << "power " << P << " W injected with T_k = " << T << " J >= E_max; ";
+      }
+    }
+    if (p.power_limit) {
+      power_over = std::max(power_over, (P - p.P_max) / p.P_max);
+      if (P > p.P_max * (1 + tol)) fail << "delivered power " << P << " W > P_max; ";
+      if (t.controller_power > p.P_max * (1 + tol)) fail << "P_c " << t.controller_power << " W > P_max; ";
+    }
+    // Tanks: the monitor's ledger (initial energy less Σ τ_o·Δq of what was sent, capped like a tank) is each
+    // tank's energy; no tank below zero; no deficit at all.
+    if (p.tanks) {
+      const double err = (t.tank_energy - monitor.tank_ledger()).cwiseAbs().maxCoeff();
+      balance_error = std::max(balance_error, err);
+      if (!(err < tol)) fail << "tank balance off by " << err << " J; ";
+      if (!(t.tank_energy.minCoeff() >= 0.0)) fail << "tank below zero; ";
+      lowest_tank = std::min(lowest_tank, t.tank_energy.minCoeff());
+    }
+    if (t.total_tank_deficit != 0.0 || c.tanks().total_deficit() != 0.0) fail << "tank deficit " << t.total_tank_deficit << " J; ";
+    // (The monitor's own energy count also sees energy that external forces put into the arm; the controller's
+    // part is the two energy checks above.)
+    if (monitor.report().power.count || monitor.report().tank.count)
+      fail << "monitor: " << monitor.report().power.count << " power, " << monitor.report().tank.count << " tank violations; ";
+    energy_active += t.status.energy_limit_active;
+    power_active += t.status.power_limit_active;
+    capped += t.status.damping_capped;
+    depleted += t.status.tank_depleted.any();
+    return fail.str();
+  }
+
+  seaic::EnergyMonitor monitor;
+  double energy_over = -INFINITY, power_over = -INFINITY, injected_above = -INFINITY;
+  double lowest_tank = INFINITY, balance_error = 0;
+  long energy_active = 0, power_active = 0, capped = 0, depleted = 0;
+};
+
+}  // namespace seaic_test

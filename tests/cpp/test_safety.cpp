@@ -1,0 +1,281 @@
+// Safety on any arm (issue 9): the energy overdraft fault and its safe stop, the rate limit on the controller's
+// torque only (never on gravity compensation, and across resets and non-latched faults), light links, the
+// independent monitor, and mutants that the invariant checker must catch.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+
+#include "invariant_checker.hpp"
+#include "plant.hpp"
+#include "seaic/algorithms.hpp"
+#include "seaic/controller.hpp"
+#include "seaic/energy_monitor.hpp"
+#include "test_util.hpp"
+
+using seaic::Controller;
+using seaic::ControllerParams;
+using seaic::RobotData;
+using seaic::RobotModel;
+using seaic_test::elbow_low;
+
+namespace {
+
+Eigen::Matrix4d moved(const RobotModel& m, const Eigen::VectorXd& q, const Eigen::Vector3d& dp) {
+  RobotData d(m);
+  Eigen::Matrix4d H = seaic::forward_kinematics(m, d, q);
+  H.topRightCorner<3, 1>() += dp;
+  return H;
+}
+
+}  // namespace
+
+TEST(Safety, OverdraftLatchesAFaultWhoseOutputIsGravityCompensationAndDissipativeDamping) {
+  const RobotModel m = seaic_test::lwr4();
+  ControllerParams p = ControllerParams::paper(7);
+  p.tank_initial_energy = Eigen::VectorXd::Constant(1, 0.6);
+  p.tank_epsilon = 0.5;
+  p.energy_limit = p.power_limit = false;
+  Controller c(m, p);
+  const Eigen::VectorXd q = elbow_low(), zero = Eigen::VectorXd::Zero(7);
+  c.set_reference(moved(m, q, {0.0, 0.2, 0.0}));
+  c.reset(q);
+  const Eigen::VectorXd tau0 = c.step(q, zero) - c.telemetry().gravity_torque;  // the spring pulls
+  ASSERT_FALSE(c.telemetry().status.fault);
+  // The host's next sample comes with the arm moved far along that torque (a stalled loop, a jump in q):
+  // the tanks pay τ_o·Δq > what they hold. Beyond overdraft_tolerance that is a latched fault.
+  const Eigen::VectorXd q1 = q + 0.5 * tau0.normalized();
+  Eigen::VectorXd qd = 0.3 * tau0.normalized();
+  const Eigen::VectorXd tau = c.step(q1, qd);
+  const seaic::Telemetry& t = c.telemetry();
+  EXPECT_TRUE(t.status.fault);
+  EXPECT_EQ(t.status.fault_code, seaic::Fault::energy_overdraft);
+  EXPECT_GT(t.total_tank_deficit, 1e-3);
+  EXPECT_NEAR(t.tank_deficit.sum(), t.total_tank_deficit, 1e-15);
+  EXPECT_EQ(t.tank_energy.minCoeff(), 0.0);
+  // Safe stop: Ĝ(q) plus damping that removes energy (and is paid by no tank).
+  RobotData d(m);
+  EXPECT_LT((tau - seaic::gravity_torques(m, d, q1) - t.damping_torque).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT(t.damping_torque.dot(qd), 0.0);
+  EXPECT_NEAR(t.delivered_power, t.damping_torque.dot(qd), 1e-12);
+  EXPECT_EQ(t.potential_energy, 0.0);
+  EXPECT_TRUE(std::isfinite(t.position_error) && std::isfinite(t.kinetic_energy));  // no stale telemetry
+  // Latched: good input does not clear it; reset does.
+  c.step(q1, zero);
+  EXPECT_EQ(c.telemetry().status.fault_code, seaic::Fault::energy_overdraft);
+  c.reset(q1);
+  c.step(q1, zero);
+  EXPECT_FALSE(c.telemetry().status.fault);
+  EXPECT_EQ(c.telemetry().total_tank_deficit, 0.0);
+}
+
+TEST(Safety, TorqueRateLimitNeverStarvesGravityCompensation) {
+  // 10 N·m/s while holding a pose with gravity: the controller's part is rate-limited, Ĝ(q) is not.
+  const RobotModel m = seaic_test::lwr4().with_armature(seaic_test::lwr4_drive_inertia());
+  ControllerParams p = ControllerParams::paper(7);
+  p.torque_rate_limit = 10.0;
+  Controller c(m, p);
+  seaic_test::ExactPlant plant(m, true);
+  plant.q = elbow_low();
+  plant.qd = Eigen::VectorXd::Zero(7);
+  const Eigen::Matrix4d H0 = moved(m, plant.q, Eigen::Vector3d::Zero());
+  c.set_reference(H0);
+  c.reset(plant.q);
+  seaic_test::InvariantChecker checker(std::make_shared<const RobotModel>(m), p, plant.q);
+  double drift = 0;
+  Eigen::VectorXd previous = Eigen::VectorXd::Zero(7);
+  for (int k = 0; k < 2000; ++k) {
+    const Eigen::VectorXd q = plant.q, qd = plant.qd;
+    const Eigen::VectorXd tau = c.step(q, qd);
+    const seaic::Telemetry& t = c.telemetry();
+    ASSERT_EQ(checker.check(c, k * 1e-3, q, qd, tau, t), "") << "step " << k;
+    const Eigen::VectorXd tau_o = tau - t.gravity_torque;
+    EXPECT_LE((tau_o - previous).cwiseAbs().maxCoeff(), 10.0 * 1e-3 * (1 + 1e-12)) << "step " << k;
+    previous = tau_o;
+    drift = std::max(drift, (t.tip_pose.topRightCorner<3, 1>() - H0.topRightCorner<3, 1>()).norm());
+    plant.advance(tau, 1e-3, 2, Eigen::VectorXd::Zero(7));
+  }
+  EXPECT_LT(drift, 0.01);
+}
+
+TEST(Safety, TorqueRateLimitHoldsAfterResetAndAcrossNonLatchedFaults) {
+  const RobotModel m = seaic_test::lwr4();
+  ControllerParams p = ControllerParams::paper(7);
+  p.torque_rate_limit = 1000.0;  // 1 N·m per 1 ms step
+  p.energy_limit = p.power_limit = false;
+  p.gravity_compensation = false;
+  Controller c(m, p);
+  const Eigen::VectorXd q = elbow_low(), zero = Eigen::VectorXd::Zero(7);
+  c.reset(q);
+  c.step(q, zero);  // no reference yet: a non-latched fault
+  ASSERT_EQ(c.telemetry().status.fault_code, seaic::Fault::no_reference);
+  c.set_reference(moved(m, q, {0.0, 0.3, 0.0}));  // about 120 N·m wanted at once
+  Eigen::VectorXd previous = c.telemetry().torque;
+  for (int k = 0; k < 5; ++k) {
+    const Eigen::VectorXd tau = c.step(q, zero);
+    EXPECT_LE((tau - previous).cwiseAbs().maxCoeff(), 1.0 + 1e-12) << "step " << k;
+    EXPECT_TRUE(c.telemetry().status.torque_rate_limit_active);
+    previous = tau;
+  }
+  // A reset keeps the last torque sent: the next step ramps from it, not from zero or at a jump.
+  c.reset(q);
+  c.set_reference(moved(m, q, {0.0, -0.3, 0.0}));
+  const Eigen::VectorXd tau = c.step(q, zero);
+  EXPECT_LE((tau - previous).cwiseAbs().maxCoeff(), 1.0 + 1e-12);
+  EXPECT_GT(previous.cwiseAbs().maxCoeff(), 4.0);
+}
+
+TEST(Safety, TorqueLimitBelowGravityRaisesAFlag) {
+  const RobotModel m = seaic_test::lwr4();
+  ControllerParams p = ControllerParams::paper(7);
+  RobotData d(m);
+  const Eigen::VectorXd q = elbow_low();
+  const Eigen::VectorXd G = seaic::gravity_torques(m, d, q);
+  p.torque_limit = (G.cwiseAbs() * 0.5).cwiseMax(1.0);
+  Controller c(m, p);
+  c.set_reference(moved(m, q, Eigen::Vector3d::Zero()));
+  c.reset(q);
+  const Eigen::VectorXd tau = c.step(q, Eigen::VectorXd::Zero(7));
+  EXPECT_TRUE(c.telemetry().status.gravity_limited);
+  EXPECT_TRUE(c.telemetry().status.torque_limit_active);
+  EXPECT_LE((tau.cwiseAbs() - p.torque_limit).maxCoeff(), 1e-12);
+}
+
+TEST(Safety, BareLinksOfTheLwrWithThePapersGainsStayBoundedWithoutDeficit) {
+  // The LWR 4+'s links without drives (A6 moves 7e-5 kg·m²) and B = 50 I: b Δt / M ≈ 700 on the last joint.
+  for (bool limits : {true, false}) {
+    const RobotModel m = seaic_test::lwr4();
+    ControllerParams p = ControllerParams::paper(7);
+    p.energy_limit = p.power_limit = limits;
+    Controller c(m, p);
+    seaic_test::ExactPlant plant(m, true);
+    plant.q = elbow_low();
+    plant.qd = Eigen::VectorXd::Zero(7);
+    const Eigen::Matrix4d H = moved(m, plant.q, {0.0, 0.1, 0.0});
+    c.set_reference(H);
+    c.reset(plant.q);
+    seaic_test::InvariantChecker checker(std::make_shared<const RobotModel>(m), p, plant.q);
+    double max_T = 0;
+    for (int k = 0; k < 8000; ++k) {
+      const Eigen::VectorXd q = plant.q, qd = plant.qd;
+      const Eigen::VectorXd tau = c.step(q, qd);
+      ASSERT_EQ(checker.check(c, k * 1e-3, q, qd, tau, c.telemetry()), "") << "limits " << limits << ", step " << k;
+      max_T = std::max(max_T, plant.kinetic_energy());
+      plant.advance(tau, 1e-3, 4, Eigen::VectorXd::Zero(7));
+    }
+    EXPECT_LT(c.telemetry().position_error, 0.005) << "limits " << limits;
+    if (limits) EXPECT_LE(max_T, 1.02 * p.E_max);
+    EXPECT_GT(checker.capped, 1000);  // the bound acted
+    std::cout << "[safety/bare LWR links] limits " << (limits ? "on" : "off") << ": max kinetic energy " << max_T
+              << " J, final error " << c.telemetry().position_error << " m, steps with the damping bound acting "
+              << checker.capped << "\n";
+  }
+}
+
+TEST(Monitor, FlagsAPlantedViolationAtTheRightStep) {
+  // The arm moves towards a reference 30 cm away; a test double sends 100 N·m more than the controller on joint
+  // 1, in the direction of its motion, from step 300 on: the monitor's power check fires at that very sample,
+  // its tank ledger when the extra work has used up the tank's initial energy.
+  const RobotModel m = seaic_test::lwr4().with_armature(seaic_test::lwr4_drive_inertia());
+  ControllerParams p = ControllerParams::paper(7);
+  p.tank_initial_energy = Eigen::VectorXd::Constant(1, 1.0);
+  Controller c(m, p);
+  seaic::EnergyMonitor monitor(m, seaic::MonitorConfig::from(p));
+  seaic_test::ExactPlant plant(m, true);
+  plant.q = elbow_low();
+  plant.qd = Eigen::VectorXd::Zero(7);
+  c.set_reference(moved(m, plant.q, {0.0, 0.3, 0.0}));
+  c.reset(plant.q);
+  monitor.reset(plant.q);
+  const int planted = 300;
+  // The test's own ledger per joint: the initial energy less Σ (τ sent − Ĝ)(k−1)·Δq.
+  Eigen::VectorXd ledger = Eigen::VectorXd::Constant(7, 1.0), held = Eigen::VectorXd::Zero(7), q_previous = plant.q;
+  long tank_step = -1;
+  for (int k = 0; k < 3000; ++k) {
+    ledger -= held.cwiseProduct(plant.q - q_previous);
+    if (tank_step < 0 && ledger.minCoeff() < -1e-9) tank_step = k;
+    Eigen::VectorXd tau = c.step(plant.q, plant.qd);
+    if (k == planted) ASSERT_GT(std::abs(plant.qd(0)), 0.03);  // 100 N·m then delivers more than 3 W
+    if (k >= planted) tau(0) += 100.0 * (plant.qd(0) >= 0 ? 1.0 : -1.0);
+    const bool clean = monitor.update(k * 1e-3, plant.q, plant.qd, tau, c.telemetry().potential_energy);
+    if (k < planted) ASSERT_TRUE(clean) << "step " << k;
+    held = tau - c.telemetry().gravity_torque;
+    q_previous = plant.q;
+    plant.advance(tau, 1e-3, 2, Eigen::VectorXd::Zero(7));
+  }
+  const seaic::MonitorReport& r = monitor.report();
+  EXPECT_FALSE(r.ok());
+  EXPECT_EQ(r.power.first_step, planted);
+  EXPECT_NEAR(r.power.first_time, planted * 1e-3, 1e-12);
+  EXPECT_GT(r.tank.count, 0);
+  EXPECT_GT(tank_step, planted);
+  EXPECT_EQ(r.tank.first_step, tank_step);
+  if (r.energy.count > 0) EXPECT_GT(r.energy.first_step, planted);  // the extra torque then speeds the arm up
+}
+
+TEST(Monitor, AgreesWithACleanRunAndCountsBadInput) {
+  const RobotModel m = seaic_test::lwr4().with_armature(seaic_test::lwr4_drive_inertia());
+  const ControllerParams p = ControllerParams::paper(7);
+  Controller c(m, p);
+  seaic::EnergyMonitor monitor(m, seaic::MonitorConfig::from(p));
+  seaic_test::ExactPlant plant(m, true);
+  plant.q = elbow_low();
+  plant.qd = Eigen::VectorXd::Zero(7);
+  c.set_reference(moved(m, plant.q, {0.1, 0.1, -0.1}));
+  c.reset(plant.q);
+  monitor.reset(plant.q);
+  double worst_T = 0;
+  for (int k = 0; k < 3000; ++k) {
+    const Eigen::VectorXd tau = c.step(plant.q, plant.qd);
+    ASSERT_TRUE(monitor.update(k * 1e-3, plant.q, plant.qd, tau, c.telemetry().potential_energy)) << k;
+    worst_T = std::max(worst_T, std::abs(monitor.kinetic_energy() - c.telemetry().kinetic_energy));
+    EXPECT_LT((monitor.tank_ledger() - c.telemetry().tank_energy).cwiseAbs().maxCoeff(), 1e-9);
+    plant.advance(tau, 1e-3, 2, Eigen::VectorXd::Zero(7));
+  }
+  EXPECT_LT(worst_T, 1e-12);
+  EXPECT_TRUE(monitor.report().ok());
+  EXPECT_NEAR(monitor.report().delivered_energy, c.telemetry().delivered_energy, 1e-9);
+  Eigen::VectorXd bad = plant.q;
+  bad(3) = NAN;
+  EXPECT_FALSE(monitor.update(3.0, bad, plant.qd, Eigen::VectorXd::Zero(7), 0.0));
+  EXPECT_EQ(monitor.report().energy.count, 1);
+  EXPECT_FALSE(monitor.update(3.001, plant.q.head(6), plant.qd, Eigen::VectorXd::Zero(7), 0.0));
+  seaic::MonitorConfig bad_config = seaic::MonitorConfig::from(p);
+  bad_config.P_max = -1;
+  EXPECT_THROW(seaic::EnergyMonitor(m, bad_config), seaic::InvalidParameter);
+}
+
+// The checker must fail on the defects it exists to catch: streams from a real run with one defect planted.
+TEST(InvariantChecker, CatchesMutants) {
+  const auto m = std::make_shared<const RobotModel>(seaic_test::lwr4().with_armature(seaic_test::lwr4_drive_inertia()));
+  const ControllerParams p = ControllerParams::paper(7);
+  enum Mutant { none, kinetic_identity, kinetic_no_half, hidden_deficit, extra_torque, negative_tank, energy_above };
+  for (Mutant mutant : {none, kinetic_identity, kinetic_no_half, hidden_deficit, extra_torque, negative_tank, energy_above}) {
+    Controller c(m, p);
+    seaic_test::ExactPlant plant(*m, true);
+    plant.q = elbow_low();
+    plant.qd = Eigen::VectorXd::Constant(7, 0.2);
+    c.set_reference(moved(*m, plant.q, {0.0, 0.15, 0.0}));
+    c.reset(plant.q);
+    seaic_test::InvariantChecker checker(m, p, plant.q);
+    std::string first;
+    for (int k = 0; k < 1500 && first.empty(); ++k) {
+      const Eigen::VectorXd q = plant.q, qd = plant.qd;
+      Eigen::VectorXd tau = c.step(q, qd);
+      seaic::Telemetry t = c.telemetry();
+      const bool now = k >= 500;
+      if (now && mutant == kinetic_identity) t.kinetic_energy = 0.5 * qd.squaredNorm();
+      if (now && mutant == kinetic_no_half) t.kinetic_energy *= 2.0;
+      if (now && mutant == hidden_deficit) t.tank_energy(2) += 1e-3;  // a tank reporting more than it holds
+      if (now && mutant == extra_torque) tau(1) += 2.0;
+      if (now && mutant == negative_tank) t.tank_energy(0) = -1e-6;
+      if (now && mutant == energy_above) t.potential_energy = p.E_max;  // energy over the limit while T_k > 0
+      first = checker.check(c, k * 1e-3, q, qd, tau, t);
+      plant.advance(tau, 1e-3, 2, Eigen::VectorXd::Zero(7));
+    }
+    if (mutant == none)
+      EXPECT_EQ(first, "");
+    else
+      EXPECT_NE(first, "") << "mutant " << mutant << " was not caught";
+  }
+}

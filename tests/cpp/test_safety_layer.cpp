@@ -1,0 +1,195 @@
+// The safety layer on its own: λ (19), β (22) on the damping a sampled loop can absorb, the delivered-power
+// guard. Checked against closed forms, eigenvalues computed here, and a discrete-time simulation.
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <random>
+
+#include "alloc_counter.hpp"
+#include "seaic/safety_layer.hpp"
+
+using seaic::SampledDamping;
+
+namespace {
+
+Eigen::MatrixXd random_spd(std::mt19937& rng, int n, double lo, double hi) {
+  std::normal_distribution<double> g(0, 1);
+  std::uniform_real_distribution<double> u(std::log(lo), std::log(hi));
+  Eigen::MatrixXd A(n, n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) A(i, j) = g(rng);
+  const Eigen::HouseholderQR<Eigen::MatrixXd> qr(A);
+  const Eigen::MatrixXd Q = qr.householderQ();
+  Eigen::VectorXd d(n);
+  for (int i = 0; i < n; ++i) d(i) = std::exp(u(rng));  // eigenvalues spread over decades
+  return Q * d.asDiagonal() * Q.transpose();
+}
+
+// B_a(β) as a matrix, column by column: the applied damping is linear in q̇ for fixed M, B̄ and β.
+Eigen::MatrixXd applied_damping(SampledDamping& d, const Eigen::MatrixXd& M, const Eigen::MatrixXd& B, double beta,
+                                double period, double bound) {
+  const int n = static_cast<int>(M.rows());
+  Eigen::MatrixXd Ba(n, n);
+  Eigen::VectorXd col(n);
+  for (int j = 0; j < n; ++j) {
+    EXPECT_TRUE(d.prepare(M, B, Eigen::VectorXd::Unit(n, j), period, bound));
+    d.torque(beta, col);
+    Ba.col(j) = col;
+  }
+  return Ba;
+}
+
+// Eigenvalues of M⁻¹ A (A symmetric, M SPD), ascending.
+Eigen::VectorXd generalized_eigenvalues(const Eigen::MatrixXd& A, const Eigen::MatrixXd& M) {
+  return Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd>(A, M, Eigen::EigenvaluesOnly).eigenvalues();
+}
+
+}  // namespace
+
+TEST(SafetyLayer, EnergyScaleIsEquation19Corrected) {
+  EXPECT_EQ(seaic::energy_scale(0.2, 0.5, 1.0, true), 1.0);         // below E_max
+  EXPECT_DOUBLE_EQ(seaic::energy_scale(0.2, 1.6, 1.0, true), 0.5);  // (1 − 0.2)/1.6
+  EXPECT_EQ(seaic::energy_scale(1.5, 1.0, 1.0, true), 0.0);         // T_k > E_max: clamped, not negative
+  EXPECT_EQ(seaic::energy_scale(0.0, -1.0, -2.0, true), 0.0);       // V_pi ≤ 0 above E_max: released
+  EXPECT_EQ(seaic::energy_scale(5.0, 5.0, 1.0, false), 1.0);        // off
+}
+
+TEST(SafetyLayer, DiagonalCaseIsTheClosedForm) {
+  // Decoupled joints: B_a = diag(min(β b_i, bound m_i / Δt)).
+  const double dt = 1e-3, bound = 1.0;
+  Eigen::VectorXd m(4), b(4);
+  m << 2.0, 0.05, 1e-3, 1e-4;
+  b << 50, 50, 50, 0.05;
+  SampledDamping d(4);
+  for (double beta : {1.0, 3.0}) {
+    const Eigen::MatrixXd Ba = applied_damping(d, m.asDiagonal(), b.asDiagonal(), beta, dt, bound);
+    for (int i = 0; i < 4; ++i) {
+      const double expected = std::min(beta * b(i), bound * m(i) / dt);
+      EXPECT_NEAR(Ba(i, i), expected, 1e-12 * std::max(1.0, expected)) << "joint " << i << " beta " << beta;
+    }
+    EXPECT_LT((Ba - Eigen::MatrixXd(Ba.diagonal().asDiagonal())).cwiseAbs().maxCoeff(), 1e-12);
+  }
+}
+
+TEST(SafetyLayer, AppliedDampingNeverExceedsTheBoundAndEqualsBetaBBelowIt) {
+  std::mt19937 rng(3);
+  const double dt = 1e-3;
+  SampledDamping d(7);
+  int capped = 0, uncapped = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const Eigen::MatrixXd M = random_spd(rng, 7, trial % 4 < 2 ? 1e-4 : 0.5, 3.0), B = random_spd(rng, 7, 0.1, 100.0);
+    const double beta = std::uniform_real_distribution<double>(1.0, 10.0)(rng);
+    const double bound = trial % 2 ? 1.0 : 2.0;
+    const Eigen::MatrixXd Ba = applied_damping(d, M, B, beta, dt, bound);
+    EXPECT_LT((Ba - Ba.transpose()).cwiseAbs().maxCoeff(), 1e-9 * Ba.cwiseAbs().maxCoeff());
+    const Eigen::VectorXd rates = generalized_eigenvalues(0.5 * (Ba + Ba.transpose()), M);
+    EXPECT_GE(rates.minCoeff(), -1e-9 * rates.maxCoeff());  // positive semidefinite
+    EXPECT_LE(rates.maxCoeff() * dt, bound * (1 + 1e-9));   // the sampled-data bound
+    // Every mode of M⁻¹B̄ below the bound keeps its rate β λ: the applied rates are min(β λ_i, bound/Δt).
+    const Eigen::VectorXd requested = generalized_eigenvalues(B, M);
+    for (int i = 0; i < 7; ++i) {
+      const double expected = std::min(beta * requested(i), bound / dt);
+      EXPECT_NEAR(rates(i), expected, 1e-7 * std::max(1.0, expected)) << "trial " << trial << " mode " << i;
+    }
+    (beta * requested.maxCoeff() * dt > bound ? capped : uncapped)++;
+  }
+  EXPECT_GT(capped, 20);
+  EXPECT_GT(uncapped, 20);
+  // Far from the bound the result is β B̄ itself, not an approximation.
+  const Eigen::MatrixXd M = 2.0 * Eigen::MatrixXd::Identity(7, 7), B = random_spd(rng, 7, 1.0, 10.0);
+  EXPECT_EQ((applied_damping(d, M, B, 1.5, dt, 1.0) - 1.5 * B).cwiseAbs().maxCoeff(), 0.0);
+}
+
+TEST(SafetyLayer, HeldDampingRemovesEnergyInDiscreteTime) {
+  // q̇ ← (I − Δt M⁻¹ B) q̇ with the damping held over each period: with B = B̄ on light links it pumps energy,
+  // with B_a it removes it at every step, in every mode, without reversing any.
+  std::mt19937 rng(9);
+  const double dt = 1e-3;
+  SampledDamping d(7);
+  Eigen::VectorXd tau(7);
+  for (int trial = 0; trial < 50; ++trial) {
+    const Eigen::MatrixXd M = random_spd(rng, 7, 1e-4, 3.0), B = random_spd(rng, 7, 10.0, 100.0);
+    const Eigen::LLT<Eigen::MatrixXd> llt(M);
+    Eigen::VectorXd qd_raw = Eigen::VectorXd::Random(7), qd = qd_raw;
+    double T_raw = 0.5 * qd_raw.dot(M * qd_raw), T = T_raw;
+    for (int k = 0; k < 200; ++k) {
+      qd_raw -= dt * llt.solve(B * qd_raw);
+      ASSERT_TRUE(d.prepare(M, B, qd, dt, 1.0));
+      d.torque(1.0, tau);
+      qd -= dt * llt.solve(tau);
+      const double T_next = 0.5 * qd.dot(M * qd);
+      EXPECT_LE(T_next, T * (1 + 1e-12) + 1e-300) << "trial " << trial << " step " << k;
+      T = T_next;
+    }
+    T_raw = 0.5 * qd_raw.dot(M * qd_raw);
+    if (trial == 0) EXPECT_FALSE(T_raw < 1e6);  // the unbounded damping really pumps energy (here to overflow)
+  }
+}
+
+TEST(SafetyLayer, PowerLimitIsExactOnTheAppliedDamping) {
+  std::mt19937 rng(5);
+  const double dt = 1e-3, P_max = 2.0;
+  SampledDamping d(7);
+  int saturated = 0, scaled = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const Eigen::MatrixXd M = random_spd(rng, 7, 1e-4, 3.0), B = random_spd(rng, 7, 1.0, 100.0);
+    const Eigen::VectorXd qd = 0.3 * Eigen::VectorXd::Random(7);
+    ASSERT_TRUE(d.prepare(M, B, qd, dt, 1.0));
+    const double P_s = std::uniform_real_distribution<double>(0.0, 3.0)(rng) * (d.power(1.0) + P_max) +
+                       (trial % 3 == 0 ? 2.0 * d.saturation_power() : 0.0);
+    const seaic::PowerScaling s = seaic::limit_power(P_s, d, P_max, true);
+    EXPECT_GE(s.damping_scale, 1.0);
+    const double P_c = s.spring_scale * P_s - d.power(s.damping_scale);
+    if (P_s - d.power(1.0) <= P_max) {
+      EXPECT_EQ(s.damping_scale, 1.0);
+      EXPECT_EQ(s.spring_scale, 1.0);
+    } else {
+      EXPECT_NEAR(P_c, P_max, 1e-12 * std::max(1.0, P_s)) << "trial " << trial;
+      (s.spring_scale < 1.0 ? saturated : scaled)++;
+    }
+    EXPECT_LE(d.power(s.damping_scale), d.saturation_power() * (1 + 1e-12));
+  }
+  EXPECT_GT(saturated, 10);
+  EXPECT_GT(scaled, 10);
+  EXPECT_EQ(seaic::limit_power(1e9, d, P_max, false).damping_scale, 1.0);  // off
+}
+
+TEST(SafetyLayer, DeliveredPowerGuardLowersOnlyTheJointsThatDeliver) {
+  Eigen::VectorXd tau(4), qd(4), lo = Eigen::VectorXd::Constant(4, -1e9), hi = Eigen::VectorXd::Constant(4, 1e9);
+  tau << 10, -5, 4, 2;
+  qd << 1, 1, -1, 0.5;  // powers 10, −5, −4, 1: total 2
+  Eigen::VectorXd out = tau;
+  seaic::PowerGuard g = seaic::limit_delivered_power(out, qd, lo, hi, 0.5);
+  EXPECT_TRUE(g.acted && g.within_cap);
+  EXPECT_NEAR(out.dot(qd), 0.5, 1e-12);
+  EXPECT_EQ(out(1), -5.0);
+  EXPECT_EQ(out(2), 4.0);                    // the joints that absorb power are kept
+  EXPECT_NEAR(out(0) / 10.0, out(3) / 2.0, 1e-15);  // one common factor
+  // A box that forbids lowering enough: reported, kept inside the box.
+  lo(0) = 9.0;
+  out = tau;
+  g = seaic::limit_delivered_power(out, qd, lo, hi, -100.0);
+  EXPECT_FALSE(g.within_cap);
+  EXPECT_EQ(out(0), 9.0);
+  EXPECT_EQ(out(3), 0.0);
+  out = tau;
+  EXPECT_FALSE(seaic::limit_delivered_power(out, qd, lo, hi, 5.0).acted);  // already within the cap
+}
+
+TEST(SafetyLayer, AllocatesNothing) {
+  if (!seaic_test::allocation_counting_available()) GTEST_SKIP() << "malloc interposition unavailable";
+  std::mt19937 rng(1);
+  const Eigen::MatrixXd M = random_spd(rng, 7, 1e-4, 3.0), B = random_spd(rng, 7, 10.0, 100.0);
+  const Eigen::VectorXd qd = Eigen::VectorXd::Random(7);
+  Eigen::VectorXd out(7), lo = Eigen::VectorXd::Constant(7, -1e3), hi = Eigen::VectorXd::Constant(7, 1e3);
+  SampledDamping d(7);
+  seaic_test::AllocationCounter counter;
+  for (int i = 0; i < 1000; ++i) {
+    d.prepare(M, B, qd, 1e-3, 1.0);
+    const seaic::PowerScaling s = seaic::limit_power(1e3, d, 2.0, true);
+    d.torque(s.damping_scale, out);
+    seaic::limit_delivered_power(out, qd, lo, hi, 2.0);
+  }
+  EXPECT_EQ(counter.count(), 0u);
+}
