@@ -1,14 +1,17 @@
 cmake_minimum_required(VERSION 3.18)
-project(seaic VERSION 0.1.0 DESCRIPTION "Safety- and Energy-Aware Impedance Controller" LANGUAGES CXX)
+# The one version source: this line (pyproject.toml reads it, seaic.__version__ from the installed metadata).
+project(seaic VERSION 0.2.0 DESCRIPTION "Safety- and Energy-Aware Impedance Controller" LANGUAGES CXX)
 
-set(CMAKE_CXX_STANDARD 17)
-set(CMAKE_CXX_STANDARD_REQUIRED ON)
-set(CMAKE_CXX_EXTENSIONS OFF)
-if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+if(PROJECT_IS_TOP_LEVEL OR CMAKE_CURRENT_SOURCE_DIR STREQUAL CMAKE_SOURCE_DIR)
+  set(SEAIC_TOP_LEVEL ON)
+else()
+  set(SEAIC_TOP_LEVEL OFF)  # add_subdirectory(seaic): the parent project decides the build type
+endif()
+if(SEAIC_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
-option(SEAIC_BUILD_TESTS "Build the C++ unit tests (gtest, run through ctest)" ON)
+option(SEAIC_BUILD_TESTS "Build the C++ unit tests (gtest, run through ctest)" ${SEAIC_TOP_LEVEL})
 option(SEAIC_BUILD_PYTHON "Build the pybind11 extension seaic._core" OFF)
 option(SEAIC_BUILD_BENCHMARKS "Build the Google Benchmark suite under bench/" OFF)
 if(SKBUILD)
@@ -16,16 +19,10 @@ if(SKBUILD)
   set(SEAIC_BUILD_TESTS OFF)
 endif()
 
-find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(orocos_kdl REQUIRED)
-find_package(urdfdom REQUIRED)
 
-# orocos_kdl's Debian config exports no target, only a library name and include directories.
-if(NOT TARGET seaic_orocos_kdl)
-  add_library(seaic_orocos_kdl INTERFACE)
-  target_include_directories(seaic_orocos_kdl SYSTEM INTERFACE ${orocos_kdl_INCLUDE_DIRS})
-  target_link_libraries(seaic_orocos_kdl INTERFACE ${orocos_kdl_LIBRARIES})
-endif()
+# orocos_kdl's Debian config exports no target, only a library name and include directories: an imported target
+# made here, and made again by seaicConfig.cmake on the consumer's side (so that no path is baked into the export).
+include(cmake/seaicDependencies.cmake)
 
 # ---------------------------------------------------------------- the core library
 add_library(seaic STATIC
@@ -43,22 +40,26 @@ add_library(seaic STATIC
 )
 add_library(seaic::seaic ALIAS seaic)
 set_target_properties(seaic PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME seaic)
+target_compile_features(seaic PUBLIC cxx_std_17)
+set_target_properties(seaic PROPERTIES CXX_EXTENSIONS OFF)
 target_include_directories(seaic PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include>
   $<INSTALL_INTERFACE:include>)
-target_link_libraries(seaic PUBLIC Eigen3::Eigen seaic_orocos_kdl urdfdom::urdfdom_model)
+target_link_libraries(seaic PUBLIC Eigen3::Eigen seaic::orocos_kdl
+                            PRIVATE urdfdom::urdfdom_model console_bridge::console_bridge seaic::tinyxml)
 target_compile_options(seaic PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)
 
 # ---------------------------------------------------------------- install + find_package(seaic)
-if(NOT SKBUILD)
+if(NOT SKBUILD AND SEAIC_TOP_LEVEL)
   include(GNUInstallDirs)
   include(CMakePackageConfigHelpers)
-  install(TARGETS seaic seaic_orocos_kdl EXPORT seaicTargets
+  install(TARGETS seaic EXPORT seaicTargets
           ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
           LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
   install(DIRECTORY cpp/include/seaic DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
   install(FILES urdf/kuka_lwr4plus.urdf DESTINATION ${CMAKE_INSTALL_DATADIR}/seaic/urdf)
   install(EXPORT seaicTargets NAMESPACE seaic:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/seaic)
+  install(FILES cmake/seaicDependencies.cmake DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/seaic)
   configure_package_config_file(cmake/seaicConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/seaicConfig.cmake
                                 INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/seaic)
   write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/seaicConfigVersion.cmake
@@ -69,7 +70,7 @@ endif()
 
 # ---------------------------------------------------------------- Python extension
 if(SEAIC_BUILD_PYTHON)
-  find_package(Python 3.8 REQUIRED COMPONENTS Interpreter Development.Module)
+  find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
   find_package(pybind11 CONFIG REQUIRED)
   pybind11_add_module(_core MODULE cpp/bindings/module.cpp cpp/bindings/conversions.cpp
                       cpp/bindings/robot_model.cpp cpp/bindings/params.cpp cpp/bindings/controller.cpp

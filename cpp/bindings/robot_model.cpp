@@ -32,42 +32,105 @@ std::string as_path(py::handle path) {
   return p.cast<std::string>();
 }
 
-Eigen::Vector3d gravity_of(py::handle g) { return Vector(g, 3, "gravity").map(); }
+Eigen::Isometry3d isometry_of(py::handle H, const char* name) {
+  const Eigen::Matrix4d T = Matrix(H, 4, 4, name).map();
+  if (!(T.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).isZero(0.0))
+    throw seaic::InvalidParameter(name, "the last row of a homogeneous transform must be [0, 0, 0, 1]");
+  Eigen::Isometry3d I;
+  I.matrix() = T;
+  return I;
+}
 
-std::shared_ptr<PyRobotModel> load_file(py::handle path, const std::string& base, const std::string& tip, py::handle g) {
+seaic::LoadOptions options_of(py::handle gravity, py::handle locked_joints, py::handle repair_inertia, py::handle tool,
+                              py::handle armature) {
+  seaic::LoadOptions o;
+  o.gravity = Vector(gravity, 3, "gravity").map();
+  if (!locked_joints.is_none()) {
+    if (!py::isinstance<py::dict>(locked_joints)) throw py::type_error("locked_joints: expected a dict {joint name: position}");
+    for (auto item : py::reinterpret_borrow<py::dict>(locked_joints))
+      o.locked_joints[py::cast<std::string>(item.first)] = as_real(item.second, "locked_joints");
+  }
+  o.repair_inertia = as_bool(repair_inertia, "repair_inertia");
+  if (!tool.is_none()) o.tool = isometry_of(tool, "tool");
+  if (!armature.is_none()) o.armature = any_vector(armature, "armature");
+  return o;
+}
+
+py::dict options_dict(const seaic::LoadOptions& o) {
+  py::dict locked;
+  for (const auto& kv : o.locked_joints) locked[py::str(kv.first)] = kv.second;
+  py::dict d;
+  d["gravity"] = Eigen::Vector3d(o.gravity);
+  d["locked_joints"] = locked;
+  d["repair_inertia"] = o.repair_inertia;
+  d["tool"] = Eigen::Matrix4d(o.tool.matrix());
+  d["armature"] = Eigen::VectorXd(o.armature);
+  return d;
+}
+
+// Python warns once (per call site) that the tree below the tip was lumped into the tip body.
+std::shared_ptr<PyRobotModel> loaded(seaic::RobotModel m) {
+  if (!m.lumped_links().empty()) {
+    std::string what = "seaic.RobotModel: lumped into the tip link '" + m.tip_link() + "':";
+    for (const std::string& l : m.lumped_links()) what += " " + l;
+    if (!m.locked_joints().empty()) {
+      what += "; locked:";
+      for (const auto& [name, q] : m.locked_joints()) what += " " + name + "=" + std::to_string(q);
+    }
+    py::module_::import("warnings").attr("warn")(what, py::module_::import("builtins").attr("UserWarning"), 3);
+  }
+  return std::make_shared<PyRobotModel>(std::move(m));
+}
+
+std::shared_ptr<PyRobotModel> load_file(py::handle path, const std::string& base, const std::string& tip, py::handle g,
+                                        py::handle locked, py::handle repair, py::handle tool, py::handle armature) {
   const std::string p = as_path(path);
-  const Eigen::Vector3d gravity = gravity_of(g);
-  return std::make_shared<PyRobotModel>(seaic::RobotModel::from_urdf_file(p, base, tip, gravity));
+  return loaded(seaic::RobotModel::from_urdf_file(p, base, tip, options_of(g, locked, repair, tool, armature)));
 }
 
 std::shared_ptr<PyRobotModel> load_string(const std::string& xml, const std::string& base, const std::string& tip,
-                                          py::handle g) {
-  return std::make_shared<PyRobotModel>(seaic::RobotModel::from_urdf_string(xml, base, tip, gravity_of(g)));
+                                          py::handle g, py::handle locked, py::handle repair, py::handle tool,
+                                          py::handle armature) {
+  return loaded(seaic::RobotModel::from_urdf_string(xml, base, tip, options_of(g, locked, repair, tool, armature)));
 }
 
 py::tuple state_of(const PyRobotModel& s) {
   const seaic::RobotModel& m = *s.model;
-  return py::make_tuple(py::bytes(m.urdf_xml()), m.base_link(), m.tip_link(), Eigen::Vector3d(m.gravity()),
-                        Eigen::VectorXd(m.armature()));
+  return py::make_tuple(py::bytes(m.urdf_xml()), m.base_link(), m.tip_link(), options_dict(m.options()));
 }
 
 std::shared_ptr<PyRobotModel> from_state(const py::tuple& t) {
-  if (t.size() != 5) throw py::value_error("RobotModel: bad pickle state");
-  seaic::RobotModel m = seaic::RobotModel::from_urdf_string(t[0].cast<std::string>(), t[1].cast<std::string>(),
-                                                            t[2].cast<std::string>(), t[3].cast<Eigen::Vector3d>());
-  return std::make_shared<PyRobotModel>(m.with_armature(t[4].cast<Eigen::VectorXd>()));
+  if (t.size() != 4) throw py::value_error("RobotModel: bad pickle state");
+  const py::dict o = t[3].cast<py::dict>();
+  return std::make_shared<PyRobotModel>(seaic::RobotModel::from_urdf_string(
+      t[0].cast<std::string>(), t[1].cast<std::string>(), t[2].cast<std::string>(),
+      options_of(o["gravity"], o["locked_joints"], o["repair_inertia"], o["tool"], o["armature"])));
 }
 
 void bind_loading(py::class_<PyRobotModel, std::shared_ptr<PyRobotModel>>& cls) {
   const auto g0 = Eigen::Vector3d(0, 0, -9.81);
+  const char* options_doc =
+      "\n\ngravity: m/s^2 in the base frame. locked_joints: {name: position} for movable joints below the tip "
+      "(others are locked at 0 clamped into their limits); the tree below the tip is lumped into the tip body "
+      "(lumped_links, locked_joints; a UserWarning says so). repair_inertia: replace non-physical tensors by the "
+      "nearest physical ones (listed in repairs). tool: 4x4 transform of the tool centre point from the tip link. "
+      "armature: the drives' reflected rotor inertia per joint, kg m^2.";
   cls.def_static("from_urdf_file", &load_file, py::arg("path"), py::arg("base_link"), py::arg("tip_link"),
-                 py::arg("gravity") = g0,
-                 "Load the chain base_link -> tip_link from a URDF file (str or os.PathLike).\n\n"
-                 "Raises seaic.FileNotFoundError (missing, unreadable or a directory), seaic.ModelError naming the "
-                 "link or joint that is wrong, seaic.InvalidParameter for a path with a NUL character or a bad gravity.")
+                 py::arg("gravity") = g0, py::kw_only(), py::arg("locked_joints") = py::none(),
+                 py::arg("repair_inertia") = false, py::arg("tool") = py::none(), py::arg("armature") = py::none(),
+                 (std::string("Load the chain base_link -> tip_link from a URDF file (str or os.PathLike).\n\n"
+                              "Raises seaic.FileNotFoundError (missing, unreadable or a directory), seaic.ModelError "
+                              "listing every problem (element, attribute, text), seaic.InvalidParameter for a path "
+                              "with a NUL character or a bad option.") + options_doc).c_str())
       .def_static("from_urdf_string", &load_string, py::arg("xml"), py::arg("base_link"), py::arg("tip_link"),
-                  py::arg("gravity") = g0,
-                  "Load the chain base_link -> tip_link from a URDF document in a string. Raises seaic.ModelError.")
+                  py::arg("gravity") = g0, py::kw_only(), py::arg("locked_joints") = py::none(),
+                  py::arg("repair_inertia") = false, py::arg("tool") = py::none(), py::arg("armature") = py::none(),
+                  (std::string("Load the chain base_link -> tip_link from a URDF document in a string. Raises "
+                               "seaic.ModelError, seaic.InvalidParameter.") + options_doc).c_str())
+      .def(
+          "with_tool",
+          [](const PyRobotModel& s, py::handle T) { return std::make_shared<PyRobotModel>(s.model->with_tool(isometry_of(T, "tool"))); },
+          py::arg("tool"), "A copy whose tool centre point is at `tool` (4x4) from the tip link.")
       .def(
           "with_armature",
           [](const PyRobotModel& s, py::handle a) {
@@ -98,6 +161,13 @@ void bind_properties(py::class_<PyRobotModel, std::shared_ptr<PyRobotModel>>& cl
       .def_property_readonly("base_link", [](P s) { return s.model->base_link(); })
       .def_property_readonly("tip_link", [](P s) { return s.model->tip_link(); })
       .def_property_readonly("gravity", [](P s) { return read_only(s.model->gravity()); }, "m/s^2, base frame (3,)")
+      .def_property_readonly("tool", [](P s) { return read_only(s.model->tool().matrix()); },
+                             "the tool centre point from the tip link (4x4)")
+      .def_property_readonly("lumped_links", [](P s) { return s.model->lumped_links(); },
+                             "links below the tip lumped into the tip body")
+      .def_property_readonly("locked_joints", [](P s) { return s.model->locked_joints(); },
+                             "movable joints below the tip, locked: (name, position) pairs")
+      .def_property_readonly("repairs", [](P s) { return s.model->repairs(); }, "what repair_inertia changed")
       .def("__repr__", [](P s) {
         return "<seaic.RobotModel " + s.model->base_link() + " -> " + s.model->tip_link() +
                ", dof=" + std::to_string(s.model->dof()) + ">";

@@ -1,18 +1,24 @@
 #include "seaic/robot_model.hpp"
 
 #include <console_bridge/console.h>
+#include <tinyxml.h>
+#include <urdf_parser/urdf_parser.h>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <kdl/chain.hpp>
 #include <mutex>
-#include <regex>
+#include <set>
 #include <sstream>
-#include <urdf_parser/urdf_parser.h>
 
 #include "seaic/errors.hpp"
+#include "seaic/robot_data.hpp"
 
 namespace seaic {
 
@@ -23,12 +29,248 @@ struct RobotModel::Impl {
   Eigen::VectorXd lower, upper, velocity, effort, armature;
   std::string base_link, tip_link, urdf_xml;
   Eigen::Vector3d gravity = Eigen::Vector3d(0, 0, -9.81);
+  Eigen::Isometry3d tool = Eigen::Isometry3d::Identity();
+  std::vector<std::string> lumped_links, repairs;
+  std::vector<std::pair<std::string, double>> locked_joints;
+  LoadOptions options;
 };
 
 namespace {
 
-// Collects what urdfdom reports through console_bridge while one document is parsed, so that the
-// exception can say what was wrong instead of leaving it on stderr.
+// ================================================================ problems, collected
+class Problems {
+ public:
+  explicit Problems(std::string source) : source_(std::move(source)) {}
+  void add(const std::string& what) { list_.push_back(what); }
+  bool empty() const { return list_.empty(); }
+  [[noreturn]] void raise() const {
+    if (list_.size() == 1) throw ModelError(source_ + ": " + list_.front());
+    std::string s = source_ + ": " + std::to_string(list_.size()) + " problems:";
+    for (const std::string& p : list_) s += "\n  " + p;
+    throw ModelError(s);
+  }
+  void raise_if_any() const {
+    if (!empty()) raise();
+  }
+  const std::string& source() const { return source_; }
+
+ private:
+  std::string source_;
+  std::vector<std::string> list_;
+};
+
+// ================================================================ numbers as written
+// One number, fully parsed and finite. Locale-independent for the C locale (a decimal comma is an error).
+bool parse_number(const std::string& text, std::size_t& pos, double& out) {
+  while (pos < text.size() && std::isspace(static_cast<unsigned char>(text[pos]))) ++pos;
+  if (pos >= text.size()) return false;
+  const char* begin = text.c_str() + pos;
+  char* end = nullptr;
+  errno = 0;
+  out = std::strtod(begin, &end);
+  if (end == begin || errno == ERANGE || !std::isfinite(out)) return false;
+  pos += static_cast<std::size_t>(end - begin);
+  return pos >= text.size() || std::isspace(static_cast<unsigned char>(text[pos]));
+}
+
+// `count` whitespace-separated numbers and nothing else.
+bool parse_numbers(const std::string& text, int count, double* out) {
+  std::size_t pos = 0;
+  for (int i = 0; i < count; ++i)
+    if (!parse_number(text, pos, out[i])) return false;
+  while (pos < text.size() && std::isspace(static_cast<unsigned char>(text[pos]))) ++pos;
+  return pos == text.size();
+}
+
+std::string quoted(const std::string& text) {
+  const std::size_t limit = 40;
+  return "\"" + (text.size() > limit ? text.substr(0, limit) + "..." : text) + "\"";
+}
+
+// Checks an attribute of `el` (if present, or reports it missing when `required`).
+void check_attribute(const TiXmlElement* el, const char* attribute, int count, const std::string& where,
+                     Problems& problems, bool required = false) {
+  const char* text = el->Attribute(attribute);
+  if (!text) {
+    if (required) problems.add(where + ": <" + el->ValueStr() + "> has no " + attribute + "=\"...\"");
+    return;
+  }
+  double values[3];
+  if (!parse_numbers(text, count, values))
+    problems.add(where + ": <" + el->ValueStr() + " " + attribute + "=" + quoted(text) + ">: " +
+                 (count == 1 ? "not a finite number" : "not " + std::to_string(count) + " finite numbers"));
+}
+
+// ================================================================ the document as a tree
+struct XmlJoint {
+  const TiXmlElement* el;
+  std::string name, type, parent, child;
+};
+
+struct XmlTree {
+  std::string robot_name;
+  std::map<std::string, const TiXmlElement*> links;
+  std::vector<XmlJoint> joints;
+  std::map<std::string, int> joint_of_child;            // child link -> the joint that holds it
+  std::multimap<std::string, int> joints_of_parent;     // parent link -> its joints
+};
+
+std::string text_of(const TiXmlElement* el, const char* attribute) {
+  const char* t = el ? el->Attribute(attribute) : nullptr;
+  return t ? std::string(t) : std::string();
+}
+
+XmlTree read_tree(const TiXmlDocument& doc, Problems& problems) {
+  const TiXmlElement* robot = doc.RootElement();
+  if (!robot || robot->ValueStr() != "robot") {
+    problems.add("the root element is not <robot>");
+    problems.raise();
+  }
+  XmlTree t;
+  t.robot_name = text_of(robot, "name");
+  for (const TiXmlElement* e = robot->FirstChildElement("link"); e; e = e->NextSiblingElement("link")) {
+    const std::string name = text_of(e, "name");
+    if (name.empty()) problems.add("a <link> has no name");
+    else if (!t.links.emplace(name, e).second) problems.add("link '" + name + "' is defined twice");
+  }
+  for (const TiXmlElement* e = robot->FirstChildElement("joint"); e; e = e->NextSiblingElement("joint")) {
+    XmlJoint j{e, text_of(e, "name"), text_of(e, "type"), text_of(e->FirstChildElement("parent"), "link"),
+               text_of(e->FirstChildElement("child"), "link")};
+    const int index = static_cast<int>(t.joints.size());
+    if (j.name.empty()) problems.add("a <joint> has no name");
+    if (!t.joint_of_child.emplace(j.child, index).second)
+      problems.add("link '" + j.child + "' is the child of two joints");
+    t.joints_of_parent.emplace(j.parent, index);
+    t.joints.push_back(std::move(j));
+  }
+  problems.raise_if_any();
+  return t;
+}
+
+std::string link_list(const XmlTree& t) {
+  std::string s;
+  for (const auto& kv : t.links) s += (s.empty() ? "" : ", ") + kv.first;
+  return s;
+}
+
+// The base→tip path (joint indices, base first) and the tree below the tip (joint indices, parents first).
+struct Selection {
+  std::vector<int> path, below;
+};
+
+Selection select(const XmlTree& t, const std::string& base, const std::string& tip, Problems& problems) {
+  if (!t.links.count(base)) problems.add("unknown base link '" + base + "'; links are: " + link_list(t));
+  if (!t.links.count(tip)) problems.add("unknown tip link '" + tip + "'; links are: " + link_list(t));
+  problems.raise_if_any();
+  if (base == tip) {
+    problems.add("tip link '" + tip + "' is the base link; the chain is empty");
+    problems.raise();
+  }
+  Selection s;
+  std::set<std::string> seen;
+  for (std::string link = tip; link != base;) {
+    const auto it = t.joint_of_child.find(link);
+    if (it == t.joint_of_child.end() || !seen.insert(link).second) {
+      problems.add("tip link '" + tip + "' is not below base link '" + base + "'");
+      problems.raise();
+    }
+    s.path.push_back(it->second);
+    link = t.joints[it->second].parent;
+  }
+  std::reverse(s.path.begin(), s.path.end());
+  std::vector<std::string> frontier{tip};
+  while (!frontier.empty()) {
+    const std::string link = frontier.back();
+    frontier.pop_back();
+    const auto range = t.joints_of_parent.equal_range(link);
+    for (auto it = range.first; it != range.second; ++it) {
+      if (!seen.insert(t.joints[it->second].child).second) continue;  // (a cycle: urdfdom reports it)
+      s.below.push_back(it->second);
+      frontier.push_back(t.joints[it->second].child);
+    }
+  }
+  return s;
+}
+
+// ================================================================ checks of the selected elements
+void check_origin(const TiXmlElement* parent, const std::string& where, Problems& problems) {
+  if (const TiXmlElement* o = parent->FirstChildElement("origin")) {
+    check_attribute(o, "xyz", 3, where, problems);
+    check_attribute(o, "rpy", 3, where, problems);
+  }
+}
+
+void check_link(const std::string& name, const TiXmlElement* link, Problems& problems) {
+  const TiXmlElement* inertial = link->FirstChildElement("inertial");
+  if (!inertial) return;  // massless: allowed (the check is M(q))
+  const std::string where = "link '" + name + "'";
+  check_origin(inertial, where, problems);
+  if (const TiXmlElement* m = inertial->FirstChildElement("mass"))
+    check_attribute(m, "value", 1, where, problems, true);
+  else
+    problems.add(where + ": <inertial> has no <mass>");
+  if (const TiXmlElement* i = inertial->FirstChildElement("inertia")) {
+    for (const char* a : {"ixx", "ixy", "ixz", "iyy", "iyz", "izz"}) check_attribute(i, a, 1, where, problems, true);
+  } else {
+    problems.add(where + ": <inertial> has no <inertia>");
+  }
+}
+
+void check_joint(const XmlJoint& j, bool in_chain, Problems& problems) {
+  const std::string where = "joint '" + j.name + "'";
+  static const std::set<std::string> supported{"revolute", "continuous", "prismatic", "fixed"};
+  if (!supported.count(j.type)) {
+    problems.add(where + " is of type '" + j.type + "', which seaic cannot model (revolute, continuous, prismatic, fixed)");
+    return;
+  }
+  if (in_chain && j.el->FirstChildElement("mimic"))
+    problems.add(where + " mimics joint '" + text_of(j.el->FirstChildElement("mimic"), "joint") +
+                 "': dependent joints in the base-tip chain are not supported (a mimic joint below the tip is locked)");
+  check_origin(j.el, where, problems);
+  if (const TiXmlElement* a = j.el->FirstChildElement("axis")) check_attribute(a, "xyz", 3, where, problems);
+  const TiXmlElement* limit = j.el->FirstChildElement("limit");
+  if (limit) {
+    for (const char* a : {"lower", "upper", "effort", "velocity"}) check_attribute(limit, a, 1, where, problems);
+  } else if (in_chain && (j.type == "revolute" || j.type == "prismatic")) {
+    problems.add(where + " has no <limit>; revolute and prismatic joints need one");
+  }
+  if (const TiXmlElement* m = j.el->FirstChildElement("mimic")) {
+    check_attribute(m, "multiplier", 1, where, problems);
+    check_attribute(m, "offset", 1, where, problems);
+  }
+  if (const TiXmlElement* d = j.el->FirstChildElement("dynamics")) {
+    check_attribute(d, "damping", 1, where, problems);
+    check_attribute(d, "friction", 1, where, problems);
+  }
+}
+
+// The document urdfdom reads: the selected links (their inertial only; the base's not even that) and joints.
+std::string pruned_document(const XmlTree& t, const Selection& s, const std::string& base) {
+  TiXmlDocument doc;
+  TiXmlElement robot("robot");
+  robot.SetAttribute("name", t.robot_name.empty() ? "robot" : t.robot_name);
+  auto add_link = [&](const std::string& name) {
+    TiXmlElement link("link");
+    link.SetAttribute("name", name);
+    if (name != base)
+      if (const TiXmlElement* inertial = t.links.at(name)->FirstChildElement("inertial")) link.InsertEndChild(*inertial);
+    robot.InsertEndChild(link);
+  };
+  add_link(base);
+  for (const std::vector<int>* joints : {&s.path, &s.below})
+    for (int j : *joints) {
+      add_link(t.joints[j].child);
+      robot.InsertEndChild(*t.joints[j].el);
+    }
+  doc.InsertEndChild(robot);
+  TiXmlPrinter printer;
+  doc.Accept(&printer);
+  return printer.CStr();
+}
+
+// ================================================================ urdfdom
+// Collects what urdfdom reports through console_bridge while one document is parsed, so that the exception can
+// say what was wrong instead of leaving it on stderr.
 class CapturingOutput : public console_bridge::OutputHandler {
  public:
   void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
@@ -45,11 +287,27 @@ std::mutex& parser_mutex() {
   return m;
 }
 
-bool finite(double x) { return std::isfinite(x); }
-bool finite(const urdf::Vector3& v) { return finite(v.x) && finite(v.y) && finite(v.z); }
-bool finite(const urdf::Pose& p) {
-  return finite(p.position) && finite(p.rotation.x) && finite(p.rotation.y) && finite(p.rotation.z) &&
-         finite(p.rotation.w);
+urdf::ModelInterfaceSharedPtr parse_with_urdfdom(const std::string& xml, Problems& problems) {
+  urdf::ModelInterfaceSharedPtr model;
+  std::string messages;
+  {
+    std::lock_guard<std::mutex> lock(parser_mutex());
+    CapturingOutput capture;
+    console_bridge::useOutputHandler(&capture);
+    try {
+      model = urdf::parseURDF(xml);
+    } catch (const std::exception& e) {
+      capture.messages += (capture.messages.empty() ? "" : "; ") + std::string(e.what());
+      model.reset();
+    }
+    console_bridge::restorePreviousOutputHandler();
+    messages = capture.messages;
+  }
+  if (!model || !messages.empty()) {
+    problems.add("urdfdom refused the document" + (messages.empty() ? std::string() : " (" + messages + ")"));
+    problems.raise();
+  }
+  return model;
 }
 
 KDL::Frame to_kdl(const urdf::Pose& p) {
@@ -57,73 +315,208 @@ KDL::Frame to_kdl(const urdf::Pose& p) {
                     KDL::Vector(p.position.x, p.position.y, p.position.z));
 }
 
-std::string link_list(const urdf::ModelInterface& model) {
-  std::string s;
-  for (const auto& kv : model.links_) {
-    if (!s.empty()) s += ", ";
-    s += kv.first;
+KDL::Vector unit_axis(const urdf::Joint& joint, Problems& problems) {
+  const KDL::Vector axis(joint.axis.x, joint.axis.y, joint.axis.z);
+  if (!(axis.Norm() > 1e-9)) {
+    problems.add("joint '" + joint.name + "': <axis> is the zero vector");
+    return KDL::Vector(0, 0, 1);
   }
-  return s;
+  return axis / axis.Norm();
 }
 
-// Validates a link's inertial and converts it to a KDL inertia expressed in the link frame.
-KDL::RigidBodyInertia to_kdl_inertia(const urdf::Link& link, const std::string& source) {
-  const std::string where = source + ": link '" + link.name + "'";
-  if (!link.inertial) throw ModelError(where + " has no <inertial>; every link below the base needs mass and inertia");
+// ================================================================ inertia
+// The link's inertia in its own frame (zero if it has none). A tensor that is not positive semidefinite or
+// breaks the triangle inequality is a problem, or, with `repair`, replaced by the nearest physical one.
+KDL::RigidBodyInertia inertia_of(const urdf::Link& link, bool repair, Problems& problems,
+                                 std::vector<std::string>& repairs) {
+  if (!link.inertial) return KDL::RigidBodyInertia::Zero();
   const urdf::Inertial& in = *link.inertial;
-  if (!finite(in.mass) || !finite(in.origin) || !finite(in.ixx) || !finite(in.iyy) || !finite(in.izz) ||
-      !finite(in.ixy) || !finite(in.ixz) || !finite(in.iyz))
-    throw ModelError(where + ": <inertial> contains a value that is not finite (NaN or Inf)");
-  if (!(in.mass > 0.0)) {
+  const std::string where = "link '" + link.name + "'";
+  if (in.mass < 0.0) {
     std::ostringstream os;
-    os << where << ": mass " << in.mass << " kg must be > 0";
-    throw ModelError(os.str());
+    os << where << ": mass " << in.mass << " kg is negative";
+    problems.add(os.str());
+    return KDL::RigidBodyInertia::Zero();
   }
   Eigen::Matrix3d I;
   I << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(I);
-  const Eigen::Vector3d d = eig.eigenvalues();  // ascending
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(I);
+  Eigen::Vector3d d = eig.eigenvalues();  // ascending
   const double tol = 1e-12 * std::max(1.0, d.cwiseAbs().maxCoeff());
-  if (!(d(0) > 0.0)) {
+  const bool psd = d(0) >= -tol, triangle = d(0) + d(1) >= d(2) - tol;
+  if (!psd || !triangle) {
     std::ostringstream os;
-    os << where << ": inertia tensor is not positive definite (principal moments " << d.transpose() << " kg m^2)";
-    throw ModelError(os.str());
+    os << where << ": inertia tensor " << (psd ? "breaks the triangle inequality" : "is not positive semidefinite")
+       << " (principal moments " << d(0) << " " << d(1) << " " << d(2) << " kg m^2";
+    if (!repair) {
+      os << (psd ? ": " + std::to_string(d(0)) + " + " + std::to_string(d(1)) + " < " + std::to_string(d(2)) : "")
+         << "; the repair_inertia option replaces it by the nearest physical tensor)";
+      problems.add(os.str());
+      return KDL::RigidBodyInertia::Zero();
+    }
+    // Nearest physical moments: clamp at 0, then project onto d2 ≤ d0 + d1 (move all three by t = excess/3).
+    for (int it = 0; it < 3; ++it) {
+      d = d.cwiseMax(0.0);
+      const double excess = d(2) - d(0) - d(1);
+      if (excess > 0.0) d += Eigen::Vector3d(1, 1, -1) * (excess / 3.0);
+      std::sort(d.data(), d.data() + 3);
+    }
+    I = eig.eigenvectors() * d.asDiagonal() * eig.eigenvectors().transpose();
+    os << " -> " << d(0) << " " << d(1) << " " << d(2) << ")";
+    repairs.push_back(os.str());
   }
-  if (d(0) + d(1) < d(2) - tol) {
-    std::ostringstream os;
-    os << where << ": inertia tensor breaks the triangle inequality (principal moments " << d.transpose()
-       << " kg m^2: " << d(0) << " + " << d(1) << " < " << d(2) << ")";
-    throw ModelError(os.str());
-  }
+  const KDL::RotationalInertia Ic(I(0, 0), I(1, 1), I(2, 2), I(0, 1), I(0, 2), I(1, 2));
   // The URDF tensor is about the CoM, in the frame of <inertial><origin>; KDL wants it in the link frame.
-  const KDL::Frame origin = to_kdl(in.origin);
-  const KDL::RotationalInertia Ic(in.ixx, in.iyy, in.izz, in.ixy, in.ixz, in.iyz);
-  return origin * KDL::RigidBodyInertia(in.mass, KDL::Vector::Zero(), Ic);
+  return to_kdl(in.origin) * KDL::RigidBodyInertia(in.mass, KDL::Vector::Zero(), Ic);
 }
 
-// urdfdom reads some non-finite numbers as 0 without a word (a mass of "nan" becomes 0 kg), so the
-// document is scanned first: any numeric attribute spelling NaN or Inf is reported with the element
-// (link or joint) it belongs to.
-void reject_non_finite_attributes(const std::string& xml, const std::string& source) {
-  static const std::regex attribute(
-      R"re(\b(xyz|rpy|value|ixx|ixy|ixz|iyy|iyz|izz|lower|upper|effort|velocity)\s*=\s*["']([^"']*)["'])re");
-  static const std::regex non_finite(R"re((^|[\s,+-])(nan|inf|infinity)($|[\s,]))re", std::regex::icase);
-  static const std::regex owner(R"re(<(link|joint)\s+name\s*=\s*["']([^"']*)["'])re");
-  for (auto it = std::sregex_iterator(xml.begin(), xml.end(), attribute); it != std::sregex_iterator(); ++it) {
-    const std::string value = (*it)[2].str();
-    if (!std::regex_search(value, non_finite)) continue;
-    std::string where;
-    const std::string before = xml.substr(0, static_cast<std::size_t>(it->position()));
-    for (auto o = std::sregex_iterator(before.begin(), before.end(), owner); o != std::sregex_iterator(); ++o)
-      where = " in " + (*o)[1].str() + " '" + (*o)[2].str() + "'";
-    throw ModelError(source + where + ": attribute " + (*it)[1].str() + "=\"" + value + "\" is not finite (NaN or Inf)");
+// ================================================================ joints
+struct JointRecord {
+  std::string name;
+  double lower = -INFINITY, upper = INFINITY, velocity = 0.0, effort = 0.0;
+};
+
+JointRecord record_of(const urdf::Joint& joint, Problems& problems) {
+  JointRecord r{joint.name};
+  if (joint.limits) {
+    r.velocity = joint.limits->velocity;
+    r.effort = joint.limits->effort;
+    if (joint.type != urdf::Joint::CONTINUOUS) {
+      r.lower = joint.limits->lower;
+      r.upper = joint.limits->upper;
+    }
+  }
+  const std::string where = "joint '" + joint.name + "'";
+  if (r.lower > r.upper) {
+    std::ostringstream os;
+    os << where << ": lower limit " << r.lower << " > upper limit " << r.upper;
+    problems.add(os.str());
+  }
+  if (r.velocity < 0 || r.effort < 0) problems.add(where + ": velocity and effort limits must be >= 0");
+  return r;
+}
+
+// The motion of a joint at q, as KDL's Segment::pose does: T(origin) · motion(q).
+KDL::Frame joint_frame(const urdf::Joint& joint, double q, Problems& problems) {
+  const KDL::Frame origin = to_kdl(joint.parent_to_joint_origin_transform);
+  switch (joint.type) {
+    case urdf::Joint::REVOLUTE:
+    case urdf::Joint::CONTINUOUS: return origin * KDL::Frame(KDL::Rotation::Rot2(unit_axis(joint, problems), q));
+    case urdf::Joint::PRISMATIC: return origin * KDL::Frame(unit_axis(joint, problems) * q);
+    default: return origin;
+  }
+}
+
+// ================================================================ the chain
+struct Built {
+  KDL::Chain chain;
+  std::vector<JointRecord> joints;
+  std::vector<std::string> lumped, repairs;
+  std::vector<std::pair<std::string, double>> locked;
+};
+
+// The tree below the tip, lumped into one inertia in the tip link's frame, its movable joints locked.
+KDL::RigidBodyInertia lump_below_tip(const urdf::ModelInterface& urdf, const XmlTree& t, const Selection& s,
+                                     const LoadOptions& options, Built& b, Problems& problems) {
+  std::map<std::string, KDL::Frame> pose{{t.joints[s.path.back()].child, KDL::Frame::Identity()}};
+  KDL::RigidBodyInertia total = KDL::RigidBodyInertia::Zero();
+  std::set<std::string> lockable;
+  for (int index : s.below) {
+    const urdf::JointConstSharedPtr joint = urdf.getJoint(t.joints[index].name);
+    double q = 0.0;
+    if (joint->type != urdf::Joint::FIXED) {
+      lockable.insert(joint->name);
+      const JointRecord r = record_of(*joint, problems);
+      const auto given = options.locked_joints.find(joint->name);
+      q = given != options.locked_joints.end() ? given->second : std::clamp(0.0, r.lower, r.upper);
+      b.locked.emplace_back(joint->name, q);
+    }
+    const KDL::Frame T = pose.at(joint->parent_link_name) * joint_frame(*joint, q, problems);
+    pose[joint->child_link_name] = T;
+    total = total + T * inertia_of(*urdf.getLink(joint->child_link_name), options.repair_inertia, problems, b.repairs);
+    b.lumped.push_back(joint->child_link_name);
+  }
+  for (const auto& kv : options.locked_joints)
+    if (!lockable.count(kv.first))
+      throw InvalidParameter("locked_joints", "'" + kv.first + "' is not a movable joint below the tip link");
+  return total;
+}
+
+Built build_chain(const urdf::ModelInterface& urdf, const XmlTree& t, const Selection& s, const LoadOptions& options,
+                  Problems& problems) {
+  Built b;
+  const KDL::RigidBodyInertia below = lump_below_tip(urdf, t, s, options, b, problems);
+  for (std::size_t i = 0; i < s.path.size(); ++i) {
+    const urdf::Joint& joint = *urdf.getJoint(t.joints[s.path[i]].name);
+    const KDL::Frame origin = to_kdl(joint.parent_to_joint_origin_transform);
+    KDL::Joint kdl_joint(joint.name, KDL::Joint::Fixed);
+    if (joint.type != urdf::Joint::FIXED) {
+      const KDL::Joint::JointType type = joint.type == urdf::Joint::PRISMATIC ? KDL::Joint::TransAxis : KDL::Joint::RotAxis;
+      kdl_joint = KDL::Joint(joint.name, origin.p, origin.M * unit_axis(joint, problems), type);
+      b.joints.push_back(record_of(joint, problems));
+    }
+    KDL::RigidBodyInertia inertia =
+        inertia_of(*urdf.getLink(joint.child_link_name), options.repair_inertia, problems, b.repairs);
+    if (i + 1 == s.path.size()) inertia = inertia + below;
+    b.chain.addSegment(KDL::Segment(joint.child_link_name, kdl_joint, origin, inertia));
+  }
+  if (!options.tool.isApprox(Eigen::Isometry3d::Identity(), 0.0)) {
+    const Eigen::Matrix4d T = options.tool.matrix();
+    KDL::Frame F;
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) F.M(r, c) = T(r, c);
+      F.p(r) = T(r, 3);
+    }
+    b.chain.addSegment(KDL::Segment("tcp", KDL::Joint("tcp_joint", KDL::Joint::Fixed), F));
+  }
+  return b;
+}
+
+void check_options(const LoadOptions& o) {
+  if (!o.gravity.allFinite()) throw InvalidParameter("gravity", "must be finite");
+  const Eigen::Matrix4d T = o.tool.matrix();
+  const Eigen::Matrix3d R = T.topLeftCorner<3, 3>();
+  if (!T.allFinite() || (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() > 1e-9 ||
+      std::abs(R.determinant() - 1.0) > 1e-9)
+    throw InvalidParameter("tool", "must be a finite rigid transform");
+  if (!o.armature.allFinite() || (o.armature.array() < 0.0).any())
+    throw InvalidParameter("armature", "every value must be finite and >= 0 kg m^2");
+  for (const auto& kv : o.locked_joints)
+    if (!std::isfinite(kv.second))
+      throw InvalidParameter("locked_joints", "the position of '" + kv.first + "' is not finite");
+}
+
+// M(q) positive definite at q = 0 (clamped into the limits) and at a few configurations across the limits.
+void check_mass_matrix(const RobotModel& model, Problems& problems) {
+  RobotData data(model);
+  const int n = model.dof();
+  for (int trial = 0; trial < 9; ++trial) {
+    Eigen::VectorXd q(n);
+    for (int i = 0; i < n; ++i) {
+      const double lo = std::isfinite(model.lower_limits()(i)) ? model.lower_limits()(i) : -M_PI;
+      const double hi = std::isfinite(model.upper_limits()(i)) ? model.upper_limits()(i) : M_PI;
+      const double u = trial == 0 ? 0.5 : std::fmod(0.618033988749895 * (trial * n + i + 1), 1.0);
+      q(i) = trial == 0 ? std::clamp(0.0, lo, hi) : lo + u * (hi - lo);
+    }
+    data.compute_all(q);
+    if (Eigen::LLT<Eigen::MatrixXd>(data.mass_matrix).info() == Eigen::Success) continue;
+    Eigen::Index worst = 0;
+    data.mass_matrix.diagonal().minCoeff(&worst);
+    std::ostringstream os;
+    os << "M(q) is not positive definite at q = [" << q.transpose() << "]: joint '"
+       << model.joint_names()[static_cast<std::size_t>(worst)]
+       << "' moves (almost) no inertia: the links it carries are massless (give them mass, or armature)";
+    problems.add(os.str());
+    return;
   }
 }
 
 }  // namespace
 
+// ================================================================ RobotModel
+
 RobotModel RobotModel::from_urdf_file(const std::string& path, const std::string& base_link,
-                                      const std::string& tip_link, const Eigen::Vector3d& gravity) {
+                                      const std::string& tip_link, const LoadOptions& options) {
   if (path.find('\0') != std::string::npos) throw InvalidParameter("path", "contains a NUL character");
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw FileNotFoundError("'" + path + "' is a directory, not a URDF file");
@@ -132,125 +525,89 @@ RobotModel RobotModel::from_urdf_file(const std::string& path, const std::string
   std::ostringstream content;
   content << file.rdbuf();
   if (file.bad()) throw FileNotFoundError("could not read URDF file '" + path + "'");
-  return build(content.str(), "URDF file '" + path + "'", base_link, tip_link, gravity);
+  return load(content.str(), "URDF file '" + path + "'", base_link, tip_link, options);
+}
+
+RobotModel RobotModel::from_urdf_file(const std::string& path, const std::string& base_link,
+                                      const std::string& tip_link, const Eigen::Vector3d& gravity) {
+  LoadOptions o;
+  o.gravity = gravity;
+  return from_urdf_file(path, base_link, tip_link, o);
+}
+
+RobotModel RobotModel::from_urdf_string(const std::string& xml, const std::string& base_link,
+                                        const std::string& tip_link, const LoadOptions& options) {
+  return load(xml, "URDF string", base_link, tip_link, options);
 }
 
 RobotModel RobotModel::from_urdf_string(const std::string& xml, const std::string& base_link,
                                         const std::string& tip_link, const Eigen::Vector3d& gravity) {
-  return build(xml, "URDF string", base_link, tip_link, gravity);
+  LoadOptions o;
+  o.gravity = gravity;
+  return from_urdf_string(xml, base_link, tip_link, o);
 }
 
-RobotModel RobotModel::build(const std::string& xml, const std::string& source, const std::string& base_link,
-                             const std::string& tip_link, const Eigen::Vector3d& gravity) {
-  if (!gravity.allFinite()) throw InvalidParameter("gravity", "must be finite");
-
-  reject_non_finite_attributes(xml, source);
-  urdf::ModelInterfaceSharedPtr urdf_model;
-  std::string parser_messages;
-  {
-    std::lock_guard<std::mutex> lock(parser_mutex());
-    CapturingOutput capture;
-    console_bridge::useOutputHandler(&capture);
-    try {
-      urdf_model = urdf::parseURDF(xml);
-    } catch (const std::exception& e) {
-      capture.messages += (capture.messages.empty() ? "" : "; ") + std::string(e.what());
-      urdf_model.reset();
-    }
-    console_bridge::restorePreviousOutputHandler();
-    parser_messages = capture.messages;
+RobotModel RobotModel::load(const std::string& xml, const std::string& source, const std::string& base,
+                            const std::string& tip, const LoadOptions& options) {
+  check_options(options);
+  Problems problems(source);
+  TiXmlDocument doc;
+  doc.Parse(xml.c_str());
+  if (doc.Error()) {
+    problems.add(std::string("is not well-formed XML (") + doc.ErrorDesc() + " at line " + std::to_string(doc.ErrorRow()) +
+                 ", column " + std::to_string(doc.ErrorCol()) + ")");
+    problems.raise();
   }
-  if (!urdf_model)
-    throw ModelError(source + " is not a valid URDF document" +
-                     (parser_messages.empty() ? std::string() : " (" + parser_messages + ")"));
+  const XmlTree tree = read_tree(doc, problems);
+  const Selection sel = select(tree, base, tip, problems);
+  for (int j : sel.path) check_joint(tree.joints[j], true, problems);
+  for (int j : sel.below) check_joint(tree.joints[j], false, problems);
+  for (const std::vector<int>* joints : {&sel.path, &sel.below})
+    for (int j : *joints) check_link(tree.joints[j].child, tree.links.at(tree.joints[j].child), problems);
+  problems.raise_if_any();
 
-  auto base = urdf_model->getLink(base_link);
-  if (!base) throw ModelError(source + ": unknown base link '" + base_link + "'; links are: " + link_list(*urdf_model));
-  auto tip = urdf_model->getLink(tip_link);
-  if (!tip) throw ModelError(source + ": unknown tip link '" + tip_link + "'; links are: " + link_list(*urdf_model));
-  if (base_link == tip_link) throw ModelError(source + ": tip link '" + tip_link + "' is the base link; the chain is empty");
+  const urdf::ModelInterfaceSharedPtr urdf = parse_with_urdfdom(pruned_document(tree, sel, base), problems);
+  Built built = build_chain(*urdf, tree, sel, options, problems);
+  problems.raise_if_any();
 
-  // Walk from the tip up to the base; the chain is that path, reversed.
-  std::vector<urdf::LinkConstSharedPtr> path;
-  for (urdf::LinkConstSharedPtr l = tip; l && l->name != base_link; l = l->getParent()) path.push_back(l);
-  if (path.empty() || !path.back()->getParent() || path.back()->getParent()->name != base_link)
-    throw ModelError(source + ": tip link '" + tip_link + "' is not below base link '" + base_link + "'");
-
-  auto chain = std::make_shared<KDL::Chain>();
-  auto model = std::make_shared<RobotModel::Impl>();
-  std::vector<double> lower, upper, velocity, effort;
-  for (auto it = path.rbegin(); it != path.rend(); ++it) {
-    const urdf::Link& link = **it;
-    const urdf::Joint& joint = *link.parent_joint;
-    const std::string jwhere = source + ": joint '" + joint.name + "'";
-    if (!finite(joint.parent_to_joint_origin_transform))
-      throw ModelError(jwhere + ": <origin> is not finite (NaN or Inf)");
-    const KDL::Frame origin = to_kdl(joint.parent_to_joint_origin_transform);
-    KDL::Joint::JointType kdl_type = KDL::Joint::Fixed;
-    bool movable = true;
-    switch (joint.type) {
-      case urdf::Joint::REVOLUTE:
-      case urdf::Joint::CONTINUOUS: kdl_type = KDL::Joint::RotAxis; break;
-      case urdf::Joint::PRISMATIC: kdl_type = KDL::Joint::TransAxis; break;
-      case urdf::Joint::FIXED: movable = false; break;
-      case urdf::Joint::FLOATING:
-        throw ModelError(jwhere + " is of type 'floating', which seaic cannot model (revolute, continuous, prismatic, fixed)");
-      case urdf::Joint::PLANAR:
-        throw ModelError(jwhere + " is of type 'planar', which seaic cannot model (revolute, continuous, prismatic, fixed)");
-      default:
-        throw ModelError(jwhere + " has an unknown type, which seaic cannot model (revolute, continuous, prismatic, fixed)");
-    }
-    KDL::Joint kdl_joint(joint.name, KDL::Joint::Fixed);
-    if (movable) {
-      if (!finite(joint.axis)) throw ModelError(jwhere + ": <axis> is not finite (NaN or Inf)");
-      KDL::Vector axis(joint.axis.x, joint.axis.y, joint.axis.z);
-      const double norm = axis.Norm();
-      if (!(norm > 1e-9)) throw ModelError(jwhere + ": <axis> is the zero vector");
-      axis = axis / norm;
-      kdl_joint = KDL::Joint(joint.name, origin.p, origin.M * axis, kdl_type);
-
-      double lo = -INFINITY, hi = INFINITY, vel = 0.0, eff = 0.0;
-      if (joint.limits) {
-        vel = joint.limits->velocity;
-        eff = joint.limits->effort;
-        if (joint.type != urdf::Joint::CONTINUOUS) {
-          lo = joint.limits->lower;
-          hi = joint.limits->upper;
-        }
-      } else if (joint.type != urdf::Joint::CONTINUOUS) {
-        throw ModelError(jwhere + " has no <limit>; revolute and prismatic joints need one");
-      }
-      if (std::isnan(lo) || std::isnan(hi) || !finite(vel) || !finite(eff))
-        throw ModelError(jwhere + ": <limit> contains a value that is not finite (NaN or Inf)");
-      if (lo > hi) {
-        std::ostringstream os;
-        os << jwhere << ": lower limit " << lo << " > upper limit " << hi;
-        throw ModelError(os.str());
-      }
-      if (vel < 0 || eff < 0) throw ModelError(jwhere + ": velocity and effort limits must be >= 0");
-      model->joint_names.push_back(joint.name);
-      lower.push_back(lo);
-      upper.push_back(hi);
-      velocity.push_back(vel);
-      effort.push_back(eff);
-    }
-    chain->addSegment(KDL::Segment(link.name, kdl_joint, origin, to_kdl_inertia(link, source)));
+  auto impl = std::make_shared<RobotModel::Impl>();
+  impl->dof = static_cast<int>(built.joints.size());
+  if (impl->dof == 0) {
+    problems.add("no movable joint between '" + base + "' and '" + tip + "'");
+    problems.raise();
   }
-
-  model->chain = std::move(chain);
-  model->dof = static_cast<int>(model->joint_names.size());
-  if (model->dof == 0) throw ModelError(source + ": no movable joint between '" + base_link + "' and '" + tip_link + "'");
-  auto to_vec = [](const std::vector<double>& v) { return Eigen::Map<const Eigen::VectorXd>(v.data(), v.size()).eval(); };
-  model->lower = to_vec(lower);
-  model->upper = to_vec(upper);
-  model->velocity = to_vec(velocity);
-  model->effort = to_vec(effort);
-  model->armature = Eigen::VectorXd::Zero(model->dof);
-  model->base_link = base_link;
-  model->tip_link = tip_link;
-  model->gravity = gravity;
-  model->urdf_xml = xml;
-  return RobotModel(std::move(model));
+  const auto n = static_cast<Eigen::Index>(impl->dof);
+  impl->lower.resize(n);
+  impl->upper.resize(n);
+  impl->velocity.resize(n);
+  impl->effort.resize(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const JointRecord& r = built.joints[static_cast<std::size_t>(i)];
+    impl->joint_names.push_back(r.name);
+    impl->lower(i) = r.lower;
+    impl->upper(i) = r.upper;
+    impl->velocity(i) = r.velocity;
+    impl->effort(i) = r.effort;
+  }
+  if (options.armature.size() != 0 && options.armature.size() != n)
+    throw InvalidParameter("armature", "expected " + std::to_string(n) + " values (one per joint), got " +
+                                           std::to_string(options.armature.size()));
+  impl->armature = options.armature.size() ? options.armature : Eigen::VectorXd::Zero(n);
+  impl->chain = std::make_shared<const KDL::Chain>(std::move(built.chain));
+  impl->base_link = base;
+  impl->tip_link = tip;
+  impl->gravity = options.gravity;
+  impl->tool = options.tool;
+  impl->urdf_xml = xml;
+  impl->lumped_links = std::move(built.lumped);
+  impl->locked_joints = std::move(built.locked);
+  impl->repairs = std::move(built.repairs);
+  impl->options = options;
+  impl->options.armature = impl->armature;
+  RobotModel model(std::move(impl));
+  check_mass_matrix(model, problems);
+  problems.raise_if_any();
+  return model;
 }
 
 RobotModel RobotModel::with_armature(const Eigen::VectorXd& armature) const {
@@ -263,7 +620,15 @@ RobotModel RobotModel::with_armature(const Eigen::VectorXd& armature) const {
     throw InvalidParameter("armature", "every value must be finite and >= 0 kg m^2");
   auto impl = std::make_shared<Impl>(*impl_);
   impl->armature = armature;
+  impl->options.armature = armature;
   return RobotModel(std::move(impl));
+}
+
+RobotModel RobotModel::with_tool(const Eigen::Isometry3d& tool) const {
+  LoadOptions o = impl_->options;
+  o.tool = tool;
+  return load(impl_->urdf_xml, "URDF of " + impl_->base_link + " -> " + impl_->tip_link,
+                            impl_->base_link, impl_->tip_link, o);
 }
 
 int RobotModel::dof() const noexcept { return impl_->dof; }
@@ -276,6 +641,13 @@ const Eigen::VectorXd& RobotModel::armature() const noexcept { return impl_->arm
 const std::string& RobotModel::base_link() const noexcept { return impl_->base_link; }
 const std::string& RobotModel::tip_link() const noexcept { return impl_->tip_link; }
 const Eigen::Vector3d& RobotModel::gravity() const noexcept { return impl_->gravity; }
+const Eigen::Isometry3d& RobotModel::tool() const noexcept { return impl_->tool; }
+const std::vector<std::string>& RobotModel::lumped_links() const noexcept { return impl_->lumped_links; }
+const std::vector<std::pair<std::string, double>>& RobotModel::locked_joints() const noexcept {
+  return impl_->locked_joints;
+}
+const std::vector<std::string>& RobotModel::repairs() const noexcept { return impl_->repairs; }
+const LoadOptions& RobotModel::options() const noexcept { return impl_->options; }
 const std::string& RobotModel::urdf_xml() const noexcept { return impl_->urdf_xml; }
 const KDL::Chain& RobotModel::chain() const noexcept { return *impl_->chain; }
 std::shared_ptr<const KDL::Chain> RobotModel::shared_chain() const noexcept { return impl_->chain; }

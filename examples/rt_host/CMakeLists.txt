@@ -1,12 +1,10 @@
 # A 1 kHz real-time host for the seaic controller, built against an installed seaic (find_package).
 cmake_minimum_required(VERSION 3.18)
 project(seaic_rt_host LANGUAGES CXX)
-set(CMAKE_CXX_STANDARD 17)
-set(CMAKE_CXX_STANDARD_REQUIRED ON)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
-find_package(seaic 0.1 REQUIRED)
+find_package(seaic 0.2 REQUIRED)
 find_package(Threads REQUIRED)
 add_executable(rt_host main.cpp)
 target_link_libraries(rt_host PRIVATE seaic::seaic Threads::Threads)

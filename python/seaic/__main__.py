@@ -6,7 +6,10 @@
 """
 from __future__ import annotations
 
+from typing import NoReturn
+
 import argparse
+import os
 import sys
 import time
 
@@ -62,30 +65,102 @@ def _table(results) -> str:
     return "\n".join(lines)
 
 
+#: Recorded columns per control step, bytes (about 180 float64 values for a 7-joint arm, with margin).
+BYTES_PER_STEP = 2048
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse, answering a bad argument in one line (and exit code 2)."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def _finite(name: str, lo: float, hi: float = float("inf"), lo_open: bool = False):
+    def parse(text: str) -> float:
+        try:
+            x = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+        if not np.isfinite(x):
+            raise argparse.ArgumentTypeError(f"{text}: must be finite")
+        if x < lo or (lo_open and x == lo) or x > hi:
+            bound = f"> {lo:g}" if lo_open else f">= {lo:g}"
+            raise argparse.ArgumentTypeError(f"{text}: must be {bound}" + (f" and <= {hi:g}" if hi < float("inf") else ""))
+        return x
+
+    return parse
+
+
+def _fail(message: str) -> NoReturn:
+    """One line on stderr, exit code 2: what a bad argument gets."""
+    print(f"seaic run: error: {message}", file=sys.stderr)
+    raise SystemExit(2)
+
+
+def _check_duration(duration: float, period: float = 1e-3) -> None:
+    if duration < period:
+        _fail(f"--duration {duration:g}: must be at least one control period ({period:g} s)")
+    try:
+        available = os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (ValueError, OSError):
+        available = 8 << 30
+    need = duration / period * BYTES_PER_STEP
+    if need > 0.5 * available:
+        fit = 0.5 * available / BYTES_PER_STEP * period
+        _fail(f"--duration {duration:g}: would record about {need / 2**30:.3g} GiB of "
+                         f"time series; at most {fit:.3g} s fit in half of the free memory here")
+
+
+def _check_out(out: str) -> None:
+    if not out:
+        _fail("--out: empty path")
+    if os.path.exists(out) and not os.path.isdir(out):
+        _fail(f"--out {out}: exists and is not a directory")
+    try:
+        os.makedirs(out, exist_ok=True)
+        probe = os.path.join(out, f".seaic-probe-{os.getpid()}")
+        with open(probe, "w"):
+            pass
+        os.remove(probe)
+    except OSError as e:
+        _fail(f"--out {out}: cannot write there ({e.strerror})")
+
+
 def _run(args) -> int:
     from . import experiments as ex
+    from .outputs import OutputInUse, OutputSet
 
     names = EXPERIMENTS if args.experiment == "all" else (args.experiment,)
-    results, written = [], []
-    t0 = time.perf_counter()
     for name in names:
-        duration = args.duration if args.duration is not None else DEFAULT_DURATION[name]
-        cfg = ex.RunConfig(duration=duration, gui=args.gui, drive_inertia_scale=args.drive_inertia_scale,
-                           joint_friction=args.joint_friction, progress=True)
-        if name == "comanipulation":
-            r = ex.run_comanipulation(cfg)
-        elif name == "tanks":
-            r = ex.run_tanks(cfg)
-        else:
-            r = ex.run_onedof(duration, progress=True)
-        written += ex.write_outputs(r, args.out)
-        results.append(r)
-    written.append(ex.write_summary(results, args.out))
+        _check_duration(args.duration if args.duration is not None else DEFAULT_DURATION[name])
+    _check_out(args.out)
+    try:
+        outputs = OutputSet(args.out)
+    except OutputInUse as e:
+        _fail(f"--out {e}")
+    with outputs:
+        results, staged = [], []
+        t0 = time.perf_counter()
+        for name in names:
+            results.append(_experiment(ex, name, args))
+            staged += ex.write_outputs(results[-1], outputs.staging)
+        ex.write_summary(results, outputs.staging, files=staged)
+        written = outputs.commit([os.path.basename(p) for p in staged] + ["summary.json"])
     print(_table(results))
     print(f"\nwrote {len(written)} files to {args.out} in {time.perf_counter() - t0:.1f} s:")
     for p in written:
         print("  " + p)
     return _verdict(results)
+
+
+def _experiment(ex, name: str, args):
+    duration = args.duration if args.duration is not None else DEFAULT_DURATION[name]
+    if name == "onedof":
+        return ex.run_onedof(duration, progress=True)
+    cfg = ex.RunConfig(duration=duration, gui=args.gui, drive_inertia_scale=args.drive_inertia_scale,
+                       joint_friction=args.joint_friction, progress=True)
+    return ex.run_comanipulation(cfg) if name == "comanipulation" else ex.run_tanks(cfg)
 
 
 def _verdict(results) -> int:
@@ -104,29 +179,28 @@ def _verdict(results) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="seaic", description="Safety- and Energy-Aware Impedance Controller")
-    sub = parser.add_subparsers(dest="command", required=True)
+    parser = _Parser(prog="seaic", description="Safety- and Energy-Aware Impedance Controller")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     sub.add_parser("demo", help="load the LWR 4+ and print its pose, mass matrix and gravity torques")
     run = sub.add_parser("run", help="run the paper's experiments in PyBullet and write CSV, PNG and summary.json")
     run.add_argument("experiment", choices=EXPERIMENTS + ("all",))
     run.add_argument("--out", default="seaic-results", help="output directory (default: %(default)s)")
-    run.add_argument("--duration", type=float, default=None,
+    run.add_argument("--duration", type=_finite("--duration", 0.0, lo_open=True), default=None,
                      help="simulated seconds per experiment (default: 60 comanipulation, 30 tanks, 20 onedof)")
     run.add_argument("--gui", action="store_true", help="show the PyBullet GUI (needs a display)")
-    run.add_argument("--drive-inertia-scale", type=float, default=1.0,
-                     help="scale of the drives' rotor inertia in the simulated arm (default 1: identified values)")
-    run.add_argument("--joint-friction", type=float, default=0.0,
+    run.add_argument("--drive-inertia-scale", type=_finite("--drive-inertia-scale", 0.0), default=1.0,
+                     help="scale of the drives' rotor inertia, in the simulated arm and the model (default 1: "
+                          "identified values; 0: the bare links)")
+    run.add_argument("--joint-friction", type=_finite("--joint-friction", 0.0), default=0.0,
                      help="Coulomb friction in every simulated joint, N m (default 0, as PyBullet's defaults are zeroed)")
     args = parser.parse_args(argv)
     if args.command == "demo":
         return _demo()
-    if args.duration is not None and not args.duration > 0:
-        parser.error("--duration must be > 0")
-    if not args.joint_friction >= 0:
-        parser.error("--joint-friction must be >= 0")
-    if not args.drive_inertia_scale >= 0:
-        parser.error("--drive-inertia-scale must be >= 0 (0: the bare links)")
-    return _run(args)
+    try:
+        return _run(args)
+    except KeyboardInterrupt:
+        print("seaic run: interrupted; the output folder keeps its previous set", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

@@ -480,12 +480,15 @@ def write_outputs(result: ExperimentResult, out_dir: str) -> List[str]:
     return paths
 
 
-def write_summary(results: List[ExperimentResult], out_dir: str) -> str:
-    """Writes summary.json: one entry per experiment run."""
+def write_summary(results: List[ExperimentResult], out_dir: str, files: Optional[List[str]] = None) -> str:
+    """Writes summary.json: one entry per experiment run, and under "_files" the names of the set's files."""
     os.makedirs(out_dir, exist_ok=True)
     path = os.path.join(out_dir, "summary.json")
+    content: dict = {r.name: r.summary for r in results}
+    if files is not None:
+        content["_files"] = [os.path.basename(f) for f in files] + ["summary.json"]
     with open(path, "w") as f:
-        json.dump({r.name: r.summary for r in results}, f, indent=2, default=_json_default)
+        json.dump(content, f, indent=2, default=_json_default)
     return path
 
 

@@ -501,3 +501,38 @@ TEST(Controller, ParametersPublishedFromAnotherThreadApplyWholeWithoutAllocating
   EXPECT_GT(rejected.load(), 0);
   if (seaic_test::allocation_counting_available()) EXPECT_EQ(step_allocations, 0u);
 }
+
+TEST(Controller, ConcurrentWritersOfParametersAndReferencesNeverTearAndNeverBlockTheStep) {
+  const RobotModel m = lwr4();
+  ControllerParams a = ControllerParams::paper(7), b = ControllerParams::paper(7);
+  b.K_t *= 0.5;
+  b.E_max = 2.0;
+  Controller c(m, a);
+  const Eigen::VectorXd q = elbow_low(), qd = Eigen::VectorXd::Constant(7, 0.05);
+  const Eigen::Matrix4d H = pose_of(m, q), H2 = offset(H, {0.01, 0, 0}, {0, 0, 0});
+  c.set_reference(H);
+  c.reset(q);
+  std::atomic<bool> stop{false};
+  std::atomic<long> params_published{0}, references_published{0};
+  std::thread params_writer([&] {
+    for (int i = 0; !stop.load(); ++i, ++params_published) c.publish_params(i % 2 ? a : b);
+  });
+  std::thread reference_writer([&] {
+    for (int i = 0; !stop.load(); ++i, ++references_published) c.publish_reference(i % 2 ? H : H2);
+  });
+  std::string torn;
+  for (int k = 0; k < 20000 && torn.empty(); ++k) {
+    c.step(q, qd);
+    const ControllerParams& p = c.params();
+    if (!((p.K_t(0, 0) == 1000.0 && p.E_max == 1.0) || (p.K_t(0, 0) == 500.0 && p.E_max == 2.0)))
+      torn = "a torn parameter set at step " + std::to_string(k);
+    if (!(c.reference() == H || c.reference() == H2)) torn = "a torn reference at step " + std::to_string(k);
+    if (c.telemetry().status.fault) torn = "a fault at step " + std::to_string(k);
+  }
+  stop = true;
+  params_writer.join();
+  reference_writer.join();
+  EXPECT_EQ(torn, "");
+  EXPECT_GT(params_published.load(), 0);
+  EXPECT_GT(references_published.load(), 0);
+}

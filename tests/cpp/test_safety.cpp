@@ -279,3 +279,38 @@ TEST(InvariantChecker, CatchesMutants) {
       EXPECT_NE(first, "") << "mutant " << mutant << " was not caught";
   }
 }
+
+TEST(Robustness, AWrongSizeRecordIsRefusedWithoutLatching) {
+  const RobotModel m = seaic_test::lwr4();
+  Controller c(m, ControllerParams::paper(7));
+  const Eigen::VectorXd q = elbow_low(), zero = Eigen::VectorXd::Zero(7);
+  c.set_reference(moved(m, q, Eigen::Vector3d::Zero()));
+  c.reset(q);
+  seaic::Telemetry wrong(6), right(7);
+  EXPECT_FALSE(c.step(q, zero, wrong));
+  EXPECT_TRUE(wrong.status.fault);
+  EXPECT_EQ(wrong.status.fault_code, seaic::Fault::wrong_size);
+  EXPECT_TRUE(c.step(q, zero, right));  // not latched
+  EXPECT_FALSE(right.status.fault);
+}
+
+TEST(Robustness, SwitchingTheTanksOffStillBillsThePeriodTheyPaidFor) {
+  const RobotModel m = seaic_test::lwr4();
+  ControllerParams p = ControllerParams::paper(7);
+  p.energy_limit = p.power_limit = false;
+  Controller c(m, p);
+  const Eigen::VectorXd q = elbow_low(), zero = Eigen::VectorXd::Zero(7);
+  c.set_reference(moved(m, q, {0.0, 0.1, 0.0}));
+  c.reset(q);
+  const Eigen::VectorXd tau_o = c.step(q, zero) - c.telemetry().gravity_torque;  // sent through the tanks
+  const Eigen::VectorXd before = c.tanks().energy();
+  ControllerParams off = p;
+  off.tanks = false;
+  c.set_params(off);
+  const Eigen::VectorXd q1 = q + 1e-3 * tau_o.normalized();
+  c.step(q1, zero);
+  EXPECT_LT((c.tanks().energy() - (before - tau_o.cwiseProduct(q1 - q))).cwiseAbs().maxCoeff(), 1e-15);
+  const Eigen::VectorXd after = c.tanks().energy();
+  c.step(q1 + (q1 - q), zero);  // the torque of the last step was not paid by the tanks: frozen now
+  EXPECT_EQ(c.tanks().energy(), after);
+}

@@ -282,3 +282,20 @@ def test_one_dof_hand_computed_case():
     assert c.telemetry.total_energy == pytest.approx(1.0, abs=1e-12)
     with pytest.raises(ValueError, match="stiffness"):
         seaic.OneDofController(seaic.OneDofParams(stiffness=-1.0))
+
+
+def test_the_spring_has_a_saddle_at_a_half_turn():
+    """A reference turned by exactly π from the tip, about any axis for an isotropic K_o (about a principal axis
+    otherwise): no orientation torque (a critical point of V_o); slightly less than π: a torque that turns the
+    tip towards the reference the shorter way round."""
+    iso = seaic.SpatialSpring(K_o=100 * np.eye(3), K_t=1000 * np.eye(3), K_c=np.zeros((3, 3)))
+    aniso = seaic.SpatialSpring(K_o=np.diag([100.0, 80.0, 60.0]), K_t=1000 * np.eye(3), K_c=np.zeros((3, 3)))
+    rng = np.random.default_rng(8)
+    cases = [(iso, a / np.linalg.norm(a)) for a in rng.normal(size=(20, 3))] + [(aniso, e) for e in np.eye(3)]
+    for spring, axis in cases:
+        H = np.eye(4)
+        H[:3, :3] = rotation(axis * np.pi)
+        assert np.linalg.norm(spring.wrench(H)[:3]) < 1e-12
+        H[:3, :3] = rotation(axis * (np.pi - 0.05))
+        m = spring.wrench(H)[:3]
+        assert m @ axis < 0.0  # the moment turns the tip back through the shorter way, towards R = I

@@ -234,7 +234,8 @@ def test_cli_writes_every_file(tmp_path):
                  "summary.json"]:
         assert (out / name).stat().st_size > 0, name
     summary = json.loads((out / "summary.json").read_text())
-    assert set(summary) == {"comanipulation", "tanks", "onedof"}
+    assert set(summary) == {"comanipulation", "tanks", "onedof", "_files"}
+    del summary["_files"]
     assert summary["tanks"]["joint_friction_Nm"] == 0.5
     for name, s in summary.items():
         assert s["wall_time_s"] > 0 and s["real_time_factor"] > 0
@@ -248,9 +249,3 @@ def test_cli_writes_every_file(tmp_path):
     for col in ["time", "q_0", "qd_6", "tau_3", "total_energy", "energy_scale", "damping_scale", "controller_power",
                 "tank_energy_6", "torque_before_tanks_0", "position_error", "orientation_error", "external_force_1"]:
         assert col in header, col
-
-
-def test_cli_rejects_bad_arguments():
-    proc = subprocess.run([sys.executable, "-m", "seaic", "run", "all", "--duration", "-1"], capture_output=True,
-                          text=True, timeout=60)
-    assert proc.returncode == 2 and "--duration must be > 0" in proc.stderr

@@ -166,3 +166,65 @@ def test_random_episodes_on_pybullet(episode_seeds, tmp_path):
     if len(runs) > 20:
         assert counts["energy"] > 0 and counts["power"] > 0 and counts["depleted"] > 0 and counts["capped"] > 0
         assert len(robots) == 3
+
+
+class _Mutant:
+    """A controller whose telemetry or torque carries one planted defect from step `start` on."""
+
+    def __init__(self, ctrl, kind, start):
+        self.ctrl, self.kind, self.start, self.k = ctrl, kind, start, 0
+
+    def __getattr__(self, name):
+        return getattr(self.ctrl, name)
+
+    def step(self, q, qd):
+        self.k += 1
+        tau = self.ctrl.step(q, qd)
+        return tau + np.eye(len(tau))[1] * 2.0 if self.kind == "extra_torque" and self.k > self.start else tau
+
+    def telemetry_dict(self):
+        t = dict(self.ctrl.telemetry_dict())
+        if self.k > self.start:
+            qd = self._qd
+            if self.kind == "kinetic_identity":
+                t["kinetic_energy"] = 0.5 * qd @ qd
+            elif self.kind == "kinetic_no_half":
+                t["kinetic_energy"] = 2 * t["kinetic_energy"]
+            elif self.kind == "hidden_deficit":
+                t["tank_energy"] = t["tank_energy"] + np.eye(len(qd))[2] * 1e-3
+            elif self.kind == "negative_tank":
+                t["tank_energy"] = t["tank_energy"] * np.r_[-1.0, np.ones(len(qd) - 1)] - 1e-6
+            elif self.kind == "energy_above":
+                t["potential_energy"] = self.ctrl.params.E_max
+        return t
+
+
+@pytest.mark.parametrize("kind", ["none", "kinetic_identity", "kinetic_no_half", "hidden_deficit", "negative_tank",
+                                  "energy_above", "extra_torque"])
+def test_the_checks_catch_mutants(kind):
+    """The tracker must fail on the defects it exists to catch (and pass the real controller)."""
+    model, params, drives = seaic.experiments.lwr4_paper_setup()
+    params.kinetic_energy_includes_armature = True
+    mutant = _Mutant(seaic.Controller(model, params), kind, start=300)
+    with Simulation(joint_names=model.joint_names, drive_inertia=drives) as sim:
+        sim.reset(ELBOW_LOW, np.full(7, 0.2))
+        H = model.forward_kinematics(ELBOW_LOW)
+        H[1, 3] += 0.15
+        mutant.set_reference(H)
+        mutant.reset(ELBOW_LOW)
+        tracker = InvariantTracker(mutant, model, f"mutant {kind}")
+        caught = None
+        for k in range(1000):
+            q, qd = sim.joint_state()
+            mutant._qd = qd
+            tau = mutant.step(q, qd)
+            try:
+                tracker.check(k, q, qd, tau)
+            except AssertionError as e:
+                caught = str(e)
+                break
+            sim.step(tau)
+    if kind == "none":
+        assert caught is None, caught
+    else:
+        assert caught is not None and "step 3" in caught, f"mutant {kind} was not caught at once: {caught}"

@@ -95,7 +95,7 @@ def test_missing_file():
 
 
 def test_malformed_xml(xml):
-    with pytest.raises(ValueError, match="not a valid URDF"):
+    with pytest.raises(seaic.ModelError, match="not well-formed XML .*line"):
         _load(xml[: len(xml) // 2])
 
 
@@ -118,20 +118,19 @@ def test_unsupported_joint_type(xml, joint_type):
         _load(bad)
 
 
-def test_link_without_inertial(xml):
+def test_link_without_inertial_is_massless_and_fine_while_M_is_positive_definite(xml):
     bad = re.sub(r'(<link name="lwr_6_link">\s*)<inertial>.*?</inertial>', r"\1", xml, count=1, flags=re.S)
-    with pytest.raises(ValueError, match="lwr_6_link.*no <inertial>"):
-        _load(bad)
+    m = _load(bad)
+    assert np.all(np.linalg.eigvalsh(m.mass_matrix(np.zeros(7))) > 0)
 
 
-@pytest.mark.parametrize("mass", ["0", "-1.5"])
-def test_non_positive_mass(xml, mass):
-    with pytest.raises(ValueError, match="lwr_6_link.*mass"):
-        _load(_sub(xml, '<mass value="1.49302"/>', f'<mass value="{mass}"/>'))
+def test_negative_mass(xml):
+    with pytest.raises(ValueError, match="link 'lwr_6_link': mass -1.5 kg is negative"):
+        _load(_sub(xml, '<mass value="1.49302"/>', '<mass value="-1.5"/>'))
 
 
 def test_inertia_not_positive_definite(xml):
-    with pytest.raises(ValueError, match="lwr_6_link.*not positive definite"):
+    with pytest.raises(ValueError, match="lwr_6_link.*not positive semidefinite"):
         _load(_sub(xml, 'iyy="0.0029983"', 'iyy="-0.0029983"'))
 
 
@@ -141,15 +140,15 @@ def test_inertia_breaks_triangle_inequality(xml):
 
 
 @pytest.mark.parametrize("old, new, where", [
-    ('<mass value="1.49302"/>', '<mass value="nan"/>', "link 'lwr_6_link': attribute value=\"nan\""),
-    ('ixx="0.0029854"', 'ixx="inf"', "link 'lwr_6_link': attribute ixx=\"inf\""),
+    ('<mass value="1.49302"/>', '<mass value="nan"/>', "link 'lwr_6_link': <mass value=\"nan\">"),
+    ('ixx="0.0029854"', 'ixx="inf"', "link 'lwr_6_link': <inertia ixx=\"inf\">"),
     ('<origin xyz="0 0 0.078" rpy="0 0 0"/>', '<origin xyz="0 0 NaN" rpy="0 0 0"/>',
-     "joint 'lwr_a6_joint': attribute xyz=\"0 0 NaN\""),
+     "joint 'lwr_a6_joint': <origin xyz=\"0 0 NaN\">"),
     ('<limit lower="-2.96706" upper="2.96706" velocity="3.21141" effort="38"/>',
-     '<limit lower="-2.96706" upper="2.96706" velocity="3.21141" effort="-inf"/>', "joint 'lwr_a6_joint'"),
+     '<limit lower="-2.96706" upper="2.96706" velocity="3.21141" effort="-inf"/>', "joint 'lwr_a6_joint': <limit effort"),
 ])
 def test_non_finite_values(xml, old, new, where):
-    with pytest.raises(ValueError, match="not finite") as info:
+    with pytest.raises(seaic.ModelError, match="finite") as info:
         _load(_sub(xml, old, new))
     assert where in str(info.value)
 

@@ -2,8 +2,11 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <map>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "seaic/errors.hpp"
@@ -14,37 +17,63 @@ class Chain;
 
 namespace seaic {
 
+/// How a URDF becomes a model (RobotModel::from_urdf_file/from_urdf_string).
+struct LoadOptions {
+  /// Gravity acceleration in the base frame, m/s².
+  Eigen::Vector3d gravity = Eigen::Vector3d(0, 0, -9.81);
+  /// Positions of the movable joints below the tip (gripper fingers, other branches), by name, rad or m. The
+  /// others are locked at 0 clamped into their limits. Every link below the tip is lumped into the tip body.
+  std::map<std::string, double> locked_joints;
+  /// Replace each non-physical inertia tensor (not positive semidefinite, or breaking the triangle inequality)
+  /// by the nearest physical one, and list what changed in RobotModel::repairs(). Off: such a tensor is an error.
+  bool repair_inertia = false;
+  /// The tool centre point (TCP) as a fixed transform from the tip link's frame: the tip frame of the model,
+  /// where the spring acts and to which the Jacobian and the errors refer. Identity: the tip link itself.
+  Eigen::Isometry3d tool = Eigen::Isometry3d::Identity();
+  /// Reflected rotor inertia per joint (n values, kg·m², ≥ 0), or empty for none (see with_armature()).
+  Eigen::VectorXd armature;
+};
+
 /// A serial chain between a base link and a tip link of a URDF robot, with its joint limits, the inertial
 /// data that the dynamics need, and the drives' reflected rotor inertia (armature).
 ///
 /// Frames: every pose, Jacobian and wrench is expressed in the base link frame ("frame 0"); the tip
-/// frame ("frame t") is the URDF frame of the tip link. Units: m, kg, rad, s, N, N·m.
+/// frame ("frame t") is the URDF frame of the tip link, moved by LoadOptions::tool. Units: m, kg, rad, s, N, N·m.
 ///
 /// The model is immutable once loaded and knows nothing of any workspace: the computations are RobotData's
 /// (and the throwing free functions of seaic/algorithms.hpp). Copies share one immutable description (the
 /// KDL chain has a stable address for the life of every copy, as KDL's solvers keep a reference to it).
 ///
-/// Joints: revolute, continuous and prismatic joints are the degrees of freedom, in chain order from
-/// the base; fixed joints are kept as rigid segments. Floating and planar joints are rejected.
-/// Every link below the base link must carry a physical <inertial> (mass > 0; a finite, positive
-/// definite tensor whose principal moments satisfy the triangle inequality). The base link's own
-/// inertia does not enter the dynamics of a fixed-base chain and is not checked.
+/// Loading: only the base→tip chain and the tree below the tip are read; other branches, comments and non-URDF
+/// extensions (<gazebo>, <transmission>) are ignored. Every number there is checked as written (finite, fully
+/// parsed) and every problem is reported at once, naming the element, attribute and text. Joints: revolute,
+/// continuous and prismatic joints of the chain are the degrees of freedom, in chain order from the base; fixed
+/// joints are rigid segments; floating, planar and mimic joints in the chain are rejected. The tree below the
+/// tip (a flange, a hand, fingers, a tool link) is lumped into the tip body, its movable joints locked (see
+/// lumped_links(), locked_joints()). Links may be massless (ROS-style frames such as tool0 or a flange); the
+/// check is that M(q) is positive definite, tried at load. A link with mass must have a physical inertia tensor
+/// (or LoadOptions::repair_inertia). The base link's own inertia does not enter a fixed-base chain's dynamics.
 class RobotModel {
  public:
   /// Load the chain from `base_link` to `tip_link` of a URDF file.
-  /// @param gravity gravity acceleration in the base frame, m/s² (default: 9.81 m/s² along −z).
   /// @throws FileNotFoundError if the file does not exist, cannot be read or is a directory.
-  /// @throws InvalidParameter("path") if the path contains a NUL character.
-  /// @throws ModelError if the XML or URDF is malformed, a link is unknown, the tip is not below the
-  ///         base, a joint type is unsupported, an inertial is missing or non-physical, a value is not
-  ///         finite, or a lower limit exceeds its upper limit. The message names the file, link or joint.
-  /// @throws InvalidParameter("gravity") if gravity is not finite.
+  /// @throws InvalidParameter("path") if the path contains a NUL character; ("gravity", "tool", "armature",
+  ///         "locked_joints") for bad options.
+  /// @throws ModelError listing every problem of the document: malformed XML, an unknown link, a tip not below
+  ///         the base, an unsupported or mimic joint in the chain, a number that is not one (or not finite), a
+  ///         missing <limit>, a lower limit above its upper limit, a non-physical inertia, an M(q) that is not
+  ///         positive definite. The message names the file, link, joint and attribute.
+  static RobotModel from_urdf_file(const std::string& path, const std::string& base_link,
+                                   const std::string& tip_link, const LoadOptions& options);
+  /// As above with default options and the given gravity, m/s².
   static RobotModel from_urdf_file(const std::string& path, const std::string& base_link,
                                    const std::string& tip_link,
                                    const Eigen::Vector3d& gravity = Eigen::Vector3d(0, 0, -9.81));
 
   /// Load the chain from `base_link` to `tip_link` of a URDF document held in a string.
   /// @throws ModelError, InvalidParameter as for from_urdf_file().
+  static RobotModel from_urdf_string(const std::string& xml, const std::string& base_link,
+                                     const std::string& tip_link, const LoadOptions& options);
   static RobotModel from_urdf_string(const std::string& xml, const std::string& base_link,
                                      const std::string& tip_link,
                                      const Eigen::Vector3d& gravity = Eigen::Vector3d(0, 0, -9.81));
@@ -54,6 +83,9 @@ class RobotModel {
   /// (the LWR 4+: about 2 kg·m² at A1-E1) moves far more inertia than its links.
   /// @throws InvalidParameter("armature") on a wrong size, a negative or a non-finite value.
   RobotModel with_armature(const Eigen::VectorXd& armature) const;
+  /// A copy of this model with its tool centre point at `tool` from the tip link (LoadOptions::tool).
+  /// @throws InvalidParameter("tool") if `tool` is not a finite rigid transform.
+  RobotModel with_tool(const Eigen::Isometry3d& tool) const;
 
   /// Number of degrees of freedom n (movable joints between base and tip).
   int dof() const noexcept;
@@ -66,17 +98,27 @@ class RobotModel {
   const Eigen::VectorXd& velocity_limits() const noexcept;
   /// Effort limits, N·m or N, as the URDF gives them (0 if it gives none).
   const Eigen::VectorXd& effort_limits() const noexcept;
-  /// Reflected rotor inertia per joint, kg·m² (zeros unless given with with_armature()).
+  /// Reflected rotor inertia per joint, kg·m² (zeros unless given).
   const Eigen::VectorXd& armature() const noexcept;
   const std::string& base_link() const noexcept;
   const std::string& tip_link() const noexcept;
   /// Gravity acceleration in the base frame, m/s².
   const Eigen::Vector3d& gravity() const noexcept;
-  /// The URDF document the model was loaded from (with base_link(), tip_link(), gravity() and armature() it
-  /// rebuilds the model: pickling).
+  /// The tool centre point from the tip link's frame.
+  const Eigen::Isometry3d& tool() const noexcept;
+  /// Links below the tip lumped into the tip body (the tree of fixed and locked joints), in document order.
+  const std::vector<std::string>& lumped_links() const noexcept;
+  /// Movable joints below the tip, locked, with the position each was locked at (rad or m).
+  const std::vector<std::pair<std::string, double>>& locked_joints() const noexcept;
+  /// What LoadOptions::repair_inertia changed, one line per link (empty if nothing).
+  const std::vector<std::string>& repairs() const noexcept;
+  /// The options the model was loaded with (armature and tool as they are now).
+  const LoadOptions& options() const noexcept;
+  /// The URDF document the model was loaded from (with base_link(), tip_link() and options() it rebuilds the
+  /// model: pickling).
   const std::string& urdf_xml() const noexcept;
 
-  /// The KDL chain (links only; the armature is not part of it). Stable for the life of every copy.
+  /// The KDL chain (links, the lumped tree and the tool; the armature is not part of it).
   const KDL::Chain& chain() const noexcept;
   std::shared_ptr<const KDL::Chain> shared_chain() const noexcept;
 
@@ -87,8 +129,8 @@ class RobotModel {
 
  private:
   explicit RobotModel(std::shared_ptr<const Impl> impl) : impl_(std::move(impl)) {}
-  static RobotModel build(const std::string& xml, const std::string& source, const std::string& base_link,
-                          const std::string& tip_link, const Eigen::Vector3d& gravity);
+  static RobotModel load(const std::string& xml, const std::string& source, const std::string& base_link,
+                         const std::string& tip_link, const LoadOptions& options);
   std::shared_ptr<const Impl> impl_;
 };
 
