@@ -36,12 +36,13 @@ add_library(seaic STATIC
   cpp/src/energy_tanks.cpp
   cpp/src/controller.cpp
   cpp/src/energy_monitor.cpp
+  cpp/src/exact_plant.cpp
   cpp/src/one_dof_controller.cpp
 )
 add_library(seaic::seaic ALIAS seaic)
 set_target_properties(seaic PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME seaic)
 target_compile_features(seaic PUBLIC cxx_std_17)
-set_target_properties(seaic PROPERTIES CXX_EXTENSIONS OFF)
+set_target_properties(seaic PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON CXX_EXTENSIONS OFF)
 target_include_directories(seaic PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include>
   $<INSTALL_INTERFACE:include>)
@@ -57,7 +58,7 @@ if(NOT SKBUILD AND SEAIC_TOP_LEVEL)
           ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
           LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
   install(DIRECTORY cpp/include/seaic DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-  install(FILES urdf/kuka_lwr4plus.urdf DESTINATION ${CMAKE_INSTALL_DATADIR}/seaic/urdf)
+  install(FILES urdf/kuka_lwr4plus.urdf urdf/kuka_iiwa14.urdf urdf/franka_panda.urdf DESTINATION ${CMAKE_INSTALL_DATADIR}/seaic/urdf)
   install(EXPORT seaicTargets NAMESPACE seaic:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/seaic)
   install(FILES cmake/seaicDependencies.cmake DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/seaic)
   configure_package_config_file(cmake/seaicConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/seaicConfig.cmake
@@ -76,8 +77,9 @@ if(SEAIC_BUILD_PYTHON)
                       cpp/bindings/robot_model.cpp cpp/bindings/params.cpp cpp/bindings/controller.cpp
                       cpp/bindings/monitor.cpp)
   target_link_libraries(_core PRIVATE seaic::seaic)
+  set_target_properties(_core PROPERTIES CXX_STANDARD 17 CXX_EXTENSIONS OFF)
   install(TARGETS _core LIBRARY DESTINATION seaic)
-  install(FILES urdf/kuka_lwr4plus.urdf DESTINATION seaic/urdf)
+  install(FILES urdf/kuka_lwr4plus.urdf urdf/kuka_iiwa14.urdf urdf/franka_panda.urdf DESTINATION seaic/urdf)
 endif()
 
 # ---------------------------------------------------------------- tests
@@ -97,6 +99,7 @@ if(SEAIC_BUILD_TESTS)
   )
   find_package(Threads REQUIRED)
   target_link_libraries(seaic_tests PRIVATE seaic::seaic GTest::gtest GTest::gtest_main Threads::Threads)
+  set_target_properties(seaic_tests PROPERTIES CXX_STANDARD 17 CXX_EXTENSIONS OFF)
   target_compile_definitions(seaic_tests PRIVATE
     SEAIC_LWR4_URDF="${CMAKE_CURRENT_SOURCE_DIR}/urdf/kuka_lwr4plus.urdf")
   include(GoogleTest)

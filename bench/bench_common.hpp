@@ -8,6 +8,7 @@
 #include <Eigen/LU>
 
 #include "seaic/kdl_dynamics.hpp"
+#include "seaic/lwr4.hpp"
 #include "seaic/robot_data.hpp"
 #include "seaic/robot_model.hpp"
 
@@ -15,11 +16,10 @@ namespace seaic_bench {
 
 struct Fixture {
   Fixture()
-      : model(seaic::RobotModel::from_urdf_file(SEAIC_LWR4_URDF, "lwr_base_link", "lwr_7_link")), data(model),
+      : model(seaic::RobotModel::from_urdf_file(SEAIC_LWR4_URDF, "lwr_base_link", "lwr_7_link")),
+        data(model),
         kdl(model) {
-    q0.resize(7);
-    q0 << 0, 101.29, 0, 81.86, 0, 70.57, 0;
-    q0 *= M_PI / 180.0;
+    q0 = seaic::lwr4::elbow_low();
     qd = Eigen::VectorXd::Constant(7, 0.2);
     std::mt19937 rng(1);
     std::normal_distribution<double> n(0, 0.05);

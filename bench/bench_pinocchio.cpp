@@ -18,7 +18,9 @@
 
 namespace {
 
-Eigen::Vector3d to_eigen(const KDL::Vector& v) { return {v.x(), v.y(), v.z()}; }
+Eigen::Vector3d to_eigen(const KDL::Vector& v) {
+  return {v.x(), v.y(), v.z()};
+}
 
 // A Pinocchio model of seaic's chain: each movable segment is a joint placed at the segment's pose at
 // q = 0, turning about its axis (which, for URDF chains, passes through that pose's origin).
@@ -59,8 +61,13 @@ pinocchio::Model pinocchio_model(const seaic::RobotModel& m) {
 // seaic's control law (docs/controller.md) with Pinocchio supplying H_t^0, J, M and G.
 struct PinocchioStep {
   PinocchioStep(const seaic::RobotModel& m, const seaic::ControllerParams& p)
-      : model(pinocchio_model(m)), data(model), params(p), spring(p.K_o, p.K_t, p.K_c), tanks(m.dof()),
-        J(6, m.dof()), n(m.dof()) {
+      : model(pinocchio_model(m)),
+        data(model),
+        params(p),
+        spring(p.K_o, p.K_t, p.K_c),
+        tanks(m.dof()),
+        J(6, m.dof()),
+        n(m.dof()) {
     J.setZero();
     tau.setZero(n);
     tau_c.setZero(n);

@@ -3,6 +3,7 @@ PyBullet's dynamics (what a Python user would write), and the closed loop with P
 
 Writes a JSON file (argv[1], default bench-python.json). Run through bench/run.sh.
 """
+
 from __future__ import annotations
 
 import json
@@ -97,8 +98,13 @@ class NumpyStep:
         R, P = Htv[:3, :3], _skew(Htv[:3, 3])
         m = -_as_vec(self.Go @ R) - 0.5 * _as_vec(self.Gt @ R.T @ P @ P @ R) - _as_vec(self.Gc @ P @ R)
         f = -0.5 * _as_vec(R.T @ self.Gt @ P @ R) - 0.5 * _as_vec(self.Gt @ R.T @ P @ R) - _as_vec(self.Gc @ R)
-        V = (-0.25 * np.trace(P @ self.Gt @ P) - 0.25 * np.trace(P @ R @ self.Gt @ R.T @ P)
-             + np.trace(self.Go) - np.trace(self.Go @ R) + np.trace(self.Gc @ R.T @ P))
+        V = (
+            -0.25 * np.trace(P @ self.Gt @ P)
+            - 0.25 * np.trace(P @ R @ self.Gt @ R.T @ P)
+            + np.trace(self.Go)
+            - np.trace(self.Go @ R)
+            + np.trace(self.Gc @ R.T @ P)
+        )
         T = 0.5 * qd @ M @ qd
         lam = 1.0
         if T + V > p.E_max:

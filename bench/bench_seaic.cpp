@@ -74,19 +74,27 @@ void controller_step(benchmark::State& s, bool limits, bool tanks, bool bare_lin
   // The ring of configurations jumps between steps, and the tanks are billed for each jump: with the paper's
   // 12 J they would be overdrawn within a few hundred steps (the step then measures its fault path).
   p.tank_initial_energy = Eigen::VectorXd::Constant(1, 1e9);
-  Eigen::VectorXd drives(7);
-  drives << 2.0, 2.0, 2.01, 1.92, 0.776, 0.391, 0.399;
-  seaic::Controller c(bare_links ? f.model : f.model.with_armature(drives), p);
+  seaic::Controller c(bare_links ? f.model : f.model.with_armature(seaic::lwr4::drive_inertia()), p);
   c.set_reference(f.reference);
   c.reset(f.q0);
   for (auto _ : s) benchmark::DoNotOptimize(c.step(f.next_q(), f.qd).data());
   s.counters["fault"] = c.telemetry().status.fault;
 }
-void BM_ControllerStep(benchmark::State& s) { controller_step(s, true, true); }
-void BM_ControllerStepLimitsOff(benchmark::State& s) { controller_step(s, false, true); }
-void BM_ControllerStepTanksOff(benchmark::State& s) { controller_step(s, true, false); }
-void BM_ControllerStepPlain(benchmark::State& s) { controller_step(s, false, false); }
-void BM_ControllerStepBareLinks(benchmark::State& s) { controller_step(s, true, true, true); }
+void BM_ControllerStep(benchmark::State& s) {
+  controller_step(s, true, true);
+}
+void BM_ControllerStepLimitsOff(benchmark::State& s) {
+  controller_step(s, false, true);
+}
+void BM_ControllerStepTanksOff(benchmark::State& s) {
+  controller_step(s, true, false);
+}
+void BM_ControllerStepPlain(benchmark::State& s) {
+  controller_step(s, false, false);
+}
+void BM_ControllerStepBareLinks(benchmark::State& s) {
+  controller_step(s, true, true, true);
+}
 
 void BM_OneDofStep(benchmark::State& s) {
   seaic::OneDofController c{seaic::OneDofParams{}};

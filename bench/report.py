@@ -1,5 +1,6 @@
 """Prints the benchmark table from bench/run.sh's results (and, with --update-readme, writes it into
 bench/README.md between the bench-table markers)."""
+
 from __future__ import annotations
 
 import datetime
@@ -59,36 +60,61 @@ def table(results_dir):
     rows.append("|---|---|---|---|---|---|---|")
     if p:
         r = p["BM_SeaicStep"] / p["BM_PinocchioStep"]
-        rows.append(f"| controller step, C++ (pose, J, M, G, spring, λ, β, 7 tanks) | {p['BM_SeaicStep']:.2f} µs | "
-                    f"{p['BM_PinocchioStep']:.2f} µs | | {r:.2f} | ≤ 1.0 | {met(r <= 1.0)} |")
+        rows.append(
+            f"| controller step, C++ (pose, J, M, G, spring, λ, β, 7 tanks) | {p['BM_SeaicStep']:.2f} µs | "
+            f"{p['BM_PinocchioStep']:.2f} µs | | {r:.2f} | ≤ 1.0 | {met(r <= 1.0)} |"
+        )
         r2 = p["BM_SeaicOnePass"] / p["BM_PinocchioDynamics"]
-        rows.append(f"| pose + J + M + G | {p['BM_SeaicOnePass']:.2f} µs (one pass) | {p['BM_PinocchioDynamics']:.2f} µs | "
-                    f"| {r2:.2f} | | |")
+        rows.append(
+            f"| pose + J + M + G | {p['BM_SeaicOnePass']:.2f} µs (one pass) | {p['BM_PinocchioDynamics']:.2f} µs | "
+            f"| {r2:.2f} | | |"
+        )
     else:
         rows.append(f"| controller step, C++ | {step:.2f} µs | not run (no `pin`) | | | ≤ 1.0 | not measured |")
-    rows.append(f"| pose + J + M + G, KDL's separate solvers | {s['BM_KdlSeparateAll']:.2f} µs | | | "
-                f"{s['BM_OnePass'] / s['BM_KdlSeparateAll']:.2f} (one pass / KDL) | | |")
+    rows.append(
+        f"| pose + J + M + G, KDL's separate solvers | {s['BM_KdlSeparateAll']:.2f} µs | | | "
+        f"{s['BM_OnePass'] / s['BM_KdlSeparateAll']:.2f} (one pass / KDL) | | |"
+    )
     overhead = py["python_step_us"] - py["python_loop_overhead_us"] - step
-    rows.append(f"| controller step through the Python bindings | {py['python_step_us'] - py['python_loop_overhead_us']:.2f} µs "
-                f"(C++ {step:.2f} µs: overhead {overhead:.2f} µs) | | {py['numpy_step_us']:.1f} µs | "
-                f"{(py['python_step_us'] - py['python_loop_overhead_us']) / py['numpy_step_us']:.3f} (seaic / NumPy) | "
-                f"overhead ≤ 1 µs | {met(overhead <= 1.0)} |")
-    rows.append(f"| closed loop with PyBullet at 1 kHz (Python) | {py['closed_loop_steps_per_s']:,.0f} steps/s | | | | "
-                f"≥ 30,000 steps/s | {met(py['closed_loop_steps_per_s'] >= 30000)} |")
+    rows.append(
+        "| controller step through the Python bindings | "
+        f"{py['python_step_us'] - py['python_loop_overhead_us']:.2f} µs "
+        f"(C++ {step:.2f} µs: overhead {overhead:.2f} µs) | | {py['numpy_step_us']:.1f} µs | "
+        f"{(py['python_step_us'] - py['python_loop_overhead_us']) / py['numpy_step_us']:.3f} (seaic / NumPy) | "
+        f"overhead ≤ 1 µs | {met(overhead <= 1.0)} |"
+    )
+    rows.append(
+        f"| closed loop with PyBullet at 1 kHz (Python) | {py['closed_loop_steps_per_s']:,.0f} steps/s | | | | "
+        f"≥ 30,000 steps/s | {met(py['closed_loop_steps_per_s'] >= 30000)} |"
+    )
     rows.append("| heap allocations per step | 0 (test `Controller.StepAllocatesNothingOnAnyPath`) | | | | 0 | met |")
     rows.append("")
     rows.append("| call | median |")
     rows.append("|---|---|")
-    for name in ["BM_KdlPose", "BM_KdlJacobian", "BM_KdlMassMatrix", "BM_KdlGravity", "BM_KdlCoriolis",
-                 "BM_KdlSeparateAll", "BM_OnePass", "BM_SpatialSpring", "BM_ControllerStep",
-                 "BM_ControllerStepLimitsOff", "BM_ControllerStepTanksOff", "BM_ControllerStepPlain", "BM_OneDofStep"]:
+    for name in [
+        "BM_KdlPose",
+        "BM_KdlJacobian",
+        "BM_KdlMassMatrix",
+        "BM_KdlGravity",
+        "BM_KdlCoriolis",
+        "BM_KdlSeparateAll",
+        "BM_OnePass",
+        "BM_SpatialSpring",
+        "BM_ControllerStep",
+        "BM_ControllerStepLimitsOff",
+        "BM_ControllerStepTanksOff",
+        "BM_ControllerStepPlain",
+        "BM_OneDofStep",
+    ]:
         if name in s:
             rows.append(f"| `{name[3:]}` | {s[name] * 1000:.0f} ns |")
     rows.append(f"| PyBullet `stepSimulation` (DIRECT, 1 ms) | {py['pybullet_step_us'] * 1000:.0f} ns |")
     rows.append("")
     pin_agree = f"{p['BM_PinocchioStep.agreement']:.1e}" if "BM_PinocchioStep.agreement" in p else "(not run)"
-    rows.append(f"Baselines agree with seaic before timing (largest relative torque difference; neither is timed "
-                f"above 1e-9): NumPy {py['numpy_agreement_rel']:.1e}, Pinocchio {pin_agree}.")
+    rows.append(
+        f"Baselines agree with seaic before timing (largest relative torque difference; neither is timed "
+        f"above 1e-9): NumPy {py['numpy_agreement_rel']:.1e}, Pinocchio {pin_agree}."
+    )
     rows.append(f"Machine: {_machine()}.")
     return "\n".join(rows)
 
@@ -101,8 +127,12 @@ def main(argv):
         path = os.path.join(os.path.dirname(__file__), "README.md")
         with open(path) as f:
             text = f.read()
-        text = re.sub(r"<!-- bench-table -->.*<!-- /bench-table -->",
-                      "<!-- bench-table -->\n" + t + "\n<!-- /bench-table -->", text, flags=re.S)
+        text = re.sub(
+            r"<!-- bench-table -->.*<!-- /bench-table -->",
+            "<!-- bench-table -->\n" + t + "\n<!-- /bench-table -->",
+            text,
+            flags=re.S,
+        )
         with open(path, "w") as f:
             f.write(text)
         print(f"\nwrote the table into {path}")

@@ -7,7 +7,7 @@ cd "$(dirname "$0")/.."
 
 apt_packages=(g++ cmake ninja-build pkg-config python3-venv python3-dev
               libeigen3-dev liborocos-kdl-dev liburdfdom-dev libtinyxml-dev libconsole-bridge-dev libgtest-dev
-              libbenchmark-dev)
+              libbenchmark-dev clang-format clang-tidy)
 missing=()
 for p in "${apt_packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -26,5 +26,5 @@ if [ ! -x "$venv/bin/python" ]; then
   python3 -m venv "$venv"
 fi
 echo "== installing seaic and its Python dependencies into $venv"
-"$venv/bin/python" -m pip install --disable-pip-version-check -q ".[test]"
+"$venv/bin/python" -m pip install --disable-pip-version-check -q ".[test,dev]"
 echo "== seaic installed: $("$venv/bin/python" -c 'import seaic; print(seaic.__version__, seaic.__file__)')"

@@ -6,6 +6,10 @@ cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 venv="${SEAIC_VENV:-.venv}"
 
+echo "== lint: ruff, mypy, stubs, clang-format, clang-tidy (scripts/lint.sh)"
+lint_status=0
+bash scripts/lint.sh 2> >(grep -v "warnings generated" >&2) || lint_status=$?
+
 echo "== C++: configure, build, ctest"
 cmake -S . -B build/cpp -G Ninja -DCMAKE_BUILD_TYPE=Release -DSEAIC_BUILD_TESTS=ON
 cmake --build build/cpp
@@ -52,12 +56,12 @@ echo "== Python: pytest"
 py_status=0
 (cd tests/python && "../../$venv/bin/python" -m pytest -q -rP -p no:cacheprovider "$@") || py_status=$?
 
-echo "== summary: ctest exit $cpp_status, examples exit $consumer_status, sanitizers exit $sanitizer_status," \
-     "thread sanitizer exit $tsan_status, pytest exit $py_status"
+echo "== summary: lint exit $lint_status, ctest exit $cpp_status, examples exit $consumer_status," \
+     "sanitizers exit $sanitizer_status, thread sanitizer exit $tsan_status, pytest exit $py_status"
 passed=0 failed=0
-for st in "$cpp_status" "$consumer_status" "$sanitizer_status" "$tsan_status" "$py_status"; do
+for st in "$lint_status" "$cpp_status" "$consumer_status" "$sanitizer_status" "$tsan_status" "$py_status"; do
   if [ "$st" -eq 0 ]; then passed=$((passed + 1)); else failed=$((failed + 1)); fi
 done
 echo "suites: $passed passed, $failed failed"
-[ "$cpp_status" -eq 0 ] && [ "$consumer_status" -eq 0 ] && [ "$sanitizer_status" -eq 0 ] && [ "$tsan_status" -eq 0 ] &&
+[ "$lint_status" -eq 0 ] && [ "$cpp_status" -eq 0 ] && [ "$consumer_status" -eq 0 ] && [ "$sanitizer_status" -eq 0 ] && [ "$tsan_status" -eq 0 ] &&
   [ "$py_status" -eq 0 ]

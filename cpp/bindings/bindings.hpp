@@ -11,6 +11,8 @@
 #include <string>
 
 #include "seaic/errors.hpp"
+#include "seaic/robot_data.hpp"
+#include "seaic/robot_model.hpp"
 
 namespace seaic_py {
 
@@ -27,25 +29,33 @@ struct Real {
 struct Flag {
   py::object obj;
 };
+struct PathLike {
+  py::object obj;
+};
+struct JointPositions {
+  py::object obj;
+};
 
 }  // namespace seaic_py
 
 namespace pybind11 {
 namespace detail {
-#define SEAIC_PASS_THROUGH_CASTER(Type, Name)                                                       \
-  template <>                                                                                       \
-  struct type_caster<Type> {                                                                        \
-    PYBIND11_TYPE_CASTER(Type, const_name(Name));                                                   \
-    bool load(handle src, bool) {                                                                   \
-      if (!src || src.is_none()) return false;                                                      \
-      value.obj = reinterpret_borrow<object>(src);                                                  \
-      return true;                                                                                  \
-    }                                                                                               \
-    static handle cast(const Type& v, return_value_policy, handle) { return v.obj.inc_ref(); }      \
+#define SEAIC_PASS_THROUGH_CASTER(Type, Name)                                                  \
+  template <>                                                                                  \
+  struct type_caster<Type> {                                                                   \
+    PYBIND11_TYPE_CASTER(Type, const_name(Name));                                              \
+    bool load(handle src, bool) {                                                              \
+      if (!src || src.is_none()) return false;                                                 \
+      value.obj = reinterpret_borrow<object>(src);                                             \
+      return true;                                                                             \
+    }                                                                                          \
+    static handle cast(const Type& v, return_value_policy, handle) { return v.obj.inc_ref(); } \
   };
 SEAIC_PASS_THROUGH_CASTER(seaic_py::ArrayLike, "numpy.typing.ArrayLike")
 SEAIC_PASS_THROUGH_CASTER(seaic_py::Real, "float")
 SEAIC_PASS_THROUGH_CASTER(seaic_py::Flag, "bool")
+SEAIC_PASS_THROUGH_CASTER(seaic_py::PathLike, "str | os.PathLike[str]")
+SEAIC_PASS_THROUGH_CASTER(seaic_py::JointPositions, "dict[str, float]")
 #undef SEAIC_PASS_THROUGH_CASTER
 }  // namespace detail
 }  // namespace pybind11
@@ -95,6 +105,14 @@ struct Matrix {
 Eigen::VectorXd any_vector(py::handle obj, const char* name);
 /// A 2-D real array of any shape.
 Eigen::MatrixXd any_matrix(py::handle obj, const char* name);
+
+/// The Python RobotModel: the immutable C++ model (shared with controllers and monitors) plus one workspace
+/// for the convenience calls. Not thread-safe (the GIL is held throughout).
+struct PyRobotModel {
+  explicit PyRobotModel(seaic::RobotModel m);
+  std::shared_ptr<const seaic::RobotModel> model;
+  std::shared_ptr<seaic::RobotData> data;
+};
 
 void bind_errors(py::module_& m);
 void bind_robot_model(py::module_& m);

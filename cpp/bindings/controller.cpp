@@ -1,20 +1,18 @@
 // seaic.SpatialSpring, seaic.Telemetry, seaic.Controller, seaic.OneDofController.
-#include "fields.hpp"
 #include "seaic/controller.hpp"
+#include "fields.hpp"
+#include "seaic/checks.hpp"
 #include "seaic/one_dof_controller.hpp"
 #include "seaic/spatial_spring.hpp"
 
 namespace seaic_py {
 
-std::shared_ptr<const seaic::RobotModel> model_of(const py::handle& obj);
-
 namespace {
 
 Eigen::Matrix3d symmetric3(py::handle obj, const char* name) {
   const Eigen::Matrix3d K = Matrix(obj, 3, 3, name).map();
-  if (!K.allFinite()) throw seaic::InvalidParameter(name, "contains NaN or Inf");
-  if ((K - K.transpose()).cwiseAbs().maxCoeff() > 1e-12 * std::max(1.0, K.cwiseAbs().maxCoeff()))
-    throw seaic::InvalidParameter(name, "must be symmetric");
+  seaic::checks::finite(K, name);
+  seaic::checks::symmetric(K, name);
   return K;
 }
 
@@ -32,13 +30,19 @@ coordinates (the paper's order), energy() in J (0 at H_tv = I).)doc")
            }),
            py::kw_only(), py::arg("K_o"), py::arg("K_t"), py::arg("K_c"),
            "Rotational (N m/rad), translational (N/m) and coupling stiffness, 3x3 symmetric.")
-      .def("wrench", [](const S& s, ArrayLike H) { return seaic::Vector6d(s.wrench(Matrix(H.obj, 4, 4, "H_tv").map())); },
-           py::arg("H_tv"), "W^t = [m; f] (6,), N m and N, tip coordinates.")
-      .def("energy", [](const S& s, ArrayLike H) { return s.energy(Matrix(H.obj, 4, 4, "H_tv").map()); },
-           py::arg("H_tv"), "V(H_tv), J.")
-      .def_property_readonly("G_o", [](const S& s) { return read_only(s.G_o()); }, "co-stiffness tr(K_o)/2 I - K_o")
-      .def_property_readonly("G_t", [](const S& s) { return read_only(s.G_t()); }, "co-stiffness tr(K_t)/2 I - K_t")
-      .def_property_readonly("G_c", [](const S& s) { return read_only(s.G_c()); }, "co-stiffness tr(K_c)/2 I - K_c");
+      .def(
+          "wrench",
+          [](const S& s, ArrayLike H) { return seaic::Vector6d(s.wrench(Matrix(H.obj, 4, 4, "H_tv").map())); },
+          py::arg("H_tv"), "W^t = [m; f] (6,), N m and N, tip coordinates.")
+      .def(
+          "energy", [](const S& s, ArrayLike H) { return s.energy(Matrix(H.obj, 4, 4, "H_tv").map()); },
+          py::arg("H_tv"), "V(H_tv), J.")
+      .def_property_readonly(
+          "G_o", [](const S& s) { return read_only(s.G_o()); }, "co-stiffness tr(K_o)/2 I - K_o")
+      .def_property_readonly(
+          "G_t", [](const S& s) { return read_only(s.G_t()); }, "co-stiffness tr(K_t)/2 I - K_t")
+      .def_property_readonly(
+          "G_c", [](const S& s) { return read_only(s.G_c()); }, "co-stiffness tr(K_c)/2 I - K_c");
 }
 
 namespace {
@@ -48,6 +52,7 @@ py::dict telemetry_dict(const seaic::Telemetry& t) {
   d["kinetic_energy"] = t.kinetic_energy;
   d["initial_potential_energy"] = t.initial_potential_energy;
   d["potential_energy"] = t.potential_energy;
+  d["posture_energy"] = t.posture_energy;
   d["total_energy"] = t.total_energy;
   d["energy_scale"] = t.energy_scale;
   d["controller_power"] = t.controller_power;
@@ -118,6 +123,7 @@ void bind_telemetry(py::module_& m) {
       .def_readonly("kinetic_energy", &T::kinetic_energy)
       .def_readonly("initial_potential_energy", &T::initial_potential_energy)
       .def_readonly("potential_energy", &T::potential_energy)
+      .def_readonly("posture_energy", &T::posture_energy)
       .def_readonly("total_energy", &T::total_energy)
       .def_readonly("energy_scale", &T::energy_scale)
       .def_readonly("controller_power", &T::controller_power)
@@ -145,26 +151,37 @@ namespace {
 
 void bind_controller_setup(py::class_<seaic::Controller>& cls) {
   using C = seaic::Controller;
-  cls.def(py::init([](py::handle model, const seaic::ControllerParams& p) { return std::make_unique<C>(model_of(model), p); }),
+  cls.def(py::init([](const PyRobotModel& model, const seaic::ControllerParams& p) {
+            return std::make_unique<C>(model.model, p);
+          }),
           py::arg("model"), py::arg("params"), "Raises seaic.InvalidParameter if params.validate(model.dof) fails.")
-      .def_static("check_reference", [](ArrayLike H) { return C::check_reference(Matrix(H.obj, 4, 4, "H_v0").map()); },
-                  py::arg("H_v0"), "Fault.none, or why the reference would fault.")
-      .def("set_reference", [](C& c, ArrayLike H) { return c.set_reference(Matrix(H.obj, 4, 4, "H_v0").map()); },
-           py::arg("H_v0"),
-           "Sets the reference H_v^0 (4x4, base frame). Returns False for a reference whose use would fault "
-           "(not finite, not rigid, farther than 1e6 m); the next step then faults.")
+      .def_static(
+          "check_reference", [](ArrayLike H) { return C::check_reference(Matrix(H.obj, 4, 4, "H_v0").map()); },
+          py::arg("H_v0"), "Fault.none, or why the reference would fault.")
+      .def(
+          "set_reference", [](C& c, ArrayLike H) { return c.set_reference(Matrix(H.obj, 4, 4, "H_v0").map()); },
+          py::arg("H_v0"),
+          "Sets the reference H_v^0 (4x4, base frame). Returns False for a reference whose use would fault "
+          "(not finite, not rigid, farther than 1e6 m); the next step then faults.")
       .def_property_readonly("reference", [](const C& c) { return read_only(c.reference()); })
-      .def("reset", [](C& c, ArrayLike q) { c.reset(Vector(q.obj, c.dof(), "q").map()); }, py::arg("q"),
-           "Starts a run at q: tanks to their initial energy, fault cleared (the rate limit ramps from the last torque).")
+      .def(
+          "reset", [](C& c, ArrayLike q) { c.reset(Vector(q.obj, c.dof(), "q").map()); }, py::arg("q"),
+          "Starts a run at q: tanks to their initial energy, fault cleared (the rate limit ramps from the last "
+          "torque).")
       .def("set_params", &C::set_params, py::arg("params"),
            "Replaces every parameter from the next step on (raises seaic.InvalidParameter and keeps the old ones).")
-      .def("set_params", [](C& c, const Snapshot<seaic::ControllerParams>& s) { c.set_params(s.value); }, py::arg("params"))
+      .def(
+          "set_params", [](C& c, const Snapshot<seaic::ControllerParams>& s) { c.set_params(s.value); },
+          py::arg("params"))
       .def("publish_params", &C::publish_params, py::arg("params"),
            "From another thread: validates and hands over parameters; the next step applies them whole.")
-      .def("publish_reference", [](C& c, ArrayLike H) { c.publish_reference(Matrix(H.obj, 4, 4, "H_v0").map()); },
-           py::arg("H_v0"), "From another thread: validates (raises seaic.InvalidParameter) and hands over a reference.")
-      .def("set_energy_limit", [](C& c, Flag on) { c.set_energy_limit(as_bool(on.obj, "on")); }, py::arg("on"))
-      .def("set_power_limit", [](C& c, Flag on) { c.set_power_limit(as_bool(on.obj, "on")); }, py::arg("on"));
+      .def(
+          "publish_reference", [](C& c, ArrayLike H) { c.publish_reference(Matrix(H.obj, 4, 4, "H_v0").map()); },
+          py::arg("H_v0"), "From another thread: validates (raises seaic.InvalidParameter) and hands over a reference.")
+      .def(
+          "set_energy_limit", [](C& c, Flag on) { c.set_energy_limit(as_bool(on.obj, "on")); }, py::arg("on"))
+      .def(
+          "set_power_limit", [](C& c, Flag on) { c.set_power_limit(as_bool(on.obj, "on")); }, py::arg("on"));
 }
 
 void bind_controller_step(py::class_<seaic::Controller>& cls) {
@@ -181,15 +198,21 @@ void bind_controller_step(py::class_<seaic::Controller>& cls) {
          py::arg("q"), py::arg("qd"),
          "One control step at the measured q (rad), qd (rad/s); returns the torque to send (n,), N m, gravity "
          "compensation included when on. Never raises for NaN/Inf: the fault is in telemetry.status.")
-      .def_property_readonly("telemetry", [](const C& c) { return seaic::Telemetry(c.telemetry()); },
-                             "A snapshot of the last step.")
-      .def("telemetry_dict", [](const C& c) { return telemetry_dict(c.telemetry()); }, "The last step's telemetry as a dict.")
-      .def_property_readonly("params", [](const C& c) { return Snapshot<seaic::ControllerParams>{c.params()}; },
-                             "A read-only snapshot of the parameters in force; params.copy() is editable.")
+      .def_property_readonly(
+          "telemetry", [](const C& c) { return seaic::Telemetry(c.telemetry()); }, "A snapshot of the last step.")
+      .def(
+          "telemetry_dict", [](const C& c) { return telemetry_dict(c.telemetry()); },
+          "The last step's telemetry as a dict.")
+      .def_property_readonly(
+          "params", [](const C& c) { return Snapshot<seaic::ControllerParams>{c.params()}; },
+          "A read-only snapshot of the parameters in force; params.copy() is editable.")
       .def_property_readonly("dof", &C::dof)
-      .def_property_readonly("tank_energy", [](const C& c) { return read_only(c.tanks().energy()); }, "J (n,)")
-      .def_property_readonly("tank_discarded", [](const C& c) { return read_only(c.tanks().discarded()); }, "J (n,)")
-      .def_property_readonly("tank_deficit", [](const C& c) { return read_only(c.tanks().deficit()); }, "J (n,)");
+      .def_property_readonly(
+          "tank_energy", [](const C& c) { return read_only(c.tanks().energy()); }, "J (n,)")
+      .def_property_readonly(
+          "tank_discarded", [](const C& c) { return read_only(c.tanks().discarded()); }, "J (n,)")
+      .def_property_readonly(
+          "tank_deficit", [](const C& c) { return read_only(c.tanks().deficit()); }, "J (n,)");
 }
 
 }  // namespace
@@ -210,26 +233,31 @@ void bind_one_dof(py::module_& m) {
   py::class_<T>(m, "OneDofTelemetry", "What one OneDofController step computed (J, W, N, m).")
 #define SEAIC_FIELD(name) .def_readonly(#name, &T::name)
       SEAIC_FIELD(kinetic_energy) SEAIC_FIELD(initial_potential_energy) SEAIC_FIELD(potential_energy)
-      SEAIC_FIELD(total_energy) SEAIC_FIELD(stiffness) SEAIC_FIELD(energy_scale) SEAIC_FIELD(damping)
-      SEAIC_FIELD(damping_scale) SEAIC_FIELD(controller_power) SEAIC_FIELD(tank_energy) SEAIC_FIELD(tank_deficit)
-      SEAIC_FIELD(delivered_energy) SEAIC_FIELD(force_before_tank) SEAIC_FIELD(force) SEAIC_FIELD(energy_limit_active)
-      SEAIC_FIELD(power_limit_active) SEAIC_FIELD(tank_depleted) SEAIC_FIELD(tank_guard_active)
-      SEAIC_FIELD(damping_capped) SEAIC_FIELD(fault)
+          SEAIC_FIELD(total_energy) SEAIC_FIELD(stiffness) SEAIC_FIELD(energy_scale) SEAIC_FIELD(damping)
+              SEAIC_FIELD(damping_scale) SEAIC_FIELD(controller_power) SEAIC_FIELD(tank_energy)
+                  SEAIC_FIELD(tank_deficit) SEAIC_FIELD(delivered_energy) SEAIC_FIELD(force_before_tank)
+                      SEAIC_FIELD(force) SEAIC_FIELD(energy_limit_active) SEAIC_FIELD(power_limit_active)
+                          SEAIC_FIELD(tank_depleted) SEAIC_FIELD(tank_guard_active) SEAIC_FIELD(damping_capped)
+                              SEAIC_FIELD(fault)
 #undef SEAIC_FIELD
-      ;
+                                  ;
   using C = seaic::OneDofController;
   py::class_<C>(m, "OneDofController", R"doc(
 The 1-DOF safety- and energy-aware impedance controller for a mass on a line (paper eqs. 1-5, 24-26), on the
 arm's safety layer and tank core. set_reference(x_d); reset(x); step(x, xd) -> force (N).)doc")
       .def(py::init<const seaic::OneDofParams&>(), py::arg("params"))
-      .def("set_reference", [](C& c, Real x) { c.set_reference(as_real(x.obj, "x_d")); }, py::arg("x_d"), "m")
+      .def(
+          "set_reference", [](C& c, Real x) { c.set_reference(as_real(x.obj, "x_d")); }, py::arg("x_d"), "m")
       .def_property_readonly("reference", &C::reference)
-      .def("reset", [](C& c, Real x) { c.reset(as_real(x.obj, "x")); }, py::arg("x"), "m")
-      .def("step", [](C& c, Real x, Real xd) { return c.step(as_real(x.obj, "x"), as_real(xd.obj, "xd")); },
-           py::arg("x"), py::arg("xd"), "One step at x (m), xd (m/s); returns the force, N.")
+      .def(
+          "reset", [](C& c, Real x) { c.reset(as_real(x.obj, "x")); }, py::arg("x"), "m")
+      .def(
+          "step", [](C& c, Real x, Real xd) { return c.step(as_real(x.obj, "x"), as_real(xd.obj, "xd")); },
+          py::arg("x"), py::arg("xd"), "One step at x (m), xd (m/s); returns the force, N.")
       .def_property_readonly("telemetry", [](const C& c) { return c.telemetry(); })
-      .def_property_readonly("params", [](const C& c) { return Snapshot<seaic::OneDofParams>{c.params()}; },
-                             "A read-only snapshot; params.copy() is editable.")
+      .def_property_readonly(
+          "params", [](const C& c) { return Snapshot<seaic::OneDofParams>{c.params()}; },
+          "A read-only snapshot; params.copy() is editable.")
       .def("set_params", &C::set_params, py::arg("params"));
 }
 

@@ -14,7 +14,9 @@ std::string shape_of(const py::array& a) {
 }
 
 namespace {
-std::string type_name(py::handle obj) { return py::str(py::type::handle_of(obj).attr("__name__")); }
+std::string type_name(py::handle obj) {
+  return py::str(py::type::handle_of(obj).attr("__name__"));
+}
 }  // namespace
 
 FloatArray as_float_array(py::handle obj, const char* name) {
@@ -45,7 +47,8 @@ double as_real(py::handle obj, const char* name) {
 
 bool as_bool(py::handle obj, const char* name) {
   if (PyBool_Check(obj.ptr())) return obj.ptr() == Py_True;
-  if (py::isinstance(obj, py::module_::import("numpy").attr("bool_"))) return py::cast<bool>(py::bool_(py::reinterpret_borrow<py::object>(obj)));
+  if (py::isinstance(obj, py::module_::import("numpy").attr("bool_")))
+    return py::cast<bool>(py::bool_(py::reinterpret_borrow<py::object>(obj)));
   throw py::type_error(std::string(name) + ": expected True or False, got " + type_name(obj));
 }
 
@@ -58,7 +61,8 @@ Vector::Vector(py::handle obj, Eigen::Index n, const char* name) : arr(as_float_
   }
 }
 
-Matrix::Matrix(py::handle obj, Eigen::Index rows, Eigen::Index cols, const char* name) : arr(as_float_array(obj, name)) {
+Matrix::Matrix(py::handle obj, Eigen::Index rows, Eigen::Index cols, const char* name)
+    : arr(as_float_array(obj, name)) {
   if (arr.ndim() != 2 || arr.shape(0) != rows || arr.shape(1) != cols) {
     std::ostringstream os;
     os << "expected shape (" << rows << ", " << cols << "), got shape " << shape_of(arr);
@@ -96,11 +100,12 @@ void bind_errors(py::module_& m) {
   // Held for the life of the process (never destroyed after the interpreter).
   static py::object& error = *new py::object(
       make("Error", py::make_tuple(py::handle(PyExc_RuntimeError)), "Base of every error seaic raises."));
-  static py::object& model_error = *new py::object(make("ModelError", py::make_tuple(error, py::handle(PyExc_ValueError)),
-                                                        "A robot description is malformed or cannot be modelled."));
-  static py::object& invalid = *new py::object(
-      make("InvalidParameter", py::make_tuple(error, py::handle(PyExc_ValueError)),
-           "A parameter or argument is out of range or has the wrong size; .parameter names it."));
+  static py::object& model_error =
+      *new py::object(make("ModelError", py::make_tuple(error, py::handle(PyExc_ValueError)),
+                           "A robot description is malformed or cannot be modelled."));
+  static py::object& invalid =
+      *new py::object(make("InvalidParameter", py::make_tuple(error, py::handle(PyExc_ValueError)),
+                           "A parameter or argument is out of range or has the wrong size; .parameter names it."));
   static py::object& not_found =
       *new py::object(make("FileNotFoundError", py::make_tuple(error, py::handle(PyExc_FileNotFoundError)),
                            "A file does not exist, cannot be read, or is not a regular file."));

@@ -50,7 +50,11 @@ py::dict state_of(const std::vector<Field<P>>& fields, const P& p) {
 template <typename P>
 const char* init_doc(const std::vector<Field<P>>& fields, const std::string& doc) {
   std::string s = "__init__(self, *";
-  for (const Field<P>& f : fields) s += std::string(", ") + f.name + ": " + f.type + " | None = None";
+  for (const Field<P>& f : fields) {
+    const std::string type = f.type;
+    s += std::string(", ") + f.name + ": " + type + (type.find("None") == std::string::npos ? " | None" : "") +
+         " = None";
+  }
   s += ") -> None\n\n" + doc;
   return (new std::string(s))->c_str();
 }
@@ -70,29 +74,43 @@ py::class_<P> bind_fields(py::module_& m, const char* name, const std::vector<Fi
             }),
             init_doc(fields, "Defaults, then each given field (None keeps the default)."));
   }
+  // The fields' Python types, for the stubs (scripts/stubs.py writes them into the properties' signatures).
+  py::dict types;
   for (const Field<P>& f : fields) {
     auto get = f.get;
     auto set = f.set;
-    cls.def_property(f.name, [get](const P& p) { return get(p); }, [set](P& p, py::handle v) { set(p, v); }, f.doc);
+    cls.def_property(
+        f.name, [get](const P& p) { return get(p); }, [set](P& p, py::handle v) { set(p, v); }, f.doc);
+    types[f.name] = f.type;
   }
-  cls.def("copy", [](const P& p) { return P(p); }, "An independent copy.")
+  cls.attr("_field_types") = types;
+  cls.def(
+         "copy", [](const P& p) { return P(p); }, "An independent copy.")
       .def("__copy__", [](const P& p) { return P(p); })
-      .def("__deepcopy__", [](const P& p, py::dict) { return P(p); }, py::arg("memo"))
-      .def(py::pickle([](const P& p) { return state_of(fields, p); },
-                      [defaults, name](const py::dict& d) { return from_kwargs(fields, defaults(), py::kwargs(d), name); }))
-      .def("as_dict", [](const P& p) { return state_of(fields, p); }, "Every field in a dict.");
+      .def(
+          "__deepcopy__", [](const P& p, py::dict) { return P(p); }, py::arg("memo"))
+      .def(py::pickle(
+          [](const P& p) { return state_of(fields, p); },
+          [defaults, name](const py::dict& d) { return from_kwargs(fields, defaults(), py::kwargs(d), name); }))
+      .def(
+          "as_dict", [](const P& p) { return state_of(fields, p); }, "Every field in a dict.");
 
   const std::string snap_name = std::string(name) + "Snapshot";
-  py::class_<Snapshot<P>> snap(m, (new std::string(snap_name))->c_str(),
-                               (new std::string("A read-only snapshot of " + std::string(name) +
-                                                " (Controller.params): copy() gives an editable " + name +
-                                                " to pass to set_params()."))->c_str());
+  py::class_<Snapshot<P>> snap(
+      m, (new std::string(snap_name))->c_str(),
+      (new std::string("A read-only snapshot of " + std::string(name) +
+                       " (Controller.params): copy() gives an editable " + name + " to pass to set_params()."))
+          ->c_str());
   for (const Field<P>& f : fields) {
     auto get = f.get;
-    snap.def_property_readonly(f.name, [get](const Snapshot<P>& s) { return get(s.value); }, f.doc);
+    snap.def_property_readonly(
+        f.name, [get](const Snapshot<P>& s) { return get(s.value); }, f.doc);
   }
-  snap.def("copy", [](const Snapshot<P>& s) { return P(s.value); }, (std::string("An editable ") + name + ".").c_str())
-      .def("as_dict", [](const Snapshot<P>& s) { return state_of(fields, s.value); }, "Every field in a dict.");
+  snap.attr("_field_types") = types;
+  snap.def(
+          "copy", [](const Snapshot<P>& s) { return P(s.value); }, (std::string("An editable ") + name + ".").c_str())
+      .def(
+          "as_dict", [](const Snapshot<P>& s) { return state_of(fields, s.value); }, "Every field in a dict.");
   return cls;
 }
 

@@ -4,16 +4,24 @@
 
 namespace seaic_py {
 
-std::shared_ptr<const seaic::RobotModel> model_of(const py::handle& obj);
-
 namespace {
 
 using MC = seaic::MonitorConfig;
 
-#define SEAIC_REAL(field, doc) \
-  Field<MC>{#field, "float", [](const MC& c) -> py::object { return py::float_(c.field); }, [](MC& c, py::handle v) { c.field = as_real(v, #field); }, doc}
-#define SEAIC_FLAG(field, doc) \
-  Field<MC>{#field, "bool", [](const MC& c) -> py::object { return py::bool_(c.field); }, [](MC& c, py::handle v) { c.field = as_bool(v, #field); }, doc}
+#define SEAIC_REAL(field, doc)                                                                                      \
+  Field<MC> {                                                                                                       \
+#field, "float",                                                                                                \
+        [](const MC& c)                                                                                             \
+             -> py::object { return py::float_(c.field); }, [](MC & c,                                              \
+                                                               py::handle v) { c.field = as_real(v, #field); }, doc \
+  }
+#define SEAIC_FLAG(field, doc)                                                                                     \
+  Field<MC> {                                                                                                      \
+#field, "bool",                                                                                                \
+        [](const MC& c)                                                                                            \
+             -> py::object { return py::bool_(c.field); }, [](MC & c,                                              \
+                                                              py::handle v) { c.field = as_bool(v, #field); }, doc \
+  }
 
 std::vector<Field<MC>> monitor_fields() {
   return {
@@ -31,12 +39,15 @@ std::vector<Field<MC>> monitor_fields() {
                 },
                 [](MC& c, py::handle v) {
                   FloatArray a = as_float_array(v, "tank_initial_energy");
-                  if (a.ndim() > 1) throw seaic::InvalidParameter("tank_initial_energy", "expected a number or a 1-D array");
+                  if (a.ndim() > 1)
+                    throw seaic::InvalidParameter("tank_initial_energy", "expected a number or a 1-D array");
                   c.tank_initial_energy = Eigen::Map<const Eigen::VectorXd>(a.data(), a.size());
                 },
                 "J: one value for every joint, or one per joint."},
       Field<MC>{"tank_max_energy", "float | None",
-                [](const MC& c) -> py::object { return c.tank_max_energy ? py::object(py::float_(*c.tank_max_energy)) : py::none(); },
+                [](const MC& c) -> py::object {
+                  return c.tank_max_energy ? py::object(py::float_(*c.tank_max_energy)) : py::none();
+                },
                 [](MC& c, py::handle v) {
                   if (v.is_none())
                     c.tank_max_energy.reset();
@@ -47,12 +58,20 @@ std::vector<Field<MC>> monitor_fields() {
       SEAIC_REAL(energy_tolerance, "Relative tolerance on E_max."),
       SEAIC_REAL(power_tolerance, "Relative tolerance on P_max."),
       SEAIC_REAL(tank_tolerance, "J: a ledger below minus this is a violation."),
+      Field<MC>{"payload", "Payload", [](const MC& c) -> py::object { return py::cast(c.payload); },
+                [](MC& c, py::handle v) {
+                  if (!py::isinstance<seaic::Payload>(v)) throw py::type_error("payload: expected a seaic.Payload");
+                  c.payload = v.cast<seaic::Payload>();
+                },
+                "A payload at the tip beyond the model's."},
   };
 }
 #undef SEAIC_REAL
 #undef SEAIC_FLAG
 
-MC default_config() { return MC{}; }
+MC default_config() {
+  return MC{};
+}
 
 py::dict record_dict(const seaic::ViolationRecord& r) {
   py::dict d;
@@ -85,8 +104,9 @@ void bind_monitor(py::module_& m) {
   bind_fields<MC>(m, "MonitorConfig", monitor_fields(), "What the EnergyMonitor is told (keyword arguments only).",
                   &default_config)
       .def_static("from_params", &MC::from, py::arg("params"), "The configuration matching a controller's parameters.")
-      .def_static("from_params", [](const Snapshot<seaic::ControllerParams>& s) { return MC::from(s.value); },
-                  py::arg("params"))
+      .def_static(
+          "from_params", [](const Snapshot<seaic::ControllerParams>& s) { return MC::from(s.value); },
+          py::arg("params"))
       .def("validate", &MC::validate, py::arg("dof"));
 
   using VR = seaic::ViolationRecord;
@@ -116,23 +136,30 @@ An independent energy monitor: from the measured q, qd, the torque actually sent
 (and the spring energy the controller reports), with its own code path (KDL's solvers), it counts each
 violation with its time: energy above E_max, delivered power above P_max, energy delivered beyond the tanks'
 initial energy plus what was returned to them. See docs/safety.md.)doc")
-      .def(py::init([](py::handle model, const MC& c) { return std::make_unique<E>(model_of(model), c); }),
+      .def(py::init([](const PyRobotModel& model, const MC& c) { return std::make_unique<E>(model.model, c); }),
            py::arg("model"), py::arg("config"))
-      .def("reset", [](E& e, ArrayLike q) { e.reset(Vector(q.obj, e.tank_ledger().size(), "q").map()); }, py::arg("q"))
-      .def("arm", [](E& e, Flag energy, Flag power) { e.arm(as_bool(energy.obj, "energy_limit"), as_bool(power.obj, "power_limit")); },
-           py::arg("energy_limit"), py::arg("power_limit"))
+      .def(
+          "reset", [](E& e, ArrayLike q) { e.reset(Vector(q.obj, e.tank_ledger().size(), "q").map()); }, py::arg("q"))
+      .def(
+          "arm",
+          [](E& e, Flag energy, Flag power) {
+            e.arm(as_bool(energy.obj, "energy_limit"), as_bool(power.obj, "power_limit"));
+          },
+          py::arg("energy_limit"), py::arg("power_limit"))
       .def(
           "update",
           [](E& e, Real t, ArrayLike q, ArrayLike qd, ArrayLike torque, Real spring_energy) {
             const FloatArray qa = as_float_array(q.obj, "q"), qda = as_float_array(qd.obj, "qd"),
                              ta = as_float_array(torque.obj, "torque");
             auto view = [](const FloatArray& a) { return Eigen::Map<const Eigen::VectorXd>(a.data(), a.size()); };
-            return e.update(as_real(t.obj, "t"), view(qa), view(qda), view(ta), as_real(spring_energy.obj, "spring_energy"));
+            return e.update(as_real(t.obj, "t"), view(qa), view(qda), view(ta),
+                            as_real(spring_energy.obj, "spring_energy"));
           },
           py::arg("t"), py::arg("q"), py::arg("qd"), py::arg("torque"), py::arg("spring_energy"),
           "One sample; returns True if it violates nothing (a wrong size counts as a violation).")
       .def_property_readonly("report", [](const E& e) { return e.report(); })
       .def("report_dict", [](const E& e) { return report_dict(e.report()); })
+      .def("set_payload", &E::set_payload, py::arg("payload"), "A payload at the tip beyond the model's, from now on.")
       .def_property_readonly("tank_ledger", [](const E& e) { return read_only(e.tank_ledger()); })
       .def_property_readonly("kinetic_energy", &E::kinetic_energy)
       .def_property_readonly("total_energy", &E::total_energy)

@@ -9,22 +9,46 @@ namespace {
 using CP = seaic::ControllerParams;
 using OP = seaic::OneDofParams;
 
-py::object optional_real(const std::optional<double>& v) { return v ? py::object(py::float_(*v)) : py::none(); }
+py::object optional_real(const std::optional<double>& v) {
+  return v ? py::object(py::float_(*v)) : py::none();
+}
 std::optional<double> to_optional_real(py::handle v, const char* name) {
   if (v.is_none()) return std::nullopt;
   return as_real(v, name);
 }
 
-#define SEAIC_REAL(S, field, doc) \
-  Field<S>{#field, "float", [](const S& p) -> py::object { return py::float_(p.field); }, [](S& p, py::handle v) { p.field = as_real(v, #field); }, doc}
-#define SEAIC_FLAG(S, field, doc) \
-  Field<S>{#field, "bool", [](const S& p) -> py::object { return py::bool_(p.field); }, [](S& p, py::handle v) { p.field = as_bool(v, #field); }, doc}
-#define SEAIC_OPTIONAL_REAL(S, field, doc)                                                           \
-  Field<S>{#field, "float | None", [](const S& p) -> py::object { return optional_real(p.field); }, \
-           [](S& p, py::handle v) { p.field = to_optional_real(v, #field); }, doc}
-#define SEAIC_MATRIX3(field, doc)                                                                    \
-  Field<CP>{#field, "numpy.typing.ArrayLike", [](const CP& p) -> py::object { return read_only(p.field); }, \
-            [](CP& p, py::handle v) { p.field = Matrix(v, 3, 3, #field).map(); }, doc}
+#define SEAIC_REAL(S, field, doc)                                                                                   \
+  Field<S> {                                                                                                        \
+#field, "float",                                                                                                \
+        [](const S& p)                                                                                              \
+             -> py::object { return py::float_(p.field); }, [](S & p,                                               \
+                                                               py::handle v) { p.field = as_real(v, #field); }, doc \
+  }
+#define SEAIC_FLAG(S, field, doc)                                                                                      \
+  Field<S> {                                                                                                           \
+#field, "bool",                                                                                                    \
+        [](const S& p) -> py::object { return py::bool_(p.field); },                                                   \
+                                                                  [](S & p,                                            \
+                                                                     py::handle v) { p.field = as_bool(v, #field); },  \
+                                                                                                                   doc \
+  }
+#define SEAIC_OPTIONAL_REAL(S, field, doc)                                                                            \
+  Field<S> {                                                                                                          \
+#field, "float | None",                                                                                           \
+        [](const S& p)                                                                                                \
+             -> py::object { return optional_real(p.field); }, [](S & p,                                              \
+                                                                  py::handle                                          \
+                                                                      v) { p.field = to_optional_real(v, #field); },  \
+                                                                                                                  doc \
+  }
+#define SEAIC_MATRIX3(field, doc)                                                                                      \
+  Field<CP> {                                                                                                          \
+#field, "numpy.typing.ArrayLike",                                                                                  \
+        [](const CP& p)                                                                                                \
+             -> py::object { return read_only(p.field); }, [](CP & p,                                                  \
+                                                              py::handle                                               \
+                                                                  v) { p.field = Matrix(v, 3, 3, #field).map(); }, doc \
+  }
 
 py::object tank_energy_get(const CP& p) {
   if (p.tank_initial_energy.size() == 1) return py::float_(p.tank_initial_energy(0));
@@ -45,11 +69,19 @@ void torque_limit_set(CP& p, py::handle v) {
     p.torque_limit = any_vector(v, "torque_limit");
 }
 
+py::object optional_matrix_get(const Eigen::MatrixXd& m) {
+  return m.size() == 0 ? py::none() : py::object(read_only(m));
+}
+py::object optional_vector_get(const Eigen::VectorXd& v) {
+  return v.size() == 0 ? py::none() : py::object(read_only(v));
+}
+
 std::vector<Field<CP>> controller_fields() {
   return {
       SEAIC_MATRIX3(K_t, "Translational stiffness K_t at the set point, N/m (3x3, symmetric positive definite)."),
       SEAIC_MATRIX3(K_o, "Rotational stiffness K_o, N m/rad (3x3, SPD; its eigenvalues obey the triangle inequality)."),
-      SEAIC_MATRIX3(K_c, "Coupling stiffness K_c, N/rad (3x3, symmetric; [[K_o, K_c], [K_c^T, K_t]] positive definite)."),
+      SEAIC_MATRIX3(K_c,
+                    "Coupling stiffness K_c, N/rad (3x3, symmetric; [[K_o, K_c], [K_c^T, K_t]] positive definite)."),
       Field<CP>{"B", "numpy.typing.ArrayLike", [](const CP& p) -> py::object { return read_only(p.B); },
                 [](CP& p, py::handle v) { p.B = any_matrix(v, "B"); },
                 "Initial joint damping B, N m s/rad (n x n, SPD); beta scales it up (eq. 23)."},
@@ -66,10 +98,25 @@ std::vector<Field<CP>> controller_fields() {
       SEAIC_REAL(CP, period, "Nominal control period, s (> 0): tank guard, rate limit, sampled-data damping bound."),
       Field<CP>{"torque_limit", "numpy.typing.ArrayLike | None", &torque_limit_get, &torque_limit_set,
                 "Per-joint limit on the torque sent, N m (n values, > 0), or None."},
-      SEAIC_OPTIONAL_REAL(CP, torque_rate_limit, "Limit on the rate of change of tau_o (gravity excluded), N m/s, or None."),
+      SEAIC_OPTIONAL_REAL(CP, torque_rate_limit,
+                          "Limit on the rate of change of tau_o (gravity excluded), N m/s, or None."),
       SEAIC_REAL(CP, damping_bound, "Sampled-data damping bound, (0, 2]: no damping mode beyond bound/period on M(q)."),
       SEAIC_REAL(CP, overdraft_tolerance, "Largest total tank deficit tolerated before the energy_overdraft fault, J."),
-      SEAIC_FLAG(CP, kinetic_energy_includes_armature, "T_k with the model's armature (True) or the links only (False)."),
+      SEAIC_FLAG(CP, kinetic_energy_includes_armature,
+                 "T_k with the model's armature (True) or the links only (False)."),
+      Field<CP>{"K_q", "numpy.typing.ArrayLike | None", [](const CP& p) { return optional_matrix_get(p.K_q); },
+                [](CP& p, py::handle v) { p.K_q = v.is_none() ? Eigen::MatrixXd() : any_matrix(v, "K_q"); },
+                "Posture stiffness K_q, N m/rad (n x n, symmetric PSD), or None: part of the spring energy, scaled by "
+                "lambda, paid from the tanks; holds a redundant arm's null space."},
+      Field<CP>{"q_rest", "numpy.typing.ArrayLike | None", [](const CP& p) { return optional_vector_get(p.q_rest); },
+                [](CP& p, py::handle v) { p.q_rest = v.is_none() ? Eigen::VectorXd() : any_vector(v, "q_rest"); },
+                "The posture's rest configuration, rad (n,), or None: the q given to reset()."},
+      Field<CP>{"payload", "Payload", [](const CP& p) -> py::object { return py::cast(p.payload); },
+                [](CP& p, py::handle v) {
+                  if (!py::isinstance<seaic::Payload>(v)) throw py::type_error("payload: expected a seaic.Payload");
+                  p.payload = v.cast<seaic::Payload>();
+                },
+                "A payload at the tip beyond the model's (seaic.Payload), applied through the same lock-free path."},
   };
 }
 
@@ -92,12 +139,49 @@ std::vector<Field<OP>> one_dof_fields() {
   };
 }
 
-CP default_controller_params() { return CP{}; }
-OP default_one_dof_params() { return OP{}; }
+CP default_controller_params() {
+  return CP{};
+}
+OP default_one_dof_params() {
+  return OP{};
+}
 
 }  // namespace
 
+void bind_payload(py::module_& m) {
+  using PL = seaic::Payload;
+  py::class_<PL>(m, "Payload",
+                 "A rigid payload at the tip: mass (kg), centre of mass in the tip frame (m), inertia about "
+                 "it in the tip frame's axes (kg m^2).")
+      .def(py::init([](Real mass, std::optional<ArrayLike> com, std::optional<ArrayLike> inertia) {
+             PL p;
+             p.mass = as_real(mass.obj, "mass");
+             if (com) p.com = Vector(com->obj, 3, "com").map();
+             if (inertia) p.inertia = Matrix(inertia->obj, 3, 3, "inertia").map();
+             p.validate();
+             return p;
+           }),
+           py::kw_only(), py::arg("mass") = py::float_(0.0), py::arg("com") = py::none(),
+           py::arg("inertia") = py::none())
+      .def_readonly("mass", &PL::mass, "kg")
+      .def_property_readonly(
+          "com", [](const PL& p) { return read_only(p.com); }, "m, tip frame (3,)")
+      .def_property_readonly(
+          "inertia", [](const PL& p) { return read_only(p.inertia); }, "kg m^2 about the CoM (3x3)")
+      .def(py::pickle(
+          [](const PL& p) { return py::make_tuple(p.mass, Eigen::Vector3d(p.com), Eigen::Matrix3d(p.inertia)); },
+          [](const py::tuple& t) {
+            PL p;
+            p.mass = t[0].cast<double>();
+            p.com = t[1].cast<Eigen::Vector3d>();
+            p.inertia = t[2].cast<Eigen::Matrix3d>();
+            return p;
+          }))
+      .def("__repr__", [](const PL& p) { return "<seaic.Payload " + std::to_string(p.mass) + " kg>"; });
+}
+
 void bind_params(py::module_& m) {
+  bind_payload(m);
   bind_fields<CP>(m, "ControllerParams", controller_fields(), R"doc(
 Gains, limits and tank settings of seaic.Controller (keyword arguments only). Defaults: the paper's Section V
 values (K_t = 1000 I N/m, K_o = 100 I N m/rad, K_c = 0, E_max = 1 J, P_max = 2 W, tanks at 12 J), except B,

@@ -8,26 +8,19 @@
 
 namespace seaic_py {
 
-/// The Python RobotModel: the immutable C++ model (shared with controllers and monitors) plus one workspace
-/// for the convenience calls. Not thread-safe (the GIL is held throughout).
-struct PyRobotModel {
-  explicit PyRobotModel(seaic::RobotModel m)
-      : model(std::make_shared<const seaic::RobotModel>(std::move(m))), data(std::make_unique<seaic::RobotData>(*model)) {}
-  std::shared_ptr<const seaic::RobotModel> model;
-  std::unique_ptr<seaic::RobotData> data;
-};
-
-std::shared_ptr<const seaic::RobotModel> model_of(const py::handle& obj) {
-  if (!py::isinstance<PyRobotModel>(obj))
-    throw py::type_error("model: expected a seaic.RobotModel, got " +
-                         std::string(py::str(py::type::handle_of(obj).attr("__name__"))));
-  return obj.cast<PyRobotModel&>().model;
-}
+PyRobotModel::PyRobotModel(seaic::RobotModel m)
+    : model(std::make_shared<const seaic::RobotModel>(std::move(m))),
+      data(std::make_shared<seaic::RobotData>(*model)) {}
 
 namespace {
 
 std::string as_path(py::handle path) {
-  py::object p = py::module_::import("os").attr("fspath")(path);  // str, pathlib.Path, any os.PathLike
+  py::object p;
+  try {
+    p = py::module_::import("os").attr("fspath")(path);  // str, pathlib.Path, any os.PathLike
+  } catch (py::error_already_set&) {
+    throw py::type_error("path: expected a str or os.PathLike of str");
+  }
   if (!py::isinstance<py::str>(p)) throw py::type_error("path: expected a str or os.PathLike of str");
   return p.cast<std::string>();
 }
@@ -46,7 +39,8 @@ seaic::LoadOptions options_of(py::handle gravity, py::handle locked_joints, py::
   seaic::LoadOptions o;
   o.gravity = Vector(gravity, 3, "gravity").map();
   if (!locked_joints.is_none()) {
-    if (!py::isinstance<py::dict>(locked_joints)) throw py::type_error("locked_joints: expected a dict {joint name: position}");
+    if (!py::isinstance<py::dict>(locked_joints))
+      throw py::type_error("locked_joints: expected a dict {joint name: position}");
     for (auto item : py::reinterpret_borrow<py::dict>(locked_joints))
       o.locked_joints[py::cast<std::string>(item.first)] = as_real(item.second, "locked_joints");
   }
@@ -82,16 +76,28 @@ std::shared_ptr<PyRobotModel> loaded(seaic::RobotModel m) {
   return std::make_shared<PyRobotModel>(std::move(m));
 }
 
-std::shared_ptr<PyRobotModel> load_file(py::handle path, const std::string& base, const std::string& tip, py::handle g,
-                                        py::handle locked, py::handle repair, py::handle tool, py::handle armature) {
-  const std::string p = as_path(path);
-  return loaded(seaic::RobotModel::from_urdf_file(p, base, tip, options_of(g, locked, repair, tool, armature)));
+py::handle or_none(const std::optional<ArrayLike>& a) {
+  return a ? a->obj : py::none();
+}
+py::handle or_none(const std::optional<JointPositions>& a) {
+  return a ? a->obj : py::none();
+}
+
+std::shared_ptr<PyRobotModel> load_file(const PathLike& path, const std::string& base, const std::string& tip,
+                                        const ArrayLike& g, const std::optional<JointPositions>& locked,
+                                        const Flag& repair, const std::optional<ArrayLike>& tool,
+                                        const std::optional<ArrayLike>& armature) {
+  const std::string p = as_path(path.obj);
+  return loaded(seaic::RobotModel::from_urdf_file(
+      p, base, tip, options_of(g.obj, or_none(locked), repair.obj, or_none(tool), or_none(armature))));
 }
 
 std::shared_ptr<PyRobotModel> load_string(const std::string& xml, const std::string& base, const std::string& tip,
-                                          py::handle g, py::handle locked, py::handle repair, py::handle tool,
-                                          py::handle armature) {
-  return loaded(seaic::RobotModel::from_urdf_string(xml, base, tip, options_of(g, locked, repair, tool, armature)));
+                                          const ArrayLike& g, const std::optional<JointPositions>& locked,
+                                          const Flag& repair, const std::optional<ArrayLike>& tool,
+                                          const std::optional<ArrayLike>& armature) {
+  return loaded(seaic::RobotModel::from_urdf_string(
+      xml, base, tip, options_of(g.obj, or_none(locked), repair.obj, or_none(tool), or_none(armature))));
 }
 
 py::tuple state_of(const PyRobotModel& s) {
@@ -108,7 +114,7 @@ std::shared_ptr<PyRobotModel> from_state(const py::tuple& t) {
 }
 
 void bind_loading(py::class_<PyRobotModel, std::shared_ptr<PyRobotModel>>& cls) {
-  const auto g0 = Eigen::Vector3d(0, 0, -9.81);
+  const py::tuple g0 = py::make_tuple(0.0, 0.0, -9.81);
   const char* options_doc =
       "\n\ngravity: m/s^2 in the base frame. locked_joints: {name: position} for movable joints below the tip "
       "(others are locked at 0 clamped into their limits); the tree below the tip is lumped into the tip body "
@@ -117,57 +123,79 @@ void bind_loading(py::class_<PyRobotModel, std::shared_ptr<PyRobotModel>>& cls) 
       "armature: the drives' reflected rotor inertia per joint, kg m^2.";
   cls.def_static("from_urdf_file", &load_file, py::arg("path"), py::arg("base_link"), py::arg("tip_link"),
                  py::arg("gravity") = g0, py::kw_only(), py::arg("locked_joints") = py::none(),
-                 py::arg("repair_inertia") = false, py::arg("tool") = py::none(), py::arg("armature") = py::none(),
+                 py::arg("repair_inertia") = py::bool_(false), py::arg("tool") = py::none(),
+                 py::arg("armature") = py::none(),
                  (std::string("Load the chain base_link -> tip_link from a URDF file (str or os.PathLike).\n\n"
                               "Raises seaic.FileNotFoundError (missing, unreadable or a directory), seaic.ModelError "
                               "listing every problem (element, attribute, text), seaic.InvalidParameter for a path "
-                              "with a NUL character or a bad option.") + options_doc).c_str())
+                              "with a NUL character or a bad option.") +
+                  options_doc)
+                     .c_str())
       .def_static("from_urdf_string", &load_string, py::arg("xml"), py::arg("base_link"), py::arg("tip_link"),
                   py::arg("gravity") = g0, py::kw_only(), py::arg("locked_joints") = py::none(),
-                  py::arg("repair_inertia") = false, py::arg("tool") = py::none(), py::arg("armature") = py::none(),
+                  py::arg("repair_inertia") = py::bool_(false), py::arg("tool") = py::none(),
+                  py::arg("armature") = py::none(),
                   (std::string("Load the chain base_link -> tip_link from a URDF document in a string. Raises "
-                               "seaic.ModelError, seaic.InvalidParameter.") + options_doc).c_str())
+                               "seaic.ModelError, seaic.InvalidParameter.") +
+                   options_doc)
+                      .c_str())
       .def(
           "with_tool",
-          [](const PyRobotModel& s, py::handle T) { return std::make_shared<PyRobotModel>(s.model->with_tool(isometry_of(T, "tool"))); },
+          [](const PyRobotModel& s, const ArrayLike& T) {
+            return std::make_shared<PyRobotModel>(s.model->with_tool(isometry_of(T.obj, "tool")));
+          },
           py::arg("tool"), "A copy whose tool centre point is at `tool` (4x4) from the tip link.")
       .def(
           "with_armature",
-          [](const PyRobotModel& s, py::handle a) {
-            return std::make_shared<PyRobotModel>(s.model->with_armature(any_vector(a, "armature")));
+          [](const PyRobotModel& s, const ArrayLike& a) {
+            return std::make_shared<PyRobotModel>(s.model->with_armature(any_vector(a.obj, "armature")));
           },
           py::arg("armature"),
           "A copy whose joints carry the drives' reflected rotor inertia (n values, kg m^2, >= 0): M(q) gains "
           "diag(armature).")
       .def(py::pickle([](const PyRobotModel& s) { return state_of(s); }, &from_state))
       .def("__copy__", [](const std::shared_ptr<PyRobotModel>& s) { return std::make_shared<PyRobotModel>(*s->model); })
-      .def("__deepcopy__", [](const std::shared_ptr<PyRobotModel>& s, py::dict) {
-        return std::make_shared<PyRobotModel>(*s->model);  // immutable: a copy shares the description
-      }, py::arg("memo"));
+      .def(
+          "__deepcopy__",
+          [](const std::shared_ptr<PyRobotModel>& s, py::dict) {
+            return std::make_shared<PyRobotModel>(*s->model);  // immutable: a copy shares the description
+          },
+          py::arg("memo"));
 }
 
 void bind_properties(py::class_<PyRobotModel, std::shared_ptr<PyRobotModel>>& cls) {
   using P = const PyRobotModel&;
-  cls.def_property_readonly("dof", [](P s) { return s.model->dof(); }, "Number of movable joints n.")
-      .def_property_readonly("joint_names", [](P s) { return s.model->joint_names(); }, "Movable joints, base to tip.")
-      .def_property_readonly("lower_limits", [](P s) { return read_only(s.model->lower_limits()); }, "rad or m (n,)")
-      .def_property_readonly("upper_limits", [](P s) { return read_only(s.model->upper_limits()); }, "rad or m (n,)")
-      .def_property_readonly("velocity_limits", [](P s) { return read_only(s.model->velocity_limits()); },
-                             "rad/s or m/s (n,), 0 where the URDF gives none")
-      .def_property_readonly("effort_limits", [](P s) { return read_only(s.model->effort_limits()); },
-                             "N m or N (n,), 0 where the URDF gives none")
-      .def_property_readonly("armature", [](P s) { return read_only(s.model->armature()); },
-                             "reflected rotor inertia per joint, kg m^2 (n,)")
+  cls.def_property_readonly(
+         "dof", [](P s) { return s.model->dof(); }, "Number of movable joints n.")
+      .def_property_readonly(
+          "joint_names", [](P s) { return s.model->joint_names(); }, "Movable joints, base to tip.")
+      .def_property_readonly(
+          "lower_limits", [](P s) { return read_only(s.model->lower_limits()); }, "rad or m (n,)")
+      .def_property_readonly(
+          "upper_limits", [](P s) { return read_only(s.model->upper_limits()); }, "rad or m (n,)")
+      .def_property_readonly(
+          "velocity_limits", [](P s) { return read_only(s.model->velocity_limits()); },
+          "rad/s or m/s (n,), 0 where the URDF gives none")
+      .def_property_readonly(
+          "effort_limits", [](P s) { return read_only(s.model->effort_limits()); },
+          "N m or N (n,), 0 where the URDF gives none")
+      .def_property_readonly(
+          "armature", [](P s) { return read_only(s.model->armature()); },
+          "reflected rotor inertia per joint, kg m^2 (n,)")
       .def_property_readonly("base_link", [](P s) { return s.model->base_link(); })
       .def_property_readonly("tip_link", [](P s) { return s.model->tip_link(); })
-      .def_property_readonly("gravity", [](P s) { return read_only(s.model->gravity()); }, "m/s^2, base frame (3,)")
-      .def_property_readonly("tool", [](P s) { return read_only(s.model->tool().matrix()); },
-                             "the tool centre point from the tip link (4x4)")
-      .def_property_readonly("lumped_links", [](P s) { return s.model->lumped_links(); },
-                             "links below the tip lumped into the tip body")
-      .def_property_readonly("locked_joints", [](P s) { return s.model->locked_joints(); },
-                             "movable joints below the tip, locked: (name, position) pairs")
-      .def_property_readonly("repairs", [](P s) { return s.model->repairs(); }, "what repair_inertia changed")
+      .def_property_readonly(
+          "gravity", [](P s) { return read_only(s.model->gravity()); }, "m/s^2, base frame (3,)")
+      .def_property_readonly(
+          "tool", [](P s) { return read_only(s.model->tool().matrix()); },
+          "the tool centre point from the tip link (4x4)")
+      .def_property_readonly(
+          "lumped_links", [](P s) { return s.model->lumped_links(); }, "links below the tip lumped into the tip body")
+      .def_property_readonly(
+          "locked_joints", [](P s) { return s.model->locked_joints(); },
+          "movable joints below the tip, locked: (name, position) pairs")
+      .def_property_readonly(
+          "repairs", [](P s) { return s.model->repairs(); }, "what repair_inertia changed")
       .def("__repr__", [](P s) {
         return "<seaic.RobotModel " + s.model->base_link() + " -> " + s.model->tip_link() +
                ", dof=" + std::to_string(s.model->dof()) + ">";
@@ -178,33 +206,36 @@ void bind_computations(py::class_<PyRobotModel, std::shared_ptr<PyRobotModel>>& 
   using S = PyRobotModel&;
   cls.def(
          "forward_kinematics",
-         [](S s, py::handle q) {
-           return Eigen::Matrix4d(seaic::forward_kinematics(*s.model, *s.data, Vector(q, s.model->dof(), "q").map()));
+         [](S s, const ArrayLike& q) {
+           return Eigen::Matrix4d(
+               seaic::forward_kinematics(*s.model, *s.data, Vector(q.obj, s.model->dof(), "q").map()));
          },
          py::arg("q"), "Tip pose H_t^0 (4x4 homogeneous transform, base frame) at q (rad, m).")
       .def(
           "jacobian",
-          [](S s, py::handle q) {
-            return Eigen::MatrixXd(seaic::jacobian(*s.model, *s.data, Vector(q, s.model->dof(), "q").map()));
+          [](S s, const ArrayLike& q) {
+            return Eigen::MatrixXd(seaic::jacobian(*s.model, *s.data, Vector(q.obj, s.model->dof(), "q").map()));
           },
-          py::arg("q"), "Geometric Jacobian (6 x n): rows [linear; angular], base frame, reference point at the tip origin.")
+          py::arg("q"),
+          "Geometric Jacobian (6 x n): rows [linear; angular], base frame, reference point at the tip origin.")
       .def(
           "mass_matrix",
-          [](S s, py::handle q) {
-            return Eigen::MatrixXd(seaic::mass_matrix(*s.model, *s.data, Vector(q, s.model->dof(), "q").map()));
+          [](S s, const ArrayLike& q) {
+            return Eigen::MatrixXd(seaic::mass_matrix(*s.model, *s.data, Vector(q.obj, s.model->dof(), "q").map()));
           },
           py::arg("q"), "Joint-space mass matrix M(q) + diag(armature) (n x n), kg m^2.")
       .def(
           "gravity_torques",
-          [](S s, py::handle q) {
-            return Eigen::VectorXd(seaic::gravity_torques(*s.model, *s.data, Vector(q, s.model->dof(), "q").map()));
+          [](S s, const ArrayLike& q) {
+            return Eigen::VectorXd(seaic::gravity_torques(*s.model, *s.data, Vector(q.obj, s.model->dof(), "q").map()));
           },
           py::arg("q"), "G(q): the joint torques that hold the arm still against gravity (n,), N m.")
       .def(
           "coriolis_torques",
-          [](S s, py::handle q, py::handle qd) {
+          [](S s, const ArrayLike& q, const ArrayLike& qd) {
             const int n = s.model->dof();
-            return Eigen::VectorXd(seaic::coriolis_torques(*s.model, *s.data, Vector(q, n, "q").map(), Vector(qd, n, "qd").map()));
+            return Eigen::VectorXd(
+                seaic::coriolis_torques(*s.model, *s.data, Vector(q.obj, n, "q").map(), Vector(qd.obj, n, "qd").map()));
           },
           py::arg("q"), py::arg("qd"), "C(q, qd) qd: Coriolis and centrifugal torques (n,), N m (the vector, not C).");
 }

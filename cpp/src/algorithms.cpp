@@ -6,7 +6,8 @@ namespace seaic {
 namespace {
 
 void check_data(const RobotModel& model, const RobotData& data) {
-  if (!data.belongs_to(model)) throw InvalidParameter("data", "this RobotData workspace was made for another RobotModel");
+  if (!data.belongs_to(model))
+    throw InvalidParameter("data", "this RobotData workspace was made for another RobotModel");
 }
 
 void check_vector(const Eigen::Ref<const Eigen::VectorXd>& v, int n, const char* name) {

@@ -49,7 +49,9 @@ const ControllerParams& validated(const ControllerParams& p, int dof) {
   p.validate(dof);
   return p;
 }
-double max_energy_of(const ControllerParams& p) { return p.tank_max_energy ? *p.tank_max_energy : kInf; }
+double max_energy_of(const ControllerParams& p) {
+  return p.tank_max_energy ? *p.tank_max_energy : kInf;
+}
 // Rotation angle of R ∈ SO(3), robust near 0 and π.
 double rotation_angle(const Eigen::Matrix3d& R) noexcept {
   const double s = 0.5 * Eigen::Vector3d(R(2, 1) - R(1, 2), R(0, 2) - R(2, 0), R(1, 0) - R(0, 1)).norm();
@@ -77,6 +79,8 @@ Controller::Controller(std::shared_ptr<const RobotModel> model, const Controller
       dq_(Eigen::VectorXd::Zero(n_)),
       momentum_(Eigen::VectorXd::Zero(n_)),
       inertia_(Eigen::VectorXd::Zero(n_)),
+      q_rest_(Eigen::VectorXd::Zero(n_)),
+      posture_torque_(Eigen::VectorXd::Zero(n_)),
       lower_(Eigen::VectorXd::Zero(n_)),
       upper_(Eigen::VectorXd::Zero(n_)) {
   apply_params();
@@ -90,6 +94,8 @@ void Controller::apply_params() noexcept {
   spring_ = SpatialSpring(p.K_o, p.K_t, p.K_c);
   p.initial_tank_energies(initial_tank_energy_);
   tanks_.cap(max_energy_of(p));  // a lowered upper bound applies at once
+  data_.set_payload(p.payload);
+  if (p.q_rest.size() == n_) q_rest_ = p.q_rest;
 }
 
 Fault Controller::check_reference(const Eigen::Matrix4d& H) noexcept {
@@ -123,8 +129,9 @@ void Controller::publish_reference(const Eigen::Matrix4d& H_v0) {
   const Fault f = check_reference(H_v0);
   if (f == Fault::nonfinite_reference) throw InvalidParameter("H_v0", "contains NaN or Inf");
   if (f == Fault::invalid_reference)
-    throw InvalidParameter("H_v0", "is not a rigid transform (orthonormal rotation with det 1, last row [0 0 0 1]) "
-                                   "within 1e6 m of the base");
+    throw InvalidParameter("H_v0",
+                           "is not a rigid transform (orthonormal rotation with det 1, last row [0 0 0 1]) "
+                           "within 1e6 m of the base");
   std::lock_guard<std::mutex> lock(publishing_);
   reference_box_.publish(Stamped<Eigen::Matrix4d>{H_v0, next_order()});
 }
@@ -179,6 +186,7 @@ void Controller::reset(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept {
   }
   q_previous_ = q;
   has_previous_ = true;  // the drive holds output_previous_ until the next step: it is delivered energy
+  if (params().q_rest.size() == 0) q_rest_ = q;  // the posture rests where the run starts
 }
 
 // ---------------------------------------------------------------- the step
@@ -227,90 +235,107 @@ bool Controller::step(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::R
     if (has_previous_ && q.size() == n_ && q.allFinite()) delivered_energy_ += output_previous_.dot(q - q_previous_);
     return fault_step(q, qd, input, out), true;
   }
+  StepState s;
+  if (!charge_tanks(q)) return fault_step(q, qd, Fault::energy_overdraft, out), true;   // 1
+  evaluate_spring(p, q, qd, s, out);                                                    // 2
+  scale_spring(p, qd, s, out);                                                          // 3-4
+  if (!damp(p, qd, s, out)) return fault_step(q, qd, Fault::model_failure, out), true;  // 5-6
+  s.guarded = gate_tanks(p, qd, out);                                                   // 7
+  limit_output(p, qd, s.T_k, out);                                                      // 8
+  s.delivered_power = out.torque.dot(qd);
+  out.torque += out.gravity_torque;
+  if (!out.torque.allFinite() || !std::isfinite(s.T_k) || !std::isfinite(s.V_initial))
+    return fault_step(q, qd, Fault::nonfinite_output, out), true;
+  report(s, out);
+  record(q, out);
+  return true;
+}
 
-  // ---- 1. tanks: charge with the exact port energy of the last period
-  if (!charge_tanks(q)) return fault_step(q, qd, Fault::energy_overdraft, out), true;
-
-  // ---- 2. kinematics, dynamics, spring, kinetic energy
+// 2. Kinematics, dynamics, the spring at the initial stiffnesses, the kinetic energy; Ĝ(q) into the record.
+void Controller::evaluate_spring(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& q,
+                                 const Eigen::Ref<const Eigen::VectorXd>& qd, StepState& s, Telemetry& out) noexcept {
   data_.compute_all(q);  // sizes checked: cannot fail
   if (p.gravity_compensation)
     out.gravity_torque = data_.gravity_torques;
   else
     out.gravity_torque.setZero();
-  const Eigen::Matrix4d& H_t0 = data_.tip_pose;
-  const Eigen::Matrix4d H_tv = reference_inverse_ * H_t0;
-  Vector6d W_initial;
-  double V_initial = 0.0;
-  spring_.evaluate(H_tv, W_initial, V_initial);
-  const double T_k = kinetic_energy(qd);
+  s.H_tv = reference_inverse_ * data_.tip_pose;
+  spring_.evaluate(s.H_tv, s.W_initial, s.V_initial);
+  s.V_posture = 0.0;
+  if (p.K_q.size() != 0) {  // the posture spring: part of V_pi, scaled by λ with the spatial spring
+    dq_ = q - q_rest_;
+    posture_torque_.noalias() = -(p.K_q * dq_);
+    s.V_posture = -0.5 * dq_.dot(posture_torque_);
+    s.V_initial += s.V_posture;
+  }
+  s.T_k = kinetic_energy(qd);
+}
 
-  // ---- 3. energy limit (19, corrected)
-  const double lambda = energy_scale(T_k, V_initial, p.E_max, p.energy_limit);
-
-  // ---- 4. spring torque τ_s through the Jacobian: [m; f] from tip into base coordinates
-  const Eigen::Matrix3d R_t0 = H_t0.topLeftCorner<3, 3>();
+// 3-4. λ (19, corrected) and the spring torque τ_s = Jᵀ [R_t^0 λ f; R_t^0 λ m] (into out.torque_before_tanks).
+void Controller::scale_spring(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd, StepState& s,
+                              Telemetry& out) noexcept {
+  s.lambda = energy_scale(s.T_k, s.V_initial, p.E_max, p.energy_limit);
+  const Eigen::Matrix3d R_t0 = data_.tip_pose.topLeftCorner<3, 3>();
   Vector6d W_base;  // [f; m] in base coordinates, KDL's row order
-  W_base.head<3>() = lambda * (R_t0 * W_initial.tail<3>());
-  W_base.tail<3>() = lambda * (R_t0 * W_initial.head<3>());
+  W_base.head<3>() = s.lambda * (R_t0 * s.W_initial.tail<3>());
+  W_base.tail<3>() = s.lambda * (R_t0 * s.W_initial.head<3>());
   out.torque_before_tanks.noalias() = data_.jacobian.transpose() * W_base;
-  const double spring_power = out.torque_before_tanks.dot(qd);
+  if (p.K_q.size() != 0) out.torque_before_tanks += s.lambda * posture_torque_;
+  s.spring_power = out.torque_before_tanks.dot(qd);
+}
 
-  // ---- 5. damping the sampled loop can absorb, scaled by β for the power limit (21-23)
-  if (!damping_.prepare(data_.mass_matrix, p.B, qd, p.period, p.damping_bound))
-    return fault_step(q, qd, Fault::model_failure, out), true;
-  const PowerScaling scaling = limit_power(spring_power, damping_, p.P_max, p.power_limit);
-  damping_.torque(scaling.damping_scale, out.damping_torque);
+// 5-6. The damping the sampled loop can absorb, β for the power limit (21-23), τ_c = α τ_s − B_a(β) q̇.
+bool Controller::damp(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd, StepState& s,
+                      Telemetry& out) noexcept {
+  if (!damping_.prepare(data_.mass_matrix, p.B, qd, p.period, p.damping_bound)) return false;
+  s.scaling = limit_power(s.spring_power, damping_, p.P_max, p.power_limit);
+  damping_.torque(s.scaling.damping_scale, out.damping_torque);
   out.damping_torque = -out.damping_torque;
-
-  // ---- 6. τ_c = α τ_s − B_a(β) q̇
-  out.torque_before_tanks *= scaling.spring_scale;
+  out.torque_before_tanks *= s.scaling.spring_scale;
   out.torque_before_tanks += out.damping_torque;
+  return true;
+}
 
-  // ---- 7. tanks gate the torque (out.torque holds τ_o until gravity compensation is added)
-  bool guarded = false;
-  if (p.tanks) {
-    damping_.effective_inertia(inertia_);
-    guarded = tanks_.gate(out.torque_before_tanks, qd, inertia_, p.tank_epsilon, p.period, DepletedLaw::fade,
-                          out.torque, out.status.tank_depleted);
-  } else {
+// 7. The tanks gate τ_c into τ_o (out.torque holds τ_o until gravity compensation is added). @return guarded.
+bool Controller::gate_tanks(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd,
+                            Telemetry& out) noexcept {
+  if (!p.tanks) {
     out.torque = out.torque_before_tanks;
     out.status.tank_depleted = (tanks_.energy().array() <= p.tank_epsilon);
+    return false;
   }
+  damping_.effective_inertia(inertia_);
+  return tanks_.gate(out.torque_before_tanks, qd, inertia_, p.tank_epsilon, p.period, DepletedLaw::fade, out.torque,
+                     out.status.tank_depleted);
+}
 
-  // ---- 8. output limits and the delivered-power guard; τ = τ_o + Ĝ(q)
-  limit_output(p, qd, T_k, out);
-  const double delivered_power = out.torque.dot(qd);
-  out.torque += out.gravity_torque;
-  if (!out.torque.allFinite() || !std::isfinite(T_k) || !std::isfinite(V_initial))
-    return fault_step(q, qd, Fault::nonfinite_output, out), true;
-
-  // ---- telemetry, and the state for the next charge
-  const double damping_power = damping_.power(scaling.damping_scale);
-  const double requested = scaling.damping_scale * damping_.requested_power();
-  const double spring_scale = lambda * scaling.spring_scale;
-  out.kinetic_energy = T_k;
-  out.initial_potential_energy = V_initial;
-  out.potential_energy = spring_scale * V_initial;
-  out.total_energy = T_k + spring_scale * V_initial;
+// The record of a step that did not fault.
+void Controller::report(const StepState& s, Telemetry& out) noexcept {
+  const double beta = s.scaling.damping_scale, damping_power = damping_.power(beta);
+  const double requested = beta * damping_.requested_power();
+  const double spring_scale = s.lambda * s.scaling.spring_scale;
+  out.kinetic_energy = s.T_k;
+  out.initial_potential_energy = s.V_initial;
+  out.potential_energy = spring_scale * s.V_initial;
+  out.posture_energy = spring_scale * s.V_posture;
+  out.total_energy = s.T_k + spring_scale * s.V_initial;
   out.energy_scale = spring_scale;
-  out.damping_scale = scaling.damping_scale;
+  out.damping_scale = beta;
   out.damping_power = damping_power;
   out.damping_cap_ratio = requested > 0.0 ? damping_power / requested : 1.0;
-  out.controller_power = scaling.spring_scale * spring_power - damping_power;
-  out.delivered_power = delivered_power;
-  out.position_error = H_tv.topRightCorner<3, 1>().norm();
-  out.orientation_error = rotation_angle(H_tv.topLeftCorner<3, 3>());
-  out.spring_wrench = spring_scale * W_initial;
-  out.tip_pose = H_t0;
+  out.controller_power = s.scaling.spring_scale * s.spring_power - damping_power;
+  out.delivered_power = s.delivered_power;
+  out.position_error = s.H_tv.topRightCorner<3, 1>().norm();
+  out.orientation_error = rotation_angle(s.H_tv.topLeftCorner<3, 3>());
+  out.spring_wrench = spring_scale * s.W_initial;
+  out.tip_pose = data_.tip_pose;
   out.status.energy_limit_active = spring_scale < 1.0;
-  out.status.power_limit_active = scaling.damping_scale > 1.0;
-  out.status.damping_capped = damping_.capped(scaling.damping_scale);
-  out.status.spring_power_limited = scaling.spring_scale < 1.0;
-  out.status.tank_guard_active = guarded;
+  out.status.power_limit_active = beta > 1.0;
+  out.status.damping_capped = damping_.capped(beta);
+  out.status.spring_power_limited = s.scaling.spring_scale < 1.0;
+  out.status.tank_guard_active = s.guarded;
   out.status.fault = false;
   out.status.fault_code = Fault::none;
-  record(q, out);
-  return true;
 }
 
 void Controller::limit_output(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd, double T_k,
@@ -418,7 +443,7 @@ void Controller::fault_step(const Eigen::Ref<const Eigen::VectorXd>& q, const Ei
   }
   out.delivered_power = qd_ok ? out.torque.dot(qd) : kNaN;
   out.torque += out.gravity_torque;
-  out.potential_energy = 0.0;
+  out.potential_energy = out.posture_energy = 0.0;
   out.total_energy = out.kinetic_energy;
   out.energy_scale = 0.0;
   out.damping_scale = 1.0;

@@ -5,29 +5,20 @@
 #include <sstream>
 #include <string>
 
+#include "seaic/checks.hpp"
 #include "seaic/errors.hpp"
 #include "seaic/spatial_spring.hpp"
 
 namespace seaic {
 namespace {
 
-template <typename M>
-void require_finite(const M& m, const char* name) {
-  if (!m.allFinite()) throw InvalidParameter(name, "contains NaN or Inf");
-}
-
-void require_symmetric(const Eigen::MatrixXd& m, const char* name) {
-  const double scale = std::max(1.0, m.cwiseAbs().maxCoeff());
-  if ((m - m.transpose()).cwiseAbs().maxCoeff() > 1e-12 * scale) throw InvalidParameter(name, "must be symmetric");
-}
-
 double min_eigenvalue(const Eigen::MatrixXd& m) {
   return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(m, Eigen::EigenvaluesOnly).eigenvalues().minCoeff();
 }
 
 void require_spd(const Eigen::MatrixXd& m, const char* name) {
-  require_finite(m, name);
-  require_symmetric(m, name);
+  checks::finite(m, name);
+  checks::symmetric(m, name);
   const double lmin = min_eigenvalue(m);
   if (!(lmin > 0.0)) {
     std::ostringstream os;
@@ -36,12 +27,114 @@ void require_spd(const Eigen::MatrixXd& m, const char* name) {
   }
 }
 
-void require_positive(double x, const char* name, const char* unit) {
-  if (!std::isfinite(x) || !(x > 0.0)) {
+// K_t, K_o SPD, G_o PSD (K_o's eigenvalues obey the triangle inequality), the 6×6 stiffness PD.
+void validate_stiffness(const ControllerParams& p) {
+  require_spd(p.K_t, "K_t");
+  require_spd(p.K_o, "K_o");
+  const double lmin = min_eigenvalue(SpatialSpring::co_stiffness(p.K_o));
+  if (lmin < -1e-12 * p.K_o.trace()) {
     std::ostringstream os;
-    os << "must be finite and > 0 " << unit << " (got " << x << ")";
-    throw InvalidParameter(name, os.str());
+    os << "co-stiffness G_o = tr(K_o)/2 I - K_o must be positive semidefinite (its eigenvalues must obey the "
+          "triangle inequality); smallest eigenvalue of G_o is "
+       << lmin;
+    throw InvalidParameter("K_o", os.str());
   }
+  checks::finite(p.K_c, "K_c");
+  checks::symmetric(p.K_c, "K_c");
+  Eigen::Matrix<double, 6, 6> K;
+  K << p.K_o, p.K_c, p.K_c.transpose(), p.K_t;
+  const double kmin = min_eigenvalue(K);
+  if (!(kmin > 0.0)) {
+    std::ostringstream os;
+    os << "too large: the stiffness [[K_o, K_c], [K_c^T, K_t]] must be positive definite (smallest eigenvalue " << kmin
+       << ")";
+    throw InvalidParameter("K_c", os.str());
+  }
+}
+
+void validate_damping(const ControllerParams& p, int dof) {
+  if (p.B.rows() != dof || p.B.cols() != dof) {
+    std::ostringstream os;
+    os << "expected shape (" << dof << ", " << dof << "), got shape (" << p.B.rows() << ", " << p.B.cols() << ")";
+    throw InvalidParameter("B", os.str());
+  }
+  require_spd(p.B, "B");
+  if (!(p.damping_bound > 0.0 && p.damping_bound <= 2.0)) {
+    std::ostringstream os;
+    os << "must be in (0, 2] (got " << p.damping_bound << "): above 2 the held damping pumps energy into the arm";
+    throw InvalidParameter("damping_bound", os.str());
+  }
+}
+
+void validate_posture(const ControllerParams& p, int dof) {
+  if (p.K_q.size() != 0) {
+    if (p.K_q.rows() != dof || p.K_q.cols() != dof) {
+      std::ostringstream os;
+      os << "expected shape (" << dof << ", " << dof << ") or empty, got shape (" << p.K_q.rows() << ", "
+         << p.K_q.cols() << ")";
+      throw InvalidParameter("K_q", os.str());
+    }
+    checks::finite(p.K_q, "K_q");
+    checks::symmetric(p.K_q, "K_q");
+    const double lmin = min_eigenvalue(p.K_q);
+    if (lmin < -1e-12 * std::max(1.0, p.K_q.cwiseAbs().maxCoeff())) {
+      std::ostringstream os;
+      os << "must be positive semidefinite (smallest eigenvalue " << lmin << ")";
+      throw InvalidParameter("K_q", os.str());
+    }
+  }
+  if (p.q_rest.size() != 0) {
+    if (p.q_rest.size() != dof) {
+      std::ostringstream os;
+      os << "expected size " << dof << " or empty, got size " << p.q_rest.size();
+      throw InvalidParameter("q_rest", os.str());
+    }
+    checks::finite(p.q_rest, "q_rest");
+  }
+  p.payload.validate();
+}
+
+void validate_limits(const ControllerParams& p, int dof) {
+  checks::positive(p.E_max, "E_max", "J");
+  checks::positive(p.P_max, "P_max", "W");
+  checks::positive(p.period, "period", "s");
+  if (p.torque_limit.size() != 0) {
+    if (p.torque_limit.size() != dof) {
+      std::ostringstream os;
+      os << "expected size " << dof << " (or empty for none), got size " << p.torque_limit.size();
+      throw InvalidParameter("torque_limit", os.str());
+    }
+    if (!p.torque_limit.allFinite() || !(p.torque_limit.array() > 0.0).all())
+      throw InvalidParameter("torque_limit", "every entry must be finite and > 0 N m");
+  }
+  if (p.torque_rate_limit) checks::positive(*p.torque_rate_limit, "torque_rate_limit", "N m/s");
+}
+
+void validate_tanks(const ControllerParams& p, int dof) {
+  const Eigen::VectorXd& H0 = p.tank_initial_energy;
+  if (H0.size() != 1 && H0.size() != dof) {
+    std::ostringstream os;
+    os << "expected size 1 or " << dof << ", got size " << H0.size();
+    throw InvalidParameter("tank_initial_energy", os.str());
+  }
+  checks::finite(H0, "tank_initial_energy");
+  checks::positive(p.tank_epsilon, "tank_epsilon", "J");
+  if (!(p.tank_epsilon < H0.minCoeff())) {
+    std::ostringstream os;
+    os << "must be below the initial tank energy (epsilon " << p.tank_epsilon << " J, lowest initial energy "
+       << H0.minCoeff() << " J)";
+    throw InvalidParameter("tank_epsilon", os.str());
+  }
+  if (p.tank_max_energy) {
+    if (!std::isfinite(*p.tank_max_energy))
+      throw InvalidParameter("tank_max_energy", "must be finite (or None for no bound)");
+    if (*p.tank_max_energy < H0.maxCoeff()) {
+      std::ostringstream os;
+      os << "must be >= the initial tank energy (" << *p.tank_max_energy << " J < " << H0.maxCoeff() << " J)";
+      throw InvalidParameter("tank_max_energy", os.str());
+    }
+  }
+  checks::non_negative(p.overdraft_tolerance, "overdraft_tolerance", "J");
 }
 
 }  // namespace
@@ -55,83 +148,11 @@ ControllerParams ControllerParams::paper(int dof) {
 
 void ControllerParams::validate(int dof) const {
   if (dof < 1) throw InvalidParameter("dof", "a controller needs at least one joint (got " + std::to_string(dof) + ")");
-  require_spd(K_t, "K_t");
-  require_spd(K_o, "K_o");
-  {
-    const double lmin = min_eigenvalue(SpatialSpring::co_stiffness(K_o));
-    if (lmin < -1e-12 * K_o.trace()) {
-      std::ostringstream os;
-      os << "co-stiffness G_o = tr(K_o)/2 I - K_o must be positive semidefinite (its eigenvalues must obey the "
-            "triangle inequality); smallest eigenvalue of G_o is "
-         << lmin;
-      throw InvalidParameter("K_o", os.str());
-    }
-  }
-  require_finite(K_c, "K_c");
-  require_symmetric(K_c, "K_c");
-  {
-    Eigen::Matrix<double, 6, 6> K;
-    K << K_o, K_c, K_c.transpose(), K_t;
-    const double lmin = min_eigenvalue(K);
-    if (!(lmin > 0.0)) {
-      std::ostringstream os;
-      os << "too large: the stiffness [[K_o, K_c], [K_c^T, K_t]] must be positive definite (smallest eigenvalue "
-         << lmin << ")";
-      throw InvalidParameter("K_c", os.str());
-    }
-  }
-  if (B.rows() != dof || B.cols() != dof) {
-    std::ostringstream os;
-    os << "expected shape (" << dof << ", " << dof << "), got shape (" << B.rows() << ", " << B.cols() << ")";
-    throw InvalidParameter("B", os.str());
-  }
-  require_spd(B, "B");
-  require_positive(E_max, "E_max", "J");
-  require_positive(P_max, "P_max", "W");
-  require_positive(period, "period", "s");
-  if (tank_initial_energy.size() != 1 && tank_initial_energy.size() != dof) {
-    std::ostringstream os;
-    os << "expected size 1 or " << dof << ", got size " << tank_initial_energy.size();
-    throw InvalidParameter("tank_initial_energy", os.str());
-  }
-  require_finite(tank_initial_energy, "tank_initial_energy");
-  require_positive(tank_epsilon, "tank_epsilon", "J");
-  const double lowest = tank_initial_energy.minCoeff();
-  if (!(tank_epsilon < lowest)) {
-    std::ostringstream os;
-    os << "must be below the initial tank energy (epsilon " << tank_epsilon << " J, lowest initial energy " << lowest
-       << " J)";
-    throw InvalidParameter("tank_epsilon", os.str());
-  }
-  if (torque_limit.size() != 0) {
-    if (torque_limit.size() != dof) {
-      std::ostringstream os;
-      os << "expected size " << dof << " (or empty for none), got size " << torque_limit.size();
-      throw InvalidParameter("torque_limit", os.str());
-    }
-    if (!torque_limit.allFinite() || !(torque_limit.array() > 0.0).all())
-      throw InvalidParameter("torque_limit", "every entry must be finite and > 0 N m");
-  }
-  if (torque_rate_limit) require_positive(*torque_rate_limit, "torque_rate_limit", "N m/s");
-  if (!(damping_bound > 0.0 && damping_bound <= 2.0)) {
-    std::ostringstream os;
-    os << "must be in (0, 2] (got " << damping_bound << "): above 2 the held damping pumps energy into the arm";
-    throw InvalidParameter("damping_bound", os.str());
-  }
-  if (!(std::isfinite(overdraft_tolerance) && overdraft_tolerance >= 0.0)) {
-    std::ostringstream os;
-    os << "must be finite and >= 0 J (got " << overdraft_tolerance << ")";
-    throw InvalidParameter("overdraft_tolerance", os.str());
-  }
-  if (tank_max_energy) {
-    if (!std::isfinite(*tank_max_energy)) throw InvalidParameter("tank_max_energy", "must be finite (or None for no bound)");
-    const double highest = tank_initial_energy.maxCoeff();
-    if (*tank_max_energy < highest) {
-      std::ostringstream os;
-      os << "must be >= the initial tank energy (" << *tank_max_energy << " J < " << highest << " J)";
-      throw InvalidParameter("tank_max_energy", os.str());
-    }
-  }
+  validate_stiffness(*this);
+  validate_damping(*this, dof);
+  validate_limits(*this, dof);
+  validate_tanks(*this, dof);
+  validate_posture(*this, dof);
 }
 
 void ControllerParams::initial_tank_energies(Eigen::Ref<Eigen::VectorXd> out) const noexcept {

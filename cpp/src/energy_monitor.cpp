@@ -5,6 +5,7 @@
 #include <limits>
 #include <sstream>
 
+#include "seaic/checks.hpp"
 #include "seaic/errors.hpp"
 
 namespace seaic {
@@ -16,20 +17,6 @@ std::shared_ptr<const RobotModel> checked(std::shared_ptr<const RobotModel> mode
 const MonitorConfig& validated(const MonitorConfig& c, int dof) {
   c.validate(dof);
   return c;
-}
-void require_positive(double x, const char* name) {
-  if (!(std::isfinite(x) && x > 0.0)) {
-    std::ostringstream os;
-    os << "must be finite and > 0 (got " << x << ")";
-    throw InvalidParameter(name, os.str());
-  }
-}
-void require_non_negative(double x, const char* name) {
-  if (!(std::isfinite(x) && x >= 0.0)) {
-    std::ostringstream os;
-    os << "must be finite and >= 0 (got " << x << ")";
-    throw InvalidParameter(name, os.str());
-  }
 }
 }  // namespace
 
@@ -44,20 +31,22 @@ MonitorConfig MonitorConfig::from(const ControllerParams& p) {
   c.kinetic_energy_includes_armature = p.kinetic_energy_includes_armature;
   c.tank_initial_energy = p.tank_initial_energy;
   c.tank_max_energy = p.tank_max_energy;
+  c.payload = p.payload;
   return c;
 }
 
 void MonitorConfig::validate(int dof) const {
-  require_positive(E_max, "E_max");
-  require_positive(P_max, "P_max");
-  require_non_negative(energy_tolerance, "energy_tolerance");
-  require_non_negative(power_tolerance, "power_tolerance");
-  require_non_negative(tank_tolerance, "tank_tolerance");
+  checks::positive(E_max, "E_max");
+  checks::positive(P_max, "P_max");
+  checks::non_negative(energy_tolerance, "energy_tolerance");
+  checks::non_negative(power_tolerance, "power_tolerance");
+  checks::non_negative(tank_tolerance, "tank_tolerance");
   if (tank_initial_energy.size() != 1 && tank_initial_energy.size() != dof)
     throw InvalidParameter("tank_initial_energy", "expected 1 or " + std::to_string(dof) + " values");
   if (!tank_initial_energy.allFinite() || (tank_initial_energy.array() < 0.0).any())
     throw InvalidParameter("tank_initial_energy", "every value must be finite and >= 0 J");
-  if (tank_max_energy) require_non_negative(*tank_max_energy, "tank_max_energy");
+  if (tank_max_energy) checks::non_negative(*tank_max_energy, "tank_max_energy");
+  payload.validate();
 }
 
 EnergyMonitor::EnergyMonitor(const RobotModel& model, const MonitorConfig& config)
@@ -78,6 +67,13 @@ EnergyMonitor::EnergyMonitor(std::shared_ptr<const RobotModel> model, const Moni
   else
     initial_ = config_.tank_initial_energy;
   ledger_ = initial_;
+  kdl_.set_payload(config_.payload);
+}
+
+void EnergyMonitor::set_payload(const Payload& payload) {
+  payload.validate();
+  config_.payload = payload;
+  kdl_.set_payload(payload);
 }
 
 void EnergyMonitor::reset(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept {
@@ -151,7 +147,8 @@ bool EnergyMonitor::update(double t, const Eigen::Ref<const Eigen::VectorXd>& q,
   output_ = torque;
   if (c.gravity_compensation) output_ -= kdl_.gravity_torques;
   delivered_power_ = output_.dot(qd);
-  report_.max_delivered_power = report_.steps == 0 ? delivered_power_ : std::max(report_.max_delivered_power, delivered_power_);
+  report_.max_delivered_power =
+      report_.steps == 0 ? delivered_power_ : std::max(report_.max_delivered_power, delivered_power_);
   if (c.power_limit && delivered_power_ > c.P_max * (1.0 + c.power_tolerance))
     count(report_.power, t, delivered_power_ - c.P_max);
 

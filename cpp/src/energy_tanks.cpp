@@ -71,8 +71,8 @@ void EnergyTanks::cap(double max_energy) noexcept {
 }
 
 bool EnergyTanks::gate(const Eigen::Ref<const Eigen::VectorXd>& torque, const Eigen::Ref<const Eigen::VectorXd>& qd,
-                       const Eigen::Ref<const Eigen::VectorXd>& inertia, double epsilon, double period,
-                       DepletedLaw law, Eigen::Ref<Eigen::VectorXd> out, Eigen::Ref<VectorXb> depleted) const noexcept {
+                       const Eigen::Ref<const Eigen::VectorXd>& inertia, double epsilon, double period, DepletedLaw law,
+                       Eigen::Ref<Eigen::VectorXd> out, Eigen::Ref<VectorXb> depleted) const noexcept {
   bool guarded = false;
   for (Eigen::Index n = 0; n < energy_.size(); ++n) {
     const TankGate g = gate_tank(energy_(n), torque(n), qd(n), inertia(n), epsilon, period, law);

@@ -26,11 +26,29 @@ KdlDynamics::KdlDynamics(const RobotModel& model)
     : dof_(model.dof()),
       chain_(model.shared_chain()),
       solvers_(std::make_unique<Solvers>(*chain_, model.gravity(), model.dof())),
-      armature_(model.armature()) {
+      armature_(model.armature()),
+      gravity_(model.gravity()) {
   jacobian.setZero(6, dof_);
   mass_matrix.setZero(dof_, dof_);
   gravity_torques.setZero(dof_);
   coriolis_torques.setZero(dof_);
+  Jc_.setZero(3, dof_);
+  Jw_.setZero(3, dof_);
+  JwI_.setZero(dof_, 3);
+}
+
+void KdlDynamics::set_payload(const Payload& payload) noexcept {
+  payload_ = payload;
+  has_payload_ = payload.mass > 0.0 || !payload.inertia.isZero(0.0);
+}
+
+bool KdlDynamics::payload_jacobians(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept {
+  if (!compute_jacobian(q)) return false;
+  const Eigen::Vector3d r = tip_pose.topLeftCorner<3, 3>() * payload_.com;  // tip origin -> payload CoM, base axes
+  Jw_ = jacobian.bottomRows<3>();
+  Jc_ = jacobian.topRows<3>();
+  for (int j = 0; j < dof_; ++j) Jc_.col(j) += Jw_.col(j).cross(r);  // v_c = v_tip + ω × r
+  return true;
 }
 
 KdlDynamics::~KdlDynamics() = default;
@@ -62,12 +80,24 @@ bool KdlDynamics::compute_mass_matrix(const Eigen::Ref<const Eigen::VectorXd>& q
   if (!load_q(q) || solvers_->dyn.JntToMass(solvers_->q, solvers_->M) < 0) return false;
   mass_matrix = solvers_->M.data;
   mass_matrix.diagonal() += armature_;
+  if (has_payload_) {
+    if (!payload_jacobians(q)) return false;
+    const Eigen::Matrix3d R = tip_pose.topLeftCorner<3, 3>();
+    const Eigen::Matrix3d I = R * payload_.inertia * R.transpose();
+    mass_matrix.noalias() += payload_.mass * Jc_.transpose() * Jc_;
+    JwI_.noalias() = Jw_.transpose() * I;  // into the workspace: a nested product would allocate a temporary
+    mass_matrix.noalias() += JwI_ * Jw_;
+  }
   return true;
 }
 
 bool KdlDynamics::compute_gravity_torques(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept {
   if (!load_q(q) || solvers_->dyn.JntToGravity(solvers_->q, solvers_->out) < 0) return false;
   gravity_torques = solvers_->out.data;
+  if (has_payload_) {
+    if (!payload_jacobians(q)) return false;
+    gravity_torques.noalias() -= payload_.mass * Jc_.transpose() * gravity_;
+  }
   return true;
 }
 

@@ -4,34 +4,25 @@
 #include <limits>
 #include <sstream>
 
+#include "seaic/checks.hpp"
 #include "seaic/errors.hpp"
 
 namespace seaic {
-namespace {
-void require_positive(double x, const char* name) {
-  if (!std::isfinite(x) || !(x > 0.0)) {
-    std::ostringstream os;
-    os << "must be finite and > 0 (got " << x << ")";
-    throw InvalidParameter(name, os.str());
-  }
-}
-}  // namespace
-
 void OneDofParams::validate() const {
-  require_positive(mass, "mass");
-  require_positive(stiffness, "stiffness");
-  require_positive(damping, "damping");
-  require_positive(E_max, "E_max");
-  require_positive(P_max, "P_max");
-  require_positive(period, "period");
-  require_positive(tank_initial_energy, "tank_initial_energy");
-  require_positive(tank_epsilon, "tank_epsilon");
-  if (!(tank_epsilon < tank_initial_energy)) throw InvalidParameter("tank_epsilon", "must be below tank_initial_energy");
+  checks::positive(mass, "mass");
+  checks::positive(stiffness, "stiffness");
+  checks::positive(damping, "damping");
+  checks::positive(E_max, "E_max");
+  checks::positive(P_max, "P_max");
+  checks::positive(period, "period");
+  checks::positive(tank_initial_energy, "tank_initial_energy");
+  checks::positive(tank_epsilon, "tank_epsilon");
+  if (!(tank_epsilon < tank_initial_energy))
+    throw InvalidParameter("tank_epsilon", "must be below tank_initial_energy");
   if (tank_max_energy && !(std::isfinite(*tank_max_energy) && *tank_max_energy >= tank_initial_energy))
     throw InvalidParameter("tank_max_energy", "must be finite and >= tank_initial_energy (or None)");
   if (!(damping_bound > 0.0 && damping_bound <= 2.0)) throw InvalidParameter("damping_bound", "must be in (0, 2]");
-  if (!(std::isfinite(overdraft_tolerance) && overdraft_tolerance >= 0.0))
-    throw InvalidParameter("overdraft_tolerance", "must be finite and >= 0 J");
+  checks::non_negative(overdraft_tolerance, "overdraft_tolerance", "J");
 }
 
 OneDofController::OneDofController(const OneDofParams& params)
@@ -81,6 +72,32 @@ double OneDofController::fault_step() noexcept {
   return 0.0;
 }
 
+void OneDofController::record(double T_k, double V_i, double x_e, double xd, double k, double b, double beta,
+                              double F_c, double F, const TankGate& gate) noexcept {
+  OneDofTelemetry& t = telemetry_;
+  const double k0 = params_.stiffness;
+  t.kinetic_energy = T_k;
+  t.initial_potential_energy = V_i;
+  t.potential_energy = 0.5 * k * x_e * x_e;
+  t.total_energy = T_k + t.potential_energy;
+  t.stiffness = k;
+  t.energy_scale = k / k0;
+  t.damping = b;
+  t.damping_scale = beta;
+  t.controller_power = F_c * xd;
+  t.tank_energy = tank_;
+  t.tank_deficit = deficit_;
+  t.delivered_energy = delivered_;
+  t.force_before_tank = F_c;
+  t.force = F;
+  t.energy_limit_active = k < k0;
+  t.power_limit_active = beta > 1.0;
+  t.damping_capped = damping_.capped(beta);
+  t.tank_depleted = gate.depleted;
+  t.tank_guard_active = gate.guarded;
+  t.fault = false;
+}
+
 double OneDofController::step(double x, double xd) noexcept {
   const OneDofParams& p = params_;
   if (latched_ || !std::isfinite(x) || !std::isfinite(xd) || !std::isfinite(reference_)) return fault_step();
@@ -112,7 +129,8 @@ double OneDofController::step(double x, double xd) noexcept {
   const PowerScaling scaling = limit_power(spring_power, damping_, p.P_max, p.power_limit);
   damping_.torque(scaling.damping_scale, force_);
   const double k = lambda * scaling.spring_scale * k0;
-  const double b = xd != 0.0 ? force_(0) / xd : std::min(scaling.damping_scale * p.damping, p.damping_bound * m / p.period);
+  const double b =
+      xd != 0.0 ? force_(0) / xd : std::min(scaling.damping_scale * p.damping, p.damping_bound * m / p.period);
 
   // 5. F_c and the tank (26)
   const double F_c = k * x_e - force_(0);
@@ -125,28 +143,7 @@ double OneDofController::step(double x, double xd) noexcept {
     gate.depleted = !(tank_ > p.tank_epsilon);
   }
 
-  OneDofTelemetry& t = telemetry_;
-  t.kinetic_energy = T_k;
-  t.initial_potential_energy = V_i;
-  t.potential_energy = 0.5 * k * x_e * x_e;
-  t.total_energy = T_k + t.potential_energy;
-  t.stiffness = k;
-  t.energy_scale = k / k0;
-  t.damping = b;
-  t.damping_scale = scaling.damping_scale;
-  t.controller_power = F_c * xd;
-  t.tank_energy = tank_;
-  t.tank_deficit = deficit_;
-  t.delivered_energy = delivered_;
-  t.force_before_tank = F_c;
-  t.force = F;
-  t.energy_limit_active = k < k0;
-  t.power_limit_active = scaling.damping_scale > 1.0;
-  t.damping_capped = damping_.capped(scaling.damping_scale);
-  t.tank_depleted = gate.depleted;
-  t.tank_guard_active = gate.guarded;
-  t.fault = false;
-
+  record(T_k, V_i, x_e, xd, k, b, scaling.damping_scale, F_c, F, gate);
   x_previous_ = x;
   force_previous_ = F;
   has_previous_ = true;

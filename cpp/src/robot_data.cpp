@@ -28,7 +28,9 @@ struct RobotData::Link {
 };
 
 namespace {
-Eigen::Vector3d to_eigen(const KDL::Vector& v) { return {v.x(), v.y(), v.z()}; }
+Eigen::Vector3d to_eigen(const KDL::Vector& v) {
+  return {v.x(), v.y(), v.z()};
+}
 Eigen::Matrix3d to_eigen(const KDL::Rotation& R) {
   Eigen::Matrix3d m;
   for (int r = 0; r < 3; ++r)
@@ -74,6 +76,22 @@ RobotData::RobotData(const RobotModel& model)
     l.inertia_com = I_origin - l.mass * (l.com.squaredNorm() * Eigen::Matrix3d::Identity() - l.com * l.com.transpose());
     links_.push_back(l);
   }
+  tip_mass_ = links_.back().mass;
+  tip_com_ = links_.back().com;
+  tip_inertia_ = links_.back().inertia_com;
+}
+
+void RobotData::set_payload(const Payload& payload) noexcept {
+  Link& tip = links_.back();
+  const double m = tip_mass_ + payload.mass;
+  const Eigen::Vector3d c = m > 0.0 ? ((tip_mass_ * tip_com_ + payload.mass * payload.com) / m).eval() : tip_com_;
+  auto shifted = [&c](double mass, const Eigen::Vector3d& com, const Eigen::Matrix3d& I) -> Eigen::Matrix3d {
+    const Eigen::Vector3d d = com - c;
+    return I + mass * (d.squaredNorm() * Eigen::Matrix3d::Identity() - d * d.transpose());
+  };
+  tip.mass = m;
+  tip.com = c;
+  tip.inertia_com = shifted(tip_mass_, tip_com_, tip_inertia_) + shifted(payload.mass, payload.com, payload.inertia);
 }
 
 RobotData::~RobotData() = default;

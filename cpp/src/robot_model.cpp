@@ -97,8 +97,8 @@ void check_attribute(const TiXmlElement* el, const char* attribute, int count, c
   }
   double values[3];
   if (!parse_numbers(text, count, values))
-    problems.add(where + ": <" + el->ValueStr() + " " + attribute + "=" + quoted(text) + ">: " +
-                 (count == 1 ? "not a finite number" : "not " + std::to_string(count) + " finite numbers"));
+    problems.add(where + ": <" + el->ValueStr() + " " + attribute + "=" + quoted(text) +
+                 ">: " + (count == 1 ? "not a finite number" : "not " + std::to_string(count) + " finite numbers"));
 }
 
 // ================================================================ the document as a tree
@@ -111,8 +111,8 @@ struct XmlTree {
   std::string robot_name;
   std::map<std::string, const TiXmlElement*> links;
   std::vector<XmlJoint> joints;
-  std::map<std::string, int> joint_of_child;            // child link -> the joint that holds it
-  std::multimap<std::string, int> joints_of_parent;     // parent link -> its joints
+  std::map<std::string, int> joint_of_child;         // child link -> the joint that holds it
+  std::multimap<std::string, int> joints_of_parent;  // parent link -> its joints
 };
 
 std::string text_of(const TiXmlElement* el, const char* attribute) {
@@ -130,8 +130,10 @@ XmlTree read_tree(const TiXmlDocument& doc, Problems& problems) {
   t.robot_name = text_of(robot, "name");
   for (const TiXmlElement* e = robot->FirstChildElement("link"); e; e = e->NextSiblingElement("link")) {
     const std::string name = text_of(e, "name");
-    if (name.empty()) problems.add("a <link> has no name");
-    else if (!t.links.emplace(name, e).second) problems.add("link '" + name + "' is defined twice");
+    if (name.empty())
+      problems.add("a <link> has no name");
+    else if (!t.links.emplace(name, e).second)
+      problems.add("link '" + name + "' is defined twice");
   }
   for (const TiXmlElement* e = robot->FirstChildElement("joint"); e; e = e->NextSiblingElement("joint")) {
     XmlJoint j{e, text_of(e, "name"), text_of(e, "type"), text_of(e->FirstChildElement("parent"), "link"),
@@ -153,7 +155,9 @@ std::string link_list(const XmlTree& t) {
   return s;
 }
 
-// The base→tip path (joint indices, base first) and the tree below the tip (joint indices, parents first).
+// The base→tip path (joint indices, base first) and the branches carried by its moving links: the tree below the
+// tip, and anything else hanging off a chain link (joint indices, parents first). Branches off the base (and above
+// it) do not move with the arm and are not read.
 struct Selection {
   std::vector<int> path, below;
 };
@@ -178,12 +182,13 @@ Selection select(const XmlTree& t, const std::string& base, const std::string& t
     link = t.joints[it->second].parent;
   }
   std::reverse(s.path.begin(), s.path.end());
-  std::vector<std::string> frontier{tip};
-  while (!frontier.empty()) {
-    const std::string link = frontier.back();
-    frontier.pop_back();
-    const auto range = t.joints_of_parent.equal_range(link);
+  std::set<int> on_path(s.path.begin(), s.path.end());
+  std::vector<std::string> frontier;
+  for (int j : s.path) frontier.push_back(t.joints[j].child);
+  for (std::size_t head = 0; head < frontier.size(); ++head) {  // breadth first: parents before children
+    const auto range = t.joints_of_parent.equal_range(frontier[head]);
     for (auto it = range.first; it != range.second; ++it) {
+      if (on_path.count(it->second)) continue;
       if (!seen.insert(t.joints[it->second].child).second) continue;  // (a cycle: urdfdom reports it)
       s.below.push_back(it->second);
       frontier.push_back(t.joints[it->second].child);
@@ -220,7 +225,8 @@ void check_joint(const XmlJoint& j, bool in_chain, Problems& problems) {
   const std::string where = "joint '" + j.name + "'";
   static const std::set<std::string> supported{"revolute", "continuous", "prismatic", "fixed"};
   if (!supported.count(j.type)) {
-    problems.add(where + " is of type '" + j.type + "', which seaic cannot model (revolute, continuous, prismatic, fixed)");
+    problems.add(where + " is of type '" + j.type +
+                 "', which seaic cannot model (revolute, continuous, prismatic, fixed)");
     return;
   }
   if (in_chain && j.el->FirstChildElement("mimic"))
@@ -253,7 +259,8 @@ std::string pruned_document(const XmlTree& t, const Selection& s, const std::str
     TiXmlElement link("link");
     link.SetAttribute("name", name);
     if (name != base)
-      if (const TiXmlElement* inertial = t.links.at(name)->FirstChildElement("inertial")) link.InsertEndChild(*inertial);
+      if (const TiXmlElement* inertial = t.links.at(name)->FirstChildElement("inertial"))
+        link.InsertEndChild(*inertial);
     robot.InsertEndChild(link);
   };
   add_link(base);
@@ -416,10 +423,20 @@ struct Built {
 };
 
 // The tree below the tip, lumped into one inertia in the tip link's frame, its movable joints locked.
-KDL::RigidBodyInertia lump_below_tip(const urdf::ModelInterface& urdf, const XmlTree& t, const Selection& s,
-                                     const LoadOptions& options, Built& b, Problems& problems) {
-  std::map<std::string, KDL::Frame> pose{{t.joints[s.path.back()].child, KDL::Frame::Identity()}};
-  KDL::RigidBodyInertia total = KDL::RigidBodyInertia::Zero();
+// The branches carried by the chain's links, each lumped into the link that carries it (in that link's frame),
+// their movable joints locked. Returns the extra inertia per chain link, by name.
+std::map<std::string, KDL::RigidBodyInertia> lump_branches(const urdf::ModelInterface& urdf, const XmlTree& t,
+                                                           const Selection& s, const LoadOptions& options, Built& b,
+                                                           Problems& problems) {
+  std::map<std::string, KDL::Frame> pose;   // each branch link in the frame of the chain link that carries it
+  std::map<std::string, std::string> host;  // ... and that chain link
+  std::map<std::string, KDL::RigidBodyInertia> extra;
+  for (int j : s.path) {
+    const std::string& link = t.joints[j].child;
+    pose[link] = KDL::Frame::Identity();
+    host[link] = link;
+    extra[link] = KDL::RigidBodyInertia::Zero();
+  }
   std::set<std::string> lockable;
   for (int index : s.below) {
     const urdf::JointConstSharedPtr joint = urdf.getJoint(t.joints[index].name);
@@ -432,32 +449,43 @@ KDL::RigidBodyInertia lump_below_tip(const urdf::ModelInterface& urdf, const Xml
       b.locked.emplace_back(joint->name, q);
     }
     const KDL::Frame T = pose.at(joint->parent_link_name) * joint_frame(*joint, q, problems);
+    const std::string& carrier = host.at(joint->parent_link_name);
     pose[joint->child_link_name] = T;
-    total = total + T * inertia_of(*urdf.getLink(joint->child_link_name), options.repair_inertia, problems, b.repairs);
+    host[joint->child_link_name] = carrier;
+    KDL::RigidBodyInertia& into = extra[carrier];
+    into = into + T * inertia_of(*urdf.getLink(joint->child_link_name), options.repair_inertia, problems, b.repairs);
     b.lumped.push_back(joint->child_link_name);
   }
   for (const auto& kv : options.locked_joints)
     if (!lockable.count(kv.first))
-      throw InvalidParameter("locked_joints", "'" + kv.first + "' is not a movable joint below the tip link");
-  return total;
+      throw InvalidParameter("locked_joints", "'" + kv.first + "' is not a movable joint outside the base-tip chain");
+  return extra;
+}
+
+KDL::RigidBodyInertia payload_inertia(const Payload& p) {
+  const KDL::RotationalInertia Ic(p.inertia(0, 0), p.inertia(1, 1), p.inertia(2, 2), p.inertia(0, 1), p.inertia(0, 2),
+                                  p.inertia(1, 2));
+  return KDL::Frame(KDL::Vector(p.com.x(), p.com.y(), p.com.z())) *
+         KDL::RigidBodyInertia(p.mass, KDL::Vector::Zero(), Ic);
 }
 
 Built build_chain(const urdf::ModelInterface& urdf, const XmlTree& t, const Selection& s, const LoadOptions& options,
                   Problems& problems) {
   Built b;
-  const KDL::RigidBodyInertia below = lump_below_tip(urdf, t, s, options, b, problems);
+  const std::map<std::string, KDL::RigidBodyInertia> extra = lump_branches(urdf, t, s, options, b, problems);
   for (std::size_t i = 0; i < s.path.size(); ++i) {
     const urdf::Joint& joint = *urdf.getJoint(t.joints[s.path[i]].name);
     const KDL::Frame origin = to_kdl(joint.parent_to_joint_origin_transform);
     KDL::Joint kdl_joint(joint.name, KDL::Joint::Fixed);
     if (joint.type != urdf::Joint::FIXED) {
-      const KDL::Joint::JointType type = joint.type == urdf::Joint::PRISMATIC ? KDL::Joint::TransAxis : KDL::Joint::RotAxis;
+      const KDL::Joint::JointType type =
+          joint.type == urdf::Joint::PRISMATIC ? KDL::Joint::TransAxis : KDL::Joint::RotAxis;
       kdl_joint = KDL::Joint(joint.name, origin.p, origin.M * unit_axis(joint, problems), type);
       b.joints.push_back(record_of(joint, problems));
     }
     KDL::RigidBodyInertia inertia =
         inertia_of(*urdf.getLink(joint.child_link_name), options.repair_inertia, problems, b.repairs);
-    if (i + 1 == s.path.size()) inertia = inertia + below;
+    inertia = inertia + extra.at(joint.child_link_name);
     b.chain.addSegment(KDL::Segment(joint.child_link_name, kdl_joint, origin, inertia));
   }
   if (!options.tool.isApprox(Eigen::Isometry3d::Identity(), 0.0)) {
@@ -467,12 +495,18 @@ Built build_chain(const urdf::ModelInterface& urdf, const XmlTree& t, const Sele
       for (int c = 0; c < 3; ++c) F.M(r, c) = T(r, c);
       F.p(r) = T(r, 3);
     }
-    b.chain.addSegment(KDL::Segment("tcp", KDL::Joint("tcp_joint", KDL::Joint::Fixed), F));
+    b.chain.addSegment(
+        KDL::Segment("tcp", KDL::Joint("tcp_joint", KDL::Joint::Fixed), F, payload_inertia(options.payload)));
+  } else if (options.payload.mass > 0.0 || !options.payload.inertia.isZero(0.0)) {
+    KDL::Segment& tip = b.chain.segments.back();
+    tip = KDL::Segment(tip.getName(), tip.getJoint(), tip.getFrameToTip(),
+                       tip.getInertia() + payload_inertia(options.payload));
   }
   return b;
 }
 
 void check_options(const LoadOptions& o) {
+  o.payload.validate();
   if (!o.gravity.allFinite()) throw InvalidParameter("gravity", "must be finite");
   const Eigen::Matrix4d T = o.tool.matrix();
   const Eigen::Matrix3d R = T.topLeftCorner<3, 3>();
@@ -514,12 +548,24 @@ void check_mass_matrix(const RobotModel& model, Problems& problems) {
 }  // namespace
 
 // ================================================================ RobotModel
+void Payload::validate() const {
+  if (!std::isfinite(mass) || mass < 0.0) throw InvalidParameter("payload", "mass must be finite and >= 0 kg");
+  if (!com.allFinite()) throw InvalidParameter("payload", "the centre of mass must be finite");
+  if (!inertia.allFinite() ||
+      (inertia - inertia.transpose()).cwiseAbs().maxCoeff() > 1e-12 * std::max(1.0, inertia.cwiseAbs().maxCoeff()))
+    throw InvalidParameter("payload", "the inertia must be finite and symmetric");
+  const Eigen::Vector3d d = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(inertia).eigenvalues();
+  const double tol = 1e-12 * std::max(1.0, d.cwiseAbs().maxCoeff());
+  if (d(0) < -tol || d(0) + d(1) < d(2) - tol)
+    throw InvalidParameter("payload", "the inertia is not physical (positive semidefinite, triangle inequality)");
+}
 
 RobotModel RobotModel::from_urdf_file(const std::string& path, const std::string& base_link,
                                       const std::string& tip_link, const LoadOptions& options) {
   if (path.find('\0') != std::string::npos) throw InvalidParameter("path", "contains a NUL character");
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw FileNotFoundError("'" + path + "' is a directory, not a URDF file");
+  if (std::filesystem::is_directory(path, ec))
+    throw FileNotFoundError("'" + path + "' is a directory, not a URDF file");
   std::ifstream file(path, std::ios::in | std::ios::binary);
   if (!file) throw FileNotFoundError("URDF file not found or not readable: '" + path + "'");
   std::ostringstream content;
@@ -554,8 +600,8 @@ RobotModel RobotModel::load(const std::string& xml, const std::string& source, c
   TiXmlDocument doc;
   doc.Parse(xml.c_str());
   if (doc.Error()) {
-    problems.add(std::string("is not well-formed XML (") + doc.ErrorDesc() + " at line " + std::to_string(doc.ErrorRow()) +
-                 ", column " + std::to_string(doc.ErrorCol()) + ")");
+    problems.add(std::string("is not well-formed XML (") + doc.ErrorDesc() + " at line " +
+                 std::to_string(doc.ErrorRow()) + ", column " + std::to_string(doc.ErrorCol()) + ")");
     problems.raise();
   }
   const XmlTree tree = read_tree(doc, problems);
@@ -627,29 +673,63 @@ RobotModel RobotModel::with_armature(const Eigen::VectorXd& armature) const {
 RobotModel RobotModel::with_tool(const Eigen::Isometry3d& tool) const {
   LoadOptions o = impl_->options;
   o.tool = tool;
-  return load(impl_->urdf_xml, "URDF of " + impl_->base_link + " -> " + impl_->tip_link,
-                            impl_->base_link, impl_->tip_link, o);
+  return load(impl_->urdf_xml, "URDF of " + impl_->base_link + " -> " + impl_->tip_link, impl_->base_link,
+              impl_->tip_link, o);
 }
 
-int RobotModel::dof() const noexcept { return impl_->dof; }
-const std::vector<std::string>& RobotModel::joint_names() const noexcept { return impl_->joint_names; }
-const Eigen::VectorXd& RobotModel::lower_limits() const noexcept { return impl_->lower; }
-const Eigen::VectorXd& RobotModel::upper_limits() const noexcept { return impl_->upper; }
-const Eigen::VectorXd& RobotModel::velocity_limits() const noexcept { return impl_->velocity; }
-const Eigen::VectorXd& RobotModel::effort_limits() const noexcept { return impl_->effort; }
-const Eigen::VectorXd& RobotModel::armature() const noexcept { return impl_->armature; }
-const std::string& RobotModel::base_link() const noexcept { return impl_->base_link; }
-const std::string& RobotModel::tip_link() const noexcept { return impl_->tip_link; }
-const Eigen::Vector3d& RobotModel::gravity() const noexcept { return impl_->gravity; }
-const Eigen::Isometry3d& RobotModel::tool() const noexcept { return impl_->tool; }
-const std::vector<std::string>& RobotModel::lumped_links() const noexcept { return impl_->lumped_links; }
+int RobotModel::dof() const noexcept {
+  return impl_->dof;
+}
+const std::vector<std::string>& RobotModel::joint_names() const noexcept {
+  return impl_->joint_names;
+}
+const Eigen::VectorXd& RobotModel::lower_limits() const noexcept {
+  return impl_->lower;
+}
+const Eigen::VectorXd& RobotModel::upper_limits() const noexcept {
+  return impl_->upper;
+}
+const Eigen::VectorXd& RobotModel::velocity_limits() const noexcept {
+  return impl_->velocity;
+}
+const Eigen::VectorXd& RobotModel::effort_limits() const noexcept {
+  return impl_->effort;
+}
+const Eigen::VectorXd& RobotModel::armature() const noexcept {
+  return impl_->armature;
+}
+const std::string& RobotModel::base_link() const noexcept {
+  return impl_->base_link;
+}
+const std::string& RobotModel::tip_link() const noexcept {
+  return impl_->tip_link;
+}
+const Eigen::Vector3d& RobotModel::gravity() const noexcept {
+  return impl_->gravity;
+}
+const Eigen::Isometry3d& RobotModel::tool() const noexcept {
+  return impl_->tool;
+}
+const std::vector<std::string>& RobotModel::lumped_links() const noexcept {
+  return impl_->lumped_links;
+}
 const std::vector<std::pair<std::string, double>>& RobotModel::locked_joints() const noexcept {
   return impl_->locked_joints;
 }
-const std::vector<std::string>& RobotModel::repairs() const noexcept { return impl_->repairs; }
-const LoadOptions& RobotModel::options() const noexcept { return impl_->options; }
-const std::string& RobotModel::urdf_xml() const noexcept { return impl_->urdf_xml; }
-const KDL::Chain& RobotModel::chain() const noexcept { return *impl_->chain; }
-std::shared_ptr<const KDL::Chain> RobotModel::shared_chain() const noexcept { return impl_->chain; }
+const std::vector<std::string>& RobotModel::repairs() const noexcept {
+  return impl_->repairs;
+}
+const LoadOptions& RobotModel::options() const noexcept {
+  return impl_->options;
+}
+const std::string& RobotModel::urdf_xml() const noexcept {
+  return impl_->urdf_xml;
+}
+const KDL::Chain& RobotModel::chain() const noexcept {
+  return *impl_->chain;
+}
+std::shared_ptr<const KDL::Chain> RobotModel::shared_chain() const noexcept {
+  return impl_->chain;
+}
 
 }  // namespace seaic

@@ -163,7 +163,8 @@ double SampledDamping::scale_for_power(double target) noexcept {
       if (b < breakpoint) breakpoint = b, next = i;
     }
     if (next < 0) return constant >= target ? beta : inf;
-    if (breakpoint * slope + constant >= target) return slope > 0.0 ? std::max(beta, (target - constant) / slope) : beta;
+    if (breakpoint * slope + constant >= target)
+      return slope > 0.0 ? std::max(beta, (target - constant) / slope) : beta;
     saturated_(next) = true;
     slope -= w_(next) * eig_.eigenvalues()(next);
     constant += w_(next) * cap;
@@ -220,8 +221,8 @@ PowerScaling limit_power(double spring_power, SampledDamping& damping, double P_
 }
 
 PowerGuard limit_delivered_power(Eigen::Ref<Eigen::VectorXd> tau, const Eigen::Ref<const Eigen::VectorXd>& qd,
-                                 const Eigen::Ref<const Eigen::VectorXd>& lo, const Eigen::Ref<const Eigen::VectorXd>& hi,
-                                 double cap) noexcept {
+                                 const Eigen::Ref<const Eigen::VectorXd>& lo,
+                                 const Eigen::Ref<const Eigen::VectorXd>& hi, double cap) noexcept {
   PowerGuard g;
   if (tau.dot(qd) <= cap) return g;
   const Eigen::Index n = tau.size();

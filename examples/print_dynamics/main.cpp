@@ -1,4 +1,5 @@
 // Loads the installed LWR 4+ URDF and prints M(q) and G(q) at the well-conditioned posture.
+#include <seaic/lwr4.hpp>
 #include <seaic/robot_data.hpp>
 #include <seaic/robot_model.hpp>
 
@@ -10,9 +11,7 @@ int main(int argc, char** argv) {
   try {
     const auto model = seaic::RobotModel::from_urdf_file(urdf, "lwr_base_link", "lwr_7_link");
     seaic::RobotData data(model);
-    Eigen::VectorXd q(7);
-    q << 0, 101.29, 0, 81.86, 0, 70.57, 0;
-    q *= M_PI / 180.0;
+    const Eigen::VectorXd q = seaic::lwr4::elbow_low();
     if (!data.compute_all(q)) return 1;
     std::cout << "M(q) =\n" << data.mass_matrix << "\nG(q) = " << data.gravity_torques.transpose() << "\n";
   } catch (const seaic::Error& e) {

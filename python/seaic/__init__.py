@@ -5,9 +5,11 @@ Collaborative Robots", IEEE RA-L 3(2), 2018, with the corrections of docs/contro
 The computations are the C++ library's (``seaic._core``); this package adds the robot files and the
 PyBullet experiments.
 """
+
 from __future__ import annotations
 
 import os as _os
+from importlib import metadata as _metadata
 
 from ._core import (  # noqa: F401
     Controller,
@@ -27,6 +29,7 @@ from ._core import (  # noqa: F401
     OneDofParams,
     OneDofParamsSnapshot,
     OneDofTelemetry,
+    Payload,
     RobotModel,
     SpatialSpring,
     StepStatus,
@@ -35,13 +38,36 @@ from ._core import (  # noqa: F401
 )
 
 __all__ = [
-    "Controller", "ControllerParams", "ControllerParamsSnapshot", "EnergyMonitor", "Error", "Fault",
-    "FileNotFoundError", "InvalidParameter", "InvalidParameterError", "ModelError", "MonitorConfig",
-    "MonitorConfigSnapshot", "MonitorReport", "OneDofController", "OneDofParams", "OneDofParamsSnapshot",
-    "OneDofTelemetry", "RobotModel", "SpatialSpring", "StepStatus", "Telemetry", "ViolationRecord",
-    "LWR4_URDF", "lwr4",
+    "Controller",
+    "ControllerParams",
+    "ControllerParamsSnapshot",
+    "EnergyMonitor",
+    "Error",
+    "Fault",
+    "FileNotFoundError",
+    "InvalidParameter",
+    "InvalidParameterError",
+    "ModelError",
+    "MonitorConfig",
+    "MonitorConfigSnapshot",
+    "MonitorReport",
+    "OneDofController",
+    "OneDofParams",
+    "OneDofParamsSnapshot",
+    "OneDofTelemetry",
+    "Payload",
+    "RobotModel",
+    "SpatialSpring",
+    "StepStatus",
+    "Telemetry",
+    "ViolationRecord",
+    "LWR4_URDF",
+    "lwr4",
 ]
-__version__ = "0.1.0"
+try:
+    __version__ = _metadata.version("seaic")  # one source: the project() line of CMakeLists.txt
+except _metadata.PackageNotFoundError:  # not installed (a source tree on sys.path)
+    __version__ = "0.0.0"
 
 #: Path of the KUKA LWR 4+ URDF shipped with the package (links only, no drive inertia).
 LWR4_URDF: str = _os.path.join(_os.path.dirname(__file__), "urdf", "kuka_lwr4plus.urdf")

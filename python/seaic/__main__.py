@@ -1,17 +1,17 @@
 """Command line of seaic.
 
-  seaic run comanipulation|tanks|onedof|all [--out DIR] [--duration S] [--gui] [--drive-inertia-scale X]
-                                            [--joint-friction F]
-  seaic demo
+seaic run comanipulation|tanks|onedof|all [--out DIR] [--duration S] [--gui] [--drive-inertia-scale X]
+                                          [--joint-friction F]
+seaic demo
 """
-from __future__ import annotations
 
-from typing import NoReturn
+from __future__ import annotations
 
 import argparse
 import os
 import sys
 import time
+from typing import NoReturn
 
 import numpy as np
 
@@ -36,32 +36,49 @@ def _demo() -> int:
 def _table(results) -> str:
     """Ours against the paper's numbers, one row per part."""
     lines = []
-    head = (f"{'experiment / part':<42} {'|e_t| mean (SD) m':>22} {'paper':>18} {'|e_o| mean (SD) rad':>22} "
-            f"{'paper':>18} {'max E J':>8} {'max P W':>8} {'min tank J':>10}")
+    head = (
+        f"{'experiment / part':<42} {'|e_t| mean (SD) m':>22} {'paper':>18} {'|e_o| mean (SD) rad':>22} "
+        f"{'paper':>18} {'max E J':>8} {'max P W':>8} {'min tank J':>10}"
+    )
     lines.append(head)
     lines.append("-" * len(head))
     for r in results:
         for label, s in r.summary["parts"].items():
             et = f"{s['position_error_mean_m']:.4f} ({s['position_error_sd_m']:.4f})"
-            eo = (f"{s['orientation_error_mean_rad']:.4f} ({s['orientation_error_sd_rad']:.4f})"
-                  if "orientation_error_mean_rad" in s else "-")
-            pet = (f"{s['paper_position_error_mean_m']:.4f} ({s['paper_position_error_sd_m']:.4f})"
-                   if "paper_position_error_mean_m" in s else "-")
-            peo = (f"{s['paper_orientation_error_mean_rad']:.4f} ({s['paper_orientation_error_sd_rad']:.4f})"
-                   if "paper_orientation_error_mean_rad" in s else "-")
-            lines.append(f"{r.name + ' / ' + label:<42} {et:>22} {pet:>18} {eo:>22} {peo:>18} "
-                         f"{s['max_total_energy_J']:>8.3f} {s['max_controller_power_W']:>8.3f} {s['min_tank_energy_J']:>10.3f}")
+            eo = (
+                f"{s['orientation_error_mean_rad']:.4f} ({s['orientation_error_sd_rad']:.4f})"
+                if "orientation_error_mean_rad" in s
+                else "-"
+            )
+            pet = (
+                f"{s['paper_position_error_mean_m']:.4f} ({s['paper_position_error_sd_m']:.4f})"
+                if "paper_position_error_mean_m" in s
+                else "-"
+            )
+            peo = (
+                f"{s['paper_orientation_error_mean_rad']:.4f} ({s['paper_orientation_error_sd_rad']:.4f})"
+                if "paper_orientation_error_mean_rad" in s
+                else "-"
+            )
+            lines.append(
+                f"{r.name + ' / ' + label:<42} {et:>22} {pet:>18} {eo:>22} {peo:>18} "
+                f"{s['max_total_energy_J']:>8.3f} {s['max_controller_power_W']:>8.3f} {s['min_tank_energy_J']:>10.3f}"
+            )
     lines.append("")
     for r in results:
         s = r.summary
         extra = ""
         if "monitor" in s:
             m = s["monitor"]
-            extra = (f", tank deficit {s['tank_deficit_J']:.1e} J, monitor violations "
-                     f"{m['energy']['count']}/{m['power']['count']}/{m['tank']['count']} (energy/power/tank)")
-        lines.append(f"{r.name}: {s['duration_s']:.1f} s simulated in {s['wall_time_s']:.2f} s "
-                     f"(real-time factor {s['real_time_factor']:.1f}), tank balance error "
-                     f"{s['tank_balance_error_J']:.1e} J, faults {s['faults']}{extra}")
+            extra = (
+                f", tank deficit {s['tank_deficit_J']:.1e} J, monitor violations "
+                f"{m['energy']['count']}/{m['power']['count']}/{m['tank']['count']} (energy/power/tank)"
+            )
+        lines.append(
+            f"{r.name}: {s['duration_s']:.1f} s simulated in {s['wall_time_s']:.2f} s "
+            f"(real-time factor {s['real_time_factor']:.1f}), tank balance error "
+            f"{s['tank_balance_error_J']:.1e} J, faults {s['faults']}{extra}"
+        )
     return "\n".join(lines)
 
 
@@ -86,7 +103,9 @@ def _finite(name: str, lo: float, hi: float = float("inf"), lo_open: bool = Fals
             raise argparse.ArgumentTypeError(f"{text}: must be finite")
         if x < lo or (lo_open and x == lo) or x > hi:
             bound = f"> {lo:g}" if lo_open else f">= {lo:g}"
-            raise argparse.ArgumentTypeError(f"{text}: must be {bound}" + (f" and <= {hi:g}" if hi < float("inf") else ""))
+            raise argparse.ArgumentTypeError(
+                f"{text}: must be {bound}" + (f" and <= {hi:g}" if hi < float("inf") else "")
+            )
         return x
 
     return parse
@@ -108,8 +127,10 @@ def _check_duration(duration: float, period: float = 1e-3) -> None:
     need = duration / period * BYTES_PER_STEP
     if need > 0.5 * available:
         fit = 0.5 * available / BYTES_PER_STEP * period
-        _fail(f"--duration {duration:g}: would record about {need / 2**30:.3g} GiB of "
-                         f"time series; at most {fit:.3g} s fit in half of the free memory here")
+        _fail(
+            f"--duration {duration:g}: would record about {need / 2**30:.3g} GiB of "
+            f"time series; at most {fit:.3g} s fit in half of the free memory here"
+        )
 
 
 def _check_out(out: str) -> None:
@@ -158,8 +179,13 @@ def _experiment(ex, name: str, args):
     duration = args.duration if args.duration is not None else DEFAULT_DURATION[name]
     if name == "onedof":
         return ex.run_onedof(duration, progress=True)
-    cfg = ex.RunConfig(duration=duration, gui=args.gui, drive_inertia_scale=args.drive_inertia_scale,
-                       joint_friction=args.joint_friction, progress=True)
+    cfg = ex.RunConfig(
+        duration=duration,
+        gui=args.gui,
+        drive_inertia_scale=args.drive_inertia_scale,
+        joint_friction=args.joint_friction,
+        progress=True,
+    )
     return ex.run_comanipulation(cfg) if name == "comanipulation" else ex.run_tanks(cfg)
 
 
@@ -173,8 +199,10 @@ def _verdict(results) -> int:
         print("\nVIOLATION: " + problems[0] + more)
         return 1
     steps = sum(r.summary["monitor"]["steps"] for r in results if "monitor" in r.summary)
-    print(f"\nmonitor: no violation in {steps} monitored steps (energy, power, tank ledger); tank balance <= 1e-9 J, "
-          "no deficit, no fault")
+    print(
+        f"\nmonitor: no violation in {steps} monitored steps (energy, power, tank ledger); tank balance <= 1e-9 J, "
+        "no deficit, no fault"
+    )
     return 0
 
 
@@ -185,14 +213,26 @@ def main(argv: list[str] | None = None) -> int:
     run = sub.add_parser("run", help="run the paper's experiments in PyBullet and write CSV, PNG and summary.json")
     run.add_argument("experiment", choices=EXPERIMENTS + ("all",))
     run.add_argument("--out", default="seaic-results", help="output directory (default: %(default)s)")
-    run.add_argument("--duration", type=_finite("--duration", 0.0, lo_open=True), default=None,
-                     help="simulated seconds per experiment (default: 60 comanipulation, 30 tanks, 20 onedof)")
+    run.add_argument(
+        "--duration",
+        type=_finite("--duration", 0.0, lo_open=True),
+        default=None,
+        help="simulated seconds per experiment (default: 60 comanipulation, 30 tanks, 20 onedof)",
+    )
     run.add_argument("--gui", action="store_true", help="show the PyBullet GUI (needs a display)")
-    run.add_argument("--drive-inertia-scale", type=_finite("--drive-inertia-scale", 0.0), default=1.0,
-                     help="scale of the drives' rotor inertia, in the simulated arm and the model (default 1: "
-                          "identified values; 0: the bare links)")
-    run.add_argument("--joint-friction", type=_finite("--joint-friction", 0.0), default=0.0,
-                     help="Coulomb friction in every simulated joint, N m (default 0, as PyBullet's defaults are zeroed)")
+    run.add_argument(
+        "--drive-inertia-scale",
+        type=_finite("--drive-inertia-scale", 0.0),
+        default=1.0,
+        help="scale of the drives' rotor inertia, in the simulated arm and the model (default 1: "
+        "identified values; 0: the bare links)",
+    )
+    run.add_argument(
+        "--joint-friction",
+        type=_finite("--joint-friction", 0.0),
+        default=0.0,
+        help="Coulomb friction in every simulated joint, N m (default 0, as PyBullet's defaults are zeroed)",
+    )
     args = parser.parse_args(argv)
     if args.command == "demo":
         return _demo()

@@ -11,12 +11,14 @@ Each returns an ``ExperimentResult`` (time series, parts, summary); ``write_outp
 PNG plots and ``summary.json``.
 
 Choices, documented here and in the README: the initial joint configuration is the well-conditioned
-"elbow-low" inverse-kinematics solution [0, 101.29, 0, 81.86, 0, 70.57, 0] deg, which puts the flange exactly on the reference at t = 0;
+"elbow-low" inverse-kinematics solution [0, 101.29, 0, 81.86, 0, 70.57, 0] deg, which puts the flange exactly on
+the reference at t = 0;
 the simulated arm carries the drives' reflected rotor inertia (``seaic.sim.LWR4_DRIVE_INERTIA``, scaled by
 ``drive_inertia_scale``) because the paper's damping of 50 N m s/rad on the bare links is unstable at
 1 kHz (b·Δt/I ≈ 700 on the last joint); the controller's model is the links only, as in the paper (its KDL
 chain came from the URDF of the links), so its kinetic energy does not include the drives.
 """
+
 from __future__ import annotations
 
 import csv
@@ -26,11 +28,12 @@ import os
 import sys
 import time
 from dataclasses import dataclass, field
-from typing import Callable, Dict, List, Optional, Tuple
+from typing import Callable, Optional
 
 import numpy as np
 
 import seaic
+
 from .sim import LWR4_DRIVE_INERTIA, Hand, Simulation
 
 #: Reference (30): p = [−0.6, 0.3 sin(2πt/T), 0.6] m in the base frame, R = R_y(−90°), T = 4 s.
@@ -59,9 +62,9 @@ def paper_reference(t: float) -> np.ndarray:
 @dataclass
 class ExperimentResult:
     name: str
-    columns: Dict[str, np.ndarray]                  #: time series, one entry per column
-    parts: List[Tuple[str, float, float]]           #: (label, start, end), s
-    force_window: Optional[Tuple[float, float]]     #: (start, end) of the external force pulse, s
+    columns: dict[str, np.ndarray]  #: time series, one entry per column
+    parts: list[tuple[str, float, float]]  #: (label, start, end), s
+    force_window: Optional[tuple[float, float]]  #: (start, end) of the external force pulse, s
     summary: dict = field(default_factory=dict)
 
 
@@ -71,7 +74,7 @@ class _Recorder:
     def __init__(self, steps: int):
         self.steps = steps
         self.k = 0
-        self.data: Dict[str, np.ndarray] = {}
+        self.data: dict[str, np.ndarray] = {}
 
     def put(self, name: str, value) -> None:
         arr = self.data.get(name)
@@ -84,7 +87,7 @@ class _Recorder:
     def next(self) -> None:
         self.k += 1
 
-    def columns(self) -> Dict[str, np.ndarray]:
+    def columns(self) -> dict[str, np.ndarray]:
         return {k: v[: self.k] for k, v in self.data.items()}
 
 
@@ -92,11 +95,18 @@ def _progress(label: str, steps: int, enabled: bool):
     """A tqdm progress bar on stderr, shown only when asked for and stderr is a terminal."""
     from tqdm import tqdm
 
-    return tqdm(total=steps, desc=label, unit="step", unit_scale=True, leave=True, mininterval=0.5,
-                disable=not enabled or not sys.stderr.isatty())
+    return tqdm(
+        total=steps,
+        desc=label,
+        unit="step",
+        unit_scale=True,
+        leave=True,
+        mininterval=0.5,
+        disable=not enabled or not sys.stderr.isatty(),
+    )
 
 
-def _part_stats(cols: Dict[str, np.ndarray], parts, settle: float = 0.0) -> Dict[str, dict]:
+def _part_stats(cols: dict[str, np.ndarray], parts, settle: float = 0.0) -> dict[str, dict]:
     t = cols["time"]
     out = {}
     for label, start, end in parts:
@@ -104,7 +114,8 @@ def _part_stats(cols: Dict[str, np.ndarray], parts, settle: float = 0.0) -> Dict
         if not np.any(m):
             continue
         out[label] = {
-            "start_s": start, "end_s": end,
+            "start_s": start,
+            "end_s": end,
             "position_error_mean_m": float(np.mean(cols["position_error"][m])),
             "position_error_sd_m": float(np.std(cols["position_error"][m])),
             "orientation_error_mean_rad": float(np.mean(cols["orientation_error"][m])),
@@ -121,11 +132,11 @@ class RunConfig:
     """What every arm experiment can be told. ``params`` None: the paper's gains on this robot (limits switched
     by the experiment's schedule)."""
 
-    duration: Optional[float] = None             #: s; None: the experiment's default
-    drive_inertia_scale: float = 1.0             #: scale of the drives' rotor inertia, in the plant and the model
-    joint_friction: float = 0.0                  #: Coulomb friction in every simulated joint, N m
+    duration: Optional[float] = None  #: s; None: the experiment's default
+    drive_inertia_scale: float = 1.0  #: scale of the drives' rotor inertia, in the plant and the model
+    joint_friction: float = 0.0  #: Coulomb friction in every simulated joint, N m
     gui: bool = False
-    progress: bool = False                       #: a progress bar on stderr (only when it is a terminal)
+    progress: bool = False  #: a progress bar on stderr (only when it is a terminal)
     params: Optional[seaic.ControllerParams] = None
     #: A test double between controller and robot: ``torque_filter(step, tau, q, qd) -> tau`` is what is sent.
     torque_filter: Optional[Callable[[int, np.ndarray, np.ndarray, np.ndarray], np.ndarray]] = None
@@ -157,15 +168,21 @@ def _lwr4_setup(cfg: RunConfig):
     return model, (cfg.params.copy() if cfg.params is not None else params), drives
 
 
-def _run_arm(name: str, cfg: RunConfig, schedule: Callable[[float], dict], parts, force_window,
-             hand: Optional[Hand] = None) -> ExperimentResult:
+def _run_arm(
+    name: str, cfg: RunConfig, schedule: Callable[[float], dict], parts, force_window, hand: Optional[Hand] = None
+) -> ExperimentResult:
     model, params, drives = _lwr4_setup(cfg)
     ctrl = seaic.Controller(model, params)
     monitor = seaic.EnergyMonitor(model, seaic.MonitorConfig.from_params(params))
     dt = params.period
     steps = int(round(cfg.duration / dt))
-    sim = Simulation(gui=cfg.gui, drive_inertia=drives, joint_names=model.joint_names, time_step=dt,
-                     joint_friction=cfg.joint_friction)
+    sim = Simulation(
+        gui=cfg.gui,
+        drive_inertia=drives,
+        joint_names=model.joint_names,
+        time_step=dt,
+        joint_friction=cfg.joint_friction,
+    )
     rec = _Recorder(steps)
     try:
         sim.reset(ELBOW_LOW)
@@ -232,12 +249,20 @@ def _arm_summary(name, cfg, params, drives, result, monitor, wall, dt) -> dict:
         "time_step_s": dt,
         "drive_inertia_kgm2": list(drives),
         "joint_friction_Nm": cfg.joint_friction,
-        "controller_model": {"armature_kgm2": list(drives),
-                             "kinetic_energy_includes_armature": params.kinetic_energy_includes_armature},
-        "gains": {"K_t": np.asarray(params.K_t).tolist(), "K_o": np.asarray(params.K_o).tolist(),
-                  "K_c": np.asarray(params.K_c).tolist(), "B_diag": np.diag(params.B).tolist(),
-                  "E_max_J": params.E_max, "P_max_W": params.P_max,
-                  "tank_initial_energy_J": params.tank_initial_energy, "tank_epsilon_J": params.tank_epsilon},
+        "controller_model": {
+            "armature_kgm2": list(drives),
+            "kinetic_energy_includes_armature": params.kinetic_energy_includes_armature,
+        },
+        "gains": {
+            "K_t": np.asarray(params.K_t).tolist(),
+            "K_o": np.asarray(params.K_o).tolist(),
+            "K_c": np.asarray(params.K_c).tolist(),
+            "B_diag": np.diag(params.B).tolist(),
+            "E_max_J": params.E_max,
+            "P_max_W": params.P_max,
+            "tank_initial_energy_J": params.tank_initial_energy,
+            "tank_epsilon_J": params.tank_epsilon,
+        },
         "parts": _part_stats(cols, result.parts),
         "faults": int(np.sum(cols["fault"])),
         # Each tank against the monitor's ledger: H0 − Σ τ_o·Δq from the torques sent and the measured joints.
@@ -249,19 +274,27 @@ def _arm_summary(name, cfg, params, drives, result, monitor, wall, dt) -> dict:
     }
 
 
-def verdict(results: List[ExperimentResult]) -> List[str]:
+def verdict(results: list[ExperimentResult]) -> list[str]:
     """One line per broken guarantee (empty: nothing broke), the monitor's violations first in the order they
     began: a monitor violation, a tank balance error above 1e-9 J, a tank deficit, a fault."""
     lines = []
     for r in results:
         s = r.summary
         seen = []
-        for kind, what in (("energy", "energy above E_max"), ("power", "delivered power above P_max"),
-                           ("tank", "energy delivered beyond the tanks")):
+        for kind, what in (
+            ("energy", "energy above E_max"),
+            ("power", "delivered power above P_max"),
+            ("tank", "energy delivered beyond the tanks"),
+        ):
             v = s.get("monitor", {}).get(kind)
             if v and v["count"]:
-                seen.append((v["first_step"], f"{r.name}: the monitor saw {what} on {v['count']} steps, first at t = "
-                                              f"{v['first_time']:.3f} s (step {v['first_step']}), worst {v['worst_excess']:.3g}"))
+                seen.append(
+                    (
+                        v["first_step"],
+                        f"{r.name}: the monitor saw {what} on {v['count']} steps, first at t = "
+                        f"{v['first_time']:.3f} s (step {v['first_step']}), worst {v['worst_excess']:.3g}",
+                    )
+                )
         lines += [line for _, line in sorted(seen)]
         if not s.get("tank_balance_error_J", 0.0) <= 1e-9:
             lines.append(f"{r.name}: tank balance error {s['tank_balance_error_J']:.3g} J > 1e-9 J")
@@ -291,19 +324,26 @@ def run_comanipulation(config: Optional[RunConfig] = None, **fields) -> Experime
         paper = PAPER_FIG7.get(label)
         if paper:
             stats["paper_position_error_mean_m"], stats["paper_position_error_sd_m"] = paper["position_error"]
-            stats["paper_orientation_error_mean_rad"], stats["paper_orientation_error_sd_rad"] = paper["orientation_error"]
+            stats["paper_orientation_error_mean_rad"], stats["paper_orientation_error_sd_rad"] = paper[
+                "orientation_error"
+            ]
     result.summary["paper_note"] = "Fig. 7 ran on the real LWR 4+; the paper gives (mean, SD) of the errors per part."
-    result.summary["hand"] = {"stiffness_N_per_m": hand.stiffness, "damping_Ns_per_m": hand.damping,
-                              "max_force_N": hand.max_force, "push_amplitude_m": PUSH_AMPLITUDE,
-                              "push_directions_base": [list(map(float, d)) for d in PUSH_DIRECTIONS],
-                              "push_interval_s": PUSH_INTERVAL}
+    result.summary["hand"] = {
+        "stiffness_N_per_m": hand.stiffness,
+        "damping_Ns_per_m": hand.damping,
+        "max_force_N": hand.max_force,
+        "push_amplitude_m": PUSH_AMPLITUDE,
+        "push_directions_base": [list(map(float, d)) for d in PUSH_DIRECTIONS],
+        "push_interval_s": PUSH_INTERVAL,
+    }
     return result
 
 
 #: The simulated person of part 3: the grasp point follows the reference and is pushed, in turn, along
 #: each of these base-frame directions for PUSH_INTERVAL seconds (smooth raised-cosine profiles).
-PUSH_DIRECTIONS = np.array([[1, 0, 0], [0, 0, -1], [0, 1, 0], [-1, 0, 0], [0, 0, 1], [0, -1, 0],
-                            [1, 0, 1], [-1, 1, 0]], dtype=float)
+PUSH_DIRECTIONS = np.array(
+    [[1, 0, 0], [0, 0, -1], [0, 1, 0], [-1, 0, 0], [0, 0, 1], [0, -1, 0], [1, 0, 1], [-1, 1, 0]], dtype=float
+)
 PUSH_DIRECTIONS /= np.linalg.norm(PUSH_DIRECTIONS, axis=1, keepdims=True)
 PUSH_AMPLITUDE = 0.10  # m
 PUSH_INTERVAL = 2.0  # s
@@ -320,8 +360,13 @@ def _pushing_hand(t_grasp: float) -> Callable[[float], np.ndarray]:
     return grasp
 
 
-def run_tanks(config: Optional[RunConfig] = None, force_start: float = 15.0, force_length: float = 1.0,
-              init_phase: float = 5.0, **fields) -> ExperimentResult:
+def run_tanks(
+    config: Optional[RunConfig] = None,
+    force_start: float = 15.0,
+    force_length: float = 1.0,
+    init_phase: float = 5.0,
+    **fields,
+) -> ExperimentResult:
     """Fig. 8 (default 30 s): limits on after an initialisation phase; F = −10 N along base y at the tip for 1 s
     from 15 s. ``fields`` override RunConfig's."""
     cfg = _config(config, fields)
@@ -330,34 +375,58 @@ def run_tanks(config: Optional[RunConfig] = None, force_start: float = 15.0, for
     init_phase = min(init_phase, duration)
     force_start = min(force_start, duration)
     force_end = min(force_start + force_length, duration)
-    parts = [("initialisation (limits off)", 0.0, init_phase), ("limits on", init_phase, force_start),
-             ("force pulse", force_start, force_end), ("after the pulse", force_end, duration)]
+    parts = [
+        ("initialisation (limits off)", 0.0, init_phase),
+        ("limits on", init_phase, force_start),
+        ("force pulse", force_start, force_end),
+        ("after the pulse", force_end, duration),
+    ]
     parts = [p for p in parts if p[2] > p[1]]
 
     def schedule(t):
         on = t >= init_phase
         pulse = force_start <= t < force_end
         part = 0 if not on else (2 if pulse else (1 if t < force_start else 3))
-        return {"part": part, "energy_limit": on, "power_limit": on,
-                "tip_force": np.array([0.0, -10.0, 0.0]) if pulse else np.zeros(3)}
+        return {
+            "part": part,
+            "energy_limit": on,
+            "power_limit": on,
+            "tip_force": np.array([0.0, -10.0, 0.0]) if pulse else np.zeros(3),
+        }
 
     result = _run_arm("tanks", cfg, schedule, parts, (force_start, force_end))
     cols = result.columns
     t = cols["time"]
-    before = np.searchsorted(t, force_start) - 1
-    after = min(np.searchsorted(t, force_end), len(t) - 1)
+    before = int(np.searchsorted(t, force_start)) - 1
+    after = min(int(np.searchsorted(t, force_end)), len(t) - 1)
     if before >= 0 and after > before:
-        result.summary["tank_change_during_pulse_J"] = (cols["tank_energy"][after] - cols["tank_energy"][before]).tolist()
+        result.summary["tank_change_during_pulse_J"] = (
+            cols["tank_energy"][after] - cols["tank_energy"][before]
+        ).tolist()
     result.summary["tank_used_J"] = (cols["tank_energy"][0] - cols["tank_energy"][-1]).tolist()
-    result.summary["paper_note"] = ("Fig. 8 (simulated in the paper): tanks start at 12 J; joints 1 and 3 slowly use "
-                                    "energy, joint 2 (near-zero velocity) does not; the tank levels rise with the force.")
+    result.summary["paper_note"] = (
+        "Fig. 8 (simulated in the paper): tanks start at 12 J; joints 1 and 3 slowly use "
+        "energy, joint 2 (near-zero velocity) does not; the tank levels rise with the force."
+    )
     return result
 
 
 # ---------------------------------------------------------------------------- 1-DOF
-ONEDOF = {"mass": 2.0, "stiffness": 200.0, "damping": 10.0, "E_max": 1.0, "P_max": 2.0,
-          "tank_initial_energy": 1.5, "tank_epsilon": 0.3, "step": 0.2, "step_period": 4.0,
-          "plant_friction": 4.0, "push_force": 15.0, "push_start": 12.0, "push_length": 1.0}
+ONEDOF = {
+    "mass": 2.0,
+    "stiffness": 200.0,
+    "damping": 10.0,
+    "E_max": 1.0,
+    "P_max": 2.0,
+    "tank_initial_energy": 1.5,
+    "tank_epsilon": 0.3,
+    "step": 0.2,
+    "step_period": 4.0,
+    "plant_friction": 4.0,
+    "push_force": 15.0,
+    "push_start": 12.0,
+    "push_length": 1.0,
+}
 
 
 def run_onedof(duration: float = 20.0, progress: bool = False, **overrides) -> ExperimentResult:
@@ -371,9 +440,15 @@ def run_onedof(duration: float = 20.0, progress: bool = False, **overrides) -> E
     energy back into the tank.
     """
     cfg = dict(ONEDOF, **overrides)
-    params = seaic.OneDofParams(mass=cfg["mass"], stiffness=cfg["stiffness"], damping=cfg["damping"],
-                                E_max=cfg["E_max"], P_max=cfg["P_max"], tank_initial_energy=cfg["tank_initial_energy"],
-                                tank_epsilon=cfg["tank_epsilon"])
+    params = seaic.OneDofParams(
+        mass=cfg["mass"],
+        stiffness=cfg["stiffness"],
+        damping=cfg["damping"],
+        E_max=cfg["E_max"],
+        P_max=cfg["P_max"],
+        tank_initial_energy=cfg["tank_initial_energy"],
+        tank_epsilon=cfg["tank_epsilon"],
+    )
     ctrl = seaic.OneDofController(params)
     dt = 1e-3
     steps = int(round(duration / dt))
@@ -396,9 +471,24 @@ def run_onedof(duration: float = 20.0, progress: bool = False, **overrides) -> E
         rec.put("x", x)
         rec.put("xd", v)
         rec.put("reference", x_d)
-        for key in ("kinetic_energy", "initial_potential_energy", "potential_energy", "total_energy", "stiffness",
-                    "energy_scale", "damping", "damping_scale", "controller_power", "tank_energy", "force_before_tank",
-                    "force", "energy_limit_active", "power_limit_active", "tank_depleted", "fault"):
+        for key in (
+            "kinetic_energy",
+            "initial_potential_energy",
+            "potential_energy",
+            "total_energy",
+            "stiffness",
+            "energy_scale",
+            "damping",
+            "damping_scale",
+            "controller_power",
+            "tank_energy",
+            "force_before_tank",
+            "force",
+            "energy_limit_active",
+            "power_limit_active",
+            "tank_depleted",
+            "fault",
+        ):
             rec.put(key, getattr(tel, key))
         rec.put("tank_paid", paid)
         rec.put("external_force", f_ext)
@@ -419,8 +509,11 @@ def run_onedof(duration: float = 20.0, progress: bool = False, **overrides) -> E
     bar.close()
     wall = time.perf_counter() - wall0
     cols = rec.columns()
-    parts = [("reference steps", 0.0, cfg["push_start"]), ("push", cfg["push_start"], min(push_end, duration)),
-             ("after the push", min(push_end, duration), duration)]
+    parts = [
+        ("reference steps", 0.0, cfg["push_start"]),
+        ("push", cfg["push_start"], min(push_end, duration)),
+        ("after the push", min(push_end, duration), duration),
+    ]
     parts = [p for p in parts if p[2] > p[1]]
     result = ExperimentResult("onedof", cols, parts, (cfg["push_start"], min(push_end, duration)))
     tdata = cols["time"]
@@ -435,13 +528,19 @@ def run_onedof(duration: float = 20.0, progress: bool = False, **overrides) -> E
             "min_tank_energy_J": float(np.min(cols["tank_energy"][msk])),
         }
     result.summary = {
-        "experiment": "onedof", "duration_s": duration, "wall_time_s": wall,
-        "real_time_factor": duration / wall if wall > 0 else float("inf"), "time_step_s": dt,
-        "setup": cfg, "parts": per_part,
+        "experiment": "onedof",
+        "duration_s": duration,
+        "wall_time_s": wall,
+        "real_time_factor": duration / wall if wall > 0 else float("inf"),
+        "time_step_s": dt,
+        "setup": cfg,
+        "parts": per_part,
         "energy_limit_steps": int(np.sum(cols["energy_limit_active"])),
         "power_limit_steps": int(np.sum(cols["power_limit_active"])),
         "tank_depleted_steps": int(np.sum(cols["tank_depleted"])),
-        "tank_balance_error_J": float(np.max(np.abs(cols["tank_energy"] - (cfg["tank_initial_energy"] - cols["tank_paid"])))),
+        "tank_balance_error_J": float(
+            np.max(np.abs(cols["tank_energy"] - (cfg["tank_initial_energy"] - cols["tank_paid"])))
+        ),
         "faults": int(np.sum(cols["fault"])),
     }
     return result
@@ -466,7 +565,7 @@ def write_csv(result: ExperimentResult, path: str) -> None:
             w.writerow([f"{v:.9g}" for v in row])
 
 
-def write_outputs(result: ExperimentResult, out_dir: str) -> List[str]:
+def write_outputs(result: ExperimentResult, out_dir: str) -> list[str]:
     """Writes <name>.csv (‖e_t‖, ‖e_o‖ are its position_error and orientation_error columns) and the PNG
     figures into out_dir; returns the paths. The summaries go to summary.json (see write_summary)."""
     from . import plots
@@ -480,7 +579,7 @@ def write_outputs(result: ExperimentResult, out_dir: str) -> List[str]:
     return paths
 
 
-def write_summary(results: List[ExperimentResult], out_dir: str, files: Optional[List[str]] = None) -> str:
+def write_summary(results: list[ExperimentResult], out_dir: str, files: Optional[list[str]] = None) -> str:
     """Writes summary.json: one entry per experiment run, and under "_files" the names of the set's files."""
     os.makedirs(out_dir, exist_ok=True)
     path = os.path.join(out_dir, "summary.json")

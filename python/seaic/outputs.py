@@ -5,6 +5,7 @@ The files are written into a staging folder inside ``--out`` and moved into plac
 write are removed then. Until the commit the folder keeps the previous complete set; an interrupted run leaves
 it untouched. A lock file in the folder makes a second run into the same folder fail at once.
 """
+
 from __future__ import annotations
 
 import contextlib
@@ -14,7 +15,7 @@ import json
 import os
 import shutil
 import signal
-from typing import Iterator, List
+from collections.abc import Iterator
 
 LOCK_NAME = ".seaic-run.lock"
 SUMMARY = "summary.json"
@@ -46,7 +47,7 @@ class OutputSet:
         shutil.rmtree(self.staging, ignore_errors=True)
         os.makedirs(self.staging)
 
-    def commit(self, names: List[str]) -> List[str]:
+    def commit(self, names: list[str]) -> list[str]:
         """Moves the staged files `names` (basenames) into the folder, summary.json last, and removes the files of
         the previous set that are not among them; Ctrl-C waits until that is done. Returns the final paths."""
         previous = _previous_files(self.out)
@@ -65,7 +66,7 @@ class OutputSet:
             fcntl.flock(self._lock, fcntl.LOCK_UN)
         self._lock.close()
 
-    def __enter__(self) -> "OutputSet":
+    def __enter__(self) -> OutputSet:
         return self
 
     def __exit__(self, *exc) -> None:

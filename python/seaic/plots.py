@@ -1,8 +1,8 @@
 """Figures in the manner of the paper's Fig. 7 and Fig. 8, and of the 1-DOF experiment (matplotlib, Agg)."""
+
 from __future__ import annotations
 
 import os
-from typing import List
 
 import numpy as np
 
@@ -21,7 +21,7 @@ def _figure(rows):
 
 def _shade(axes, result):
     for ax in axes:
-        for i, (label, a, b) in enumerate(result.parts):
+        for i, (_label, a, b) in enumerate(result.parts):
             ax.axvspan(a, b, color=PART_COLOURS[i % len(PART_COLOURS)], alpha=0.5, lw=0)
         if result.force_window:
             ax.axvspan(*result.force_window, color="#e06666", alpha=0.35, lw=0)
@@ -34,7 +34,7 @@ def _label_parts(ax, result):
         ax.text(0.5 * (a + b), top, label, ha="center", va="bottom", fontsize=8)
 
 
-def plot(result, out_dir: str) -> List[str]:
+def plot(result, out_dir: str) -> list[str]:
     if result.name == "comanipulation":
         return [_fig7(result, os.path.join(out_dir, "comanipulation.png"))]
     if result.name == "tanks":

@@ -10,20 +10,23 @@ the tip and a moving grasp point) can be attached.
 
 Frames: the robot's base link is placed at the world origin, so world coordinates are base coordinates.
 """
+
 from __future__ import annotations
 
 import dataclasses
 import os
 import tempfile
 import xml.etree.ElementTree as ET
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Callable, Optional, Sequence
+from typing import Callable, Optional
 
 import numpy as np
 
 from . import LWR4_URDF
 
-#: Reflected rotor inertia of the LWR 4+ drives, kg m², joints 1-7 (Jubien, Gautier, Janot 2014, identified base parameters:
+#: Reflected rotor inertia of the LWR 4+ drives, kg m², joints 1-7 (Jubien, Gautier, Janot 2014, identified base
+#: parameters:
 #: E1…A6 identified as 2.01, 1.92, 0.776, 0.391, 0.399; A1 and A2 are not separable in that
 #: identification and are taken as 2.0, the same order as E1 and A3).
 LWR4_DRIVE_INERTIA = (2.0, 2.0, 2.01, 1.92, 0.776, 0.391, 0.399)
@@ -43,16 +46,25 @@ def urdf_with_drive_inertia(urdf_path: str, drive_inertia: Sequence[float], out_
     links = {link.get("name"): link for link in root.findall("link")}
     movable = [j for j in root.findall("joint") if j.get("type") in ("revolute", "continuous", "prismatic")]
     if len(drive_inertia) != len(movable):
-        raise ValueError(f"drive_inertia: expected {len(movable)} values (one per movable joint), got {len(drive_inertia)}")
+        raise ValueError(
+            f"drive_inertia: expected {len(movable)} values (one per movable joint), got {len(drive_inertia)}"
+        )
     for joint, ia in zip(movable, drive_inertia):
         if ia < 0 or not np.isfinite(ia):
             raise ValueError(f"drive_inertia: must be finite and >= 0, got {ia} for joint '{joint.get('name')}'")
         if ia == 0:
             continue
         axis_el = joint.find("axis")
-        a = np.array([float(v) for v in axis_el.get("xyz").split()]) if axis_el is not None else np.array([1.0, 0, 0])
+        a = (
+            np.array([float(v) for v in axis_el.get("xyz", "1 0 0").split()])
+            if axis_el is not None
+            else np.array([1.0, 0, 0])
+        )
         a = a / np.linalg.norm(a)
-        child = links[joint.find("child").get("link")]
+        child_el = joint.find("child")
+        if child_el is None or child_el.get("link") not in links:
+            raise ValueError(f"joint '{joint.get('name')}' has no child link")
+        child = links[str(child_el.get("link"))]
         inertial = child.find("inertial")
         if inertial is None:
             raise ValueError(f"link '{child.get('name')}' has no <inertial> to add the drive inertia to")
@@ -62,6 +74,8 @@ def urdf_with_drive_inertia(urdf_path: str, drive_inertia: Sequence[float], out_
         a_inertial = R.T @ a
         add = ia * 0.5 * (np.eye(3) + np.outer(a_inertial, a_inertial))
         tensor = inertial.find("inertia")
+        if tensor is None:
+            raise ValueError(f"link '{child.get('name')}' has no <inertia> to add the drive inertia to")
         names = {(0, 0): "ixx", (1, 1): "iyy", (2, 2): "izz", (0, 1): "ixy", (0, 2): "ixz", (1, 2): "iyz"}
         for (r, c), name in names.items():
             tensor.set(name, repr(float(float(tensor.get(name, "0")) + add[r, c])))
@@ -106,14 +120,14 @@ class Hand:
 class SimulationConfig:
     urdf_path: str = LWR4_URDF
     tip_link: str = "lwr_7_link"
-    time_step: float = 1e-3                       #: s
+    time_step: float = 1e-3  #: s
     gui: bool = False
     #: rotor inertia per movable joint, kg m² (None: the links only)
     drive_inertia: Optional[Sequence[float]] = LWR4_DRIVE_INERTIA
-    joint_damping: float = 0.0                    #: N m s/rad, PyBullet's jointDamping
+    joint_damping: float = 0.0  #: N m s/rad, PyBullet's jointDamping
     #: Coulomb joint friction, N m: −f tanh(q̇ / 0.01 rad/s) is added to the applied torque
     joint_friction: float = 0.0
-    link_damping: float = 0.0                     #: PyBullet's linear and angular link damping (default 0.04)
+    link_damping: float = 0.0  #: PyBullet's linear and angular link damping (default 0.04)
     gravity: Sequence[float] = (0.0, 0.0, -9.81)  #: m/s², world (= base) frame
     joint_names: Optional[Sequence[str]] = field(default=None)  #: the model's joints, in the model's order
 
@@ -142,10 +156,14 @@ class Simulation:
         pb.resetSimulation(physicsClientId=self.client)
         pb.setTimeStep(c.time_step, physicsClientId=self.client)
         pb.setGravity(*c.gravity, physicsClientId=self.client)
-        self.body = pb.loadURDF(urdf, useFixedBase=True, flags=pb.URDF_USE_INERTIA_FROM_FILE,
-                                physicsClientId=self.client)
+        self.body = pb.loadURDF(
+            urdf, useFixedBase=True, flags=pb.URDF_USE_INERTIA_FROM_FILE, physicsClientId=self.client
+        )
         # Joints: the model's order (by name) when given, else PyBullet's movable joints in order.
-        info = [pb.getJointInfo(self.body, i, physicsClientId=self.client) for i in range(pb.getNumJoints(self.body, physicsClientId=self.client))]
+        info = [
+            pb.getJointInfo(self.body, i, physicsClientId=self.client)
+            for i in range(pb.getNumJoints(self.body, physicsClientId=self.client))
+        ]
         movable = {j[1].decode(): j[0] for j in info if j[2] in (pb.JOINT_REVOLUTE, pb.JOINT_PRISMATIC)}
         names = list(c.joint_names) if c.joint_names is not None else list(movable)
         missing = [n for n in names if n not in movable]
@@ -159,18 +177,27 @@ class Simulation:
         self.tip = links[c.tip_link]
         n = len(self.joints)
         for i in range(-1, len(info)):
-            pb.changeDynamics(self.body, i, linearDamping=c.link_damping, angularDamping=c.link_damping,
-                              physicsClientId=self.client)
+            pb.changeDynamics(
+                self.body, i, linearDamping=c.link_damping, angularDamping=c.link_damping, physicsClientId=self.client
+            )
         for j in self.joints:
             pb.changeDynamics(self.body, j, jointDamping=c.joint_damping, physicsClientId=self.client)
         # PyBullet drives every joint with a velocity motor by default: switch it off.
-        pb.setJointMotorControlArray(self.body, self.joints, pb.VELOCITY_CONTROL, targetVelocities=[0.0] * n,
-                                     forces=[0.0] * n, physicsClientId=self.client)
+        pb.setJointMotorControlArray(
+            self.body,
+            self.joints,
+            pb.VELOCITY_CONTROL,
+            targetVelocities=[0.0] * n,
+            forces=[0.0] * n,
+            physicsClientId=self.client,
+        )
         # PyBullet replaces a non-physical inertia tensor by zero with only a warning: refuse to run then.
         for j, name in zip(self.joints, names):
             if min(pb.getDynamicsInfo(self.body, j, physicsClientId=self.client)[2]) <= 0.0:
                 self.close()
-                raise ValueError(f"PyBullet zeroed the inertia of the link moved by joint '{name}' (non-physical tensor)")
+                raise ValueError(
+                    f"PyBullet zeroed the inertia of the link moved by joint '{name}' (non-physical tensor)"
+                )
         self.n = n
         self.time = 0.0
         self.tip_force = np.zeros(3)
@@ -193,8 +220,11 @@ class Simulation:
         """PyBullet's own joint-space mass matrix at q (the controlled joints; the others at their current
         positions), kg m²: the simulated arm's inertia, drive rotors included when attached."""
         pb = self.pb
-        movable = [i for i in range(pb.getNumJoints(self.body, physicsClientId=self.client))
-                   if pb.getJointInfo(self.body, i, physicsClientId=self.client)[2] in (pb.JOINT_REVOLUTE, pb.JOINT_PRISMATIC)]
+        movable = [
+            i
+            for i in range(pb.getNumJoints(self.body, physicsClientId=self.client))
+            if pb.getJointInfo(self.body, i, physicsClientId=self.client)[2] in (pb.JOINT_REVOLUTE, pb.JOINT_PRISMATIC)
+        ]
         positions = {i: pb.getJointState(self.body, i, physicsClientId=self.client)[0] for i in movable}
         for j, qi in zip(self.joints, q):
             positions[j] = float(qi)
@@ -204,8 +234,9 @@ class Simulation:
 
     def tip_state(self):
         """PyBullet's tip position and velocity in the world (= base) frame (position good to ~2e-7 m)."""
-        s = self.pb.getLinkState(self.body, self.tip, computeLinkVelocity=1, computeForwardKinematics=1,
-                                 physicsClientId=self.client)
+        s = self.pb.getLinkState(
+            self.body, self.tip, computeLinkVelocity=1, computeForwardKinematics=1, physicsClientId=self.client
+        )
         p_com, p_frame = np.array(s[0]), np.array(s[4])
         v_com, w = np.array(s[6]), np.array(s[7])
         return p_frame, v_com + np.cross(w, p_frame - p_com)
@@ -235,14 +266,21 @@ class Simulation:
         f = self.external_force() if external_force is None else np.asarray(external_force, dtype=float)
         if np.any(f != 0.0):
             p, _ = self.tip_state()
-            pb.applyExternalForce(self.body, self.tip, [float(v) for v in f], [float(v) for v in p], pb.WORLD_FRAME,
-                                  physicsClientId=self.client)
+            pb.applyExternalForce(
+                self.body,
+                self.tip,
+                [float(v) for v in f],
+                [float(v) for v in p],
+                pb.WORLD_FRAME,
+                physicsClientId=self.client,
+            )
         torque = np.asarray(torque, dtype=float)
         if self.config.joint_friction > 0.0:
             _, qd = self.joint_state()
             torque = torque - self.config.joint_friction * np.tanh(qd / 0.01)
-        pb.setJointMotorControlArray(self.body, self.joints, pb.TORQUE_CONTROL, forces=[float(t) for t in torque],
-                                     physicsClientId=self.client)
+        pb.setJointMotorControlArray(
+            self.body, self.joints, pb.TORQUE_CONTROL, forces=[float(t) for t in torque], physicsClientId=self.client
+        )
         pb.stepSimulation(physicsClientId=self.client)
         self.time += self.config.time_step
 

@@ -19,7 +19,7 @@ inline void count_one() {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
   ++t_allocations;
 }
-}
+}  // namespace
 
 #if !defined(SEAIC_NO_MALLOC_HOOK) && defined(__GLIBC__)
 extern "C" {
@@ -67,13 +67,19 @@ bool allocation_counting_available() {
 }  // namespace seaic_test
 #else
 namespace seaic_test {
-bool allocation_counting_available() { return false; }
+bool allocation_counting_available() {
+  return false;
+}
 }  // namespace seaic_test
 #endif
 
 namespace seaic_test {
 AllocationCounter::AllocationCounter() : start_(g_allocations.load()), thread_start_(t_allocations) {}
 AllocationCounter::~AllocationCounter() = default;
-std::size_t AllocationCounter::count() const { return g_allocations.load() - start_; }
-std::size_t AllocationCounter::count_this_thread() const { return t_allocations - thread_start_; }
+std::size_t AllocationCounter::count() const {
+  return g_allocations.load() - start_;
+}
+std::size_t AllocationCounter::count_this_thread() const {
+  return t_allocations - thread_start_;
+}
 }  // namespace seaic_test

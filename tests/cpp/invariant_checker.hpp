@@ -62,11 +62,13 @@ struct InvariantChecker {
       if (!(t.tank_energy.minCoeff() >= 0.0)) fail << "tank below zero; ";
       lowest_tank = std::min(lowest_tank, t.tank_energy.minCoeff());
     }
-    if (t.total_tank_deficit != 0.0 || c.tanks().total_deficit() != 0.0) fail << "tank deficit " << t.total_tank_deficit << " J; ";
+    if (t.total_tank_deficit != 0.0 || c.tanks().total_deficit() != 0.0)
+      fail << "tank deficit " << t.total_tank_deficit << " J; ";
     // (The monitor's own energy count also sees energy that external forces put into the arm; the controller's
     // part is the two energy checks above.)
     if (monitor.report().power.count || monitor.report().tank.count)
-      fail << "monitor: " << monitor.report().power.count << " power, " << monitor.report().tank.count << " tank violations; ";
+      fail << "monitor: " << monitor.report().power.count << " power, " << monitor.report().tank.count
+           << " tank violations; ";
     energy_active += t.status.energy_limit_active;
     power_active += t.status.power_limit_active;
     capped += t.status.damping_capped;

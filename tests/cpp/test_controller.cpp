@@ -3,17 +3,17 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
-#include <cmath>
 #include <atomic>
+#include <cmath>
 #include <random>
 #include <thread>
 
 #include "alloc_counter.hpp"
+#include "plant.hpp"
 #include "seaic/algorithms.hpp"
 #include "seaic/controller.hpp"
 #include "seaic/energy_monitor.hpp"
 #include "seaic/errors.hpp"
-#include "plant.hpp"
 #include "test_util.hpp"
 
 using seaic::Controller;
@@ -37,7 +37,8 @@ Eigen::Matrix4d offset(const Eigen::Matrix4d& H, const Eigen::Vector3d& dp, cons
   Eigen::Matrix4d out = H;
   out.topRightCorner<3, 1>() += dp;
   if (rot.norm() > 0)
-    out.topLeftCorner<3, 3>() = Eigen::AngleAxisd(rot.norm(), rot.normalized()).toRotationMatrix() * H.topLeftCorner<3, 3>();
+    out.topLeftCorner<3, 3>() =
+        Eigen::AngleAxisd(rot.norm(), rot.normalized()).toRotationMatrix() * H.topLeftCorner<3, 3>();
   return out;
 }
 
@@ -108,12 +109,16 @@ TEST(Controller, EnergyScaleFollowsEquation19) {
   const SpatialSpring s(p.K_o, p.K_t, p.K_c);
   const Eigen::MatrixXd M = seaic::mass_matrix(m, d, q);
   enum Branch { one, partial, zero };
-  struct Case { Eigen::Vector3d dp, rot; double speed; Branch branch; };
+  struct Case {
+    Eigen::Vector3d dp, rot;
+    double speed;
+    Branch branch;
+  };
   const Case cases[] = {
-      {{0.02, 0, 0}, {0, 0, 0}, 0.0, one},         // V_pi = 0.2 J < E_max: λ = 1
-      {{0.05, 0, 0}, {0, 0, 0}, 0.0, partial},     // V_pi = 1.25 J: λ = E_max / V_pi
+      {{0.02, 0, 0}, {0, 0, 0}, 0.0, one},           // V_pi = 0.2 J < E_max: λ = 1
+      {{0.05, 0, 0}, {0, 0, 0}, 0.0, partial},       // V_pi = 1.25 J: λ = E_max / V_pi
       {{0, 0.03, 0.01}, {0.2, 0, 0}, 0.3, partial},  // both kinetic and spring energy
-      {{0.05, 0, 0}, {0, 0, 0}, 3.0, zero},        // kinetic energy alone above E_max: λ = 0
+      {{0.05, 0, 0}, {0, 0, 0}, 3.0, zero},          // kinetic energy alone above E_max: λ = 0
   };
   for (const Case& k : cases) {
     const Eigen::Matrix4d H_v0 = offset(H, k.dp, k.rot);
@@ -188,7 +193,10 @@ namespace {
 // A closed-loop run on the exact-model plant (with drive inertia) that makes the tanks work: the
 // reference jumps, the limits are switched on and off, and a random external torque pushes the arm.
 // Checks at every step that each tank equals its independent energy balance and is never below zero.
-struct RunResult { double worst_balance = 0, lowest_tank = 1e9, deficit = 0; int depleted_steps = 0; };
+struct RunResult {
+  double worst_balance = 0, lowest_tank = 1e9, deficit = 0;
+  int depleted_steps = 0;
+};
 RunResult closed_loop_run(unsigned seed, int steps, double jitter) {
   const RobotModel m = lwr4();
   ControllerParams p = ControllerParams::paper(7);
@@ -196,7 +204,7 @@ RunResult closed_loop_run(unsigned seed, int steps, double jitter) {
   p.tank_initial_energy = Eigen::VectorXd::Constant(1, 0.8);
   p.tank_epsilon = 0.5;
   Controller c(m, p);
-  seaic_test::ExactPlant plant(m.with_armature(seaic_test::lwr4_drive_inertia()));
+  seaic_test::ExactPlant plant(m.with_armature(seaic_test::lwr4_drive_inertia()), false);
   std::mt19937 rng(seed);
   std::normal_distribution<double> n(0, 1);
   std::uniform_real_distribution<double> u(1.0 - jitter, 1.0 + jitter);
@@ -211,7 +219,8 @@ RunResult closed_loop_run(unsigned seed, int steps, double jitter) {
   RunResult r;
   for (int k = 0; k < steps; ++k) {
     if (k % 400 == 0) {
-      c.set_reference(offset(H0, 0.1 * Eigen::Vector3d(n(rng), n(rng), n(rng)), 0.3 * Eigen::Vector3d(n(rng), n(rng), n(rng))));
+      c.set_reference(
+          offset(H0, 0.1 * Eigen::Vector3d(n(rng), n(rng), n(rng)), 0.3 * Eigen::Vector3d(n(rng), n(rng), n(rng))));
       c.set_energy_limit(k % 1200 != 0);
       c.set_power_limit(k % 800 != 0);
       for (int i = 0; i < 7; ++i) tau_ext(i) = 5.0 * n(rng);
@@ -266,7 +275,7 @@ TEST(Controller, FaultOnNonFiniteInputIsLatchedUntilReset) {
   EXPECT_TRUE(c.telemetry().status.fault);
   EXPECT_EQ(c.telemetry().status.fault_code, seaic::Fault::nonfinite_state);
   EXPECT_LT((tau - seaic::gravity_torques(m, d, q)).norm(), 1e-12);  // gravity compensation only
-  c.step(q, Eigen::VectorXd::Zero(7));  // good input again: still latched
+  c.step(q, Eigen::VectorXd::Zero(7));                               // good input again: still latched
   EXPECT_TRUE(c.telemetry().status.fault);
   Eigen::VectorXd nan_q = q;
   nan_q(0) = INFINITY;
@@ -335,21 +344,42 @@ TEST(Controller, StepAllocatesNothingOnAnyPath) {
   overdrawn.set_energy_limit(false);
   overdrawn.set_power_limit(false);
   overdrawn.reset(q);
-  const Eigen::VectorXd jumped = q + 0.5 * (overdrawn.step(q, zero) - overdrawn.telemetry().gravity_torque).normalized();
+  const Eigen::VectorXd jumped =
+      q + 0.5 * (overdrawn.step(q, zero) - overdrawn.telemetry().gravity_torque).normalized();
   seaic::EnergyMonitor monitor(m, seaic::MonitorConfig::from(p));
   seaic_test::AllocationCounter counter;
   for (int i = 0; i < 100000; ++i) {
     switch (i % 10) {
-      case 0: c.reset(q); c.set_reference(H); c.step(q, zero); break;            // at rest
-      case 1: c.set_reference(far); c.step(q, slow); break;                     // energy limit
-      case 2: c.step(q1, qd); break;                                            // tanks draw
-      case 3: c.step(q2, fast, external); break;                                // caller-owned record
-      case 4: c.set_energy_limit(i % 20 == 4); c.set_power_limit(i % 20 != 4); c.step(q, qd); break;
-      case 5: c.step(q, nan_qd); break;                                         // fault
-      case 6: c.step(q, qd); break;                                             // latched
-      case 7: c.reset(q); c.set_reference(nan_ref); c.step(q, qd); break;       // reference fault
-      case 8: c.reset(q); c.set_reference(H); c.step(q6, qd); c.step(q, qd, wrong); break;  // wrong sizes
-      case 9:                                                                   // no reference; power limit, depletion
+      case 0:
+        c.reset(q);
+        c.set_reference(H);
+        c.step(q, zero);
+        break;  // at rest
+      case 1:
+        c.set_reference(far);
+        c.step(q, slow);
+        break;                                    // energy limit
+      case 2: c.step(q1, qd); break;              // tanks draw
+      case 3: c.step(q2, fast, external); break;  // caller-owned record
+      case 4:
+        c.set_energy_limit(i % 20 == 4);
+        c.set_power_limit(i % 20 != 4);
+        c.step(q, qd);
+        break;
+      case 5: c.step(q, nan_qd); break;  // fault
+      case 6: c.step(q, qd); break;      // latched
+      case 7:
+        c.reset(q);
+        c.set_reference(nan_ref);
+        c.step(q, qd);
+        break;  // reference fault
+      case 8:
+        c.reset(q);
+        c.set_reference(H);
+        c.step(q6, qd);
+        c.step(q, qd, wrong);
+        break;  // wrong sizes
+      case 9:   // no reference; power limit, depletion
         no_ref.step(q, qd);
         if (i % 20000 == 9) {
           drain.reset(q);
@@ -427,7 +457,8 @@ TEST(Controller, TorqueAndTorqueRateLimits) {
   EXPECT_TRUE(rate_seen);
   EXPECT_TRUE(limit_seen);
   // The tanks pay for what was sent (the clamped torque less gravity compensation), not for τ_c.
-  const Eigen::VectorXd H_before = c.telemetry().tank_energy, sent = c.telemetry().torque - c.telemetry().gravity_torque;
+  const Eigen::VectorXd H_before = c.telemetry().tank_energy,
+                        sent = c.telemetry().torque - c.telemetry().gravity_torque;
   ASSERT_TRUE(c.telemetry().status.torque_limit_active);
   Eigen::VectorXd dq(7);
   dq << 1e-3, -2e-3, 1e-3, 2e-3, -1e-3, 1e-3, -1e-3;

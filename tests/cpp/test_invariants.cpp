@@ -31,6 +31,7 @@ struct EpisodeResult {
   std::string failure;  // the first failing step, "" if none
   std::unique_ptr<seaic_test::InvariantChecker> checker;
   int steps = 0;
+  bool posture = false;
 };
 
 std::string replay(unsigned seed) {
@@ -55,13 +56,14 @@ std::shared_ptr<const RobotModel> episode_robot(std::mt19937& rng, std::string& 
     name = scale > 0 ? "LWR 4+ with drives x" + std::to_string(scale) : "LWR 4+ bare links";
     q0 = seaic_test::elbow_low();
     for (int i = 0; i < 7; ++i) q0(i) += 0.6 * (u(rng) - 0.5);
-    return std::make_shared<const RobotModel>(seaic_test::lwr4().with_armature(scale * seaic_test::lwr4_drive_inertia()));
+    return std::make_shared<const RobotModel>(
+        seaic_test::lwr4().with_armature(scale * seaic_test::lwr4_drive_inertia()));
   }
   const int n = 3 + static_cast<int>(u(rng) * 5);
   name = "random " + std::to_string(n) + "-joint chain";
   q0 = Eigen::VectorXd::NullaryExpr(n, [&](Eigen::Index) { return 2.0 * (u(rng) - 0.5); });
-  return std::make_shared<const RobotModel>(RobotModel::from_urdf_string(seaic_test::random_chain_urdf(rng, n), "base",
-                                                                         "l" + std::to_string(n)));
+  return std::make_shared<const RobotModel>(
+      RobotModel::from_urdf_string(seaic_test::random_chain_urdf(rng, n), "base", "l" + std::to_string(n)));
 }
 
 ControllerParams episode_params(std::mt19937& rng, int n) {
@@ -85,6 +87,14 @@ ControllerParams episode_params(std::mt19937& rng, int n) {
   p.tank_epsilon = uniform(0.05, 0.4);
   if (u01(rng) < 0.3) p.tank_max_energy = p.tank_initial_energy(0) + uniform(0.0, 5.0);
   p.gravity_compensation = u01(rng) < 0.7;
+  if (u01(rng) < 0.5)
+    p.K_q = Eigen::VectorXd::NullaryExpr(n, [&](Eigen::Index) { return uniform(0, 20); }).asDiagonal();
+  if (u01(rng) < 0.3) {  // a payload: up to 2 kg, a few cm off the tip
+    p.payload.mass = uniform(0, 2);
+    p.payload.com = Eigen::Vector3d(uniform(-0.05, 0.05), uniform(-0.05, 0.05), uniform(0, 0.1));
+    p.payload.inertia =
+        (p.payload.mass * 1e-3 * Eigen::Vector3d(uniform(1, 2), uniform(1, 2), uniform(1, 2))).asDiagonal();
+  }
   return p;
 }
 
@@ -100,7 +110,9 @@ EpisodeResult run_episode(unsigned seed) {
   const int n = model->dof();
   const ControllerParams p = episode_params(rng, n);
   Controller c(model, p);
+  r.posture = p.K_q.size() != 0;
   seaic_test::ExactPlant plant(*model, p.gravity_compensation);
+  plant.set_payload(p.payload);  // the plant carries what the controller is told it carries
   plant.q = q0;
   plant.qd = Eigen::VectorXd::NullaryExpr(n, [&](Eigen::Index) { return 0.2 * n01(rng); });
   RobotData d(*model);
@@ -108,7 +120,7 @@ EpisodeResult run_episode(unsigned seed) {
   auto random_reference = [&]() {
     Eigen::Matrix4d H = H0;
     Eigen::Vector3d dir(n01(rng), n01(rng), n01(rng));
-    H.topRightCorner<3, 1>() += uniform(0.0, 0.5) * dir.normalized();                      // steps up to 0.5 m ...
+    H.topRightCorner<3, 1>() += uniform(0.0, 0.5) * dir.normalized();                     // steps up to 0.5 m ...
     H.topLeftCorner<3, 3>() = random_rotation(rng, M_PI / 2) * H0.topLeftCorner<3, 3>();  // ... and 90°
     return H;
   };
@@ -138,8 +150,8 @@ EpisodeResult run_episode(unsigned seed) {
     const std::string failure = checker.check(c, time, q, qd, tau, c.telemetry());
     if (!failure.empty() && r.failure.empty()) {
       std::ostringstream os;
-      os << replay(seed) << " (" << r.robot << "), step " << k << ": " << failure << "tanks " << c.tanks().energy().transpose()
-         << ", deficit " << c.tanks().deficit().transpose();
+      os << replay(seed) << " (" << r.robot << "), step " << k << ": " << failure << "tanks "
+         << c.tanks().energy().transpose() << ", deficit " << c.tanks().deficit().transpose();
       r.failure = os.str();
     }
 
@@ -173,7 +185,7 @@ TEST(Invariants, RandomEpisodesOnTheExactModelPlant) {
   double energy_over = -INFINITY, power_over = -INFINITY, injected_above = -INFINITY, lowest_tank = INFINITY;
   double balance_error = 0;
   unsigned worst_energy_seed = 0, worst_power_seed = 0, lowest_tank_seed = 0;
-  long energy_active = 0, power_active = 0, capped = 0, depleted = 0, steps = 0, light = 0;
+  long energy_active = 0, power_active = 0, capped = 0, depleted = 0, steps = 0, light = 0, posture = 0;
   for (unsigned seed = first; seed <= last; ++seed) {
     const EpisodeResult r = run_episode(seed);
     const seaic_test::InvariantChecker* checker = r.checker.get();
@@ -189,10 +201,11 @@ TEST(Invariants, RandomEpisodesOnTheExactModelPlant) {
     depleted += checker->depleted;
     steps += r.steps;
     light += r.robot.find("drives") == std::string::npos;
+    posture += r.posture;
     if (HasFailure()) break;
   }
   std::cout << "[invariants/exact-plant] episodes " << (last - first + 1) << " (seeds " << first << ".." << last << ", "
-            << light << " on bare links or random light chains), " << steps
+            << light << " on bare links or random light chains, " << posture << " with posture stiffness), " << steps
             << " steps: max (E_tot-E_max)/E_max = " << energy_over << " (seed " << worst_energy_seed
             << "), max (P-P_max)/P_max = " << power_over << " (seed " << worst_power_seed
             << "), max delivered power while T_k >= E_max = " << injected_above << " W, lowest tank = " << lowest_tank

@@ -35,7 +35,9 @@ std::string replace_once(std::string s, const std::string& from, const std::stri
   if (pos != std::string::npos) s.replace(pos, from.size(), to);
   return s;
 }
-std::string before_end(const std::string& xml, const std::string& extra) { return replace_once(xml, "</robot>", extra + "</robot>"); }
+std::string before_end(const std::string& xml, const std::string& extra) {
+  return replace_once(xml, "</robot>", extra + "</robot>");
+}
 // Expects loading `xml` to throw ModelError whose message contains every one of `needles`.
 std::string expect_model_error(const std::string& xml, std::initializer_list<const char*> needles,
                                const char* base = "lwr_base_link", const char* tip = "lwr_7_link",
@@ -80,26 +82,37 @@ TEST(ModelErrors, TipNotBelowBase) {
 
 TEST(ModelErrors, UnsupportedAndMimicJointsInTheChain) {
   const std::string xml = lwr4_xml();
-  expect_model_error(replace_once(xml, "name=\"lwr_a4_joint\" type=\"revolute\"", "name=\"lwr_a4_joint\" type=\"floating\""),
-                     {"joint 'lwr_a4_joint' is of type 'floating'"});
-  expect_model_error(replace_once(xml, "name=\"lwr_a4_joint\" type=\"revolute\"", "name=\"lwr_a4_joint\" type=\"planar\""),
-                     {"'planar'"});
-  expect_model_error(replace_once(xml, "<child link=\"lwr_5_link\"/>", "<child link=\"lwr_5_link\"/><mimic joint=\"lwr_a3_joint\"/>"),
-                     {"joint 'lwr_a4_joint' mimics joint 'lwr_a3_joint'", "not supported"});
+  expect_model_error(
+      replace_once(xml, "name=\"lwr_a4_joint\" type=\"revolute\"", "name=\"lwr_a4_joint\" type=\"floating\""),
+      {"joint 'lwr_a4_joint' is of type 'floating'"});
+  expect_model_error(
+      replace_once(xml, "name=\"lwr_a4_joint\" type=\"revolute\"", "name=\"lwr_a4_joint\" type=\"planar\""),
+      {"'planar'"});
+  expect_model_error(
+      replace_once(xml, "<child link=\"lwr_5_link\"/>", "<child link=\"lwr_5_link\"/><mimic joint=\"lwr_a3_joint\"/>"),
+      {"joint 'lwr_a4_joint' mimics joint 'lwr_a3_joint'", "not supported"});
 }
 
 TEST(ModelErrors, NumbersAreCheckedAsWrittenAndEveryProblemIsNamed) {
   const std::string xml = lwr4_xml();
-  struct Case { std::string from, to; std::vector<const char*> needles; };
+  struct Case {
+    std::string from, to;
+    std::vector<const char*> needles;
+  };
   const std::vector<Case> cases = {
-      {"<mass value=\"1.6006\"/>", "<mass value=\"nan\"/>", {"link 'lwr_5_link'", "<mass value=\"nan\">", "not a finite number"}},
+      {"<mass value=\"1.6006\"/>",
+       "<mass value=\"nan\"/>",
+       {"link 'lwr_5_link'", "<mass value=\"nan\">", "not a finite number"}},
       {"<mass value=\"1.6006\"/>", "<mass value=\"2kg\"/>", {"link 'lwr_5_link'", "\"2kg\""}},
       {"<mass value=\"1.6006\"/>", "<mass value=\"1,5\"/>", {"\"1,5\""}},
       {"<mass value=\"1.6006\"/>", "<mass value=\"1e400\"/>", {"\"1e400\""}},
       {"ixx=\"0.0088081\" ixy=\"0\"", "ixx=\"0.0088081\" ixy=\"abc\"", {"link 'lwr_5_link'", "<inertia ixy=\"abc\">"}},
-      {"<origin xyz=\"0 0.020775 0.077705\" rpy=\"0 0 0\"/>", "<origin xyz=\"0 0 abc\" rpy=\"0 0 0\"/>",
+      {"<origin xyz=\"0 0.020775 0.077705\" rpy=\"0 0 0\"/>",
+       "<origin xyz=\"0 0 abc\" rpy=\"0 0 0\"/>",
        {"link 'lwr_5_link'", "<origin xyz=\"0 0 abc\">", "not 3 finite numbers"}},
-      {"<origin xyz=\"0 0 0.19\" rpy=\"0 0 0\"/>", "<origin xyz=\"0 0 inf\" rpy=\"0 0 0\"/>", {"joint 'lwr_a5_joint'", "\"0 0 inf\""}},
+      {"<origin xyz=\"0 0 0.19\" rpy=\"0 0 0\"/>",
+       "<origin xyz=\"0 0 inf\" rpy=\"0 0 0\"/>",
+       {"joint 'lwr_a5_joint'", "\"0 0 inf\""}},
       {"<axis xyz=\"0 -1 0\"/>\n    <limit lower=\"-2.0944\" upper=\"2.0944\" velocity=\"3.21141\" effort=\"38\"/>",
        "<axis xyz=\"0 -1\"/>\n    <limit lower=\"-2.0944\" upper=\"2.0944\" velocity=\"3.21141\" effort=\"38\"/>",
        {"joint 'lwr_a5_joint'", "<axis xyz=\"0 -1\">"}},
@@ -123,28 +136,52 @@ TEST(ModelErrors, NumbersAreCheckedAsWrittenAndEveryProblemIsNamed) {
 
 TEST(ModelErrors, WhatIsNotPartOfTheModelIsIgnored) {
   const std::string xml = lwr4_xml();
-  // A comment, a branch off the chain, a <gazebo> plugin and a <transmission> with numbers that are not numbers.
+  // A comment, a branch off the fixed base (it never moves with the chain), a <gazebo> plugin and a <transmission> with
+  // numbers that are not numbers.
   std::string extra = replace_once(xml, "<robot name=", "<!-- <origin xyz=\"nan\"/> --><robot name=");
-  extra = before_end(extra,
-                     "<link name=\"camera\"><inertial><mass value=\"nan\"/><inertia ixx=\"abc\" ixy=\"0\" ixz=\"0\" "
-                     "iyy=\"1\" iyz=\"0\" izz=\"1\"/></inertial></link>"
-                     "<joint name=\"camera_joint\" type=\"revolute\"><parent link=\"lwr_2_link\"/><child link=\"camera\"/>"
-                     "<origin xyz=\"inf 0 0\"/><axis xyz=\"0 0 1\"/></joint>"
-                     "<gazebo><plugin name=\"p\"><value value=\"inf\"/></plugin></gazebo>"
-                     "<transmission name=\"t\"><mechanicalReduction>abc</mechanicalReduction></transmission>");
+  extra = before_end(
+      extra,
+      "<link name=\"camera\"><inertial><mass value=\"nan\"/><inertia ixx=\"abc\" ixy=\"0\" ixz=\"0\" "
+      "iyy=\"1\" iyz=\"0\" izz=\"1\"/></inertial></link>"
+      "<joint name=\"camera_joint\" type=\"revolute\"><parent link=\"lwr_base_link\"/><child link=\"camera\"/>"
+      "<origin xyz=\"inf 0 0\"/><axis xyz=\"0 0 1\"/></joint>"
+      "<gazebo><plugin name=\"p\"><value value=\"inf\"/></plugin></gazebo>"
+      "<transmission name=\"t\"><mechanicalReduction>abc</mechanicalReduction></transmission>");
   const RobotModel m = RobotModel::from_urdf_string(extra, "lwr_base_link", "lwr_7_link");
   EXPECT_EQ(m.dof(), 7);
   EXPECT_TRUE(m.lumped_links().empty());
   // A 10^6-character attribute is read without recursion or backtracking: here it is rejected by name.
-  const std::string huge = replace_once(xml, "<mass value=\"1.6006\"/>", "<mass value=\"" + std::string(1000000, '1') + "x\"/>");
+  const std::string huge =
+      replace_once(xml, "<mass value=\"1.6006\"/>", "<mass value=\"" + std::string(1000000, '1') + "x\"/>");
   expect_model_error(huge, {"link 'lwr_5_link'", "<mass value=\"1111"});
+}
+
+TEST(ModelErrors, ABranchCarriedByTheChainIsLumpedAndItsNumbersChecked) {
+  const std::string xml = lwr4_xml();
+  const std::string camera =
+      "<link name=\"camera\"><inertial><origin xyz=\"0 0 0.05\"/><mass value=\"0.5\"/><inertia ixx=\"1e-4\" "
+      "ixy=\"0\" ixz=\"0\" iyy=\"1e-4\" iyz=\"0\" izz=\"1e-4\"/></inertial></link>"
+      "<joint name=\"camera_joint\" type=\"fixed\"><parent link=\"lwr_2_link\"/><child link=\"camera\"/>"
+      "<origin xyz=\"0.1 0 0\"/></joint>";
+  const RobotModel plain = RobotModel::from_urdf_string(xml, "lwr_base_link", "lwr_7_link");
+  const RobotModel m = RobotModel::from_urdf_string(before_end(xml, camera), "lwr_base_link", "lwr_7_link");
+  ASSERT_EQ(m.lumped_links().size(), 1u);
+  EXPECT_EQ(m.lumped_links()[0], "camera");
+  double added = -1.0;
+  for (std::size_t i = 0; i < m.chain().segments.size(); ++i)
+    if (m.chain().segments[i].getName() == "lwr_2_link")
+      added = m.chain().segments[i].getInertia().getMass() - plain.chain().segments[i].getInertia().getMass();
+  EXPECT_NEAR(added, 0.5, 1e-12);
+  // The same branch with a number that is not a number is named, not lumped silently.
+  expect_model_error(before_end(xml, replace_once(camera, "<mass value=\"0.5\"/>", "<mass value=\"nan\"/>")),
+                     {"link 'camera'", "nan"});
 }
 
 TEST(ModelErrors, NonPhysicalInertiasAreAllNamedOrRepaired) {
   std::string xml = replace_once(lwr4_xml(), "ixx=\"0.0088081\"", "ixx=\"-0.0088081\"");  // link 5: not PSD
   xml = replace_once(xml, "izz=\"0.0042482\"", "izz=\"0.042482\"");  // link 4: breaks the triangle inequality
   expect_model_error(xml, {"2 problems", "link 'lwr_4_link'", "triangle inequality", "link 'lwr_5_link'",
-                               "not positive semidefinite", "repair_inertia option"});
+                           "not positive semidefinite", "repair_inertia option"});
   LoadOptions o;
   o.repair_inertia = true;
   const RobotModel m = RobotModel::from_urdf_string(xml, "lwr_base_link", "lwr_7_link", o);
@@ -175,13 +212,15 @@ TEST(ModelErrors, MasslessLinksAreFineWhileTheMassMatrixIsPositiveDefinite) {
   const std::string no_inertial = replace_once(
       xml,
       "<inertial>\n      <origin xyz=\"0 0.032744 0.073659\" rpy=\"0 0 0\"/>\n      <mass value=\"2.30344\"/>\n      "
-      "<inertia ixx=\"0.0142337\" ixy=\"0\" ixz=\"0\" iyy=\"0.0141316\" iyz=\"-0.0022806\" izz=\"0.0042482\"/>\n    </inertial>",
+      "<inertia ixx=\"0.0142337\" ixy=\"0\" ixz=\"0\" iyy=\"0.0141316\" iyz=\"-0.0022806\" izz=\"0.0042482\"/>\n    "
+      "</inertial>",
       "");
   EXPECT_EQ(RobotModel::from_urdf_string(no_inertial, "lwr_base_link", "lwr_7_link").dof(), 7);
   // The last link massless: joint 7 moves nothing, M(q) is singular: named.
   const std::string massless_tip = replace_once(xml, "<mass value=\"0.10869\"/>", "<mass value=\"0\"/>");
-  const std::string last = replace_once(massless_tip, "ixx=\"4.179e-05\" ixy=\"0\" ixz=\"0\" iyy=\"4.179e-05\" iyz=\"0\" izz=\"7.008e-05\"",
-                                        "ixx=\"0\" ixy=\"0\" ixz=\"0\" iyy=\"0\" iyz=\"0\" izz=\"0\"");
+  const std::string last =
+      replace_once(massless_tip, "ixx=\"4.179e-05\" ixy=\"0\" ixz=\"0\" iyy=\"4.179e-05\" iyz=\"0\" izz=\"7.008e-05\"",
+                   "ixx=\"0\" ixy=\"0\" ixz=\"0\" iyy=\"0\" iyz=\"0\" izz=\"0\"");
   expect_model_error(last, {"M(q) is not positive definite", "joint 'lwr_a6_joint'"});
   // ... unless the drive's armature gives the joint inertia.
   LoadOptions o;
@@ -194,11 +233,13 @@ TEST(ModelErrors, LimitsAndAxes) {
   expect_model_error(replace_once(xml, "lower=\"-2.0944\" upper=\"2.0944\" velocity=\"3.21141\"",
                                   "lower=\"1\" upper=\"0.5\" velocity=\"3.21141\""),
                      {"joint 'lwr_a5_joint': lower limit 1 > upper limit 0.5"});
-  expect_model_error(replace_once(xml, "<limit lower=\"-2.0944\" upper=\"2.0944\" velocity=\"3.21141\" effort=\"38\"/>", ""),
-                     {"joint 'lwr_a5_joint' has no <limit>"});
-  expect_model_error(replace_once(xml, "<axis xyz=\"0 -1 0\"/>\n    <limit lower=\"-2.0944\" upper=\"2.0944\" velocity=\"3.21141\"",
-                                  "<axis xyz=\"0 0 0\"/>\n    <limit lower=\"-2.0944\" upper=\"2.0944\" velocity=\"3.21141\""),
-                     {"joint 'lwr_a5_joint'", "zero vector"});
+  expect_model_error(
+      replace_once(xml, "<limit lower=\"-2.0944\" upper=\"2.0944\" velocity=\"3.21141\" effort=\"38\"/>", ""),
+      {"joint 'lwr_a5_joint' has no <limit>"});
+  expect_model_error(
+      replace_once(xml, "<axis xyz=\"0 -1 0\"/>\n    <limit lower=\"-2.0944\" upper=\"2.0944\" velocity=\"3.21141\"",
+                   "<axis xyz=\"0 0 0\"/>\n    <limit lower=\"-2.0944\" upper=\"2.0944\" velocity=\"3.21141\""),
+      {"joint 'lwr_a5_joint'", "zero vector"});
 }
 
 TEST(ModelErrors, BadOptions) {
@@ -228,13 +269,16 @@ std::string with_hand(const std::string& xml) {
       "<link name=\"finger_a\"><inertial><mass value=\"0.05\"/><inertia ixx=\"2e-5\" ixy=\"0\" ixz=\"0\" iyy=\"2e-5\" "
       "iyz=\"0\" izz=\"1e-5\"/></inertial></link>"
       "<joint name=\"finger_a_joint\" type=\"prismatic\"><parent link=\"hand\"/><child link=\"finger_a\"/>"
-      "<origin xyz=\"0 0 0.06\"/><axis xyz=\"0 1 0\"/><limit lower=\"0.01\" upper=\"0.04\" effort=\"20\" velocity=\"0.2\"/></joint>"
+      "<origin xyz=\"0 0 0.06\"/><axis xyz=\"0 1 0\"/><limit lower=\"0.01\" upper=\"0.04\" effort=\"20\" "
+      "velocity=\"0.2\"/></joint>"
       "<link name=\"finger_b\"><inertial><mass value=\"0.05\"/><inertia ixx=\"2e-5\" ixy=\"0\" ixz=\"0\" iyy=\"2e-5\" "
       "iyz=\"0\" izz=\"1e-5\"/></inertial></link>"
       "<joint name=\"finger_b_joint\" type=\"prismatic\"><parent link=\"hand\"/><child link=\"finger_b\"/>"
-      "<origin xyz=\"0 0 0.06\"/><axis xyz=\"0 -1 0\"/><limit lower=\"0\" upper=\"0.04\" effort=\"20\" velocity=\"0.2\"/>"
+      "<origin xyz=\"0 0 0.06\"/><axis xyz=\"0 -1 0\"/><limit lower=\"0\" upper=\"0.04\" effort=\"20\" "
+      "velocity=\"0.2\"/>"
       "<mimic joint=\"finger_a_joint\"/></joint>"
-      "<link name=\"tcp_frame\"/><joint name=\"tcp_joint\" type=\"fixed\"><parent link=\"hand\"/><child link=\"tcp_frame\"/>"
+      "<link name=\"tcp_frame\"/><joint name=\"tcp_joint\" type=\"fixed\"><parent link=\"hand\"/><child "
+      "link=\"tcp_frame\"/>"
       "<origin xyz=\"0 0 0.1\"/></joint>");
 }
 
@@ -251,10 +295,13 @@ TEST(ModelTree, TheTreeBelowTheTipIsLumpedWithItsJointsLocked) {
   EXPECT_EQ(m.locked_joints()[1].second, 0.03);  // as given
   // The same robot with the hand and fingers written as one chain down to each finger, joints held: the lumped
   // model's M and G equal the full tree's with the fingers fixed at those positions.
-  std::string fixed = replace_once(xml, "name=\"finger_a_joint\" type=\"prismatic\"", "name=\"finger_a_joint\" type=\"fixed\"");
+  std::string fixed =
+      replace_once(xml, "name=\"finger_a_joint\" type=\"prismatic\"", "name=\"finger_a_joint\" type=\"fixed\"");
   fixed = replace_once(fixed, "name=\"finger_b_joint\" type=\"prismatic\"", "name=\"finger_b_joint\" type=\"fixed\"");
-  fixed = replace_once(fixed, "<origin xyz=\"0 0 0.06\"/><axis xyz=\"0 1 0\"/>", "<origin xyz=\"0 0.01 0.06\"/><axis xyz=\"0 1 0\"/>");
-  fixed = replace_once(fixed, "<origin xyz=\"0 0 0.06\"/><axis xyz=\"0 -1 0\"/>", "<origin xyz=\"0 -0.03 0.06\"/><axis xyz=\"0 -1 0\"/>");
+  fixed = replace_once(fixed, "<origin xyz=\"0 0 0.06\"/><axis xyz=\"0 1 0\"/>",
+                       "<origin xyz=\"0 0.01 0.06\"/><axis xyz=\"0 1 0\"/>");
+  fixed = replace_once(fixed, "<origin xyz=\"0 0 0.06\"/><axis xyz=\"0 -1 0\"/>",
+                       "<origin xyz=\"0 -0.03 0.06\"/><axis xyz=\"0 -1 0\"/>");
   const RobotModel reference = RobotModel::from_urdf_string(fixed, "lwr_base_link", "lwr_7_link");
   RobotData d(m), dr(reference);
   std::mt19937 rng(2);

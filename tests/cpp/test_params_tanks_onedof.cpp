@@ -25,7 +25,9 @@ void expect_rejected(const std::function<void(ControllerParams&)>& spoil, const 
 }
 }  // namespace
 
-TEST(ControllerParams, PaperDefaultsAreValid) { EXPECT_NO_THROW(ControllerParams::paper(7).validate(7)); }
+TEST(ControllerParams, PaperDefaultsAreValid) {
+  EXPECT_NO_THROW(ControllerParams::paper(7).validate(7));
+}
 
 TEST(ControllerParams, EveryBadFieldIsRejectedByName) {
   expect_rejected([](auto& p) { p.K_t(0, 0) = -1; }, "K_t");
@@ -35,7 +37,7 @@ TEST(ControllerParams, EveryBadFieldIsRejectedByName) {
   expect_rejected([](auto& p) { p.K_o(1, 0) = 3; }, "K_o");
   expect_rejected([](auto& p) { p.K_o = Eigen::Vector3d(10, 10, 100).asDiagonal(); }, "K_o");  // G_o not PSD
   expect_rejected([](auto& p) { p.K_o(0, 0) = INFINITY; }, "K_o");
-  expect_rejected([](auto& p) { p.K_c(0, 1) = 1; }, "K_c");  // not symmetric
+  expect_rejected([](auto& p) { p.K_c(0, 1) = 1; }, "K_c");                            // not symmetric
   expect_rejected([](auto& p) { p.K_c = 400 * Eigen::Matrix3d::Identity(); }, "K_c");  // K not PD
   expect_rejected([](auto& p) { p.K_c(2, 2) = NAN; }, "K_c");
   expect_rejected([](auto& p) { p.B = Eigen::MatrixXd::Identity(6, 6); }, "B");
@@ -121,8 +123,8 @@ TEST(EnergyTanks, ExactChargeUpperBoundAndGuard) {
   Eigen::Vector2d out;
   Eigen::Array<bool, Eigen::Dynamic, 1> dep(2);
   tanks.reset(Eigen::Vector2d(1.0, 1.0));
-  const bool guarded = tanks.gate(Eigen::Vector2d(100.0, 1.0), Eigen::Vector2d(10.0, 1.0), Eigen::Vector2d::Constant(INFINITY),
-                                  0.5, 1e-3, seaic::DepletedLaw::fade, out, dep);
+  const bool guarded = tanks.gate(Eigen::Vector2d(100.0, 1.0), Eigen::Vector2d(10.0, 1.0),
+                                  Eigen::Vector2d::Constant(INFINITY), 0.5, 1e-3, seaic::DepletedLaw::fade, out, dep);
   EXPECT_TRUE(guarded);
   EXPECT_NEAR(out(0) * 10.0 * 2e-3, 0.5, 1e-12);
   EXPECT_EQ(out(1), 1.0);
@@ -137,12 +139,15 @@ TEST(OneDofController, HandComputedCases) {
   p.P_max = 2.0;
   p.tank = false;
   seaic::OneDofController c(p);
-  struct Case { double x_d, x, xd, k, b, F; bool energy, power; };
+  struct Case {
+    double x_d, x, xd, k, b, F;
+    bool energy, power;
+  };
   const Case cases[] = {
-      {0.1, 0.0, 0.0, 100.0, 10.0, 10.0, false, false},   // E = 0.5 J ≤ 1: k0; P = 0: b0
-      {0.2, 0.0, 0.5, 37.5, 10.0, 2.5, true, false},      // E = 2.25 J: k = (2 − 0.5)/0.04; P = 1.25 W
-      {0.1, 0.0, 0.5, 100.0, 12.0, 4.0, false, true},     // E = 0.75 J; P(b0) = 2.5 W: b = (5 − 2)/0.25
-      {0.1, 0.0, 1.5, 0.0, 10.0, -15.0, true, false},     // T = 2.25 J > E_max alone: k = 0
+      {0.1, 0.0, 0.0, 100.0, 10.0, 10.0, false, false},  // E = 0.5 J ≤ 1: k0; P = 0: b0
+      {0.2, 0.0, 0.5, 37.5, 10.0, 2.5, true, false},     // E = 2.25 J: k = (2 − 0.5)/0.04; P = 1.25 W
+      {0.1, 0.0, 0.5, 100.0, 12.0, 4.0, false, true},    // E = 0.75 J; P(b0) = 2.5 W: b = (5 − 2)/0.25
+      {0.1, 0.0, 1.5, 0.0, 10.0, -15.0, true, false},    // T = 2.25 J > E_max alone: k = 0
   };
   for (const Case& k : cases) {
     c.set_reference(k.x_d);

@@ -7,10 +7,10 @@
 #include <random>
 
 #include "alloc_counter.hpp"
+#include "seaic/algorithms.hpp"
 #include "seaic/errors.hpp"
 #include "seaic/kdl_dynamics.hpp"
 #include "seaic/robot_data.hpp"
-#include "seaic/algorithms.hpp"
 #include "seaic/robot_model.hpp"
 #include "test_util.hpp"
 
@@ -71,8 +71,8 @@ TEST(RobotModel, JacobianMatchesFiniteDifferencesOfThePose) {
       const Eigen::Matrix4d Hm = seaic::forward_kinematics(m, d, qm);
       const Eigen::Vector3d v = (Hp.topRightCorner<3, 1>() - Hm.topRightCorner<3, 1>()) / (2 * h);
       // Angular velocity in the base frame: Ṙ Rᵀ = ω̃.
-      const Eigen::Matrix3d W = (Hp.topLeftCorner<3, 3>() - Hm.topLeftCorner<3, 3>()) / (2 * h) *
-                                H.topLeftCorner<3, 3>().transpose();
+      const Eigen::Matrix3d W =
+          (Hp.topLeftCorner<3, 3>() - Hm.topLeftCorner<3, 3>()) / (2 * h) * H.topLeftCorner<3, 3>().transpose();
       const Eigen::Vector3d w(W(2, 1), W(0, 2), W(1, 0));
       EXPECT_LT((J.col(j).head<3>() - v).norm(), 1e-8) << "joint " << j << " trial " << trial;
       EXPECT_LT((J.col(j).tail<3>() - w).norm(), 1e-8) << "joint " << j << " trial " << trial;
@@ -124,10 +124,11 @@ TEST(RobotModel, GravityTorquesAreTheGradientOfPotentialEnergy) {
   // each sub-chain (model loaded with every link as tip).
   const RobotModel m = lwr4();
   RobotData d(m);
-  const char* links[] = {"lwr_1_link", "lwr_2_link", "lwr_3_link", "lwr_4_link", "lwr_5_link", "lwr_6_link", "lwr_7_link"};
+  const char* links[] = {"lwr_1_link", "lwr_2_link", "lwr_3_link", "lwr_4_link",
+                         "lwr_5_link", "lwr_6_link", "lwr_7_link"};
   const double mass[] = {2.30340, 2.30344, 2.30342, 2.30344, 1.60060, 1.49302, 0.10869};
   const Eigen::Vector3d com[] = {{0, 0.023327, 0.110146}, {0, -0.032746, 0.073656}, {0, -0.023330, 0.109650},
-                                 {0, 0.032744, 0.073659},  {0, 0.020775, 0.077705},  {0, -0.004518, -0.002953},
+                                 {0, 0.032744, 0.073659}, {0, 0.020775, 0.077705},  {0, -0.004518, -0.002953},
                                  {0, 0, -0.015815}};
   std::vector<RobotModel> sub;
   for (const char* l : links) sub.push_back(RobotModel::from_urdf_file(SEAIC_LWR4_URDF, "lwr_base_link", l));
@@ -156,7 +157,8 @@ TEST(RobotModel, GravityTorquesAreTheGradientOfPotentialEnergy) {
 }
 
 TEST(RobotModel, ComputeCallsAllocateNothing) {
-  if (!seaic_test::allocation_counting_available()) GTEST_SKIP() << "malloc interposition unavailable (sanitizer build)";
+  if (!seaic_test::allocation_counting_available())
+    GTEST_SKIP() << "malloc interposition unavailable (sanitizer build)";
   const RobotModel m = lwr4();
   RobotData d(m);
   seaic::KdlDynamics kdl(m);
@@ -196,7 +198,8 @@ TEST(RobotModel, WrongSizeInputsAreRejected) {
     EXPECT_EQ(e.parameter(), "q");
     EXPECT_NE(std::string(e.what()).find("expected size 7, got size 3"), std::string::npos) << e.what();
   }
-  EXPECT_THROW(seaic::coriolis_torques(m, d, Eigen::VectorXd::Zero(7), Eigen::VectorXd::Zero(6)), seaic::InvalidParameter);
+  EXPECT_THROW(seaic::coriolis_torques(m, d, Eigen::VectorXd::Zero(7), Eigen::VectorXd::Zero(6)),
+               seaic::InvalidParameter);
   EXPECT_FALSE(d.compute_all(Eigen::VectorXd::Zero(8)));
   Eigen::VectorXd nan_q = Eigen::VectorXd::Zero(7);
   nan_q(2) = NAN;
@@ -218,7 +221,9 @@ TEST(RobotModel, OnePassMatchesKdlSolvers) {
     Eigen::VectorXd qd(7);
     for (int i = 0; i < 7; ++i) qd(i) = std::uniform_real_distribution<double>(-2, 2)(rng);
     ASSERT_TRUE(fused.compute_coriolis_torques(q, qd) && kdl.compute_coriolis_torques(q, qd));
-    auto rel = [](const auto& a, const auto& b) { return (a - b).cwiseAbs().maxCoeff() / std::max(1.0, b.cwiseAbs().maxCoeff()); };
+    auto rel = [](const auto& a, const auto& b) {
+      return (a - b).cwiseAbs().maxCoeff() / std::max(1.0, b.cwiseAbs().maxCoeff());
+    };
     worst = std::max({worst, rel(fused.tip_pose, kdl.tip_pose), rel(fused.jacobian, kdl.jacobian),
                       rel(fused.mass_matrix, kdl.mass_matrix), rel(fused.gravity_torques, kdl.gravity_torques),
                       rel(fused.coriolis_torques, kdl.coriolis_torques)});

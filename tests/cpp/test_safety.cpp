@@ -5,12 +5,15 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <random>
 
 #include "invariant_checker.hpp"
 #include "plant.hpp"
 #include "seaic/algorithms.hpp"
 #include "seaic/controller.hpp"
 #include "seaic/energy_monitor.hpp"
+#include "seaic/kdl_dynamics.hpp"
+#include "seaic/spatial_spring.hpp"
 #include "test_util.hpp"
 
 using seaic::Controller;
@@ -250,7 +253,8 @@ TEST(InvariantChecker, CatchesMutants) {
   const auto m = std::make_shared<const RobotModel>(seaic_test::lwr4().with_armature(seaic_test::lwr4_drive_inertia()));
   const ControllerParams p = ControllerParams::paper(7);
   enum Mutant { none, kinetic_identity, kinetic_no_half, hidden_deficit, extra_torque, negative_tank, energy_above };
-  for (Mutant mutant : {none, kinetic_identity, kinetic_no_half, hidden_deficit, extra_torque, negative_tank, energy_above}) {
+  for (Mutant mutant :
+       {none, kinetic_identity, kinetic_no_half, hidden_deficit, extra_torque, negative_tank, energy_above}) {
     Controller c(m, p);
     seaic_test::ExactPlant plant(*m, true);
     plant.q = elbow_low();
@@ -313,4 +317,77 @@ TEST(Robustness, SwitchingTheTanksOffStillBillsThePeriodTheyPaidFor) {
   const Eigen::VectorXd after = c.tanks().energy();
   c.step(q1 + (q1 - q), zero);  // the torque of the last step was not paid by the tanks: frozen now
   EXPECT_EQ(c.tanks().energy(), after);
+}
+
+TEST(Payload, RunTimePayloadEqualsAPayloadLinkAndKdl) {
+  seaic::Payload pl;
+  pl.mass = 1.3;
+  pl.com = Eigen::Vector3d(0.02, -0.01, 0.08);
+  pl.inertia = Eigen::Vector3d(0.004, 0.005, 0.003).asDiagonal();
+  seaic::LoadOptions o;
+  o.payload = pl;
+  const RobotModel bare = seaic_test::lwr4(),
+                   loaded = RobotModel::from_urdf_file(SEAIC_LWR4_URDF, "lwr_base_link", "lwr_7_link", o);
+  RobotData run(bare), at_load(loaded);
+  seaic::KdlDynamics kdl(bare);
+  run.set_payload(pl);
+  kdl.set_payload(pl);
+  std::mt19937 rng(3);
+  for (int k = 0; k < 20; ++k) {
+    const Eigen::VectorXd q = seaic_test::random_q(bare, rng);
+    run.compute_all(q);
+    at_load.compute_all(q);
+    ASSERT_TRUE(kdl.compute_mass_matrix(q) && kdl.compute_gravity_torques(q));
+    EXPECT_LT((run.mass_matrix - at_load.mass_matrix).cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_LT((run.gravity_torques - at_load.gravity_torques).cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_LT((kdl.mass_matrix - at_load.mass_matrix).cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_LT((kdl.gravity_torques - at_load.gravity_torques).cwiseAbs().maxCoeff(), 1e-12);
+  }
+  run.set_payload(seaic::Payload());  // removed again
+  RobotData plain(bare);
+  plain.compute_all(elbow_low());
+  run.compute_all(elbow_low());
+  EXPECT_LT((run.mass_matrix - plain.mass_matrix).cwiseAbs().maxCoeff(), 1e-15);
+  seaic::Payload bad = pl;
+  bad.inertia(0, 0) = 0.1;  // breaks the triangle inequality
+  EXPECT_THROW(bad.validate(), seaic::InvalidParameter);
+}
+
+TEST(Posture, TheTorqueIsMinusTheGradientAndTheEnergyIsInsideTheBudget) {
+  const RobotModel m = seaic_test::lwr4();
+  ControllerParams p = ControllerParams::paper(7);
+  p.K_q = Eigen::VectorXd::LinSpaced(7, 5.0, 40.0).asDiagonal();
+  p.q_rest = elbow_low();
+  p.tanks = p.gravity_compensation = p.power_limit = false;
+  p.energy_limit = false;
+  Controller c(m, p);
+  const Eigen::Matrix4d H = moved(m, elbow_low(), Eigen::Vector3d::Zero());
+  c.set_reference(H);
+  Eigen::VectorXd q = elbow_low();
+  q(2) += 0.2;  // the elbow turned: the tip moves too, but the posture spring adds its own torque
+  c.reset(q);
+  const Eigen::VectorXd tau = c.step(q, Eigen::VectorXd::Zero(7));
+  // −∂(V_spring + V_q)/∂q by central differences.
+  const seaic::SpatialSpring spring(p.K_o, p.K_t, p.K_c);
+  RobotData d(m);
+  auto V = [&](const Eigen::VectorXd& x) {
+    const Eigen::VectorXd e = x - p.q_rest;
+    return spring.energy(H.inverse() * seaic::forward_kinematics(m, d, x)) + 0.5 * e.dot(p.K_q * e);
+  };
+  Eigen::VectorXd grad(7);
+  for (int j = 0; j < 7; ++j) {
+    Eigen::VectorXd qp = q, qm = q;
+    qp(j) += 1e-6;
+    qm(j) -= 1e-6;
+    grad(j) = (V(qp) - V(qm)) / 2e-6;
+  }
+  EXPECT_LT((tau + grad).norm(), 1e-6 * grad.norm());
+  EXPECT_NEAR(c.telemetry().posture_energy, 0.5 * 0.2 * 0.2 * p.K_q(2, 2), 1e-12);
+  // With the energy limit on, the posture spring is scaled with the spatial one: E_tot = E_max exactly.
+  p.energy_limit = true;
+  p.E_max = 0.3;
+  c.set_params(p);
+  c.step(q, Eigen::VectorXd::Zero(7));
+  EXPECT_NEAR(c.telemetry().total_energy, 0.3, 1e-12);
+  EXPECT_LT(c.telemetry().energy_scale, 1.0);
 }

@@ -164,7 +164,7 @@ TEST(SafetyLayer, DeliveredPowerGuardLowersOnlyTheJointsThatDeliver) {
   EXPECT_TRUE(g.acted && g.within_cap);
   EXPECT_NEAR(out.dot(qd), 0.5, 1e-12);
   EXPECT_EQ(out(1), -5.0);
-  EXPECT_EQ(out(2), 4.0);                    // the joints that absorb power are kept
+  EXPECT_EQ(out(2), 4.0);                           // the joints that absorb power are kept
   EXPECT_NEAR(out(0) / 10.0, out(3) / 2.0, 1e-15);  // one common factor
   // A box that forbids lowering enough: reported, kept inside the box.
   lo(0) = 9.0;

@@ -7,6 +7,7 @@
 #include <sstream>
 #include <string>
 
+#include "seaic/lwr4.hpp"
 #include "seaic/robot_model.hpp"
 
 namespace seaic_test {
@@ -15,18 +16,11 @@ inline seaic::RobotModel lwr4() {
   return seaic::RobotModel::from_urdf_file(SEAIC_LWR4_URDF, "lwr_base_link", "lwr_7_link");
 }
 
-/// Reflected rotor inertia of the LWR 4+ drives, kg·m² (shared/lwr4/parameters.md, S4; A1 and A2 taken as 2.0).
 inline Eigen::VectorXd lwr4_drive_inertia() {
-  Eigen::VectorXd a(7);
-  a << 2.0, 2.0, 2.01, 1.92, 0.776, 0.391, 0.399;
-  return a;
+  return seaic::lwr4::drive_inertia();
 }
-
-/// The well-conditioned posture of parameters.md: the flange is at the paper's reference for y = 0.
 inline Eigen::VectorXd elbow_low() {
-  Eigen::VectorXd q(7);
-  q << 0, 101.29, 0, 81.86, 0, 70.57, 0;
-  return q * M_PI / 180.0;
+  return seaic::lwr4::elbow_low();
 }
 
 /// A configuration drawn uniformly within the joint limits.
@@ -49,14 +43,17 @@ inline std::string random_chain_urdf(std::mt19937& rng, int n) {
   os.precision(17);
   os << "<robot name=\"chain\"><link name=\"base\"/>";
   for (int i = 1; i <= n; ++i) {
-    const double m = log_uniform(0.3, 5.0), x = log_uniform(0.03, 0.3), y = log_uniform(0.03, 0.3), z = log_uniform(0.03, 0.3);
-    os << "<link name=\"l" << i << "\"><inertial><origin xyz=\"" << 0.05 * (u(rng) - 0.5) << " " << 0.05 * (u(rng) - 0.5)
-       << " " << 0.1 * u(rng) << "\" rpy=\"" << u(rng) << " " << u(rng) << " " << u(rng) << "\"/><mass value=\"" << m
-       << "\"/><inertia ixx=\"" << m / 12 * (y * y + z * z) << "\" iyy=\"" << m / 12 * (x * x + z * z) << "\" izz=\""
-       << m / 12 * (x * x + y * y) << "\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial></link>";
-    os << "<joint name=\"j" << i << "\" type=\"revolute\"><parent link=\"" << (i == 1 ? "base" : "l" + std::to_string(i - 1))
-       << "\"/><child link=\"l" << i << "\"/><origin xyz=\"0 0 " << (i == 1 ? 0.1 : 0.05 + 0.3 * u(rng)) << "\" rpy=\""
-       << 0.2 * (u(rng) - 0.5) << " " << 0.2 * (u(rng) - 0.5) << " 0\"/><axis xyz=\"" << (i % 2 ? "0 0 1" : "0 1 0")
+    const double m = log_uniform(0.3, 5.0), x = log_uniform(0.03, 0.3), y = log_uniform(0.03, 0.3),
+                 z = log_uniform(0.03, 0.3);
+    os << "<link name=\"l" << i << "\"><inertial><origin xyz=\"" << 0.05 * (u(rng) - 0.5) << " "
+       << 0.05 * (u(rng) - 0.5) << " " << 0.1 * u(rng) << "\" rpy=\"" << u(rng) << " " << u(rng) << " " << u(rng)
+       << "\"/><mass value=\"" << m << "\"/><inertia ixx=\"" << m / 12 * (y * y + z * z) << "\" iyy=\""
+       << m / 12 * (x * x + z * z) << "\" izz=\"" << m / 12 * (x * x + y * y)
+       << "\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial></link>";
+    os << "<joint name=\"j" << i << "\" type=\"revolute\"><parent link=\""
+       << (i == 1 ? "base" : "l" + std::to_string(i - 1)) << "\"/><child link=\"l" << i << "\"/><origin xyz=\"0 0 "
+       << (i == 1 ? 0.1 : 0.05 + 0.3 * u(rng)) << "\" rpy=\"" << 0.2 * (u(rng) - 0.5) << " " << 0.2 * (u(rng) - 0.5)
+       << " 0\"/><axis xyz=\"" << (i % 2 ? "0 0 1" : "0 1 0")
        << "\"/><limit lower=\"-3\" upper=\"3\" velocity=\"3\" effort=\"200\"/></joint>";
   }
   os << "</robot>";

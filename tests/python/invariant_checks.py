@@ -7,6 +7,7 @@ seaic.EnergyMonitor's own code path (KDL's solvers), and, where the simulated pl
 work of the torques actually sent (less the monitor's gravity compensation) over the measured joint increments;
 the tank deficit must be exactly zero.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -97,11 +98,13 @@ class InvariantTracker:
             assert np.min(t["tank_energy"]) >= 0.0, f"{where}: tank below zero"
             self.balance_error = max(self.balance_error, err)
             self.lowest_tank = min(self.lowest_tank, float(np.min(t["tank_energy"])))
-        assert t["total_tank_deficit"] == 0.0 and np.all(self.ctrl.tank_deficit == 0.0), \
+        assert t["total_tank_deficit"] == 0.0 and np.all(self.ctrl.tank_deficit == 0.0), (
             f"{where}: tank deficit {t['total_tank_deficit']} J"
+        )
         report = self.monitor.report
-        assert report.power.count == 0 and report.tank.count == 0, \
+        assert report.power.count == 0 and report.tank.count == 0, (
             f"{where}: the monitor saw {report.power.count} power and {report.tank.count} tank violations"
+        )
 
     def plant_kinetic_energy(self, q, qd) -> float:
         """The plant's own kinetic energy (its mass matrix, e.g. PyBullet's), J."""

@@ -1,5 +1,6 @@
 """The controller through the Python bindings: the same API as C++, checked against independent numpy
 computations (finite differences of the spring energy, the formulas of the paper as corrected)."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -68,8 +69,9 @@ def test_spring_rejects_bad_stiffness():
 
 
 def _spring_only():
-    return seaic.ControllerParams(B=50 * np.eye(7), energy_limit=False, power_limit=False, tanks=False,
-                                  gravity_compensation=False)
+    return seaic.ControllerParams(
+        B=50 * np.eye(7), energy_limit=False, power_limit=False, tanks=False, gravity_compensation=False
+    )
 
 
 def test_torque_is_minus_gradient_of_spring_energy_through_the_arm(model):
@@ -90,7 +92,7 @@ def test_torque_is_minus_gradient_of_spring_energy_through_the_arm(model):
         tau = ctrl.step(q, np.zeros(7))
         spring = seaic.SpatialSpring(K_o=params.K_o, K_t=params.K_t, K_c=params.K_c)
         inv = np.linalg.inv(H_v0)
-        V = lambda qq: spring.energy(inv @ model.forward_kinematics(qq))  # noqa: E731
+        V = lambda qq, spring=spring, inv=inv: spring.energy(inv @ model.forward_kinematics(qq))  # noqa: E731
         grad = np.array([(V(q + 1e-6 * e) - V(q - 1e-6 * e)) / 2e-6 for e in np.eye(7)])
         assert np.linalg.norm(tau + grad) < 1e-6 * max(1.0, np.linalg.norm(grad))
 
@@ -186,13 +188,28 @@ def test_wrong_sizes_raise_value_error(model):
         ctrl.set_reference(np.eye(3))
 
 
-@pytest.mark.parametrize("field, value", [
-    ("K_t", -np.eye(3)), ("K_t", np.array([[1, 2, 0], [0, 1, 0], [0, 0, 1.0]])), ("K_o", np.diag([10.0, 10, 100])),
-    ("K_o", np.full((3, 3), np.nan)), ("K_c", 500 * np.eye(3)), ("K_c", np.triu(np.ones((3, 3)))),
-    ("B", np.eye(6)), ("B", -np.eye(7)), ("E_max", 0.0), ("E_max", np.inf), ("P_max", -2.0), ("P_max", np.nan),
-    ("tank_epsilon", 0.0), ("tank_epsilon", 13.0), ("tank_initial_energy", np.ones(3) * 12),
-    ("tank_max_energy", 5.0), ("period", 0.0),
-])
+@pytest.mark.parametrize(
+    "field, value",
+    [
+        ("K_t", -np.eye(3)),
+        ("K_t", np.array([[1, 2, 0], [0, 1, 0], [0, 0, 1.0]])),
+        ("K_o", np.diag([10.0, 10, 100])),
+        ("K_o", np.full((3, 3), np.nan)),
+        ("K_c", 500 * np.eye(3)),
+        ("K_c", np.triu(np.ones((3, 3)))),
+        ("B", np.eye(6)),
+        ("B", -np.eye(7)),
+        ("E_max", 0.0),
+        ("E_max", np.inf),
+        ("P_max", -2.0),
+        ("P_max", np.nan),
+        ("tank_epsilon", 0.0),
+        ("tank_epsilon", 13.0),
+        ("tank_initial_energy", np.ones(3) * 12),
+        ("tank_max_energy", 5.0),
+        ("period", 0.0),
+    ],
+)
 def test_every_bad_parameter_is_rejected_by_name(model, field, value):
     params = seaic.ControllerParams.paper(7)
     setattr(params, field, value)
@@ -263,9 +280,22 @@ def test_telemetry_as_dict(model):
     ctrl.reset(ELBOW_LOW)
     ctrl.step(ELBOW_LOW, np.zeros(7))
     d = ctrl.telemetry.as_dict()
-    for key in ["kinetic_energy", "potential_energy", "initial_potential_energy", "total_energy", "energy_scale",
-                "controller_power", "damping_scale", "tank_energy", "torque_before_tanks", "torque",
-                "energy_limit_active", "power_limit_active", "tank_depleted", "fault"]:
+    for key in [
+        "kinetic_energy",
+        "potential_energy",
+        "initial_potential_energy",
+        "total_energy",
+        "energy_scale",
+        "controller_power",
+        "damping_scale",
+        "tank_energy",
+        "torque_before_tanks",
+        "torque",
+        "energy_limit_active",
+        "power_limit_active",
+        "tank_depleted",
+        "fault",
+    ]:
         assert key in d
     assert d["tank_energy"].shape == (7,) and d["tank_depleted"].dtype == bool
 

@@ -1,8 +1,8 @@
 """The PyBullet harness and short versions of the paper's experiments (a few simulated seconds each)."""
+
 from __future__ import annotations
 
 import json
-import os
 import subprocess
 import sys
 
@@ -78,7 +78,9 @@ def test_link_damping_is_zero_unless_asked(tmp_path, model):
     no torque, the arm's kinetic energy is kept (to the integrator's accuracy); with 0.04 it is not."""
     drives = seaic.RobotModel.from_urdf_file(
         urdf_with_drive_inertia(seaic.LWR4_URDF, LWR4_DRIVE_INERTIA, str(tmp_path / "d.urdf")),
-        "lwr_base_link", "lwr_7_link")
+        "lwr_base_link",
+        "lwr_7_link",
+    )
     qd0 = np.array([0.3, -0.2, 0.4, 0.3, -0.5, 0.6, 0.8])
 
     def kinetic_ratio(link_damping):
@@ -225,27 +227,55 @@ def test_onedof_experiment_exercises_limits_and_tank():
 
 def test_cli_writes_every_file(tmp_path):
     out = tmp_path / "results"
-    proc = subprocess.run([sys.executable, "-m", "seaic", "run", "all", "--duration", "2", "--out", str(out),
-                           "--joint-friction", "0.5"],
-                          capture_output=True, text=True, timeout=600)
+    proc = subprocess.run(
+        [sys.executable, "-m", "seaic", "run", "all", "--duration", "2", "--out", str(out), "--joint-friction", "0.5"],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert proc.returncode == 0, proc.stderr
     assert "paper" in proc.stdout and "limits on + hand" in proc.stdout
-    for name in ["comanipulation.csv", "comanipulation.png", "tanks.csv", "tanks.png", "onedof.csv", "onedof.png",
-                 "summary.json"]:
+    for name in [
+        "comanipulation.csv",
+        "comanipulation.png",
+        "tanks.csv",
+        "tanks.png",
+        "onedof.csv",
+        "onedof.png",
+        "summary.json",
+    ]:
         assert (out / name).stat().st_size > 0, name
     summary = json.loads((out / "summary.json").read_text())
     assert set(summary) == {"comanipulation", "tanks", "onedof", "_files"}
     del summary["_files"]
     assert summary["tanks"]["joint_friction_Nm"] == 0.5
-    for name, s in summary.items():
+    for s in summary.values():
         assert s["wall_time_s"] > 0 and s["real_time_factor"] > 0
         for part in s["parts"].values():
-            for key in ["position_error_mean_m", "position_error_sd_m", "max_total_energy_J",
-                        "max_controller_power_W", "min_tank_energy_J"]:
+            for key in [
+                "position_error_mean_m",
+                "position_error_sd_m",
+                "max_total_energy_J",
+                "max_controller_power_W",
+                "min_tank_energy_J",
+            ]:
                 assert key in part
     for part in summary["comanipulation"]["parts"].values():
         assert "orientation_error_mean_rad" in part and "paper_position_error_mean_m" in part
     header = (out / "comanipulation.csv").read_text().splitlines()[0].split(",")
-    for col in ["time", "q_0", "qd_6", "tau_3", "total_energy", "energy_scale", "damping_scale", "controller_power",
-                "tank_energy_6", "torque_before_tanks_0", "position_error", "orientation_error", "external_force_1"]:
+    for col in [
+        "time",
+        "q_0",
+        "qd_6",
+        "tau_3",
+        "total_energy",
+        "energy_scale",
+        "damping_scale",
+        "controller_power",
+        "tank_energy_6",
+        "torque_before_tanks_0",
+        "position_error",
+        "orientation_error",
+        "external_force_1",
+    ]:
         assert col in header, col

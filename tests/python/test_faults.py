@@ -1,6 +1,7 @@
 """Fault injection on PyBullet: what a real 1 kHz loop meets. Each test checks every invariant of the
 randomized suite (or a fault status) at every step, and prints what it measured (shown with pytest -rP,
 as scripts/test.sh runs it)."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -8,11 +9,11 @@ import pytest
 
 pytest.importorskip("pybullet")
 
+from invariant_checks import InvariantTracker  # noqa: E402
+
 import seaic  # noqa: E402
 from seaic.experiments import ELBOW_LOW, lwr4_paper_setup  # noqa: E402
 from seaic.sim import LWR4_DRIVE_INERTIA, Simulation, urdf_with_drive_inertia  # noqa: E402
-
-from invariant_checks import InvariantTracker  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -64,9 +65,11 @@ def test_dropped_cycles(model):
             tracker.check(k, q, qd, tau)
             sim.step(tau)
             k += 1
-    print(f"[fault/dropped cycles] {dropped} cycles dropped (longest run {longest}); lowest tank "
-          f"{tracker.lowest_tank:.4g} J, tank deficit {ctrl.tank_deficit.sum():.3g} J, balance error "
-          f"{tracker.balance_error:.2g} J, max (P-P_max)/P_max {tracker.power_over:.2g}")
+    print(
+        f"[fault/dropped cycles] {dropped} cycles dropped (longest run {longest}); lowest tank "
+        f"{tracker.lowest_tank:.4g} J, tank deficit {ctrl.tank_deficit.sum():.3g} J, balance error "
+        f"{tracker.balance_error:.2g} J, max (P-P_max)/P_max {tracker.power_over:.2g}"
+    )
     assert dropped > 100 and longest >= 40
     assert ctrl.tank_deficit.sum() == 0.0 and tracker.monitor.report.ok
     assert tracker.balance_error < 1e-9
@@ -86,14 +89,17 @@ def test_time_step_jitter(model):
             q, qd = sim.joint_state()
             tau = ctrl.step(q, qd)
             tracker.check(k, q, qd, tau)
-            sim.pb.setJointMotorControlArray(sim.body, sim.joints, sim.pb.TORQUE_CONTROL, forces=list(map(float, tau)),
-                                             physicsClientId=sim.client)
+            sim.pb.setJointMotorControlArray(
+                sim.body, sim.joints, sim.pb.TORQUE_CONTROL, forces=list(map(float, tau)), physicsClientId=sim.client
+            )
             sim.pb.stepSimulation(physicsClientId=sim.client)
             sim.time += dt
             k += 1
-    print(f"[fault/jitter] {k} cycles, {spikes} spikes of 10 ms; lowest tank {tracker.lowest_tank:.4g} J, tank "
-          f"deficit {ctrl.tank_deficit.sum():.3g} J, balance error {tracker.balance_error:.2g} J, "
-          f"limits acting: energy {tracker.counts['energy']} power {tracker.counts['power']} steps")
+    print(
+        f"[fault/jitter] {k} cycles, {spikes} spikes of 10 ms; lowest tank {tracker.lowest_tank:.4g} J, tank "
+        f"deficit {ctrl.tank_deficit.sum():.3g} J, balance error {tracker.balance_error:.2g} J, "
+        f"limits acting: energy {tracker.counts['energy']} power {tracker.counts['power']} steps"
+    )
     assert spikes > 10
     assert ctrl.tank_deficit.sum() == 0.0 and tracker.monitor.report.ok
 
@@ -127,9 +133,11 @@ def test_sensor_noise_drains_the_tanks_as_predicted(model):
             tracker.check(k, qn, qdn, tau)
             sim.step(tau)
     measured = ctrl.tank_energy - params.tank_initial_energy
-    predicted = -steps * sigma_q ** 2 * np.diag(K_q)
-    print(f"[fault/sensor noise] sigma_q {sigma_q} rad, sigma_qd {sigma_qd} rad/s, {steps} cycles: tank change "
-          f"measured {np.array2string(measured, precision=3)} J, predicted {np.array2string(predicted, precision=3)} J")
+    predicted = -steps * sigma_q**2 * np.diag(K_q)
+    print(
+        f"[fault/sensor noise] sigma_q {sigma_q} rad, sigma_qd {sigma_qd} rad/s, {steps} cycles: tank change "
+        f"measured {np.array2string(measured, precision=3)} J, predicted {np.array2string(predicted, precision=3)} J"
+    )
     big = np.abs(predicted) > 0.05
     assert np.all(np.abs(measured[big] - predicted[big]) < 0.25 * np.abs(predicted[big])), (measured, predicted)
     assert np.sum(measured) < 0
@@ -186,8 +194,10 @@ def test_nan_bursts(model, where):
                 tracker.check(k, q, qd, tau)
             sim.step(tau)
     safe = {"q": "zero", "qd": "G(q)", "reference": "G(q) + dissipative damping"}[where]
-    print(f"[fault/NaN in {where}] {bursts} bursts, {faults} faulted cycles; torque on faulted cycles equals "
-          f"{safe} to {worst_g:.2g} N m; lowest tank {tracker.lowest_tank:.4g} J")
+    print(
+        f"[fault/NaN in {where}] {bursts} bursts, {faults} faulted cycles; torque on faulted cycles equals "
+        f"{safe} to {worst_g:.2g} N m; lowest tank {tracker.lowest_tank:.4g} J"
+    )
     assert bursts > 5 and faults >= bursts
     assert worst_g < 1e-12
 
@@ -197,8 +207,9 @@ def _wall(sim, face_x, stiffness=2e4, damping=50.0):
     half = [0.05, 0.6, 0.6]
     col = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=half, physicsClientId=sim.client)
     wall = pb.createMultiBody(0.0, col, basePosition=[face_x - half[0], 0.0, 0.6], physicsClientId=sim.client)
-    pb.changeDynamics(wall, -1, contactStiffness=stiffness, contactDamping=damping, lateralFriction=0.3,
-                      physicsClientId=sim.client)
+    pb.changeDynamics(
+        wall, -1, contactStiffness=stiffness, contactDamping=damping, lateralFriction=0.3, physicsClientId=sim.client
+    )
     return wall
 
 
@@ -209,8 +220,14 @@ def _press(model, plant_model, limits, release_at=None, duration=3.0):
     sim, ctrl, _ = _setup(model, params, offset=(-0.2, 0.0, 0.0))
     wall = _wall(sim, -0.68)
     tracker = InvariantTracker(ctrl, model, f"wall, limits {'on' if limits else 'off'}")
-    out = {"wall_work": 0.0, "max_force": 0.0, "ke_at_contact": None, "T_k_at_contact": None,
-           "max_ke_after_release": 0.0, "max_total_after_release": 0.0}
+    out = {
+        "wall_work": 0.0,
+        "max_force": 0.0,
+        "ke_at_contact": None,
+        "T_k_at_contact": None,
+        "max_ke_after_release": 0.0,
+        "max_total_after_release": 0.0,
+    }
     with sim:
         for k in range(int(duration / 1e-3)):
             if release_at is not None and k == int(release_at / 1e-3):
@@ -227,7 +244,9 @@ def _press(model, plant_model, limits, release_at=None, duration=3.0):
             out["wall_work"] += force * max(0.0, -v[0]) * 1e-3  # power into the wall while the tool moves into it
             out["max_force"] = max(out["max_force"], force)
             if release_at is not None and k >= int(release_at / 1e-3):
-                out["max_ke_after_release"] = max(out["max_ke_after_release"], 0.5 * qd @ plant_model.mass_matrix(q) @ qd)
+                out["max_ke_after_release"] = max(
+                    out["max_ke_after_release"], 0.5 * qd @ plant_model.mass_matrix(q) @ qd
+                )
                 out["max_total_after_release"] = max(out["max_total_after_release"], t["total_energy"])
             sim.step(tau)
     return out
@@ -235,10 +254,12 @@ def _press(model, plant_model, limits, release_at=None, duration=3.0):
 
 def test_stiff_wall_contact(model, plant_model):
     on, off = _press(model, plant_model, True), _press(model, plant_model, False)
-    print(f"[fault/stiff wall] limits on: energy into the wall {on['wall_work']:.3g} J, kinetic energy at contact "
-          f"{on['ke_at_contact']:.3g} J (controller's T_k {on['T_k_at_contact']:.3g} J, E_max 1 J), peak force "
-          f"{on['max_force']:.3g} N | limits off: {off['wall_work']:.3g} J, {off['ke_at_contact']:.3g} J "
-          f"(T_k {off['T_k_at_contact']:.3g} J), {off['max_force']:.3g} N")
+    print(
+        f"[fault/stiff wall] limits on: energy into the wall {on['wall_work']:.3g} J, kinetic energy at contact "
+        f"{on['ke_at_contact']:.3g} J (controller's T_k {on['T_k_at_contact']:.3g} J, E_max 1 J), peak force "
+        f"{on['max_force']:.3g} N | limits off: {off['wall_work']:.3g} J, {off['ke_at_contact']:.3g} J "
+        f"(T_k {off['T_k_at_contact']:.3g} J), {off['max_force']:.3g} N"
+    )
     assert on["ke_at_contact"] is not None and off["ke_at_contact"] is not None
     assert on["ke_at_contact"] <= 1.0  # the plant's kinetic energy (links and rotors) at contact, against E_max
     assert on["ke_at_contact"] < 0.1 * off["ke_at_contact"]
@@ -250,18 +271,23 @@ def test_stiff_wall_contact(model, plant_model):
 def test_loss_of_contact_while_pressing(model, plant_model):
     on = _press(model, plant_model, True, release_at=2.0, duration=3.5)
     off = _press(model, plant_model, False, release_at=2.0, duration=3.5)
-    print(f"[fault/loss of contact] after the wall vanishes: max kinetic energy {on['max_ke_after_release']:.3g} J "
-          f"with limits on (controller's total energy ≤ {on['max_total_after_release']:.3g} J, E_max 1 J), "
-          f"{off['max_ke_after_release']:.3g} J with limits off")
+    print(
+        f"[fault/loss of contact] after the wall vanishes: max kinetic energy {on['max_ke_after_release']:.3g} J "
+        f"with limits on (controller's total energy ≤ {on['max_total_after_release']:.3g} J, E_max 1 J), "
+        f"{off['max_ke_after_release']:.3g} J with limits off"
+    )
     assert on["max_total_after_release"] <= 1.0 * (1 + 1e-9)
     assert on["max_ke_after_release"] <= 1.0  # the plant's, links and rotors, against E_max
     assert on["max_ke_after_release"] < 0.5 * off["max_ke_after_release"]
 
 
-@pytest.mark.parametrize("name, q0", [
-    ("elbow stretched", np.zeros(7)),
-    ("wrist aligned", ELBOW_LOW * np.array([1, 1, 1, 1, 1, 0, 1])),
-])
+@pytest.mark.parametrize(
+    "name, q0",
+    [
+        ("elbow stretched", np.zeros(7)),
+        ("wrist aligned", ELBOW_LOW * np.array([1, 1, 1, 1, 1, 0, 1])),
+    ],
+)
 def test_singular_configurations(model, name, q0):
     J = model.jacobian(q0)
     smallest = np.linalg.svd(J, compute_uv=False)[-1]
@@ -276,9 +302,11 @@ def test_singular_configurations(model, name, q0):
             peak_tau = max(peak_tau, float(np.max(np.abs(tau - ctrl.telemetry.gravity_torque))))
             peak_qd = max(peak_qd, float(np.max(np.abs(qd))))
             sim.step(tau)
-    print(f"[fault/singular: {name}] smallest singular value of J at start {smallest:.2g}, |J_5 - J_7| "
-          f"{np.linalg.norm(J[:, 4] - J[:, 6]):.2g}; peak controller torque {peak_tau:.3g} N m, peak joint speed "
-          f"{peak_qd:.3g} rad/s, final position error {ctrl.telemetry.position_error:.3g} m")
+    print(
+        f"[fault/singular: {name}] smallest singular value of J at start {smallest:.2g}, |J_5 - J_7| "
+        f"{np.linalg.norm(J[:, 4] - J[:, 6]):.2g}; peak controller torque {peak_tau:.3g} N m, peak joint speed "
+        f"{peak_qd:.3g} rad/s, final position error {ctrl.telemetry.position_error:.3g} m"
+    )
     if name == "elbow stretched":
         assert smallest < 1e-6  # a true singularity: J loses rank
     else:
@@ -310,7 +338,9 @@ def test_joint_limits(model):
             tracker.check(k, q, qd, tau)
             max_q1 = max(max_q1, abs(q[0]))
             sim.step(tau)
-    print(f"[fault/joint limits] |A1| reached {np.rad2deg(max_q1):.2f} deg (limit 170.00); final position error "
-          f"{ctrl.telemetry.position_error:.3g} m; lowest tank {tracker.lowest_tank:.4g} J; energy limit acting "
-          f"{tracker.counts['energy']} steps")
+    print(
+        f"[fault/joint limits] |A1| reached {np.rad2deg(max_q1):.2f} deg (limit 170.00); final position error "
+        f"{ctrl.telemetry.position_error:.3g} m; lowest tank {tracker.lowest_tank:.4g} J; energy limit acting "
+        f"{tracker.counts['energy']} steps"
+    )
     assert np.rad2deg(max_q1) > 165

@@ -4,6 +4,7 @@ initial states, reference steps of up to 0.5 m and 90°, random gains, SPD dampi
 [0.25, 2.5] J, P_max in [2, 80] W, force pulses and the simulated hand. Checked from the plant's state
 (invariant_checks). Replay one episode: pytest tests/python/test_invariants.py --seed S; a longer run:
 pytest tests/python/test_invariants.py --episodes 1000."""
+
 from __future__ import annotations
 
 import os
@@ -13,11 +14,11 @@ import pytest
 
 pybullet_data = pytest.importorskip("pybullet_data")
 
+from invariant_checks import InvariantTracker  # noqa: E402
+
 import seaic  # noqa: E402
 from seaic.experiments import ELBOW_LOW  # noqa: E402
 from seaic.sim import LWR4_DRIVE_INERTIA, Hand, Simulation  # noqa: E402
-
-from invariant_checks import InvariantTracker  # noqa: E402
 
 IIWA = os.path.join(pybullet_data.getDataPath(), "kuka_iiwa", "model.urdf")
 IIWA_Q0 = np.array([0.0, 0.5, 0.0, -1.2, 0.0, 0.8, 0.0])
@@ -44,13 +45,16 @@ def random_chain_urdf(rng, n: int) -> str:
             f'<link name="l{i}"><inertial><origin xyz="{float(com[0])!r} {float(com[1])!r} {float(com[2])!r}" '
             f'rpy="{float(rpy[0])!r} {float(rpy[1])!r} {float(rpy[2])!r}"/><mass value="{float(m)!r}"/>'
             f'<inertia ixx="{float(m / 12 * (y * y + z * z))!r}" iyy="{float(m / 12 * (x * x + z * z))!r}" '
-            f'izz="{float(m / 12 * (x * x + y * y))!r}" ixy="0" ixz="0" iyz="0"/></inertial></link>')
+            f'izz="{float(m / 12 * (x * x + y * y))!r}" ixy="0" ixz="0" iyz="0"/></inertial></link>'
+        )
         length = 0.1 if i == 1 else 0.05 + 0.3 * rng.uniform()
         tilt = 0.2 * (rng.uniform(0, 1, 2) - 0.5)
         parts.append(
             f'<joint name="j{i}" type="revolute"><parent link="{"base" if i == 1 else f"l{i - 1}"}"/>'
             f'<child link="l{i}"/><origin xyz="0 0 {float(length)!r}" rpy="{float(tilt[0])!r} {float(tilt[1])!r} 0"/>'
-            f'<axis xyz="{"0 0 1" if i % 2 else "0 1 0"}"/><limit lower="-3" upper="3" velocity="3" effort="200"/></joint>')
+            f'<axis xyz="{"0 0 1" if i % 2 else "0 1 0"}"/>'
+            '<limit lower="-3" upper="3" velocity="3" effort="200"/></joint>'
+        )
     parts.append("</robot>")
     return "".join(parts)
 
@@ -119,12 +123,24 @@ def run_episode(seed, tmp_path):
         pulse_start, pulse_len = rng.integers(0, steps), rng.integers(200, 500)
         pulse = rng.uniform(0, 40) * (lambda v: v / np.linalg.norm(v))(rng.normal(size=3))
         offset = rng.uniform(-0.1, 0.1, 3)
-        hand = Hand(grasp=lambda t: H0[:3, 3] + offset * np.sin(2 * np.pi * t), stiffness=300.0, damping=20.0,
-                    max_force=40.0) if rng.uniform() < 0.5 else None
+        hand = (
+            Hand(
+                grasp=lambda t: H0[:3, 3] + offset * np.sin(2 * np.pi * t),
+                stiffness=300.0,
+                damping=20.0,
+                max_force=40.0,
+            )
+            if rng.uniform() < 0.5
+            else None
+        )
         change, switch = rng.integers(0, steps), rng.integers(0, steps)
         flip_energy, flip_power = rng.uniform() < 0.5, rng.uniform() < 0.5
-        tracker = InvariantTracker(ctrl, model, f"seed {seed} ({label}; replay: pytest tests/python/test_invariants.py "
-                                   f"--seed {seed})", plant_mass_matrix=sim.mass_matrix if plant_is_model else None)
+        tracker = InvariantTracker(
+            ctrl,
+            model,
+            f"seed {seed} ({label}; replay: pytest tests/python/test_invariants.py --seed {seed})",
+            plant_mass_matrix=sim.mass_matrix if plant_is_model else None,
+        )
         for k in range(steps):
             if k == change:
                 ctrl.set_reference(reference())
@@ -152,17 +168,19 @@ def test_random_episodes_on_pybullet(episode_seeds, tmp_path):
     kind = [("random chains" if r[1].startswith("random") else r[1]) for r in runs]
     robots = {k: kind.count(k) for k in sorted(set(kind))}
     light = [r[2] for r in runs if r[2].plant_mass_matrix is not None]
-    print(f"[invariants/pybullet] episodes {len(runs)} (seeds {episode_seeds[0]}..{episode_seeds[-1]}; "
-          f"{', '.join(f'{v} {k}' for k, v in robots.items())}), {2000 * len(runs)} steps: "
-          f"max (E_tot-E_max)/E_max = {e[2].energy_over:.3g} (seed {e[0]}), "
-          f"max (P-P_max)/P_max = {pw[2].power_over:.3g} (seed {pw[0]}), "
-          f"max delivered power while T >= E_max = {max(r[2].injected_above for r in runs):.3g} W, "
-          f"lowest tank = {lo[2].lowest_tank:.3g} J (seed {lo[0]}), "
-          f"max tank balance error = {max(r[2].balance_error for r in runs):.3g} J, tank deficit 0 J, "
-          f"controller vs PyBullet kinetic energy on the model-exact plants <= "
-          f"{max([t.plant_energy_error for t in light] or [0.0]):.2g} J; steps with the energy limit acting "
-          f"{counts['energy']}, power limit {counts['power']}, damping bound {counts['capped']}, "
-          f"a tank depleted {counts['depleted']}")
+    print(
+        f"[invariants/pybullet] episodes {len(runs)} (seeds {episode_seeds[0]}..{episode_seeds[-1]}; "
+        f"{', '.join(f'{v} {k}' for k, v in robots.items())}), {2000 * len(runs)} steps: "
+        f"max (E_tot-E_max)/E_max = {e[2].energy_over:.3g} (seed {e[0]}), "
+        f"max (P-P_max)/P_max = {pw[2].power_over:.3g} (seed {pw[0]}), "
+        f"max delivered power while T >= E_max = {max(r[2].injected_above for r in runs):.3g} W, "
+        f"lowest tank = {lo[2].lowest_tank:.3g} J (seed {lo[0]}), "
+        f"max tank balance error = {max(r[2].balance_error for r in runs):.3g} J, tank deficit 0 J, "
+        f"controller vs PyBullet kinetic energy on the model-exact plants <= "
+        f"{max([t.plant_energy_error for t in light] or [0.0]):.2g} J; steps with the energy limit acting "
+        f"{counts['energy']}, power limit {counts['power']}, damping bound {counts['capped']}, "
+        f"a tank depleted {counts['depleted']}"
+    )
     if len(runs) > 20:
         assert counts["energy"] > 0 and counts["power"] > 0 and counts["depleted"] > 0 and counts["capped"] > 0
         assert len(robots) == 3
@@ -199,8 +217,10 @@ class _Mutant:
         return t
 
 
-@pytest.mark.parametrize("kind", ["none", "kinetic_identity", "kinetic_no_half", "hidden_deficit", "negative_tank",
-                                  "energy_above", "extra_torque"])
+@pytest.mark.parametrize(
+    "kind",
+    ["none", "kinetic_identity", "kinetic_no_half", "hidden_deficit", "negative_tank", "energy_above", "extra_torque"],
+)
 def test_the_checks_catch_mutants(kind):
     """The tracker must fail on the defects it exists to catch (and pass the real controller)."""
     model, params, drives = seaic.experiments.lwr4_paper_setup()

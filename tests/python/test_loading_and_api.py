@@ -1,5 +1,6 @@
 """Robots as users have them (pybullet_data's Panda, xArm6, iiwa), and the API against hostile input: every
 bad value raises a clear error naming what was wrong, nothing is silently dropped, nothing crashes."""
+
 from __future__ import annotations
 
 import copy
@@ -47,8 +48,10 @@ def test_panda_to_its_hand_lumps_and_locks_the_fingers_and_matches_pybullet():
             worst_G = max(worst_G, np.max(np.abs(model.gravity_torques(q) - G)) / np.max(np.abs(G)))
     finally:
         pb.disconnect(client)
-    print(f"[loading/panda] fingers locked and lumped into panda_hand: M and G against PyBullet's full robot, "
-          f"relative {worst_M:.2g} and {worst_G:.2g} at 20 configurations")
+    print(
+        f"[loading/panda] fingers locked and lumped into panda_hand: M and G against PyBullet's full robot, "
+        f"relative {worst_M:.2g} and {worst_G:.2g} at 20 configurations"
+    )
     assert worst_M < 1e-9 and worst_G < 1e-9
     # With the tip at the flange (panda_link8) the hand and the fingers are below it: lumped too, not lost.
     with pytest.warns(UserWarning, match="panda_hand"):
@@ -68,9 +71,15 @@ def test_xarm6_names_both_bad_links_and_can_be_repaired():
 
 
 def test_a_massless_tool0_below_the_flange_loads(tmp_path):
-    xml = pathlib.Path(seaic.LWR4_URDF).read_text().replace(
-        "</robot>", '<link name="tool0"/><joint name="flange_tool0" type="fixed"><parent link="lwr_7_link"/>'
-                    '<child link="tool0"/><origin xyz="0 0 0.05"/></joint></robot>')
+    xml = (
+        pathlib.Path(seaic.LWR4_URDF)
+        .read_text()
+        .replace(
+            "</robot>",
+            '<link name="tool0"/><joint name="flange_tool0" type="fixed"><parent link="lwr_7_link"/>'
+            '<child link="tool0"/><origin xyz="0 0 0.05"/></joint></robot>',
+        )
+    )
     m = seaic.RobotModel.from_urdf_string(xml, "lwr_base_link", "tool0")
     flange = seaic.lwr4()
     q = ELBOW_LOW
@@ -132,11 +141,18 @@ def test_params_never_drop_an_edit_silently():
         seaic.ControllerParams(B=np.zeros((0, 0))).validate(7)
 
 
-@pytest.mark.parametrize("bad, what", [
-    (np.full(7, 1 + 1j), "complex"), (np.ones(7, dtype=bool), "bool"), (np.array(["1"] * 7), "<U1"),
-    (np.array([None] * 7), "object"), (np.array(["2020-01-01"] * 7, dtype="datetime64[D]"), "datetime64"),
-    ("1234567", "str"), (["a"] * 7, "<U1"),
-])
+@pytest.mark.parametrize(
+    "bad, what",
+    [
+        (np.full(7, 1 + 1j), "complex"),
+        (np.ones(7, dtype=bool), "bool"),
+        (np.array(["1"] * 7), "<U1"),
+        (np.array([None] * 7), "object"),
+        (np.array(["2020-01-01"] * 7, dtype="datetime64[D]"), "datetime64"),
+        ("1234567", "str"),
+        (["a"] * 7, "<U1"),
+    ],
+)
 def test_arrays_of_the_wrong_kind_are_refused_by_name(bad, what):
     model = seaic.lwr4()
     ctrl = seaic.Controller(model, seaic.ControllerParams.paper(7))

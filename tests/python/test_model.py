@@ -1,4 +1,5 @@
 """The Python RobotModel: the package's robot, the identified gravity reference, and bad input."""
+
 from __future__ import annotations
 
 import os
@@ -139,14 +140,23 @@ def test_inertia_breaks_triangle_inequality(xml):
         _load(_sub(xml, 'izz="0.0032363"', 'izz="0.05"'))
 
 
-@pytest.mark.parametrize("old, new, where", [
-    ('<mass value="1.49302"/>', '<mass value="nan"/>', "link 'lwr_6_link': <mass value=\"nan\">"),
-    ('ixx="0.0029854"', 'ixx="inf"', "link 'lwr_6_link': <inertia ixx=\"inf\">"),
-    ('<origin xyz="0 0 0.078" rpy="0 0 0"/>', '<origin xyz="0 0 NaN" rpy="0 0 0"/>',
-     "joint 'lwr_a6_joint': <origin xyz=\"0 0 NaN\">"),
-    ('<limit lower="-2.96706" upper="2.96706" velocity="3.21141" effort="38"/>',
-     '<limit lower="-2.96706" upper="2.96706" velocity="3.21141" effort="-inf"/>', "joint 'lwr_a6_joint': <limit effort"),
-])
+@pytest.mark.parametrize(
+    "old, new, where",
+    [
+        ('<mass value="1.49302"/>', '<mass value="nan"/>', "link 'lwr_6_link': <mass value=\"nan\">"),
+        ('ixx="0.0029854"', 'ixx="inf"', "link 'lwr_6_link': <inertia ixx=\"inf\">"),
+        (
+            '<origin xyz="0 0 0.078" rpy="0 0 0"/>',
+            '<origin xyz="0 0 NaN" rpy="0 0 0"/>',
+            "joint 'lwr_a6_joint': <origin xyz=\"0 0 NaN\">",
+        ),
+        (
+            '<limit lower="-2.96706" upper="2.96706" velocity="3.21141" effort="38"/>',
+            '<limit lower="-2.96706" upper="2.96706" velocity="3.21141" effort="-inf"/>',
+            "joint 'lwr_a6_joint': <limit effort",
+        ),
+    ],
+)
 def test_non_finite_values(xml, old, new, where):
     with pytest.raises(seaic.ModelError, match="finite") as info:
         _load(_sub(xml, old, new))
@@ -154,7 +164,10 @@ def test_non_finite_values(xml, old, new, where):
 
 
 def test_lower_limit_above_upper(xml):
-    bad = _sub(xml, '<limit lower="-2.96706" upper="2.96706" velocity="3.56047"',
-               '<limit lower="0.5" upper="-0.5" velocity="3.56047"')
+    bad = _sub(
+        xml,
+        '<limit lower="-2.96706" upper="2.96706" velocity="3.56047"',
+        '<limit lower="0.5" upper="-0.5" velocity="3.56047"',
+    )
     with pytest.raises(ValueError, match="joint 'lwr_a4_joint': lower limit 0.5 > upper limit -0.5"):
         _load(bad)

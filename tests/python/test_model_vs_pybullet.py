@@ -3,11 +3,11 @@
 PyBullet's calculate* functions are double precision; they are given Python lists (they crash on
 numpy 2 arrays). getLinkState's pose is only good to ~2e-7, so the pose is compared at that level.
 """
+
 from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from conftest import random_configurations
 
 N_CONFIGS = 60
@@ -58,8 +58,9 @@ def test_jacobian_matches_pybullet(model, bullet, configs):
     # axes (bullet3 issue #4668); the flange's inertial frame has rpy = 0, so the flange origin is [0, 0, 0].
     worst = 0.0
     for q in configs:
-        lin, ang = pb.calculateJacobian(body, model.dof - 1, [0.0, 0.0, 0.0], _tolist(q), [0.0] * 7,
-                                        [0.0] * 7, physicsClientId=client)
+        lin, ang = pb.calculateJacobian(
+            body, model.dof - 1, [0.0, 0.0, 0.0], _tolist(q), [0.0] * 7, [0.0] * 7, physicsClientId=client
+        )
         J_pb = np.vstack([np.array(lin), np.array(ang)])
         J = model.jacobian(q)
         assert J.shape == (6, 7)
@@ -95,8 +96,7 @@ def test_coriolis_torques_match_pybullet(model, bullet, configs):
     worst = 0.0
     for q in configs:
         qd = rng.uniform(-1.5, 1.5, 7)
-        tau_pb = np.array(pb.calculateInverseDynamics(body, _tolist(q), _tolist(qd), [0.0] * 7,
-                                                      physicsClientId=client))
+        tau_pb = np.array(pb.calculateInverseDynamics(body, _tolist(q), _tolist(qd), [0.0] * 7, physicsClientId=client))
         ours = model.coriolis_torques(q, qd) + model.gravity_torques(q)
         worst = max(worst, _rel_err(ours, tau_pb))
     assert worst < REL, worst

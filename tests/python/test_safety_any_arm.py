@@ -1,6 +1,7 @@
 """Safety on any arm (issue 9), on PyBullet: a robot nobody here wrote (pybullet_data's KUKA iiwa, whose last
 link moves 0.001 kg·m²) with the README's gains, the LWR 4+ with its drives scaled down to nothing, and the
 independent monitor catching a planted violation. Every check uses the plant's state."""
+
 from __future__ import annotations
 
 import json
@@ -13,12 +14,12 @@ import pytest
 
 pybullet_data = pytest.importorskip("pybullet_data")
 
+from invariant_checks import InvariantTracker  # noqa: E402
+
 import seaic  # noqa: E402
 from seaic import experiments as ex  # noqa: E402
 from seaic.__main__ import _verdict  # noqa: E402
 from seaic.sim import Simulation  # noqa: E402
-
-from invariant_checks import InvariantTracker  # noqa: E402
 
 IIWA = os.path.join(pybullet_data.getDataPath(), "kuka_iiwa", "model.urdf")
 
@@ -27,17 +28,27 @@ IIWA = os.path.join(pybullet_data.getDataPath(), "kuka_iiwa", "model.urdf")
 def test_iiwa_with_the_readme_gains(limits):
     """Start pose + 10 cm along base y, then y + 0.3 sin(2πt/4) for 20 s, then 2 s of hold."""
     model = seaic.RobotModel.from_urdf_file(IIWA, "lbr_iiwa_link_0", "lbr_iiwa_link_7")
-    p = seaic.ControllerParams(K_t=1000 * np.eye(3), K_o=100 * np.eye(3), K_c=np.zeros((3, 3)), B=50 * np.eye(7),
-                               E_max=1.0, P_max=2.0, energy_limit=limits, power_limit=limits)
+    p = seaic.ControllerParams(
+        K_t=1000 * np.eye(3),
+        K_o=100 * np.eye(3),
+        K_c=np.zeros((3, 3)),
+        B=50 * np.eye(7),
+        E_max=1.0,
+        P_max=2.0,
+        energy_limit=limits,
+        power_limit=limits,
+    )
     ctrl = seaic.Controller(model, p)
     q0 = np.array([0.0, 0.5, 0.0, -1.2, 0.0, 0.8, 0.0])
     H0 = model.forward_kinematics(q0)
-    with Simulation(urdf_path=IIWA, tip_link="lbr_iiwa_link_7", drive_inertia=None,
-                    joint_names=model.joint_names) as sim:
+    with Simulation(
+        urdf_path=IIWA, tip_link="lbr_iiwa_link_7", drive_inertia=None, joint_names=model.joint_names
+    ) as sim:
         sim.reset(q0)
         ctrl.reset(q0)
-        tracker = InvariantTracker(ctrl, model, f"iiwa, limits {'on' if limits else 'off'}",
-                                   plant_mass_matrix=sim.mass_matrix)
+        tracker = InvariantTracker(
+            ctrl, model, f"iiwa, limits {'on' if limits else 'off'}", plant_mass_matrix=sim.mass_matrix
+        )
         max_T, max_speed, max_effort = 0.0, 0.0, 0.0
         for k in range(22000):
             t = k * 1e-3
@@ -52,10 +63,12 @@ def test_iiwa_with_the_readme_gains(limits):
             max_effort = max(max_effort, float(np.max(np.abs(tau) / model.effort_limits)))
             sim.step(tau)
         error = ctrl.telemetry.position_error
-    print(f"[safety/iiwa] limits {'on' if limits else 'off'}: max kinetic energy {max_T:.4g} J (PyBullet's M), max joint "
-          f"speed {max_speed:.3g} rad/s, max |tau|/effort limit {max_effort:.3g}, tank deficit "
-          f"{ctrl.tank_deficit.sum():.3g} J, error at rest {1e3 * error:.3g} mm, steps with the damping bound acting "
-          f"{tracker.counts['capped']}")
+    print(
+        f"[safety/iiwa] limits {'on' if limits else 'off'}: max kinetic energy {max_T:.4g} J (PyBullet's M), max joint "
+        f"speed {max_speed:.3g} rad/s, max |tau|/effort limit {max_effort:.3g}, tank deficit "
+        f"{ctrl.tank_deficit.sum():.3g} J, error at rest {1e3 * error:.3g} mm, steps with the damping bound acting "
+        f"{tracker.counts['capped']}"
+    )
     assert ctrl.tank_deficit.sum() == 0.0
     assert tracker.counts["fault"] == 0
     assert tracker.counts["capped"] > 1000  # the bound is what keeps it sane
@@ -68,8 +81,24 @@ def test_iiwa_with_the_readme_gains(limits):
 @pytest.mark.parametrize("scale", ["0.01", "0"])
 def test_lwr_with_small_or_no_drive_inertia_runs_clean(tmp_path, scale):
     out = tmp_path / "out"
-    proc = subprocess.run([sys.executable, "-m", "seaic", "run", "comanipulation", "--duration", "12",
-                           "--drive-inertia-scale", scale, "--out", str(out)], capture_output=True, text=True, timeout=600)
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "seaic",
+            "run",
+            "comanipulation",
+            "--duration",
+            "12",
+            "--drive-inertia-scale",
+            scale,
+            "--out",
+            str(out),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     print(f"[safety/LWR drives x{scale}] " + proc.stdout.strip().splitlines()[-1])
     assert proc.returncode == 0, proc.stdout + proc.stderr
     s = json.loads((out / "summary.json").read_text())["comanipulation"]

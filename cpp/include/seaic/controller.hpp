@@ -27,9 +27,11 @@ namespace seaic {
 /// Each step, with the measured q, q̇ (rad, rad/s), M = M(q) + diag(armature) of the model:
 ///   1. tanks:   H_n ← H_n − τ_o,n(k−1)·(q_n(k) − q_n(k−1))   (exact port energy of the last period; a total
 ///               deficit above overdraft_tolerance latches energy_overdraft)
-///   2. spring:  W_i^t, V_pi from the initial stiffnesses (SpatialSpring);  T_k = ½ q̇ᵀ M q̇
-///   3. energy:  λ = energy_scale(T_k, V_pi, E_max)   (λ = 1 if T_k + V_pi ≤ E_max, else clamp((E_max − T_k)/V_pi, 0, 1))
-///   4. torque:  τ_s = λ Jᵀ [R_t^0 f_i; R_t^0 m_i]    (J: base frame, tip origin, rows [v; ω])
+///   2. spring:  W_i^t, V_pi from the initial stiffnesses (SpatialSpring), plus the posture spring
+///               V_q = ½ (q − q_rest)ᵀ K_q (q − q_rest);  T_k = ½ q̇ᵀ M q̇
+///   3. energy:  λ = energy_scale(T_k, V_pi, E_max)   (λ = 1 if T_k + V_pi ≤ E_max, else clamp((E_max − T_k)/V_pi, 0,
+///   1))
+///   4. torque:  τ_s = λ (Jᵀ [R_t^0 f_i; R_t^0 m_i] − K_q (q − q_rest))   (J: base frame, tip origin, rows [v; ω])
 ///   5. damping: B_a(β) = B̄ with every mode of M⁻¹B̄ held at the sampled-data bound (SampledDamping);
 ///               β = smallest β ≥ 1 with τ_sᵀq̇ − q̇ᵀB_a(β)q̇ ≤ P_max (limit_power; if even the bounded damping
 ///               cannot, the spring is scaled by α as well)
@@ -114,10 +116,28 @@ class Controller {
     std::uint64_t order = 0;  // position of the call that made this value in the order of every change
   };
 
+  // What the stages of one step hand on to each other.
+  struct StepState {
+    Eigen::Matrix4d H_tv = Eigen::Matrix4d::Identity();
+    Vector6d W_initial = Vector6d::Zero();
+    double V_initial = 0, V_posture = 0, T_k = 0, lambda = 1, spring_power = 0, delivered_power = 0;
+    PowerScaling scaling;
+    bool guarded = false;
+  };
+
   // The stages of step(), in order.
   void take_published_changes() noexcept;
-  Fault check_inputs(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& qd) const noexcept;
+  Fault check_inputs(const Eigen::Ref<const Eigen::VectorXd>& q,
+                     const Eigen::Ref<const Eigen::VectorXd>& qd) const noexcept;
   bool charge_tanks(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept;
+  void evaluate_spring(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& q,
+                       const Eigen::Ref<const Eigen::VectorXd>& qd, StepState& s, Telemetry& out) noexcept;
+  void scale_spring(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd, StepState& s,
+                    Telemetry& out) noexcept;
+  bool damp(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd, StepState& s,
+            Telemetry& out) noexcept;
+  bool gate_tanks(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd, Telemetry& out) noexcept;
+  void report(const StepState& s, Telemetry& out) noexcept;
   double kinetic_energy(const Eigen::Ref<const Eigen::VectorXd>& qd) noexcept;
   void limit_output(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd, double T_k,
                     Telemetry& out) noexcept;
@@ -152,10 +172,11 @@ class Controller {
   Fault reference_fault_ = Fault::none;
   Fault latched_ = Fault::none;
 
-  bool has_previous_ = false;  // q_previous_ and output_previous_ describe the period just ended
+  bool has_previous_ = false;   // q_previous_ and output_previous_ describe the period just ended
   bool bill_previous_ = false;  // the tanks were on when output_previous_ was sent: they pay for it
   double delivered_energy_ = 0.0;
   Eigen::VectorXd initial_tank_energy_, q_previous_, output_previous_, dq_, momentum_, inertia_, lower_, upper_;
+  Eigen::VectorXd q_rest_, posture_torque_;  // the posture's rest configuration, −K_q (q − q_rest)
 };
 
 }  // namespace seaic

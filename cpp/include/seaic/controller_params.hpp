@@ -5,6 +5,7 @@
 #include <optional>
 
 #include "seaic/errors.hpp"
+#include "seaic/robot_model.hpp"
 
 namespace seaic {
 
@@ -55,6 +56,16 @@ struct ControllerParams {
   /// Largest total tank deficit tolerated, J (≥ 0): a tank overdrawn by more (the energy one period actually
   /// drew exceeded what it held) latches the `energy_overdraft` fault.
   double overdraft_tolerance = 1e-9;
+  /// Posture (joint-space) stiffness K_q, N·m/rad (n×n, symmetric positive semidefinite), or empty for none: a
+  /// spring V_q = ½ (q − q_rest)ᵀ K_q (q − q_rest) that is part of V_pi and scaled by λ with the spatial spring,
+  /// so that E_tot ≤ E_max stays exact; its torque −λ K_q (q − q_rest) is part of τ_c and paid from the tanks.
+  /// On a redundant arm it holds the null space (the elbow) that the spatial spring leaves free.
+  Eigen::MatrixXd K_q;
+  /// The posture's rest configuration, rad (n values), or empty: the q given to Controller::reset().
+  Eigen::VectorXd q_rest;
+  /// A payload at the tip beyond the model's (mass, CoM and inertia in the tip frame): in M(q), G(q) and T_k from
+  /// the step that takes these parameters (set_params/publish_params: the same lock-free path).
+  Payload payload;
   /// Whether T_k includes the model's armature: ½ q̇ᵀ (M + diag(armature)) q̇ (true) or the links only,
   /// ½ q̇ᵀ M q̇, as in the paper (false). The damping bound always uses M + diag(armature).
   bool kinetic_energy_includes_armature = true;
@@ -67,7 +78,7 @@ struct ControllerParams {
   /// Checks every field for a robot with `dof` joints.
   /// @throws InvalidParameter naming the field (K_t, K_o, K_c, B, E_max, P_max, tank_initial_energy,
   ///         tank_epsilon, tank_max_energy, period, torque_limit, torque_rate_limit, damping_bound,
-  ///         overdraft_tolerance) and what is wrong; "dof" if dof < 1.
+  ///         overdraft_tolerance, K_q, q_rest, payload) and what is wrong; "dof" if dof < 1.
   void validate(int dof) const;
 
   /// Initial tank energies for `dof` joints (the single value repeated, or the vector as given), written

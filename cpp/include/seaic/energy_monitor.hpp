@@ -14,18 +14,20 @@ namespace seaic {
 
 /// What the monitor is told: the limits a safety PLC would be configured with. SI units.
 struct MonitorConfig {
-  double E_max = 1.0;  ///< J (> 0)
-  double P_max = 2.0;  ///< W (> 0)
-  bool energy_limit = true;  ///< check the energy (the controller's energy limit is on)
-  bool power_limit = true;   ///< check the delivered power (the controller's power limit is on)
-  bool tanks = true;         ///< check the tank ledger
-  bool gravity_compensation = true;  ///< the torque sent includes Ĝ(q): the monitor subtracts its own Ĝ
+  double E_max = 1.0;                            ///< J (> 0)
+  double P_max = 2.0;                            ///< W (> 0)
+  bool energy_limit = true;                      ///< check the energy (the controller's energy limit is on)
+  bool power_limit = true;                       ///< check the delivered power (the controller's power limit is on)
+  bool tanks = true;                             ///< check the tank ledger
+  bool gravity_compensation = true;              ///< the torque sent includes Ĝ(q): the monitor subtracts its own Ĝ
   bool kinetic_energy_includes_armature = true;  ///< as ControllerParams::kinetic_energy_includes_armature
   Eigen::VectorXd tank_initial_energy = Eigen::VectorXd::Constant(1, 12.0);  ///< J, one value or n
-  std::optional<double> tank_max_energy;  ///< J, or none
+  std::optional<double> tank_max_energy;                                     ///< J, or none
   double energy_tolerance = 1e-6;  ///< relative: an energy above E_max (1 + this) is a violation
   double power_tolerance = 1e-6;   ///< relative: a power above P_max (1 + this) is a violation
   double tank_tolerance = 1e-9;    ///< J: a ledger below −this is a violation
+  /// A payload at the tip beyond the model's (as ControllerParams::payload; update with set_payload()).
+  Payload payload;
 
   /// The configuration that matches a controller's parameters.
   static MonitorConfig from(const ControllerParams& params);
@@ -35,11 +37,11 @@ struct MonitorConfig {
 
 /// One kind of violation over a run.
 struct ViolationRecord {
-  std::int64_t count = 0;     ///< samples in violation
+  std::int64_t count = 0;        ///< samples in violation
   std::int64_t first_step = -1;  ///< sample index of the first (−1: none)
-  double first_time = 0;      ///< its time, s
-  double worst_excess = 0;    ///< largest amount over the limit (J, W or J)
-  double worst_time = 0;      ///< when, s
+  double first_time = 0;         ///< its time, s
+  double worst_excess = 0;       ///< largest amount over the limit (J, W or J)
+  double worst_time = 0;         ///< when, s
 };
 
 /// What the monitor saw since reset().
@@ -48,11 +50,11 @@ struct MonitorReport {
   ViolationRecord energy;  ///< T_arm + V_reported > E_max (energy limit armed)
   ViolationRecord power;   ///< (τ − Ĝ)ᵀ q̇ > P_max (power limit armed)
   ViolationRecord tank;    ///< a joint delivered more than its tank's initial energy plus what was returned to it
-  double max_kinetic_energy = 0;    ///< J
-  double max_total_energy = 0;      ///< T_arm + V_reported, J
-  double max_delivered_power = 0;   ///< W
-  double min_tank_ledger = 0;       ///< lowest ledger entry, J
-  double delivered_energy = 0;      ///< Σ τ_o·Δq over all joints, J
+  double max_kinetic_energy = 0;   ///< J
+  double max_total_energy = 0;     ///< T_arm + V_reported, J
+  double max_delivered_power = 0;  ///< W
+  double min_tank_ledger = 0;      ///< lowest ledger entry, J
+  double delivered_energy = 0;     ///< Σ τ_o·Δq over all joints, J
   bool ok() const noexcept { return energy.count == 0 && power.count == 0 && tank.count == 0; }
 };
 
@@ -74,6 +76,8 @@ class EnergyMonitor {
 
   /// Starts a run at q: the ledger to the tanks' initial energy, the report cleared. noexcept.
   void reset(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept;
+  /// A payload at the tip beyond the model's, from now on. @throws InvalidParameter("payload").
+  void set_payload(const Payload& payload);
   /// Arms or disarms the energy and power checks (the controller's limits switched). noexcept.
   void arm(bool energy_limit, bool power_limit) noexcept;
   /// One sample at time t (s): the measured q, q̇, the torque sent at this sample (held until the next) and

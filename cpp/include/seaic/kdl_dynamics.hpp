@@ -28,6 +28,9 @@ class KdlDynamics {
   bool compute_forward_kinematics(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept;
   /// Tip pose and Jacobian (rows [v; ω], base frame, tip origin).
   bool compute_jacobian(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept;
+  /// Adds `payload` at the tip to M and G from now on (computed from KDL's tip Jacobian: J_cᵀ m J_c + J_ωᵀ I J_ω and
+  /// −m J_cᵀ g; not to C). Precondition: payload.validate() passed. noexcept.
+  void set_payload(const Payload& payload) noexcept;
   /// M(q) + diag(armature).
   bool compute_mass_matrix(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept;
   bool compute_gravity_torques(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept;
@@ -48,6 +51,12 @@ class KdlDynamics {
   std::shared_ptr<const KDL::Chain> chain_;
   std::unique_ptr<Solvers> solvers_;
   Eigen::VectorXd armature_;
+  Eigen::Vector3d gravity_;
+  Payload payload_;
+  bool has_payload_ = false;
+  Eigen::Matrix<double, 3, Eigen::Dynamic> Jc_, Jw_;  // the payload's CoM Jacobian, the angular rows
+  Eigen::Matrix<double, Eigen::Dynamic, 3> JwI_;
+  bool payload_jacobians(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept;
 };
 
 }  // namespace seaic

@@ -19,12 +19,12 @@ struct OneDofParams {
   bool energy_limit = true;
   bool power_limit = true;
   bool tank = true;
-  double tank_initial_energy = 12.0;     ///< J
-  double tank_epsilon = 0.5;             ///< J, 0 < ε < initial
+  double tank_initial_energy = 12.0;      ///< J
+  double tank_epsilon = 0.5;              ///< J, 0 < ε < initial
   std::optional<double> tank_max_energy;  ///< J (≥ initial) or none
-  double period = 1e-3;                  ///< nominal control period, s (tank guard, sampled-data damping bound)
-  double damping_bound = 1.0;            ///< sampled-data bound on b·period/m, (0, 2] (SampledDamping)
-  double overdraft_tolerance = 1e-9;     ///< J (≥ 0): a larger tank deficit latches the fault
+  double period = 1e-3;                   ///< nominal control period, s (tank guard, sampled-data damping bound)
+  double damping_bound = 1.0;             ///< sampled-data bound on b·period/m, (0, 2] (SampledDamping)
+  double overdraft_tolerance = 1e-9;      ///< J (≥ 0): a larger tank deficit latches the fault
 
   /// @throws InvalidParameter naming the field.
   void validate() const;
@@ -48,17 +48,18 @@ struct OneDofTelemetry {
   double force = 0;                     ///< what is sent, N
   bool energy_limit_active = false;
   bool power_limit_active = false;
-  bool tank_depleted = false;           ///< H ≤ ε
+  bool tank_depleted = false;  ///< H ≤ ε
   bool tank_guard_active = false;
-  bool damping_capped = false;          ///< the sampled-data bound held b below β b0
-  bool fault = false;                   ///< non-finite input or a tank overdraft: zero force, latched until reset
+  bool damping_capped = false;  ///< the sampled-data bound held b below β b0
+  bool fault = false;           ///< non-finite input or a tank overdraft: zero force, latched until reset
 };
 
 /// The 1-DOF controller of the paper (eqs. 1-5) with its energy tank (eqs. 24-26), on the arm's safety layer
 /// and tank core:
 ///   1. tank: H ← H − F(k−1)(x(k) − x(k−1))  (charge_tank: the exact port energy)
 ///   2. x_e = x_d − x;  T_k = ½ m ẋ²;  V_i = ½ k0 x_e²
-///   3. k = λ k0, λ = energy_scale(T_k, V_i, E_max): k0 if T_k + V_i ≤ E_max, else clamp((2 E_max − m ẋ²)/x_e², 0, k0) (2)
+///   3. k = λ k0, λ = energy_scale(T_k, V_i, E_max): k0 if T_k + V_i ≤ E_max, else clamp((2 E_max − m ẋ²)/x_e², 0, k0)
+///   (2)
 ///   4. b = β b0 with β from limit_power(): b0 if (k x_e − b0 ẋ) ẋ ≤ P_max, else (k x_e ẋ − P_max)/ẋ² (4),
 ///      held at damping_bound·m/period (SampledDamping, n = 1); if even that cannot hold P_max, k is scaled too
 ///   5. F_c = k x_e − b ẋ;  the tank (gate_tank, law 26) passes F_c while H > ε or F_c ẋ < 0.
@@ -82,6 +83,8 @@ class OneDofController {
 
  private:
   double fault_step() noexcept;
+  void record(double T_k, double V_i, double x_e, double xd, double k, double b, double beta, double F_c, double F,
+              const TankGate& gate) noexcept;
   double max_energy() const noexcept;
 
   OneDofParams params_;

@@ -38,15 +38,19 @@ class RobotData {
   bool compute_forward_kinematics(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept;
   /// Tip pose, Jacobian, M(q) and G(q) in one pass.
   bool compute_all(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept;
+  /// Carries `payload` at the tip from now on (in addition to the model's tip body; Payload() removes it).
+  /// Precondition: payload.validate() passed. noexcept, allocation-free.
+  void set_payload(const Payload& payload) noexcept;
+
   /// C(q, q̇)q̇ into `coriolis_torques` (the vector, not the matrix C); also updates `tip_pose`.
   bool compute_coriolis_torques(const Eigen::Ref<const Eigen::VectorXd>& q,
                                 const Eigen::Ref<const Eigen::VectorXd>& qd) noexcept;
 
   Eigen::Matrix4d tip_pose = Eigen::Matrix4d::Identity();  ///< H_t^0
-  Matrix6Xd jacobian;                                       ///< rows [v; ω], frame 0, reference point at the tip origin
-  Eigen::MatrixXd mass_matrix;                              ///< M(q) + diag(armature), kg·m² / kg
-  Eigen::VectorXd gravity_torques;                          ///< G(q), the torque that holds the arm, N·m / N
-  Eigen::VectorXd coriolis_torques;                         ///< C(q, q̇)q̇, N·m / N
+  Matrix6Xd jacobian;                                      ///< rows [v; ω], frame 0, reference point at the tip origin
+  Eigen::MatrixXd mass_matrix;                             ///< M(q) + diag(armature), kg·m² / kg
+  Eigen::VectorXd gravity_torques;                         ///< G(q), the torque that holds the arm, N·m / N
+  Eigen::VectorXd coriolis_torques;                        ///< C(q, q̇)q̇, N·m / N
 
  private:
   struct Link;  // one chain segment, prepared for the passes
@@ -58,6 +62,9 @@ class RobotData {
   std::vector<Link> links_;
   Eigen::Vector3d gravity_;
   Eigen::VectorXd armature_;
+  double tip_mass_ = 0;  // the model's own tip body, before any payload
+  Eigen::Vector3d tip_com_ = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d tip_inertia_ = Eigen::Matrix3d::Zero();
 };
 
 }  // namespace seaic

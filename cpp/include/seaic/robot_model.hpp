@@ -11,11 +11,22 @@
 
 #include "seaic/errors.hpp"
 
-namespace KDL {
+namespace KDL {  // NOLINT(readability-identifier-naming): KDL's own name
 class Chain;
 }
 
 namespace seaic {
+
+/// A rigid payload carried at the tip: its mass, its centre of mass in the tip frame (the TCP when a tool is
+/// set), and its inertia about that centre in the tip frame's axes. SI units.
+struct Payload {
+  double mass = 0.0;                              ///< kg (≥ 0)
+  Eigen::Vector3d com = Eigen::Vector3d::Zero();  ///< m, tip frame
+  Eigen::Matrix3d inertia =
+      Eigen::Matrix3d::Zero();  ///< kg·m², about the CoM (positive semidefinite, triangle inequality)
+  /// @throws InvalidParameter("payload") naming what is wrong.
+  void validate() const;
+};
 
 /// How a URDF becomes a model (RobotModel::from_urdf_file/from_urdf_string).
 struct LoadOptions {
@@ -32,6 +43,8 @@ struct LoadOptions {
   Eigen::Isometry3d tool = Eigen::Isometry3d::Identity();
   /// Reflected rotor inertia per joint (n values, kg·m², ≥ 0), or empty for none (see with_armature()).
   Eigen::VectorXd armature;
+  /// A payload at the tip, lumped into the tip body (a payload that changes at run time: ControllerParams::payload).
+  Payload payload;
 };
 
 /// A serial chain between a base link and a tip link of a URDF robot, with its joint limits, the inertial
@@ -49,7 +62,8 @@ struct LoadOptions {
 /// parsed) and every problem is reported at once, naming the element, attribute and text. Joints: revolute,
 /// continuous and prismatic joints of the chain are the degrees of freedom, in chain order from the base; fixed
 /// joints are rigid segments; floating, planar and mimic joints in the chain are rejected. The tree below the
-/// tip (a flange, a hand, fingers, a tool link) is lumped into the tip body, its movable joints locked (see
+/// tip (a flange, a hand, fingers, a tool link), and any other branch a chain link carries, is lumped into that
+/// link, its movable joints locked (see
 /// lumped_links(), locked_joints()). Links may be massless (ROS-style frames such as tool0 or a flange); the
 /// check is that M(q) is positive definite, tried at load. A link with mass must have a physical inertia tensor
 /// (or LoadOptions::repair_inertia). The base link's own inertia does not enter a fixed-base chain's dynamics.
@@ -63,19 +77,17 @@ class RobotModel {
   ///         the base, an unsupported or mimic joint in the chain, a number that is not one (or not finite), a
   ///         missing <limit>, a lower limit above its upper limit, a non-physical inertia, an M(q) that is not
   ///         positive definite. The message names the file, link, joint and attribute.
-  static RobotModel from_urdf_file(const std::string& path, const std::string& base_link,
-                                   const std::string& tip_link, const LoadOptions& options);
+  static RobotModel from_urdf_file(const std::string& path, const std::string& base_link, const std::string& tip_link,
+                                   const LoadOptions& options);
   /// As above with default options and the given gravity, m/s².
-  static RobotModel from_urdf_file(const std::string& path, const std::string& base_link,
-                                   const std::string& tip_link,
+  static RobotModel from_urdf_file(const std::string& path, const std::string& base_link, const std::string& tip_link,
                                    const Eigen::Vector3d& gravity = Eigen::Vector3d(0, 0, -9.81));
 
   /// Load the chain from `base_link` to `tip_link` of a URDF document held in a string.
   /// @throws ModelError, InvalidParameter as for from_urdf_file().
-  static RobotModel from_urdf_string(const std::string& xml, const std::string& base_link,
-                                     const std::string& tip_link, const LoadOptions& options);
-  static RobotModel from_urdf_string(const std::string& xml, const std::string& base_link,
-                                     const std::string& tip_link,
+  static RobotModel from_urdf_string(const std::string& xml, const std::string& base_link, const std::string& tip_link,
+                                     const LoadOptions& options);
+  static RobotModel from_urdf_string(const std::string& xml, const std::string& base_link, const std::string& tip_link,
                                      const Eigen::Vector3d& gravity = Eigen::Vector3d(0, 0, -9.81));
 
   /// A copy of this model whose joints carry the drives' reflected rotor inertia `armature` (n values, kg·m²

@@ -44,7 +44,8 @@ class SampledDamping {
 
   /// Prepares one step.
   /// @param M joint inertia (n×n, symmetric positive definite), kg·m²; @param B requested damping B̄ (n×n, SPD),
-  /// N·m·s/rad; @param qd joint velocities, rad/s; @param period Δt, s (> 0); @param bound largest Δt·eig(M⁻¹B_a) (> 0).
+  /// N·m·s/rad; @param qd joint velocities, rad/s; @param period Δt, s (> 0); @param bound largest Δt·eig(M⁻¹B_a) (>
+  /// 0).
   /// @return false if M is not positive definite (nothing else is then valid).
   bool prepare(const Eigen::Ref<const Eigen::MatrixXd>& M, const Eigen::Ref<const Eigen::MatrixXd>& B,
                const Eigen::Ref<const Eigen::VectorXd>& qd, double period, double bound) noexcept;
@@ -79,7 +80,7 @@ class SampledDamping {
   bool modes_valid_ = false, s_valid_ = false;
   // Small dense kernels written out (a 7×7 through Eigen's blocked paths costs several times more).
   Eigen::MatrixXd B_, L_, Linv_, T_;  // B̄ of this step, M = L Lᵀ, L⁻¹, L⁻¹ B̄
-  Eigen::MatrixXd S_;             // L⁻¹ B̄ L⁻ᵀ
+  Eigen::MatrixXd S_;                 // L⁻¹ B̄ L⁻ᵀ
   // The eigen-decomposition of S in steps that allocate nothing (SelfAdjointEigenSolver::compute allocates a
   // workspace when it forms Q): tridiagonalize, form Q into our storage, solve the tridiagonal problem.
   Eigen::Tridiagonalization<Eigen::MatrixXd> tridiagonal_;

@@ -36,9 +36,10 @@ class SpatialSpring {
   /// Both at once (shares the products).
   void evaluate(const Eigen::Matrix4d& H_tv, Vector6d& wrench, double& energy) const noexcept;
 
-  const Eigen::Matrix3d& G_o() const noexcept { return G_o_; }
-  const Eigen::Matrix3d& G_t() const noexcept { return G_t_; }
-  const Eigen::Matrix3d& G_c() const noexcept { return G_c_; }
+  // The paper's symbols, kept as written.
+  const Eigen::Matrix3d& G_o() const noexcept { return G_o_; }  // NOLINT(readability-identifier-naming)
+  const Eigen::Matrix3d& G_t() const noexcept { return G_t_; }  // NOLINT(readability-identifier-naming)
+  const Eigen::Matrix3d& G_c() const noexcept { return G_c_; }  // NOLINT(readability-identifier-naming)
 
   /// G = ½ tr(K) I − K (eq. 8).
   static Eigen::Matrix3d co_stiffness(const Eigen::Matrix3d& K) noexcept;

@@ -26,18 +26,19 @@ const char* to_string(Fault fault) noexcept;
 
 /// Status flags of one step.
 struct StepStatus {
-  bool energy_limit_active = false;  ///< λ < 1: the spring was scaled down to respect E_max (or P_max, see spring_power_limited)
-  bool power_limit_active = false;   ///< β > 1: the damping was scaled up to respect P_max
-  bool damping_capped = false;       ///< the sampled-data bound held some damping mode below β B̄ (SampledDamping)
-  bool spring_power_limited = false; ///< even the bounded damping could not hold P_max: the spring was scaled too
-  bool delivered_power_limited = false;  ///< after the tanks and output limits, joints delivering power were lowered
-  bool tank_guard_active = false;    ///< a tank's foreseen draw was capped (see gate_tank)
+  /// λ < 1: the spring was scaled down to respect E_max (or P_max, see spring_power_limited)
+  bool energy_limit_active = false;
+  bool power_limit_active = false;    ///< β > 1: the damping was scaled up to respect P_max
+  bool damping_capped = false;        ///< the sampled-data bound held some damping mode below β B̄ (SampledDamping)
+  bool spring_power_limited = false;  ///< even the bounded damping could not hold P_max: the spring was scaled too
+  bool delivered_power_limited = false;   ///< after the tanks and output limits, joints delivering power were lowered
+  bool tank_guard_active = false;         ///< a tank's foreseen draw was capped (see gate_tank)
   bool torque_limit_active = false;       ///< the output was clamped to ±torque_limit
   bool torque_rate_limit_active = false;  ///< τ_o's change was limited to torque_rate_limit·period
-  bool gravity_limited = false;      ///< the torque limit is below |Ĝ(q)| on some joint: gravity compensation was cut
-  bool fault = false;                ///< the step is in its fault state (see Controller)
-  Fault fault_code = Fault::none;    ///< why, when fault is set
-  VectorXb tank_depleted;            ///< per joint: H_n ≤ ε (output fading, eq. 28)
+  bool gravity_limited = false;    ///< the torque limit is below |Ĝ(q)| on some joint: gravity compensation was cut
+  bool fault = false;              ///< the step is in its fault state (see Controller)
+  Fault fault_code = Fault::none;  ///< why, when fault is set
+  VectorXb tank_depleted;          ///< per joint: H_n ≤ ε (output fading, eq. 28)
 };
 
 /// Everything one step computed. Vectors have n entries; allocated once (Telemetry(n)), written in place.
@@ -50,28 +51,29 @@ struct Telemetry {
   /// True if every vector has n entries.
   bool fits(int dof) const noexcept;
 
-  double kinetic_energy = 0;            ///< T_k = ½ q̇ᵀ M(q) q̇ (15) (M with or without armature, see ControllerParams)
+  double kinetic_energy = 0;  ///< T_k = ½ q̇ᵀ M(q) q̇ (15) (M with or without armature, see ControllerParams)
   double initial_potential_energy = 0;  ///< V_pi: spring energy with the initial co-stiffnesses (17)
-  double potential_energy = 0;          ///< λ V_pi: energy in the scaled spring
+  double potential_energy = 0;          ///< λ V_pi: energy in the scaled springs (spatial and posture)
+  double posture_energy = 0;            ///< λ V_q: the part of it in the posture spring
   double total_energy = 0;              ///< T_k + λ V_pi (20)
   double energy_scale = 1;              ///< λ ∈ [0, 1] (19, corrected; times α when spring_power_limited)
   double controller_power = 0;          ///< P_c = τ_sᵀ q̇ − q̇ᵀ B_a q̇ after scaling (21); gravity excluded
   double damping_scale = 1;             ///< β ≥ 1 (22), on the damping actually applied
   double damping_power = 0;             ///< q̇ᵀ B_a q̇ ≥ 0: the power the applied damping removes
-  double damping_cap_ratio = 1;         ///< damping_power / (β q̇ᵀ B̄ q̇) ∈ (0, 1]: 1 when the bound did not act
-  double delivered_power = 0;           ///< τ_oᵀ q̇: power of what was sent less gravity compensation
-  double delivered_energy = 0;          ///< Σ τ_o(k−1)·Δq since reset: energy the controller put into the robot
-  double total_tank_deficit = 0;        ///< Σ tank_deficit
-  double position_error = 0;            ///< ‖p_t^v‖, m
-  double orientation_error = 0;         ///< angle of R_t^v (axis-angle), rad ∈ [0, π]
+  double damping_cap_ratio = 1;   ///< damping_power / (β q̇ᵀ B̄ q̇) ∈ (0, 1]: 1 when the bound did not act
+  double delivered_power = 0;     ///< τ_oᵀ q̇: power of what was sent less gravity compensation
+  double delivered_energy = 0;    ///< Σ τ_o(k−1)·Δq since reset: energy the controller put into the robot
+  double total_tank_deficit = 0;  ///< Σ tank_deficit
+  double position_error = 0;      ///< ‖p_t^v‖, m
+  double orientation_error = 0;   ///< angle of R_t^v (axis-angle), rad ∈ [0, π]
   Vector6d spring_wrench = Vector6d::Zero();               ///< scaled W^t = [m; f] on the tip, tip coordinates
   Eigen::Matrix4d tip_pose = Eigen::Matrix4d::Identity();  ///< H_t^0
-  Eigen::VectorXd tank_energy;          ///< H_n of every tank after this step's charge, J
-  Eigen::VectorXd tank_deficit;         ///< energy each tank delivered beyond what it held since reset, J (0 normally)
-  Eigen::VectorXd damping_torque;       ///< −B_a q̇: the applied damping
+  Eigen::VectorXd tank_energy;                             ///< H_n of every tank after this step's charge, J
+  Eigen::VectorXd tank_deficit;    ///< energy each tank delivered beyond what it held since reset, J (0 normally)
+  Eigen::VectorXd damping_torque;  ///< −B_a q̇: the applied damping
   Eigen::VectorXd torque_before_tanks;  ///< τ_c = α τ_s − B_a q̇: spring plus damping, before the tanks (14 without Ĝ)
-  Eigen::VectorXd gravity_torque;       ///< Ĝ(q) added to the output (zero when gravity compensation is off)
-  Eigen::VectorXd torque;               ///< what is sent: τ_o + Ĝ(q)
+  Eigen::VectorXd gravity_torque;  ///< Ĝ(q) added to the output (zero when gravity compensation is off)
+  Eigen::VectorXd torque;          ///< what is sent: τ_o + Ĝ(q)
   StepStatus status;
 };
 

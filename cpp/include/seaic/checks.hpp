@@ -1,0 +1,45 @@
+// seaic: the argument checks shared by every setup-time validation (each throws InvalidParameter naming the field).
+#pragma once
+
+#include <Eigen/Core>
+#include <cmath>
+#include <sstream>
+#include <string>
+
+#include "seaic/errors.hpp"
+
+namespace seaic {
+namespace checks {
+
+template <typename M>
+void finite(const M& m, const char* name) {
+  if (!m.allFinite()) throw InvalidParameter(name, "contains NaN or Inf");
+}
+
+/// Symmetric to 1e-12 relative.
+template <typename M>
+void symmetric(const M& m, const char* name) {
+  const double scale = std::max(1.0, m.cwiseAbs().maxCoeff());
+  if ((m - m.transpose()).cwiseAbs().maxCoeff() > 1e-12 * scale) throw InvalidParameter(name, "must be symmetric");
+}
+
+/// Finite and > 0 (`unit` for the message, e.g. "J").
+inline void positive(double x, const char* name, const char* unit = "") {
+  if (!std::isfinite(x) || !(x > 0.0)) {
+    std::ostringstream os;
+    os << "must be finite and > 0" << (*unit ? " " : "") << unit << " (got " << x << ")";
+    throw InvalidParameter(name, os.str());
+  }
+}
+
+/// Finite and >= 0.
+inline void non_negative(double x, const char* name, const char* unit = "") {
+  if (!std::isfinite(x) || !(x >= 0.0)) {
+    std::ostringstream os;
+    os << "must be finite and >= 0" << (*unit ? " " : "") << unit << " (got " << x << ")";
+    throw InvalidParameter(name, os.str());
+  }
+}
+
+}  // namespace checks
+}  // namespace seaic

@@ -1,0 +1,70 @@
+#include "seaic/exact_plant.hpp"
+
+#include <cmath>
+
+#include "seaic/errors.hpp"
+
+namespace seaic {
+
+ExactPlant::ExactPlant(const RobotModel& model, bool gravity)
+    : q(Eigen::VectorXd::Zero(model.dof())),
+      qd(Eigen::VectorXd::Zero(model.dof())),
+      data_(model),
+      gravity_(gravity),
+      llt_(model.dof()),
+      coulomb_(Eigen::VectorXd::Zero(model.dof())),
+      viscous_(Eigen::VectorXd::Zero(model.dof())),
+      rhs_(Eigen::VectorXd::Zero(model.dof())),
+      qdd_(Eigen::VectorXd::Zero(model.dof())),
+      q_saved_(Eigen::VectorXd::Zero(model.dof())),
+      qd_saved_(Eigen::VectorXd::Zero(model.dof())),
+      friction_(Eigen::VectorXd::Zero(model.dof())) {}
+
+void ExactPlant::set_friction(const Eigen::VectorXd& coulomb, const Eigen::VectorXd& viscous) {
+  const Eigen::Index n = q.size();
+  auto expand = [n](const Eigen::VectorXd& v) -> Eigen::VectorXd {
+    if (v.size() == 1) return Eigen::VectorXd::Constant(n, v(0));
+    if (v.size() != n) throw InvalidParameter("friction", "expected 1 or " + std::to_string(n) + " values");
+    return v;
+  };
+  const Eigen::VectorXd c = expand(coulomb), v = expand(viscous);
+  if (!c.allFinite() || !v.allFinite() || (c.array() < 0).any() || (v.array() < 0).any())
+    throw InvalidParameter("friction", "every value must be finite and >= 0");
+  coulomb_ = c;
+  viscous_ = v;
+}
+
+bool ExactPlant::advance(const Eigen::Ref<const Eigen::VectorXd>& tau, double dt, int substeps,
+                         const Eigen::Ref<const Eigen::VectorXd>& tau_ext) noexcept {
+  const Eigen::Index n = q.size();
+  if (tau.size() != n || tau_ext.size() != n || substeps < 1 || !(dt > 0.0)) return false;
+  q_saved_ = q;
+  qd_saved_ = qd;
+  const double h = dt / substeps;
+  for (int s = 0; s < substeps; ++s) {
+    data_.compute_all(q);
+    data_.compute_coriolis_torques(q, qd);
+    for (Eigen::Index i = 0; i < n; ++i) friction_(i) = coulomb_(i) * std::tanh(qd(i) / 0.01) + viscous_(i) * qd(i);
+    rhs_ = tau + tau_ext - data_.coriolis_torques - friction_;
+    if (gravity_) rhs_ -= data_.gravity_torques;
+    llt_.compute(data_.mass_matrix);
+    if (llt_.info() != Eigen::Success) break;
+    qdd_ = llt_.solve(rhs_);
+    qd += h * qdd_;
+    friction_work_ += h * friction_.dot(qd);
+    q += h * qd;
+  }
+  if (llt_.info() != Eigen::Success || !q.allFinite() || !qd.allFinite()) {
+    q = q_saved_;
+    qd = qd_saved_;
+    return false;
+  }
+  return true;
+}
+
+double ExactPlant::kinetic_energy() noexcept {
+  data_.compute_all(q);
+  return 0.5 * qd.dot(data_.mass_matrix * qd);
+}
+
+}  // namespace seaic

@@ -1,0 +1,1472 @@
+"""
+seaic core: robot model, spatial spring, safety- and energy-aware impedance controller, monitor
+"""
+from __future__ import annotations
+import builtins
+import numpy
+import numpy.typing
+import os
+import typing
+__all__: list[str] = ['Controller', 'ControllerParams', 'ControllerParamsSnapshot', 'EnergyMonitor', 'Error', 'Fault', 'FileNotFoundError', 'InvalidParameter', 'InvalidParameterError', 'ModelError', 'MonitorConfig', 'MonitorConfigSnapshot', 'MonitorReport', 'OneDofController', 'OneDofParams', 'OneDofParamsSnapshot', 'OneDofTelemetry', 'Payload', 'RobotModel', 'SpatialSpring', 'StepStatus', 'Telemetry', 'ViolationRecord']
+class Error(RuntimeError):
+    """
+    Base of every error seaic raises.
+    """
+class ModelError(Error, ValueError):
+    """
+    A robot description is malformed or cannot be modelled.
+    """
+class InvalidParameter(Error, ValueError):
+    """
+    A parameter or argument is out of range or has the wrong size; .parameter names it.
+    """
+class RobotModel:
+    """
+    A serial chain of a URDF robot between a base link and a tip link (KDL chain loaded through urdfdom).
+    
+    Immutable once loaded. Frames: poses, Jacobians and wrenches are in the base link frame; the tip frame is
+    the URDF frame of the tip link. Units: m, kg, rad, s, N, N m. Every array argument must have the size
+    `dof`; a wrong size raises seaic.InvalidParameter (a ValueError) naming the argument and both sizes, a
+    non-numeric array raises TypeError. Picklable.
+    """
+    @staticmethod
+    def from_urdf_file(path: str | os.PathLike[str], base_link: str, tip_link: str, gravity: numpy.typing.ArrayLike = (0.0, 0.0, -9.81), *, locked_joints: dict[str, float] | None = None, repair_inertia: bool = False, tool: numpy.typing.ArrayLike | None = None, armature: numpy.typing.ArrayLike | None = None) -> RobotModel:
+        """
+        Load the chain base_link -> tip_link from a URDF file (str or os.PathLike).
+        
+        Raises seaic.FileNotFoundError (missing, unreadable or a directory), seaic.ModelError listing every problem (element, attribute, text), seaic.InvalidParameter for a path with a NUL character or a bad option.
+        
+        gravity: m/s^2 in the base frame. locked_joints: {name: position} for movable joints below the tip (others are locked at 0 clamped into their limits); the tree below the tip is lumped into the tip body (lumped_links, locked_joints; a UserWarning says so). repair_inertia: replace non-physical tensors by the nearest physical ones (listed in repairs). tool: 4x4 transform of the tool centre point from the tip link. armature: the drives' reflected rotor inertia per joint, kg m^2.
+        """
+    @staticmethod
+    def from_urdf_string(xml: str, base_link: str, tip_link: str, gravity: numpy.typing.ArrayLike = (0.0, 0.0, -9.81), *, locked_joints: dict[str, float] | None = None, repair_inertia: bool = False, tool: numpy.typing.ArrayLike | None = None, armature: numpy.typing.ArrayLike | None = None) -> RobotModel:
+        """
+        Load the chain base_link -> tip_link from a URDF document in a string. Raises seaic.ModelError, seaic.InvalidParameter.
+        
+        gravity: m/s^2 in the base frame. locked_joints: {name: position} for movable joints below the tip (others are locked at 0 clamped into their limits); the tree below the tip is lumped into the tip body (lumped_links, locked_joints; a UserWarning says so). repair_inertia: replace non-physical tensors by the nearest physical ones (listed in repairs). tool: 4x4 transform of the tool centre point from the tip link. armature: the drives' reflected rotor inertia per joint, kg m^2.
+        """
+    def __copy__(self) -> RobotModel:
+        ...
+    def __deepcopy__(self, memo: dict) -> RobotModel:
+        ...
+    def __getstate__(self) -> tuple:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: tuple) -> None:
+        ...
+    def coriolis_torques(self, q: numpy.typing.ArrayLike, qd: numpy.typing.ArrayLike) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        C(q, qd) qd: Coriolis and centrifugal torques (n,), N m (the vector, not C).
+        """
+    def forward_kinematics(self, q: numpy.typing.ArrayLike) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
+        """
+        Tip pose H_t^0 (4x4 homogeneous transform, base frame) at q (rad, m).
+        """
+    def gravity_torques(self, q: numpy.typing.ArrayLike) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        G(q): the joint torques that hold the arm still against gravity (n,), N m.
+        """
+    def jacobian(self, q: numpy.typing.ArrayLike) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        Geometric Jacobian (6 x n): rows [linear; angular], base frame, reference point at the tip origin.
+        """
+    def mass_matrix(self, q: numpy.typing.ArrayLike) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        Joint-space mass matrix M(q) + diag(armature) (n x n), kg m^2.
+        """
+    def with_armature(self, armature: numpy.typing.ArrayLike) -> RobotModel:
+        """
+        A copy whose joints carry the drives' reflected rotor inertia (n values, kg m^2, >= 0): M(q) gains diag(armature).
+        """
+    def with_tool(self, tool: numpy.typing.ArrayLike) -> RobotModel:
+        """
+        A copy whose tool centre point is at `tool` (4x4) from the tip link.
+        """
+    @property
+    def armature(self) -> numpy.ndarray:
+        """
+        reflected rotor inertia per joint, kg m^2 (n,)
+        """
+    @property
+    def base_link(self) -> str:
+        ...
+    @property
+    def dof(self) -> int:
+        """
+        Number of movable joints n.
+        """
+    @property
+    def effort_limits(self) -> numpy.ndarray:
+        """
+        N m or N (n,), 0 where the URDF gives none
+        """
+    @property
+    def gravity(self) -> numpy.ndarray:
+        """
+        m/s^2, base frame (3,)
+        """
+    @property
+    def joint_names(self) -> list[str]:
+        """
+        Movable joints, base to tip.
+        """
+    @property
+    def locked_joints(self) -> list[tuple[str, float]]:
+        """
+        movable joints below the tip, locked: (name, position) pairs
+        """
+    @property
+    def lower_limits(self) -> numpy.ndarray:
+        """
+        rad or m (n,)
+        """
+    @property
+    def lumped_links(self) -> list[str]:
+        """
+        links below the tip lumped into the tip body
+        """
+    @property
+    def repairs(self) -> list[str]:
+        """
+        what repair_inertia changed
+        """
+    @property
+    def tip_link(self) -> str:
+        ...
+    @property
+    def tool(self) -> numpy.ndarray:
+        """
+        the tool centre point from the tip link (4x4)
+        """
+    @property
+    def upper_limits(self) -> numpy.ndarray:
+        """
+        rad or m (n,)
+        """
+    @property
+    def velocity_limits(self) -> numpy.ndarray:
+        """
+        rad/s or m/s (n,), 0 where the URDF gives none
+        """
+class SpatialSpring:
+    """
+    The geometric spatial spring on SE(3) (paper eqs. 7-11, 16-17 with the corrections of docs/controller.md).
+    
+    H_tv = inv(H_v0) @ H_t0 is the tip in the virtual frame; wrench() is [moment; force] on the manipulator in tip
+    coordinates (the paper's order), energy() in J (0 at H_tv = I).
+    """
+    def __init__(self, *, K_o: numpy.typing.ArrayLike, K_t: numpy.typing.ArrayLike, K_c: numpy.typing.ArrayLike) -> None:
+        """
+        Rotational (N m/rad), translational (N/m) and coupling stiffness, 3x3 symmetric.
+        """
+    def energy(self, H_tv: numpy.typing.ArrayLike) -> float:
+        """
+        V(H_tv), J.
+        """
+    def wrench(self, H_tv: numpy.typing.ArrayLike) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
+        """
+        W^t = [m; f] (6,), N m and N, tip coordinates.
+        """
+    @property
+    def G_c(self) -> numpy.ndarray:
+        """
+        co-stiffness tr(K_c)/2 I - K_c
+        """
+    @property
+    def G_o(self) -> numpy.ndarray:
+        """
+        co-stiffness tr(K_o)/2 I - K_o
+        """
+    @property
+    def G_t(self) -> numpy.ndarray:
+        """
+        co-stiffness tr(K_t)/2 I - K_t
+        """
+class Payload:
+    """
+    A rigid payload at the tip: mass (kg), centre of mass in the tip frame (m), inertia about it in the tip frame's axes (kg m^2).
+    """
+    def __getstate__(self) -> tuple[float, typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]]:
+        ...
+    def __init__(self, *, mass: float = 0.0, com: numpy.typing.ArrayLike | None = None, inertia: numpy.typing.ArrayLike | None = None) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: tuple) -> None:
+        ...
+    @property
+    def com(self) -> numpy.ndarray:
+        """
+        m, tip frame (3,)
+        """
+    @property
+    def inertia(self) -> numpy.ndarray:
+        """
+        kg m^2 about the CoM (3x3)
+        """
+    @property
+    def mass(self) -> float:
+        """
+        kg
+        """
+class ControllerParams:
+    """
+    Gains, limits and tank settings of seaic.Controller (keyword arguments only). Defaults: the paper's Section V
+    values (K_t = 1000 I N/m, K_o = 100 I N m/rad, K_c = 0, E_max = 1 J, P_max = 2 W, tanks at 12 J), except B,
+    which must be set (n x n, N m s/rad), e.g. ControllerParams(B=50*np.eye(7)) or ControllerParams.paper(7).
+    Array fields read back as read-only arrays: assign a new array to change one. Invalid values raise
+    seaic.InvalidParameter (a ValueError; .parameter names the field) in validate() and when a Controller is built or
+    given them; a wrong type (a bool for a number, a complex array) raises TypeError at once.
+    """
+    _field_types: typing.ClassVar[dict] = {'K_t': 'numpy.typing.ArrayLike', 'K_o': 'numpy.typing.ArrayLike', 'K_c': 'numpy.typing.ArrayLike', 'B': 'numpy.typing.ArrayLike', 'E_max': 'float', 'P_max': 'float', 'energy_limit': 'bool', 'power_limit': 'bool', 'tanks': 'bool', 'gravity_compensation': 'bool', 'tank_initial_energy': 'numpy.typing.ArrayLike', 'tank_epsilon': 'float', 'tank_max_energy': 'float | None', 'period': 'float', 'torque_limit': 'numpy.typing.ArrayLike | None', 'torque_rate_limit': 'float | None', 'damping_bound': 'float', 'overdraft_tolerance': 'float', 'kinetic_energy_includes_armature': 'bool', 'K_q': 'numpy.typing.ArrayLike | None', 'q_rest': 'numpy.typing.ArrayLike | None', 'payload': 'Payload'}
+    @staticmethod
+    def paper(dof: typing.SupportsInt | typing.SupportsIndex) -> ControllerParams:
+        """
+        The paper's Section V parameters for dof joints, B = 50 I.
+        """
+    def __copy__(self) -> ControllerParams:
+        ...
+    def __deepcopy__(self, memo: dict) -> ControllerParams:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, *, K_t: numpy.typing.ArrayLike | None = None, K_o: numpy.typing.ArrayLike | None = None, K_c: numpy.typing.ArrayLike | None = None, B: numpy.typing.ArrayLike | None = None, E_max: float | None = None, P_max: float | None = None, energy_limit: bool | None = None, power_limit: bool | None = None, tanks: bool | None = None, gravity_compensation: bool | None = None, tank_initial_energy: numpy.typing.ArrayLike | None = None, tank_epsilon: float | None = None, tank_max_energy: float | None = None, period: float | None = None, torque_limit: numpy.typing.ArrayLike | None = None, torque_rate_limit: float | None = None, damping_bound: float | None = None, overdraft_tolerance: float | None = None, kinetic_energy_includes_armature: bool | None = None, K_q: numpy.typing.ArrayLike | None = None, q_rest: numpy.typing.ArrayLike | None = None, payload: Payload | None = None) -> None:
+        """
+        Defaults, then each given field (None keeps the default).
+        """
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def as_dict(self) -> dict:
+        """
+        Every field in a dict.
+        """
+    def copy(self) -> ControllerParams:
+        """
+        An independent copy.
+        """
+    def validate(self, dof: typing.SupportsInt | typing.SupportsIndex) -> None:
+        """
+        Checks every field for a robot with dof joints.
+        """
+    @property
+    def B(self) -> numpy.typing.ArrayLike:
+        """
+        Initial joint damping B, N m s/rad (n x n, SPD); beta scales it up (eq. 23).
+        """
+    @B.setter
+    def B(self, arg1: numpy.typing.ArrayLike) -> None:
+        ...
+    @property
+    def E_max(self) -> float:
+        """
+        Energy limit, J (> 0): kinetic plus spring energy is capped here by lambda (eq. 19).
+        """
+    @E_max.setter
+    def E_max(self, arg1: float) -> None:
+        ...
+    @property
+    def K_c(self) -> numpy.typing.ArrayLike:
+        """
+        Coupling stiffness K_c, N/rad (3x3, symmetric; [[K_o, K_c], [K_c^T, K_t]] positive definite).
+        """
+    @K_c.setter
+    def K_c(self, arg1: numpy.typing.ArrayLike) -> None:
+        ...
+    @property
+    def K_o(self) -> numpy.typing.ArrayLike:
+        """
+        Rotational stiffness K_o, N m/rad (3x3, SPD; its eigenvalues obey the triangle inequality).
+        """
+    @K_o.setter
+    def K_o(self, arg1: numpy.typing.ArrayLike) -> None:
+        ...
+    @property
+    def K_q(self) -> numpy.typing.ArrayLike | None:
+        """
+        Posture stiffness K_q, N m/rad (n x n, symmetric PSD), or None: part of the spring energy, scaled by lambda, paid from the tanks; holds a redundant arm's null space.
+        """
+    @K_q.setter
+    def K_q(self, arg1: numpy.typing.ArrayLike | None) -> None:
+        ...
+    @property
+    def K_t(self) -> numpy.typing.ArrayLike:
+        """
+        Translational stiffness K_t at the set point, N/m (3x3, symmetric positive definite).
+        """
+    @K_t.setter
+    def K_t(self, arg1: numpy.typing.ArrayLike) -> None:
+        ...
+    @property
+    def P_max(self) -> float:
+        """
+        Power limit, W (> 0): the power of spring plus damping is capped here by beta (eq. 22).
+        """
+    @P_max.setter
+    def P_max(self, arg1: float) -> None:
+        ...
+    @property
+    def damping_bound(self) -> float:
+        """
+        Sampled-data damping bound, (0, 2]: no damping mode beyond bound/period on M(q).
+        """
+    @damping_bound.setter
+    def damping_bound(self, arg1: float) -> None:
+        ...
+    @property
+    def energy_limit(self) -> bool:
+        """
+        Scale the spring with lambda.
+        """
+    @energy_limit.setter
+    def energy_limit(self, arg1: bool) -> None:
+        ...
+    @property
+    def gravity_compensation(self) -> bool:
+        """
+        Add G(q) to the output (not paid from the tanks).
+        """
+    @gravity_compensation.setter
+    def gravity_compensation(self, arg1: bool) -> None:
+        ...
+    @property
+    def kinetic_energy_includes_armature(self) -> bool:
+        """
+        T_k with the model's armature (True) or the links only (False).
+        """
+    @kinetic_energy_includes_armature.setter
+    def kinetic_energy_includes_armature(self, arg1: bool) -> None:
+        ...
+    @property
+    def overdraft_tolerance(self) -> float:
+        """
+        Largest total tank deficit tolerated before the energy_overdraft fault, J.
+        """
+    @overdraft_tolerance.setter
+    def overdraft_tolerance(self, arg1: float) -> None:
+        ...
+    @property
+    def payload(self) -> Payload:
+        """
+        A payload at the tip beyond the model's (seaic.Payload), applied through the same lock-free path.
+        """
+    @payload.setter
+    def payload(self, arg1: Payload) -> None:
+        ...
+    @property
+    def period(self) -> float:
+        """
+        Nominal control period, s (> 0): tank guard, rate limit, sampled-data damping bound.
+        """
+    @period.setter
+    def period(self, arg1: float) -> None:
+        ...
+    @property
+    def power_limit(self) -> bool:
+        """
+        Scale the damping with beta.
+        """
+    @power_limit.setter
+    def power_limit(self, arg1: bool) -> None:
+        ...
+    @property
+    def q_rest(self) -> numpy.typing.ArrayLike | None:
+        """
+        The posture's rest configuration, rad (n,), or None: the q given to reset().
+        """
+    @q_rest.setter
+    def q_rest(self, arg1: numpy.typing.ArrayLike | None) -> None:
+        ...
+    @property
+    def tank_epsilon(self) -> float:
+        """
+        Depletion threshold epsilon, J: 0 < epsilon < every initial energy (eq. 28).
+        """
+    @tank_epsilon.setter
+    def tank_epsilon(self, arg1: float) -> None:
+        ...
+    @property
+    def tank_initial_energy(self) -> numpy.typing.ArrayLike:
+        """
+        Initial energy of each tank, J: one value for every joint, or one per joint.
+        """
+    @tank_initial_energy.setter
+    def tank_initial_energy(self, arg1: numpy.typing.ArrayLike) -> None:
+        ...
+    @property
+    def tank_max_energy(self) -> float | None:
+        """
+        Upper bound of every tank, J (>= initial energy), or None.
+        """
+    @tank_max_energy.setter
+    def tank_max_energy(self, arg1: float | None) -> None:
+        ...
+    @property
+    def tanks(self) -> bool:
+        """
+        Pass the torque through the energy tanks (eqs. 27-29).
+        """
+    @tanks.setter
+    def tanks(self, arg1: bool) -> None:
+        ...
+    @property
+    def torque_limit(self) -> numpy.typing.ArrayLike | None:
+        """
+        Per-joint limit on the torque sent, N m (n values, > 0), or None.
+        """
+    @torque_limit.setter
+    def torque_limit(self, arg1: numpy.typing.ArrayLike | None) -> None:
+        ...
+    @property
+    def torque_rate_limit(self) -> float | None:
+        """
+        Limit on the rate of change of tau_o (gravity excluded), N m/s, or None.
+        """
+    @torque_rate_limit.setter
+    def torque_rate_limit(self, arg1: float | None) -> None:
+        ...
+class ControllerParamsSnapshot:
+    """
+    A read-only snapshot of ControllerParams (Controller.params): copy() gives an editable ControllerParams to pass to set_params().
+    """
+    _field_types: typing.ClassVar[dict] = {'K_t': 'numpy.typing.ArrayLike', 'K_o': 'numpy.typing.ArrayLike', 'K_c': 'numpy.typing.ArrayLike', 'B': 'numpy.typing.ArrayLike', 'E_max': 'float', 'P_max': 'float', 'energy_limit': 'bool', 'power_limit': 'bool', 'tanks': 'bool', 'gravity_compensation': 'bool', 'tank_initial_energy': 'numpy.typing.ArrayLike', 'tank_epsilon': 'float', 'tank_max_energy': 'float | None', 'period': 'float', 'torque_limit': 'numpy.typing.ArrayLike | None', 'torque_rate_limit': 'float | None', 'damping_bound': 'float', 'overdraft_tolerance': 'float', 'kinetic_energy_includes_armature': 'bool', 'K_q': 'numpy.typing.ArrayLike | None', 'q_rest': 'numpy.typing.ArrayLike | None', 'payload': 'Payload'}
+    def as_dict(self) -> dict:
+        """
+        Every field in a dict.
+        """
+    def copy(self) -> ControllerParams:
+        """
+        An editable ControllerParams.
+        """
+    @property
+    def B(self) -> numpy.typing.ArrayLike:
+        """
+        Initial joint damping B, N m s/rad (n x n, SPD); beta scales it up (eq. 23).
+        """
+    @property
+    def E_max(self) -> float:
+        """
+        Energy limit, J (> 0): kinetic plus spring energy is capped here by lambda (eq. 19).
+        """
+    @property
+    def K_c(self) -> numpy.typing.ArrayLike:
+        """
+        Coupling stiffness K_c, N/rad (3x3, symmetric; [[K_o, K_c], [K_c^T, K_t]] positive definite).
+        """
+    @property
+    def K_o(self) -> numpy.typing.ArrayLike:
+        """
+        Rotational stiffness K_o, N m/rad (3x3, SPD; its eigenvalues obey the triangle inequality).
+        """
+    @property
+    def K_q(self) -> numpy.typing.ArrayLike | None:
+        """
+        Posture stiffness K_q, N m/rad (n x n, symmetric PSD), or None: part of the spring energy, scaled by lambda, paid from the tanks; holds a redundant arm's null space.
+        """
+    @property
+    def K_t(self) -> numpy.typing.ArrayLike:
+        """
+        Translational stiffness K_t at the set point, N/m (3x3, symmetric positive definite).
+        """
+    @property
+    def P_max(self) -> float:
+        """
+        Power limit, W (> 0): the power of spring plus damping is capped here by beta (eq. 22).
+        """
+    @property
+    def damping_bound(self) -> float:
+        """
+        Sampled-data damping bound, (0, 2]: no damping mode beyond bound/period on M(q).
+        """
+    @property
+    def energy_limit(self) -> bool:
+        """
+        Scale the spring with lambda.
+        """
+    @property
+    def gravity_compensation(self) -> bool:
+        """
+        Add G(q) to the output (not paid from the tanks).
+        """
+    @property
+    def kinetic_energy_includes_armature(self) -> bool:
+        """
+        T_k with the model's armature (True) or the links only (False).
+        """
+    @property
+    def overdraft_tolerance(self) -> float:
+        """
+        Largest total tank deficit tolerated before the energy_overdraft fault, J.
+        """
+    @property
+    def payload(self) -> Payload:
+        """
+        A payload at the tip beyond the model's (seaic.Payload), applied through the same lock-free path.
+        """
+    @property
+    def period(self) -> float:
+        """
+        Nominal control period, s (> 0): tank guard, rate limit, sampled-data damping bound.
+        """
+    @property
+    def power_limit(self) -> bool:
+        """
+        Scale the damping with beta.
+        """
+    @property
+    def q_rest(self) -> numpy.typing.ArrayLike | None:
+        """
+        The posture's rest configuration, rad (n,), or None: the q given to reset().
+        """
+    @property
+    def tank_epsilon(self) -> float:
+        """
+        Depletion threshold epsilon, J: 0 < epsilon < every initial energy (eq. 28).
+        """
+    @property
+    def tank_initial_energy(self) -> numpy.typing.ArrayLike:
+        """
+        Initial energy of each tank, J: one value for every joint, or one per joint.
+        """
+    @property
+    def tank_max_energy(self) -> float | None:
+        """
+        Upper bound of every tank, J (>= initial energy), or None.
+        """
+    @property
+    def tanks(self) -> bool:
+        """
+        Pass the torque through the energy tanks (eqs. 27-29).
+        """
+    @property
+    def torque_limit(self) -> numpy.typing.ArrayLike | None:
+        """
+        Per-joint limit on the torque sent, N m (n values, > 0), or None.
+        """
+    @property
+    def torque_rate_limit(self) -> float | None:
+        """
+        Limit on the rate of change of tau_o (gravity excluded), N m/s, or None.
+        """
+class OneDofParams:
+    """
+    Parameters of OneDofController (kg, N/m, N s/m, J, W, s), keyword arguments only.
+    """
+    _field_types: typing.ClassVar[dict] = {'mass': 'float', 'stiffness': 'float', 'damping': 'float', 'E_max': 'float', 'P_max': 'float', 'energy_limit': 'bool', 'power_limit': 'bool', 'tank': 'bool', 'tank_initial_energy': 'float', 'tank_epsilon': 'float', 'tank_max_energy': 'float | None', 'period': 'float', 'damping_bound': 'float', 'overdraft_tolerance': 'float'}
+    def __copy__(self) -> OneDofParams:
+        ...
+    def __deepcopy__(self, memo: dict) -> OneDofParams:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, *, mass: float | None = None, stiffness: float | None = None, damping: float | None = None, E_max: float | None = None, P_max: float | None = None, energy_limit: bool | None = None, power_limit: bool | None = None, tank: bool | None = None, tank_initial_energy: float | None = None, tank_epsilon: float | None = None, tank_max_energy: float | None = None, period: float | None = None, damping_bound: float | None = None, overdraft_tolerance: float | None = None) -> None:
+        """
+        Defaults, then each given field (None keeps the default).
+        """
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def as_dict(self) -> dict:
+        """
+        Every field in a dict.
+        """
+    def copy(self) -> OneDofParams:
+        """
+        An independent copy.
+        """
+    def validate(self) -> None:
+        """
+        Checks every field.
+        """
+    @property
+    def E_max(self) -> float:
+        """
+        J (> 0).
+        """
+    @E_max.setter
+    def E_max(self, arg1: float) -> None:
+        ...
+    @property
+    def P_max(self) -> float:
+        """
+        W (> 0).
+        """
+    @P_max.setter
+    def P_max(self, arg1: float) -> None:
+        ...
+    @property
+    def damping(self) -> float:
+        """
+        b0, N s/m (> 0).
+        """
+    @damping.setter
+    def damping(self, arg1: float) -> None:
+        ...
+    @property
+    def damping_bound(self) -> float:
+        """
+        Sampled-data bound on b period / m, (0, 2].
+        """
+    @damping_bound.setter
+    def damping_bound(self, arg1: float) -> None:
+        ...
+    @property
+    def energy_limit(self) -> bool:
+        """
+        Scale k (eq. 2).
+        """
+    @energy_limit.setter
+    def energy_limit(self, arg1: bool) -> None:
+        ...
+    @property
+    def mass(self) -> float:
+        """
+        Moving mass m, kg (> 0).
+        """
+    @mass.setter
+    def mass(self, arg1: float) -> None:
+        ...
+    @property
+    def overdraft_tolerance(self) -> float:
+        """
+        J (>= 0).
+        """
+    @overdraft_tolerance.setter
+    def overdraft_tolerance(self, arg1: float) -> None:
+        ...
+    @property
+    def period(self) -> float:
+        """
+        Nominal control period, s.
+        """
+    @period.setter
+    def period(self, arg1: float) -> None:
+        ...
+    @property
+    def power_limit(self) -> bool:
+        """
+        Scale b (eq. 4).
+        """
+    @power_limit.setter
+    def power_limit(self, arg1: bool) -> None:
+        ...
+    @property
+    def stiffness(self) -> float:
+        """
+        k0, N/m (> 0).
+        """
+    @stiffness.setter
+    def stiffness(self, arg1: float) -> None:
+        ...
+    @property
+    def tank(self) -> bool:
+        """
+        Pass the force through the tank (eq. 26).
+        """
+    @tank.setter
+    def tank(self, arg1: bool) -> None:
+        ...
+    @property
+    def tank_epsilon(self) -> float:
+        """
+        J (> 0).
+        """
+    @tank_epsilon.setter
+    def tank_epsilon(self, arg1: float) -> None:
+        ...
+    @property
+    def tank_initial_energy(self) -> float:
+        """
+        J (> epsilon).
+        """
+    @tank_initial_energy.setter
+    def tank_initial_energy(self, arg1: float) -> None:
+        ...
+    @property
+    def tank_max_energy(self) -> float | None:
+        """
+        J (>= initial), or None.
+        """
+    @tank_max_energy.setter
+    def tank_max_energy(self, arg1: float | None) -> None:
+        ...
+class OneDofParamsSnapshot:
+    """
+    A read-only snapshot of OneDofParams (Controller.params): copy() gives an editable OneDofParams to pass to set_params().
+    """
+    _field_types: typing.ClassVar[dict] = {'mass': 'float', 'stiffness': 'float', 'damping': 'float', 'E_max': 'float', 'P_max': 'float', 'energy_limit': 'bool', 'power_limit': 'bool', 'tank': 'bool', 'tank_initial_energy': 'float', 'tank_epsilon': 'float', 'tank_max_energy': 'float | None', 'period': 'float', 'damping_bound': 'float', 'overdraft_tolerance': 'float'}
+    def as_dict(self) -> dict:
+        """
+        Every field in a dict.
+        """
+    def copy(self) -> OneDofParams:
+        """
+        An editable OneDofParams.
+        """
+    @property
+    def E_max(self) -> float:
+        """
+        J (> 0).
+        """
+    @property
+    def P_max(self) -> float:
+        """
+        W (> 0).
+        """
+    @property
+    def damping(self) -> float:
+        """
+        b0, N s/m (> 0).
+        """
+    @property
+    def damping_bound(self) -> float:
+        """
+        Sampled-data bound on b period / m, (0, 2].
+        """
+    @property
+    def energy_limit(self) -> bool:
+        """
+        Scale k (eq. 2).
+        """
+    @property
+    def mass(self) -> float:
+        """
+        Moving mass m, kg (> 0).
+        """
+    @property
+    def overdraft_tolerance(self) -> float:
+        """
+        J (>= 0).
+        """
+    @property
+    def period(self) -> float:
+        """
+        Nominal control period, s.
+        """
+    @property
+    def power_limit(self) -> bool:
+        """
+        Scale b (eq. 4).
+        """
+    @property
+    def stiffness(self) -> float:
+        """
+        k0, N/m (> 0).
+        """
+    @property
+    def tank(self) -> bool:
+        """
+        Pass the force through the tank (eq. 26).
+        """
+    @property
+    def tank_epsilon(self) -> float:
+        """
+        J (> 0).
+        """
+    @property
+    def tank_initial_energy(self) -> float:
+        """
+        J (> epsilon).
+        """
+    @property
+    def tank_max_energy(self) -> float | None:
+        """
+        J (>= initial), or None.
+        """
+class Fault:
+    """
+    Why a step is in its fault state (latched until reset, except no_reference).
+    
+    Members:
+    
+      none
+    
+      nonfinite_state
+    
+      nonfinite_reference
+    
+      invalid_reference
+    
+      wrong_size
+    
+      model_failure
+    
+      nonfinite_output
+    
+      no_reference
+    
+      energy_overdraft
+    """
+    __members__: typing.ClassVar[dict[str, Fault]]
+    energy_overdraft: typing.ClassVar[Fault]
+    invalid_reference: typing.ClassVar[Fault]
+    model_failure: typing.ClassVar[Fault]
+    no_reference: typing.ClassVar[Fault]
+    none: typing.ClassVar[Fault]
+    nonfinite_output: typing.ClassVar[Fault]
+    nonfinite_reference: typing.ClassVar[Fault]
+    nonfinite_state: typing.ClassVar[Fault]
+    wrong_size: typing.ClassVar[Fault]
+    @typing.overload
+    def __eq__(self, other: Fault) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: Fault) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class StepStatus:
+    """
+    Status flags of one step (see docs/controller.md).
+    """
+    @property
+    def damping_capped(self) -> bool:
+        ...
+    @property
+    def delivered_power_limited(self) -> bool:
+        ...
+    @property
+    def energy_limit_active(self) -> bool:
+        ...
+    @property
+    def fault(self) -> bool:
+        ...
+    @property
+    def fault_code(self) -> Fault:
+        ...
+    @property
+    def gravity_limited(self) -> bool:
+        ...
+    @property
+    def power_limit_active(self) -> bool:
+        ...
+    @property
+    def spring_power_limited(self) -> bool:
+        ...
+    @property
+    def tank_depleted(self) -> numpy.ndarray:
+        ...
+    @property
+    def tank_guard_active(self) -> bool:
+        ...
+    @property
+    def torque_limit_active(self) -> bool:
+        ...
+    @property
+    def torque_rate_limit_active(self) -> bool:
+        ...
+class Telemetry:
+    """
+    A snapshot of what one Controller step computed (J, W, N m, m, rad).
+    """
+    def as_dict(self) -> dict:
+        """
+        Every field (and status flag) in a dict, for logging.
+        """
+    @property
+    def controller_power(self) -> float:
+        ...
+    @property
+    def damping_cap_ratio(self) -> float:
+        ...
+    @property
+    def damping_power(self) -> float:
+        ...
+    @property
+    def damping_scale(self) -> float:
+        ...
+    @property
+    def damping_torque(self) -> numpy.ndarray:
+        ...
+    @property
+    def delivered_energy(self) -> float:
+        ...
+    @property
+    def delivered_power(self) -> float:
+        ...
+    @property
+    def energy_scale(self) -> float:
+        ...
+    @property
+    def gravity_torque(self) -> numpy.ndarray:
+        ...
+    @property
+    def initial_potential_energy(self) -> float:
+        ...
+    @property
+    def kinetic_energy(self) -> float:
+        ...
+    @property
+    def orientation_error(self) -> float:
+        ...
+    @property
+    def position_error(self) -> float:
+        ...
+    @property
+    def posture_energy(self) -> float:
+        ...
+    @property
+    def potential_energy(self) -> float:
+        ...
+    @property
+    def spring_wrench(self) -> numpy.ndarray:
+        ...
+    @property
+    def status(self) -> StepStatus:
+        ...
+    @property
+    def tank_deficit(self) -> numpy.ndarray:
+        ...
+    @property
+    def tank_energy(self) -> numpy.ndarray:
+        ...
+    @property
+    def tip_pose(self) -> numpy.ndarray:
+        ...
+    @property
+    def torque(self) -> numpy.ndarray:
+        ...
+    @property
+    def torque_before_tanks(self) -> numpy.ndarray:
+        ...
+    @property
+    def total_energy(self) -> float:
+        ...
+    @property
+    def total_tank_deficit(self) -> float:
+        ...
+class Controller:
+    """
+    The Safety- and Energy-Aware Impedance Controller (docs/controller.md has the control law).
+    
+    Controller(model, params); set_reference(H_v0); reset(q); step(q, qd) -> torque. step never raises for NaN/Inf
+    input: it reports a latched fault in telemetry.status and returns the safe stop (gravity compensation plus
+    damping). A wrong-size q or qd raises seaic.InvalidParameter, a non-numeric one TypeError.
+    """
+    @staticmethod
+    def check_reference(H_v0: numpy.typing.ArrayLike) -> Fault:
+        """
+        Fault.none, or why the reference would fault.
+        """
+    def __init__(self, model: RobotModel, params: ControllerParams) -> None:
+        """
+        Raises seaic.InvalidParameter if params.validate(model.dof) fails.
+        """
+    def publish_params(self, params: ControllerParams) -> None:
+        """
+        From another thread: validates and hands over parameters; the next step applies them whole.
+        """
+    def publish_reference(self, H_v0: numpy.typing.ArrayLike) -> None:
+        """
+        From another thread: validates (raises seaic.InvalidParameter) and hands over a reference.
+        """
+    def reset(self, q: numpy.typing.ArrayLike) -> None:
+        """
+        Starts a run at q: tanks to their initial energy, fault cleared (the rate limit ramps from the last torque).
+        """
+    def set_energy_limit(self, on: bool) -> None:
+        ...
+    @typing.overload
+    def set_params(self, params: ControllerParams) -> None:
+        """
+        Replaces every parameter from the next step on (raises seaic.InvalidParameter and keeps the old ones).
+        """
+    @typing.overload
+    def set_params(self, params: ControllerParamsSnapshot) -> None:
+        ...
+    def set_power_limit(self, on: bool) -> None:
+        ...
+    def set_reference(self, H_v0: numpy.typing.ArrayLike) -> bool:
+        """
+        Sets the reference H_v^0 (4x4, base frame). Returns False for a reference whose use would fault (not finite, not rigid, farther than 1e6 m); the next step then faults.
+        """
+    def step(self, q: numpy.typing.ArrayLike, qd: numpy.typing.ArrayLike) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        One control step at the measured q (rad), qd (rad/s); returns the torque to send (n,), N m, gravity compensation included when on. Never raises for NaN/Inf: the fault is in telemetry.status.
+        """
+    def telemetry_dict(self) -> dict:
+        """
+        The last step's telemetry as a dict.
+        """
+    @property
+    def dof(self) -> int:
+        ...
+    @property
+    def params(self) -> ControllerParamsSnapshot:
+        """
+        A read-only snapshot of the parameters in force; params.copy() is editable.
+        """
+    @property
+    def reference(self) -> numpy.ndarray:
+        ...
+    @property
+    def tank_deficit(self) -> numpy.ndarray:
+        """
+        J (n,)
+        """
+    @property
+    def tank_discarded(self) -> numpy.ndarray:
+        """
+        J (n,)
+        """
+    @property
+    def tank_energy(self) -> numpy.ndarray:
+        """
+        J (n,)
+        """
+    @property
+    def telemetry(self) -> Telemetry:
+        """
+        A snapshot of the last step.
+        """
+class OneDofTelemetry:
+    """
+    What one OneDofController step computed (J, W, N, m).
+    """
+    @property
+    def controller_power(self) -> float:
+        ...
+    @property
+    def damping(self) -> float:
+        ...
+    @property
+    def damping_capped(self) -> bool:
+        ...
+    @property
+    def damping_scale(self) -> float:
+        ...
+    @property
+    def delivered_energy(self) -> float:
+        ...
+    @property
+    def energy_limit_active(self) -> bool:
+        ...
+    @property
+    def energy_scale(self) -> float:
+        ...
+    @property
+    def fault(self) -> bool:
+        ...
+    @property
+    def force(self) -> float:
+        ...
+    @property
+    def force_before_tank(self) -> float:
+        ...
+    @property
+    def initial_potential_energy(self) -> float:
+        ...
+    @property
+    def kinetic_energy(self) -> float:
+        ...
+    @property
+    def potential_energy(self) -> float:
+        ...
+    @property
+    def power_limit_active(self) -> bool:
+        ...
+    @property
+    def stiffness(self) -> float:
+        ...
+    @property
+    def tank_deficit(self) -> float:
+        ...
+    @property
+    def tank_depleted(self) -> bool:
+        ...
+    @property
+    def tank_energy(self) -> float:
+        ...
+    @property
+    def tank_guard_active(self) -> bool:
+        ...
+    @property
+    def total_energy(self) -> float:
+        ...
+class OneDofController:
+    """
+    The 1-DOF safety- and energy-aware impedance controller for a mass on a line (paper eqs. 1-5, 24-26), on the
+    arm's safety layer and tank core. set_reference(x_d); reset(x); step(x, xd) -> force (N).
+    """
+    def __init__(self, params: OneDofParams) -> None:
+        ...
+    def reset(self, x: float) -> None:
+        """
+        m
+        """
+    def set_params(self, params: OneDofParams) -> None:
+        ...
+    def set_reference(self, x_d: float) -> None:
+        """
+        m
+        """
+    def step(self, x: float, xd: float) -> float:
+        """
+        One step at x (m), xd (m/s); returns the force, N.
+        """
+    @property
+    def params(self) -> OneDofParamsSnapshot:
+        """
+        A read-only snapshot; params.copy() is editable.
+        """
+    @property
+    def reference(self) -> float:
+        ...
+    @property
+    def telemetry(self) -> OneDofTelemetry:
+        ...
+class MonitorConfig:
+    """
+    What the EnergyMonitor is told (keyword arguments only).
+    """
+    _field_types: typing.ClassVar[dict] = {'E_max': 'float', 'P_max': 'float', 'energy_limit': 'bool', 'power_limit': 'bool', 'tanks': 'bool', 'gravity_compensation': 'bool', 'kinetic_energy_includes_armature': 'bool', 'tank_initial_energy': 'numpy.typing.ArrayLike', 'tank_max_energy': 'float | None', 'energy_tolerance': 'float', 'power_tolerance': 'float', 'tank_tolerance': 'float', 'payload': 'Payload'}
+    @staticmethod
+    @typing.overload
+    def from_params(params: ControllerParams) -> MonitorConfig:
+        """
+        The configuration matching a controller's parameters.
+        """
+    @staticmethod
+    @typing.overload
+    def from_params(params: ControllerParamsSnapshot) -> MonitorConfig:
+        ...
+    def __copy__(self) -> MonitorConfig:
+        ...
+    def __deepcopy__(self, memo: dict) -> MonitorConfig:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, *, E_max: float | None = None, P_max: float | None = None, energy_limit: bool | None = None, power_limit: bool | None = None, tanks: bool | None = None, gravity_compensation: bool | None = None, kinetic_energy_includes_armature: bool | None = None, tank_initial_energy: numpy.typing.ArrayLike | None = None, tank_max_energy: float | None = None, energy_tolerance: float | None = None, power_tolerance: float | None = None, tank_tolerance: float | None = None, payload: Payload | None = None) -> None:
+        """
+        Defaults, then each given field (None keeps the default).
+        """
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def as_dict(self) -> dict:
+        """
+        Every field in a dict.
+        """
+    def copy(self) -> MonitorConfig:
+        """
+        An independent copy.
+        """
+    def validate(self, dof: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def E_max(self) -> float:
+        """
+        J (> 0).
+        """
+    @E_max.setter
+    def E_max(self, arg1: float) -> None:
+        ...
+    @property
+    def P_max(self) -> float:
+        """
+        W (> 0).
+        """
+    @P_max.setter
+    def P_max(self, arg1: float) -> None:
+        ...
+    @property
+    def energy_limit(self) -> bool:
+        """
+        Check the energy (armed).
+        """
+    @energy_limit.setter
+    def energy_limit(self, arg1: bool) -> None:
+        ...
+    @property
+    def energy_tolerance(self) -> float:
+        """
+        Relative tolerance on E_max.
+        """
+    @energy_tolerance.setter
+    def energy_tolerance(self, arg1: float) -> None:
+        ...
+    @property
+    def gravity_compensation(self) -> bool:
+        """
+        The torque sent includes G(q): the monitor subtracts its own.
+        """
+    @gravity_compensation.setter
+    def gravity_compensation(self, arg1: bool) -> None:
+        ...
+    @property
+    def kinetic_energy_includes_armature(self) -> bool:
+        """
+        The kinetic energy with the model's armature.
+        """
+    @kinetic_energy_includes_armature.setter
+    def kinetic_energy_includes_armature(self, arg1: bool) -> None:
+        ...
+    @property
+    def payload(self) -> Payload:
+        """
+        A payload at the tip beyond the model's.
+        """
+    @payload.setter
+    def payload(self, arg1: Payload) -> None:
+        ...
+    @property
+    def power_limit(self) -> bool:
+        """
+        Check the delivered power (armed).
+        """
+    @power_limit.setter
+    def power_limit(self, arg1: bool) -> None:
+        ...
+    @property
+    def power_tolerance(self) -> float:
+        """
+        Relative tolerance on P_max.
+        """
+    @power_tolerance.setter
+    def power_tolerance(self, arg1: float) -> None:
+        ...
+    @property
+    def tank_initial_energy(self) -> numpy.typing.ArrayLike:
+        """
+        J: one value for every joint, or one per joint.
+        """
+    @tank_initial_energy.setter
+    def tank_initial_energy(self, arg1: numpy.typing.ArrayLike) -> None:
+        ...
+    @property
+    def tank_max_energy(self) -> float | None:
+        """
+        J, or None.
+        """
+    @tank_max_energy.setter
+    def tank_max_energy(self, arg1: float | None) -> None:
+        ...
+    @property
+    def tank_tolerance(self) -> float:
+        """
+        J: a ledger below minus this is a violation.
+        """
+    @tank_tolerance.setter
+    def tank_tolerance(self, arg1: float) -> None:
+        ...
+    @property
+    def tanks(self) -> bool:
+        """
+        Check the tank ledger.
+        """
+    @tanks.setter
+    def tanks(self, arg1: bool) -> None:
+        ...
+class MonitorConfigSnapshot:
+    """
+    A read-only snapshot of MonitorConfig (Controller.params): copy() gives an editable MonitorConfig to pass to set_params().
+    """
+    _field_types: typing.ClassVar[dict] = {'E_max': 'float', 'P_max': 'float', 'energy_limit': 'bool', 'power_limit': 'bool', 'tanks': 'bool', 'gravity_compensation': 'bool', 'kinetic_energy_includes_armature': 'bool', 'tank_initial_energy': 'numpy.typing.ArrayLike', 'tank_max_energy': 'float | None', 'energy_tolerance': 'float', 'power_tolerance': 'float', 'tank_tolerance': 'float', 'payload': 'Payload'}
+    def as_dict(self) -> dict:
+        """
+        Every field in a dict.
+        """
+    def copy(self) -> MonitorConfig:
+        """
+        An editable MonitorConfig.
+        """
+    @property
+    def E_max(self) -> float:
+        """
+        J (> 0).
+        """
+    @property
+    def P_max(self) -> float:
+        """
+        W (> 0).
+        """
+    @property
+    def energy_limit(self) -> bool:
+        """
+        Check the energy (armed).
+        """
+    @property
+    def energy_tolerance(self) -> float:
+        """
+        Relative tolerance on E_max.
+        """
+    @property
+    def gravity_compensation(self) -> bool:
+        """
+        The torque sent includes G(q): the monitor subtracts its own.
+        """
+    @property
+    def kinetic_energy_includes_armature(self) -> bool:
+        """
+        The kinetic energy with the model's armature.
+        """
+    @property
+    def payload(self) -> Payload:
+        """
+        A payload at the tip beyond the model's.
+        """
+    @property
+    def power_limit(self) -> bool:
+        """
+        Check the delivered power (armed).
+        """
+    @property
+    def power_tolerance(self) -> float:
+        """
+        Relative tolerance on P_max.
+        """
+    @property
+    def tank_initial_energy(self) -> numpy.typing.ArrayLike:
+        """
+        J: one value for every joint, or one per joint.
+        """
+    @property
+    def tank_max_energy(self) -> float | None:
+        """
+        J, or None.
+        """
+    @property
+    def tank_tolerance(self) -> float:
+        """
+        J: a ledger below minus this is a violation.
+        """
+    @property
+    def tanks(self) -> bool:
+        """
+        Check the tank ledger.
+        """
+class ViolationRecord:
+    """
+    One kind of violation over a run.
+    """
+    @property
+    def count(self) -> int:
+        """
+        samples in violation
+        """
+    @property
+    def first_step(self) -> int:
+        """
+        sample index of the first (-1: none)
+        """
+    @property
+    def first_time(self) -> float:
+        """
+        s
+        """
+    @property
+    def worst_excess(self) -> float:
+        """
+        J or W over the limit
+        """
+    @property
+    def worst_time(self) -> float:
+        """
+        s
+        """
+class MonitorReport:
+    """
+    What the EnergyMonitor saw since reset().
+    """
+    def as_dict(self) -> dict:
+        ...
+    @property
+    def delivered_energy(self) -> float:
+        ...
+    @property
+    def energy(self) -> ViolationRecord:
+        ...
+    @property
+    def max_delivered_power(self) -> float:
+        ...
+    @property
+    def max_kinetic_energy(self) -> float:
+        ...
+    @property
+    def max_total_energy(self) -> float:
+        ...
+    @property
+    def min_tank_ledger(self) -> float:
+        ...
+    @property
+    def ok(self) -> bool:
+        ...
+    @property
+    def power(self) -> ViolationRecord:
+        ...
+    @property
+    def steps(self) -> int:
+        ...
+    @property
+    def tank(self) -> ViolationRecord:
+        ...
+class EnergyMonitor:
+    """
+    An independent energy monitor: from the measured q, qd, the torque actually sent, the model and the limits
+    (and the spring energy the controller reports), with its own code path (KDL's solvers), it counts each
+    violation with its time: energy above E_max, delivered power above P_max, energy delivered beyond the tanks'
+    initial energy plus what was returned to them. See docs/safety.md.
+    """
+    def __init__(self, model: RobotModel, config: MonitorConfig) -> None:
+        ...
+    def arm(self, energy_limit: bool, power_limit: bool) -> None:
+        ...
+    def report_dict(self) -> dict:
+        ...
+    def reset(self, q: numpy.typing.ArrayLike) -> None:
+        ...
+    def set_payload(self, payload: Payload) -> None:
+        """
+        A payload at the tip beyond the model's, from now on.
+        """
+    def update(self, t: float, q: numpy.typing.ArrayLike, qd: numpy.typing.ArrayLike, torque: numpy.typing.ArrayLike, spring_energy: float) -> bool:
+        """
+        One sample; returns True if it violates nothing (a wrong size counts as a violation).
+        """
+    @property
+    def config(self) -> MonitorConfig:
+        ...
+    @property
+    def delivered_power(self) -> float:
+        ...
+    @property
+    def kinetic_energy(self) -> float:
+        ...
+    @property
+    def report(self) -> MonitorReport:
+        ...
+    @property
+    def tank_ledger(self) -> numpy.ndarray:
+        ...
+    @property
+    def total_energy(self) -> float:
+        ...
+class FileNotFoundError(Error, builtins.FileNotFoundError):
+    """
+    A file does not exist, cannot be read, or is not a regular file.
+    """
+InvalidParameterError = InvalidParameter

@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# The lint stage (scripts/test.sh runs it; it fails on any violation): ruff (lint and format), mypy on the
+# package and on a typed user script, the checked-in stubs against the built module, clang-format, and
+# clang-tidy on the library's sources (naming, bugprone, performance; .clang-tidy).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+venv="${SEAIC_VENV:-.venv}"
+status=0
+step() { echo "-- $1"; shift; "$@" || { echo "   FAILED: $*"; status=1; }; }
+step "ruff check" "$venv/bin/ruff" check python tests bench scripts
+step "ruff format --check" "$venv/bin/ruff" format --check python tests bench scripts
+step "mypy (python/seaic)" "$venv/bin/mypy"
+step "mypy (a typed user script)" "$venv/bin/mypy" tests/typing/user_script.py
+step "stubs match the built module" "$venv/bin/python" scripts/stubs.py --check
+mapfile -t cxx < <(git ls-files '*.cpp' '*.hpp')
+step "clang-format" clang-format --dry-run --Werror "${cxx[@]}"
+cmake -S . -B build/lint -G Ninja -DCMAKE_BUILD_TYPE=Release -DSEAIC_BUILD_TESTS=OFF -DCMAKE_EXPORT_COMPILE_COMMANDS=ON > /dev/null
+step "clang-tidy (cpp/src)" clang-tidy -p build/lint --quiet cpp/src/*.cpp
+exit $status
