@@ -15,7 +15,7 @@ import numpy as np
 import pybullet as pb
 
 import seaic
-from seaic.experiments import ELBOW_LOW
+from seaic.robots import ELBOW_LOW
 from seaic.sim import Simulation
 
 

@@ -63,6 +63,7 @@ __all__ = [
     "ViolationRecord",
     "LWR4_URDF",
     "lwr4",
+    "robots",
 ]
 try:
     __version__ = _metadata.version("seaic")  # one source: the project() line of CMakeLists.txt
@@ -76,3 +77,6 @@ LWR4_URDF: str = _os.path.join(_os.path.dirname(__file__), "urdf", "kuka_lwr4plu
 def lwr4(gravity=(0.0, 0.0, -9.81)) -> RobotModel:
     """The KUKA LWR 4+ model from ``lwr_base_link`` to ``lwr_7_link`` (the flange)."""
     return RobotModel.from_urdf_file(LWR4_URDF, "lwr_base_link", "lwr_7_link", gravity)
+
+
+from . import robots  # noqa: E402  (presets: seaic.robots.get("panda"); imports only _core)

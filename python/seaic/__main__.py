@@ -2,6 +2,7 @@
 
 seaic run comanipulation|tanks|onedof|all [--out DIR] [--duration S] [--gui] [--drive-inertia-scale X]
                                           [--joint-friction F]
+                                          [--robot lwr4|iiwa14|panda | --urdf PATH --base LINK --tip LINK [--q0 Q]]
 seaic demo
 """
 
@@ -11,6 +12,7 @@ import argparse
 import os
 import sys
 import time
+import warnings
 from typing import NoReturn
 
 import numpy as np
@@ -23,7 +25,7 @@ def _demo() -> int:
     import seaic
 
     model = seaic.lwr4()
-    q = np.deg2rad([0.0, 101.29, 0.0, 81.86, 0.0, 70.57, 0.0])  # well-conditioned elbow-low posture
+    q = seaic.robots.ELBOW_LOW  # the well-conditioned elbow-low posture
     np.set_printoptions(precision=4, suppress=True, linewidth=120)
     print(f"{model!r}: joints {', '.join(model.joint_names)}")
     print("q (deg):", np.rad2deg(q))
@@ -155,6 +157,7 @@ def _run(args) -> int:
     names = EXPERIMENTS if args.experiment == "all" else (args.experiment,)
     for name in names:
         _check_duration(args.duration if args.duration is not None else DEFAULT_DURATION[name])
+    robot = _robot(args) if names != ("onedof",) else None
     _check_out(args.out)
     try:
         outputs = OutputSet(args.out)
@@ -164,7 +167,7 @@ def _run(args) -> int:
         results, staged = [], []
         t0 = time.perf_counter()
         for name in names:
-            results.append(_experiment(ex, name, args))
+            results.append(_experiment(ex, name, args, robot))
             staged += ex.write_outputs(results[-1], outputs.staging)
         ex.write_summary(results, outputs.staging, files=staged)
         written = outputs.commit([os.path.basename(p) for p in staged] + ["summary.json"])
@@ -175,11 +178,46 @@ def _run(args) -> int:
     return _verdict(results)
 
 
-def _experiment(ex, name: str, args):
+def _robot(args):
+    """The arm the experiments run on: a preset, or a URDF given on the command line (exit 2 if it is bad)."""
+    import seaic
+    from seaic import robots
+
+    if args.urdf is None:
+        if args.base is not None or args.tip is not None or args.q0 is not None:
+            _fail("--base, --tip and --q0 go with --urdf")
+        with warnings.catch_warnings():
+            warnings.filterwarnings("ignore", message="seaic.RobotModel: lumped")  # the preset's docs say what
+            return robots.get(args.robot or "lwr4")
+    if args.robot is not None:
+        _fail("--robot and --urdf: give one of them")
+    if args.base is None or args.tip is None:
+        _fail("--urdf needs --base LINK and --tip LINK")
+    q0 = None
+    if args.q0 is not None:
+        try:
+            q0 = np.array([float(v) for v in args.q0.replace(",", " ").split()])
+        except ValueError:
+            _fail(f"--q0 {args.q0!r}: not a list of numbers (rad, comma or space separated)")
+        if not np.all(np.isfinite(q0)):
+            _fail(f"--q0 {args.q0!r}: must be finite")
+    with warnings.catch_warnings(record=True) as caught:  # shown as one line each, and only if it loads
+        warnings.simplefilter("always")
+        try:
+            robot = robots.from_urdf(args.urdf, args.base, args.tip, q0=q0)
+        except (seaic.Error, ValueError) as e:
+            _fail(f"--urdf {args.urdf}: " + " ".join(str(e).split()))
+    for w in caught:
+        print(f"seaic run: note: {w.message}", file=sys.stderr)
+    return robot
+
+
+def _experiment(ex, name: str, args, robot):
     duration = args.duration if args.duration is not None else DEFAULT_DURATION[name]
     if name == "onedof":
         return ex.run_onedof(duration, progress=True)
     cfg = ex.RunConfig(
+        robot=robot,
         duration=duration,
         gui=args.gui,
         drive_inertia_scale=args.drive_inertia_scale,
@@ -232,6 +270,18 @@ def main(argv: list[str] | None = None) -> int:
         type=_finite("--joint-friction", 0.0),
         default=0.0,
         help="Coulomb friction in every simulated joint, N m (default 0, as PyBullet's defaults are zeroed)",
+    )
+    arm = run.add_argument_group("the arm (comanipulation and tanks; onedof is a mass on a line)")
+    from . import robots
+
+    arm.add_argument("--robot", choices=robots.names(), default=None, help="a preset (default lwr4)")
+    arm.add_argument("--urdf", default=None, help="any URDF instead of a preset (with --base and --tip)")
+    arm.add_argument("--base", default=None, help="the chain's base link in --urdf")
+    arm.add_argument("--tip", default=None, help="the chain's tip link in --urdf (the spring acts at its origin)")
+    arm.add_argument(
+        "--q0",
+        default=None,
+        help="start configuration for --urdf, rad, comma separated (default: joints at 0 clamped into limits)",
     )
     args = parser.parse_args(argv)
     if args.command == "demo":

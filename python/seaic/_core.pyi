@@ -7,7 +7,7 @@ import numpy
 import numpy.typing
 import os
 import typing
-__all__: list[str] = ['Controller', 'ControllerParams', 'ControllerParamsSnapshot', 'EnergyMonitor', 'Error', 'Fault', 'FileNotFoundError', 'InvalidParameter', 'InvalidParameterError', 'ModelError', 'MonitorConfig', 'MonitorConfigSnapshot', 'MonitorReport', 'OneDofController', 'OneDofParams', 'OneDofParamsSnapshot', 'OneDofTelemetry', 'Payload', 'RobotModel', 'SpatialSpring', 'StepStatus', 'Telemetry', 'ViolationRecord']
+__all__: list[str] = ['Controller', 'ControllerParams', 'ControllerParamsSnapshot', 'EnergyMonitor', 'Error', 'Fault', 'FileNotFoundError', 'InvalidParameter', 'InvalidParameterError', 'LWR4_BASE_LINK', 'LWR4_TIP_LINK', 'ModelError', 'MonitorConfig', 'MonitorConfigSnapshot', 'MonitorReport', 'OneDofController', 'OneDofParams', 'OneDofParamsSnapshot', 'OneDofTelemetry', 'Payload', 'RobotModel', 'SpatialSpring', 'StepStatus', 'Telemetry', 'ViolationRecord', 'lwr4_drive_inertia', 'lwr4_elbow_low', 'lwr4_paper_reference']
 class Error(RuntimeError):
     """
     Base of every error seaic raises.
@@ -1469,4 +1469,18 @@ class FileNotFoundError(Error, builtins.FileNotFoundError):
     """
     A file does not exist, cannot be read, or is not a regular file.
     """
+def lwr4_drive_inertia() -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+    """
+    The LWR 4+ drives' reflected rotor inertia, joints 1-7, kg m^2 (Jubien, Gautier, Janot 2014).
+    """
+def lwr4_elbow_low() -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+    """
+    The LWR 4+'s well-conditioned elbow-low solution of reference (30) at y = 0, rad.
+    """
+def lwr4_paper_reference(t: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
+    """
+    H_v^0(t) of the paper's eq. (30), 4x4: p = [-0.6, 0.3 sin(2 pi t / 4), 0.6] m, R = R_y(-90 deg).
+    """
+LWR4_BASE_LINK: str = 'lwr_base_link'
+LWR4_TIP_LINK: str = 'lwr_7_link'
 InvalidParameterError = InvalidParameter

@@ -13,7 +13,7 @@ PNG plots and ``summary.json``.
 Choices, documented here and in the README: the initial joint configuration is the well-conditioned
 "elbow-low" inverse-kinematics solution [0, 101.29, 0, 81.86, 0, 70.57, 0] deg, which puts the flange exactly on
 the reference at t = 0;
-the simulated arm carries the drives' reflected rotor inertia (``seaic.sim.LWR4_DRIVE_INERTIA``, scaled by
+the simulated arm carries the drives' reflected rotor inertia (``seaic.robots.LWR4_DRIVE_INERTIA``, scaled by
 ``drive_inertia_scale``) because the paper's damping of 50 N m s/rad on the bare links is unstable at
 1 kHz (b·Δt/I ≈ 700 on the last joint); the controller's model is the links only, as in the paper (its KDL
 chain came from the URDF of the links), so its kinetic energy does not include the drives.
@@ -28,19 +28,18 @@ import os
 import sys
 import time
 from dataclasses import dataclass, field
-from typing import Callable, Optional
+from typing import Callable, Optional, Union
 
 import numpy as np
 
 import seaic
 
-from .sim import LWR4_DRIVE_INERTIA, Hand, Simulation
+from . import _core, robots
+from .robots import ELBOW_LOW, LWR4_DRIVE_INERTIA  # noqa: F401  (ELBOW_LOW: re-exported, as before)
+from .sim import Hand, Simulation, SimulationConfig
 
 #: Reference (30): p = [−0.6, 0.3 sin(2πt/T), 0.6] m in the base frame, R = R_y(−90°), T = 4 s.
-REFERENCE_ROTATION = np.array([[0.0, 0.0, -1.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0]])
 REFERENCE_PERIOD = 4.0
-#: The well-conditioned (elbow-low) solution of reference (30) at y = 0, rad.
-ELBOW_LOW = np.deg2rad([0.0, 101.29, 0.0, 81.86, 0.0, 70.57, 0.0])
 
 #: Fig. 7's tracking errors on the real robot: (mean, SD) of ‖e_t‖ (m) and ‖e_o‖ (rad) per part.
 PAPER_FIG7 = {
@@ -52,11 +51,8 @@ PAPER_LIMITS = {"E_max": 1.0, "P_max": 2.0, "tank_initial_energy": 12.0}
 
 
 def paper_reference(t: float) -> np.ndarray:
-    """H_v^0(t) of eq. (30), 4×4."""
-    H = np.eye(4)
-    H[:3, :3] = REFERENCE_ROTATION
-    H[:3, 3] = [-0.6, 0.3 * np.sin(2 * np.pi * t / REFERENCE_PERIOD), 0.6]
-    return H
+    """H_v^0(t) of eq. (30), 4×4 (seaic/lwr4.hpp's, the one definition)."""
+    return np.asarray(_core.lwr4_paper_reference(t))
 
 
 @dataclass
@@ -129,10 +125,12 @@ def _part_stats(cols: dict[str, np.ndarray], parts, settle: float = 0.0) -> dict
 
 @dataclass
 class RunConfig:
-    """What every arm experiment can be told. ``params`` None: the paper's gains on this robot (limits switched
-    by the experiment's schedule)."""
+    """What every arm experiment can be told. ``params`` None: the robot's gains (for the LWR 4+ the paper's;
+    limits switched by the experiment's schedule)."""
 
     duration: Optional[float] = None  #: s; None: the experiment's default
+    #: a preset name (``seaic.robots.names()``) or a ``seaic.robots.Robot`` (e.g. ``robots.from_urdf(...)``)
+    robot: Union[str, robots.Robot] = "lwr4"
     drive_inertia_scale: float = 1.0  #: scale of the drives' rotor inertia, in the plant and the model
     joint_friction: float = 0.0  #: Coulomb friction in every simulated joint, N m
     gui: bool = False
@@ -155,7 +153,8 @@ def lwr4_paper_setup(drive_inertia_scale: float = 1.0):
     """The LWR 4+ of the paper's experiments: ``(model, params, drives)``. The simulated arm carries the drives'
     rotor inertia ``drives`` (kg m²); the controller's model knows it as armature, so that the sampled-data
     damping bound sees the inertia the drives really move, but its energy is the links' only, as in the paper
-    (``params.kinetic_energy_includes_armature = False``); ``params`` are the paper's Section V values."""
+    (``params.kinetic_energy_includes_armature = False``); ``params`` are the paper's Section V values (no
+    posture spring)."""
     drives = [drive_inertia_scale * v for v in LWR4_DRIVE_INERTIA]
     model = seaic.lwr4().with_armature(drives)
     params = seaic.ControllerParams.paper(model.dof)
@@ -163,46 +162,86 @@ def lwr4_paper_setup(drive_inertia_scale: float = 1.0):
     return model, params, drives
 
 
-def _lwr4_setup(cfg: RunConfig):
-    model, params, drives = lwr4_paper_setup(cfg.drive_inertia_scale)
-    return model, (cfg.params.copy() if cfg.params is not None else params), drives
+@dataclass
+class _Setup:
+    """One experiment's arm: the controller's model and gains, the simulated drives, the start, the reference."""
+
+    robot: robots.Robot
+    model: seaic.RobotModel
+    params: seaic.ControllerParams
+    drives: list[float]
+    reference: Callable[[float], np.ndarray]
+
+
+def _setup(cfg: RunConfig) -> _Setup:
+    robot = robots.get(cfg.robot) if isinstance(cfg.robot, str) else cfg.robot
+    if robot.name == "lwr4" and robot.absolute_reference:  # the paper's arm, as in the paper
+        model, params, drives = lwr4_paper_setup(cfg.drive_inertia_scale)
+    else:
+        drives = [cfg.drive_inertia_scale * float(v) for v in robot.armature]
+        model, params = robot.model.with_armature(drives), robot.params
+    params = cfg.params.copy() if cfg.params is not None else params
+    return _Setup(robot, model, params, drives, _reference_for(robot, model))
+
+
+def _reference_for(robot: robots.Robot, model: seaic.RobotModel) -> Callable[[float], np.ndarray]:
+    """Reference (30): absolute for the LWR 4+ (its start pose is on it); for any other arm the same motion
+    relative to the start pose: the tip's start pose moved by 0.3 sin(2πt/4) m along base y."""
+    if robot.absolute_reference:
+        return paper_reference
+    H0 = model.forward_kinematics(robot.q0)
+
+    def relative(t: float) -> np.ndarray:
+        H = H0.copy()
+        H[1, 3] += 0.3 * np.sin(2 * np.pi * t / REFERENCE_PERIOD)
+        return H
+
+    return relative
 
 
 def _run_arm(
-    name: str, cfg: RunConfig, schedule: Callable[[float], dict], parts, force_window, hand: Optional[Hand] = None
+    name: str, cfg: RunConfig, schedule: Callable[[float], dict], parts, force_window, hand_factory=None
 ) -> ExperimentResult:
-    model, params, drives = _lwr4_setup(cfg)
-    ctrl = seaic.Controller(model, params)
-    monitor = seaic.EnergyMonitor(model, seaic.MonitorConfig.from_params(params))
-    dt = params.period
+    setup = _setup(cfg)
+    ctrl = seaic.Controller(setup.model, setup.params)
+    monitor = seaic.EnergyMonitor(setup.model, seaic.MonitorConfig.from_params(setup.params))
+    dt = setup.params.period
+    assert cfg.duration is not None  # each experiment sets its default
     steps = int(round(cfg.duration / dt))
+    q0 = setup.robot.q0
     sim = Simulation(
-        gui=cfg.gui,
-        drive_inertia=drives,
-        joint_names=model.joint_names,
-        time_step=dt,
-        joint_friction=cfg.joint_friction,
+        SimulationConfig.for_model(
+            setup.model,
+            setup.robot.urdf_path,
+            drive_inertia=setup.drives,
+            tip_link=setup.robot.tip_link,
+            gui=cfg.gui,
+            time_step=dt,
+            joint_friction=cfg.joint_friction,
+            payload=setup.params.payload if setup.params.payload.mass > 0 else None,
+        )
     )
+    hand = hand_factory(setup.reference) if hand_factory is not None else None
     rec = _Recorder(steps)
     try:
-        sim.reset(ELBOW_LOW)
-        ctrl.set_reference(paper_reference(0.0))
-        ctrl.reset(ELBOW_LOW)
-        monitor.reset(ELBOW_LOW)
+        sim.reset(q0)
+        ctrl.set_reference(setup.reference(0.0))
+        ctrl.reset(q0)
+        monitor.reset(q0)
         wall0 = time.perf_counter()
         with _progress(name, steps, cfg.progress) as bar:
             for k in range(steps):
-                _arm_step(k, k * dt, sim, ctrl, monitor, schedule, hand, cfg.torque_filter, rec)
+                _arm_step(k, k * dt, sim, ctrl, monitor, schedule, setup.reference, hand, cfg.torque_filter, rec)
                 bar.update(1)
         wall = time.perf_counter() - wall0
     finally:
         sim.close()
     result = ExperimentResult(name, rec.columns(), parts, force_window)
-    result.summary = _arm_summary(name, cfg, params, drives, result, monitor, wall, dt)
+    result.summary = _arm_summary(name, cfg, setup, result, monitor, wall, dt)
     return result
 
 
-def _arm_step(k, t, sim, ctrl, monitor, schedule, hand, torque_filter, rec) -> None:
+def _arm_step(k, t, sim, ctrl, monitor, schedule, reference, hand, torque_filter, rec) -> None:
     """One control period: schedule, measurement, controller, monitor, record, plant."""
     phase = schedule(t)
     ctrl.set_energy_limit(phase["energy_limit"])
@@ -211,7 +250,7 @@ def _arm_step(k, t, sim, ctrl, monitor, schedule, hand, torque_filter, rec) -> N
     sim.set_tip_force(phase.get("tip_force", np.zeros(3)))
     sim.attach_hand(hand if phase.get("hand", False) else None)
     q, qd = sim.joint_state()
-    H_ref = paper_reference(t)
+    H_ref = reference(t)
     ctrl.set_reference(H_ref)
     tau = ctrl.step(q, qd)
     if torque_filter is not None:
@@ -239,25 +278,37 @@ def _arm_step(k, t, sim, ctrl, monitor, schedule, hand, torque_filter, rec) -> N
     sim.step(tau, external_force=f_ext)
 
 
-def _arm_summary(name, cfg, params, drives, result, monitor, wall, dt) -> dict:
-    cols = result.columns
+def _arm_summary(name, cfg, setup: _Setup, result, monitor, wall, dt) -> dict:
+    cols, params = result.columns, setup.params
     return {
         "experiment": name,
+        "robot": {
+            "name": setup.robot.name,
+            "urdf": setup.robot.urdf_path,
+            "base_link": setup.model.base_link,
+            "tip_link": setup.model.tip_link,
+            "q0_rad": np.asarray(setup.robot.q0).tolist(),
+            "reference": "eq. (30), absolute" if setup.robot.absolute_reference else "eq. (30) relative to q0's pose",
+            "locked_joints": dict(setup.model.locked_joints),
+            "lumped_links": list(setup.model.lumped_links),
+        },
         "duration_s": cfg.duration,
         "wall_time_s": wall,
         "real_time_factor": cfg.duration / wall if wall > 0 else float("inf"),
         "time_step_s": dt,
-        "drive_inertia_kgm2": list(drives),
+        "drive_inertia_kgm2": list(setup.drives),
         "joint_friction_Nm": cfg.joint_friction,
         "controller_model": {
-            "armature_kgm2": list(drives),
+            "armature_kgm2": list(setup.drives),
             "kinetic_energy_includes_armature": params.kinetic_energy_includes_armature,
+            "payload_kg": params.payload.mass,
         },
         "gains": {
             "K_t": np.asarray(params.K_t).tolist(),
             "K_o": np.asarray(params.K_o).tolist(),
             "K_c": np.asarray(params.K_c).tolist(),
             "B_diag": np.diag(params.B).tolist(),
+            "K_q_diag": np.diag(params.K_q).tolist() if params.K_q is not None else [],
             "E_max_J": params.E_max,
             "P_max_W": params.P_max,
             "tank_initial_energy_J": params.tank_initial_energy,
@@ -318,10 +369,13 @@ def run_comanipulation(config: Optional[RunConfig] = None, **fields) -> Experime
         part = 0 if t < third else (1 if t < 2 * third else 2)
         return {"part": part, "energy_limit": part > 0, "power_limit": part > 0, "hand": part == 2}
 
-    hand = Hand(grasp=_pushing_hand(2 * third), stiffness=300.0, damping=20.0, max_force=40.0)
-    result = _run_arm("comanipulation", cfg, schedule, parts, None, hand=hand)
+    def hand_factory(reference):
+        return Hand(grasp=_pushing_hand(2 * third, reference), stiffness=300.0, damping=20.0, max_force=40.0)
+
+    result = _run_arm("comanipulation", cfg, schedule, parts, None, hand_factory=hand_factory)
+    on_the_papers_arm = result.summary["robot"]["name"] == "lwr4"
     for label, stats in result.summary["parts"].items():
-        paper = PAPER_FIG7.get(label)
+        paper = PAPER_FIG7.get(label) if on_the_papers_arm else None
         if paper:
             stats["paper_position_error_mean_m"], stats["paper_position_error_sd_m"] = paper["position_error"]
             stats["paper_orientation_error_mean_rad"], stats["paper_orientation_error_sd_rad"] = paper[
@@ -329,9 +383,9 @@ def run_comanipulation(config: Optional[RunConfig] = None, **fields) -> Experime
             ]
     result.summary["paper_note"] = "Fig. 7 ran on the real LWR 4+; the paper gives (mean, SD) of the errors per part."
     result.summary["hand"] = {
-        "stiffness_N_per_m": hand.stiffness,
-        "damping_Ns_per_m": hand.damping,
-        "max_force_N": hand.max_force,
+        "stiffness_N_per_m": 300.0,
+        "damping_Ns_per_m": 20.0,
+        "max_force_N": 40.0,
         "push_amplitude_m": PUSH_AMPLITUDE,
         "push_directions_base": [list(map(float, d)) for d in PUSH_DIRECTIONS],
         "push_interval_s": PUSH_INTERVAL,
@@ -349,13 +403,13 @@ PUSH_AMPLITUDE = 0.10  # m
 PUSH_INTERVAL = 2.0  # s
 
 
-def _pushing_hand(t_grasp: float) -> Callable[[float], np.ndarray]:
+def _pushing_hand(t_grasp: float, reference: Callable[[float], np.ndarray]) -> Callable[[float], np.ndarray]:
     def grasp(t: float) -> np.ndarray:
         s = max(0.0, t - t_grasp)
         i = int(s // PUSH_INTERVAL)
         phase = (s % PUSH_INTERVAL) / PUSH_INTERVAL
         amplitude = PUSH_AMPLITUDE * 0.5 * (1 - np.cos(2 * np.pi * phase))  # 0 → A → 0 within each push
-        return paper_reference(t)[:3, 3] + amplitude * PUSH_DIRECTIONS[i % len(PUSH_DIRECTIONS)]
+        return reference(t)[:3, 3] + amplitude * PUSH_DIRECTIONS[i % len(PUSH_DIRECTIONS)]
 
     return grasp
 

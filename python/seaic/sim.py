@@ -4,7 +4,10 @@ The simulated arm is loaded from the same URDF as the controller's model, option
 rotor inertia added (PyBullet has no armature parameter; see ``urdf_with_drive_inertia``). PyBullet's
 defaults are overridden where they would falsify a torque-control experiment: its velocity motors are
 disabled, link and joint damping are set to zero (or to what is asked), the time step is 1 ms, and the
-inertia comes from the file (``URDF_USE_INERTIA_FROM_FILE``). Measured q and q̇ come from PyBullet's
+inertia comes from the file (``URDF_USE_INERTIA_FROM_FILE``), and a link without ``<inertial>`` weighs
+nothing (PyBullet's default would be 1 kg). The controlled joints are the base→tip chain, by name in chain
+order; every other movable joint (gripper fingers, other branches) is held where the controller's model
+locks it. Measured q and q̇ come from PyBullet's
 joint states; forces can be applied at the tool tip, and a simulated human hand (a spring-damper between
 the tip and a moving grasp point) can be attached.
 
@@ -17,70 +20,142 @@ import dataclasses
 import os
 import tempfile
 import xml.etree.ElementTree as ET
-from collections.abc import Sequence
-from dataclasses import dataclass, field
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from typing import Callable, Optional
 
 import numpy as np
 
 from . import LWR4_URDF
-
-#: Reflected rotor inertia of the LWR 4+ drives, kg m², joints 1-7 (Jubien, Gautier, Janot 2014, identified base
-#: parameters:
-#: E1…A6 identified as 2.01, 1.92, 0.776, 0.391, 0.399; A1 and A2 are not separable in that
-#: identification and are taken as 2.0, the same order as E1 and A3).
-LWR4_DRIVE_INERTIA = (2.0, 2.0, 2.01, 1.92, 0.776, 0.391, 0.399)
+from .robots import LWR4_DRIVE_INERTIA
 
 
-def urdf_with_drive_inertia(urdf_path: str, drive_inertia: Sequence[float], out_path: str) -> str:
-    """Writes a copy of a URDF whose movable joints' child links carry a rotor-like inertia.
+def urdf_with_drive_inertia(urdf_path: str, drive_inertia: Mapping[str, float], out_path: str) -> str:
+    """Writes a copy of a URDF whose named joints' child links carry a rotor-like inertia.
 
-    For joint i with axis a (in its child link's frame) the tensor gains ``I_a`` about a and ``I_a / 2``
-    about the two perpendicular axes (``I_a (I + a aᵀ) / 2``): a rigid, axisymmetric rotor, so the tensor
-    stays physical (adding ``I_a`` about the axis alone breaks the triangle inequality, and PyBullet then
-    silently zeroes the link's inertia). Mass and centre of mass are unchanged, so gravity is too.
-    Returns ``out_path``.
+    ``drive_inertia`` maps joint names to the reflected rotor inertia I_a, kg m². For joint i with axis a (in
+    its child link's frame) the tensor gains ``I_a`` about a and ``I_a / 2`` about the two perpendicular axes
+    (``I_a (I + a aᵀ) / 2``): a rigid, axisymmetric rotor, so the tensor stays physical (adding ``I_a`` about
+    the axis alone breaks the triangle inequality, and PyBullet then silently zeroes the link's inertia).
+    Mass and centre of mass are unchanged, so gravity is too. A link without ``<inertial>`` gets an explicit
+    zero one (PyBullet would give it 1 kg and 1 kg m²). Relative mesh and ``package://`` file names are
+    rewritten as absolute paths, so the copy finds the original's meshes from anywhere. Returns ``out_path``.
+
+    Raises ValueError naming the joint when a name is not a movable joint, a value is negative or not
+    finite, or the child link has no inertial.
     """
+    return _write_urdf_copy(urdf_path, drive_inertia, out_path)
+
+
+def _write_urdf_copy(
+    urdf_path: str,
+    drive_inertia: Mapping[str, float],
+    out_path: str,
+    payload=None,
+    payload_parent: Optional[str] = None,
+    payload_frame: Optional[np.ndarray] = None,
+) -> str:
+    """``urdf_with_drive_inertia``, and a payload (``seaic.Payload``) as a link fixed to ``payload_parent`` at
+    ``payload_frame`` (4x4, in that link's frame: the controller's tip frame)."""
     tree = ET.parse(urdf_path)
     root = tree.getroot()
     links = {link.get("name"): link for link in root.findall("link")}
-    movable = [j for j in root.findall("joint") if j.get("type") in ("revolute", "continuous", "prismatic")]
-    if len(drive_inertia) != len(movable):
-        raise ValueError(
-            f"drive_inertia: expected {len(movable)} values (one per movable joint), got {len(drive_inertia)}"
-        )
-    for joint, ia in zip(movable, drive_inertia):
-        if ia < 0 or not np.isfinite(ia):
-            raise ValueError(f"drive_inertia: must be finite and >= 0, got {ia} for joint '{joint.get('name')}'")
-        if ia == 0:
-            continue
-        axis_el = joint.find("axis")
-        a = (
-            np.array([float(v) for v in axis_el.get("xyz", "1 0 0").split()])
-            if axis_el is not None
-            else np.array([1.0, 0, 0])
-        )
-        a = a / np.linalg.norm(a)
-        child_el = joint.find("child")
-        if child_el is None or child_el.get("link") not in links:
-            raise ValueError(f"joint '{joint.get('name')}' has no child link")
-        child = links[str(child_el.get("link"))]
-        inertial = child.find("inertial")
-        if inertial is None:
-            raise ValueError(f"link '{child.get('name')}' has no <inertial> to add the drive inertia to")
-        origin = inertial.find("origin")
-        rpy = [float(v) for v in origin.get("rpy", "0 0 0").split()] if origin is not None else [0.0, 0.0, 0.0]
-        R = _rpy_matrix(rpy)  # inertial frame -> link frame
-        a_inertial = R.T @ a
-        add = ia * 0.5 * (np.eye(3) + np.outer(a_inertial, a_inertial))
-        tensor = inertial.find("inertia")
-        if tensor is None:
-            raise ValueError(f"link '{child.get('name')}' has no <inertia> to add the drive inertia to")
-        names = {(0, 0): "ixx", (1, 1): "iyy", (2, 2): "izz", (0, 1): "ixy", (0, 2): "ixz", (1, 2): "iyz"}
-        for (r, c), name in names.items():
-            tensor.set(name, repr(float(float(tensor.get(name, "0")) + add[r, c])))
+    movable = {
+        j.get("name"): j for j in root.findall("joint") if j.get("type") in ("revolute", "continuous", "prismatic")
+    }
+    unknown = [name for name in drive_inertia if name not in movable]
+    if unknown:
+        raise ValueError(f"drive_inertia: {unknown} are not movable joints of {urdf_path}")
+    for name, ia in drive_inertia.items():
+        if not np.isfinite(ia) or ia < 0:
+            raise ValueError(f"drive_inertia: must be finite and >= 0, got {ia} for joint '{name}'")
+        if ia > 0:
+            _add_rotor(movable[name], links, float(ia))
+    for link in root.findall("link"):  # PyBullet gives a link without <inertial> 1 kg and 1 kg m²: give it 0
+        if link.find("inertial") is None:
+            inertial = ET.SubElement(link, "inertial")
+            ET.SubElement(inertial, "mass", value="0")
+            ET.SubElement(inertial, "inertia", ixx="0", iyy="0", izz="0", ixy="0", ixz="0", iyz="0")
+    if payload is not None and payload.mass > 0.0:
+        if payload_parent not in links:
+            raise ValueError(f"payload: '{payload_parent}' is not a link of {urdf_path}")
+        _add_payload_link(root, str(payload_parent), np.eye(4) if payload_frame is None else payload_frame, payload)
+    _absolute_mesh_paths(root, os.path.dirname(os.path.abspath(urdf_path)))
     tree.write(out_path)
     return out_path
+
+
+def _add_payload_link(root: ET.Element, parent: str, frame: np.ndarray, payload) -> None:
+    """A link ``seaic_payload`` fixed to ``parent`` at ``frame``, carrying the payload's mass, CoM and inertia."""
+    R = np.asarray(frame)[:3, :3]
+    link = ET.SubElement(root, "link", name="seaic_payload")
+    inertial = ET.SubElement(link, "inertial")
+    com = np.asarray(payload.com)
+    ET.SubElement(inertial, "origin", xyz=" ".join(repr(float(v)) for v in com), rpy="0 0 0")
+    ET.SubElement(inertial, "mass", value=repr(float(payload.mass)))
+    I = np.asarray(payload.inertia)
+    if np.max(np.abs(I)) == 0.0:  # a point mass: PyBullet wants a tensor it can invert (1e-9 kg m² is nothing)
+        I = 1e-9 * np.eye(3)
+    ET.SubElement(
+        inertial,
+        "inertia",
+        ixx=repr(float(I[0, 0])),
+        iyy=repr(float(I[1, 1])),
+        izz=repr(float(I[2, 2])),
+        ixy=repr(float(I[0, 1])),
+        ixz=repr(float(I[0, 2])),
+        iyz=repr(float(I[1, 2])),
+    )
+    joint = ET.SubElement(root, "joint", name="seaic_payload_joint", type="fixed")
+    ET.SubElement(joint, "parent", link=parent)
+    ET.SubElement(joint, "child", link="seaic_payload")
+    rpy = _matrix_rpy(R)
+    ET.SubElement(
+        joint,
+        "origin",
+        xyz=" ".join(repr(float(v)) for v in np.asarray(frame)[:3, 3]),
+        rpy=" ".join(repr(float(v)) for v in rpy),
+    )
+
+
+def _matrix_rpy(R: np.ndarray) -> np.ndarray:
+    """URDF's roll-pitch-yaw (R = Rz(y) Ry(p) Rx(r)) of a rotation matrix."""
+    pitch = np.arcsin(-np.clip(R[2, 0], -1.0, 1.0))
+    if abs(np.cos(pitch)) > 1e-9:
+        return np.array([np.arctan2(R[2, 1], R[2, 2]), pitch, np.arctan2(R[1, 0], R[0, 0])])
+    return np.array([np.arctan2(-R[1, 2], R[1, 1]), pitch, 0.0])
+
+
+def _add_rotor(joint: ET.Element, links: dict, ia: float) -> None:
+    axis_el = joint.find("axis")
+    a = np.array([float(v) for v in (axis_el.get("xyz", "1 0 0") if axis_el is not None else "1 0 0").split()])
+    a = a / np.linalg.norm(a)
+    child_el = joint.find("child")
+    if child_el is None or child_el.get("link") not in links:
+        raise ValueError(f"joint '{joint.get('name')}' has no child link")
+    child = links[str(child_el.get("link"))]
+    inertial = child.find("inertial")
+    tensor = inertial.find("inertia") if inertial is not None else None
+    if inertial is None or tensor is None:
+        raise ValueError(f"link '{child.get('name')}' has no <inertial>/<inertia> to add the drive inertia to")
+    origin = inertial.find("origin")
+    rpy = [float(v) for v in origin.get("rpy", "0 0 0").split()] if origin is not None else [0.0, 0.0, 0.0]
+    a_inertial = _rpy_matrix(rpy).T @ a  # the axis in the inertial frame
+    add = ia * 0.5 * (np.eye(3) + np.outer(a_inertial, a_inertial))
+    names = {(0, 0): "ixx", (1, 1): "iyy", (2, 2): "izz", (0, 1): "ixy", (0, 2): "ixz", (1, 2): "iyz"}
+    for (r, c), name in names.items():
+        tensor.set(name, repr(float(float(tensor.get(name, "0")) + add[r, c])))
+
+
+def _absolute_mesh_paths(root: ET.Element, directory: str) -> None:
+    for mesh in root.iter("mesh"):
+        name = mesh.get("filename", "")
+        if name.startswith("package://"):
+            candidate = os.path.join(directory, name[len("package://") :])
+            if os.path.exists(candidate):
+                mesh.set("filename", candidate)
+        elif name and "://" not in name and not os.path.isabs(name):
+            mesh.set("filename", os.path.join(directory, name))
 
 
 def _rpy_matrix(rpy):
@@ -118,22 +193,72 @@ class Hand:
 
 @dataclass
 class SimulationConfig:
-    urdf_path: str = LWR4_URDF
-    tip_link: str = "lwr_7_link"
+    """What a ``Simulation`` loads and how. The defaults are the paper's arm: the LWR 4+ with its drives."""
+
+    urdf_path: Optional[str] = None  #: None: the LWR 4+ shipped with seaic (``seaic.LWR4_URDF``)
+    tip_link: Optional[str] = None  #: the link the controller's tip is on; None: ``lwr_7_link`` (LWR only)
+    #: the chain's first link; None: the URDF's root (the fixed base). Joints above it are held.
+    base_link: Optional[str] = None
     time_step: float = 1e-3  #: s
     gui: bool = False
-    #: rotor inertia per movable joint, kg m² (None: the links only)
-    drive_inertia: Optional[Sequence[float]] = LWR4_DRIVE_INERTIA
+    #: reflected rotor inertia, kg m²: a mapping joint name -> value, or one value per ``joint_names`` entry.
+    #: None: the LWR's drives (``LWR4_DRIVE_INERTIA``) when ``urdf_path`` is None, none for any other URDF.
+    drive_inertia: Optional[Mapping[str, float] | Sequence[float]] = None
+    #: the controlled joints in the controller's order; None: the movable joints from ``base_link`` to
+    #: ``tip_link``, in chain order (what ``RobotModel`` controls)
+    joint_names: Optional[Sequence[str]] = None
+    #: positions, rad or m, at which movable joints outside ``joint_names`` are held (PyBullet position motors,
+    #: so gripper fingers and other branches stay where the controller's model locked them); None or a missing
+    #: name: 0 clamped into the joint's limits, as ``RobotModel`` locks them by default
+    locked_joints: Optional[Mapping[str, float]] = None
+    #: 4x4 pose of the controller's TCP in the tip link's frame (``RobotModel.tool``): forces and
+    #: ``tip_state`` refer to it; None: the tip link's origin
+    tool: Optional[np.ndarray] = None
+    #: a ``seaic.Payload`` fixed to the tip (in the tip frame: the tip link moved by ``tool``), loaded with the
+    #: arm; None: none. (The controller's payload can change at run time; the simulated one is fixed at load.)
+    payload: Optional[object] = None
     joint_damping: float = 0.0  #: N m s/rad, PyBullet's jointDamping
     #: Coulomb joint friction, N m: −f tanh(q̇ / 0.01 rad/s) is added to the applied torque
     joint_friction: float = 0.0
     link_damping: float = 0.0  #: PyBullet's linear and angular link damping (default 0.04)
     gravity: Sequence[float] = (0.0, 0.0, -9.81)  #: m/s², world (= base) frame
-    joint_names: Optional[Sequence[str]] = field(default=None)  #: the model's joints, in the model's order
+
+    @classmethod
+    def for_model(
+        cls,
+        model,
+        urdf_path: str,
+        drive_inertia: Optional[Sequence[float] | np.ndarray] = None,
+        tip_link: Optional[str] = None,
+        **fields,
+    ) -> SimulationConfig:
+        """The simulation of the arm a ``RobotModel`` was loaded from: its joints (by name, in chain order),
+        its locked joints at their locked positions, its tool. ``drive_inertia`` (one value per model joint,
+        kg m²; None: none) is put into the simulated links. ``tip_link``: the URDF link carrying the model's
+        tip (None: ``model.tip_link``; give it when the model's tip is a tool added at load)."""
+        names = list(model.joint_names)
+        return cls(
+            urdf_path=urdf_path,
+            tip_link=tip_link if tip_link is not None else model.tip_link,
+            base_link=model.base_link,
+            joint_names=names,
+            drive_inertia=dict(zip(names, drive_inertia)) if drive_inertia is not None else {},
+            locked_joints=dict(model.locked_joints),
+            tool=np.asarray(model.tool),
+            **fields,
+        )
+
+
+LWR4_TIP = "lwr_7_link"
 
 
 class Simulation:
-    """One PyBullet world with one fixed-base arm in torque control."""
+    """One PyBullet world with one fixed-base arm in torque control.
+
+    Construct it from a ``SimulationConfig`` (``SimulationConfig.for_model`` for a model's own arm) and/or its
+    fields as keywords. Raises ValueError naming what is wrong: an unknown link or joint, a non-physical
+    inertia PyBullet would silently zero, drive inertia on a joint that is not controlled.
+    """
 
     def __init__(self, config: SimulationConfig | None = None, **overrides):
         import pybullet as pb
@@ -143,40 +268,132 @@ class Simulation:
             if not hasattr(self.config, k):
                 raise TypeError(f"unexpected keyword argument '{k}'")
             setattr(self.config, k, v)
-        c = self.config
         self.pb = pb
-        self._tmpdir = None
-        self.client = pb.connect(pb.GUI if c.gui else pb.DIRECT)
+        self._tmpdir: Optional[tempfile.TemporaryDirectory] = None
+        self.client = -1
+        self._resolve_defaults()
+        self.client = pb.connect(pb.GUI if self.config.gui else pb.DIRECT)
         if self.client < 0:
-            raise RuntimeError("could not connect to PyBullet" + (" (GUI needs a display)" if c.gui else ""))
-        urdf = c.urdf_path
-        if c.drive_inertia is not None and any(v > 0 for v in c.drive_inertia):
-            self._tmpdir = tempfile.TemporaryDirectory(prefix="seaic-sim-")
-            urdf = urdf_with_drive_inertia(c.urdf_path, c.drive_inertia, os.path.join(self._tmpdir.name, "arm.urdf"))
+            raise RuntimeError("could not connect to PyBullet" + (" (GUI needs a display)" if self.config.gui else ""))
+        try:
+            self._load()
+        except Exception:
+            self.close()
+            raise
+        self.time = 0.0
+        self.tip_force = np.zeros(3)
+        self.hand: Optional[Hand] = None
+        self.last_hand_force = np.zeros(3)
+
+    def _resolve_defaults(self) -> None:
+        c = self.config
+        if c.urdf_path is None:
+            c.urdf_path = LWR4_URDF
+            c.tip_link = LWR4_TIP if c.tip_link is None else c.tip_link
+            if c.drive_inertia is None:
+                c.drive_inertia = LWR4_DRIVE_INERTIA
+        if c.tip_link is None:
+            raise ValueError(f"tip_link: required for {c.urdf_path} (the link the controller's tip is on)")
+
+    def _load(self) -> None:
+        pb, c = self.pb, self.config
+        urdf = self._urdf_to_load()
         pb.resetSimulation(physicsClientId=self.client)
         pb.setTimeStep(c.time_step, physicsClientId=self.client)
         pb.setGravity(*c.gravity, physicsClientId=self.client)
         self.body = pb.loadURDF(
             urdf, useFixedBase=True, flags=pb.URDF_USE_INERTIA_FROM_FILE, physicsClientId=self.client
         )
-        # Joints: the model's order (by name) when given, else PyBullet's movable joints in order.
+        self._find_joints()
+        self._configure_dynamics()
+        self._hold_locked_joints()
+        # PyBullet replaces a non-physical inertia tensor by zero with only a warning: refuse to run then.
+        for j, name in zip(self.joints, self.joint_names):
+            if min(pb.getDynamicsInfo(self.body, j, physicsClientId=self.client)[2]) <= 0.0:
+                raise ValueError(
+                    f"PyBullet zeroed the inertia of the link moved by joint '{name}' (non-physical tensor)"
+                )
+        tool = np.eye(4) if c.tool is None else np.asarray(c.tool, dtype=float).reshape(4, 4)
+        self.tool_offset = tool[:3, 3].copy()
+
+    def _urdf_to_load(self) -> str:
+        c = self.config
+        drives = c.drive_inertia if c.drive_inertia is not None else {}
+        if not isinstance(drives, Mapping):
+            if c.joint_names is None:
+                raise ValueError("drive_inertia: a sequence needs joint_names (or give a mapping joint -> value)")
+            if len(drives) != len(c.joint_names):
+                raise ValueError(
+                    f"drive_inertia: expected {len(c.joint_names)} values (one per joint of joint_names), "
+                    f"got {len(drives)}"
+                )
+            drives = dict(zip(c.joint_names, drives))
+        # Always a copy: it also gives links without <inertial> an explicit zero (PyBullet's default is 1 kg).
+        self._tmpdir = tempfile.TemporaryDirectory(prefix="seaic-sim-")
+        return _write_urdf_copy(
+            str(c.urdf_path),
+            drives,
+            os.path.join(self._tmpdir.name, "arm.urdf"),
+            payload=c.payload,
+            payload_parent=c.tip_link,
+            payload_frame=None if c.tool is None else np.asarray(c.tool, dtype=float).reshape(4, 4),
+        )
+
+    def _find_joints(self) -> None:
+        """The controlled joints (by name; default: the base→tip chain in chain order) and the held ones."""
+        pb, c = self.pb, self.config
         info = [
             pb.getJointInfo(self.body, i, physicsClientId=self.client)
             for i in range(pb.getNumJoints(self.body, physicsClientId=self.client))
         ]
+        self._info = info
         movable = {j[1].decode(): j[0] for j in info if j[2] in (pb.JOINT_REVOLUTE, pb.JOINT_PRISMATIC)}
-        names = list(c.joint_names) if c.joint_names is not None else list(movable)
-        missing = [n for n in names if n not in movable]
-        if missing:
-            raise ValueError(f"joints {missing} are not movable joints of {c.urdf_path}")
-        self.joints = [movable[n] for n in names]
-        self.joint_names = names
         links = {j[12].decode(): j[0] for j in info}
-        if c.tip_link not in links:
-            raise ValueError(f"tip link '{c.tip_link}' is not a link of {c.urdf_path}")
-        self.tip = links[c.tip_link]
-        n = len(self.joints)
-        for i in range(-1, len(info)):
+        root = pb.getBodyInfo(self.body, physicsClientId=self.client)[0].decode()
+        links[root] = -1
+        for role, name in (("tip_link", c.tip_link), ("base_link", c.base_link)):
+            if name is not None and name not in links:
+                raise ValueError(f"{role} '{name}' is not a link of {c.urdf_path}")
+        self.tip = links[str(c.tip_link)]
+        if c.joint_names is not None:
+            names = list(c.joint_names)
+            missing = [n for n in names if n not in movable]
+            if missing:
+                raise ValueError(f"joints {missing} are not movable joints of {c.urdf_path}")
+        else:
+            names = self._chain_joints(info, links[c.base_link] if c.base_link is not None else -1)
+        if isinstance(c.drive_inertia, Mapping):
+            stray = [n for n in c.drive_inertia if n not in names and c.drive_inertia[n] > 0]
+            if stray:
+                raise ValueError(f"drive_inertia: {stray} are not controlled joints")
+        self.joint_names = names
+        self.joints = [movable[n] for n in names]
+        self.n = len(self.joints)
+        given = dict(c.locked_joints or {})
+        self.held: dict[int, float] = {}
+        for name, index in movable.items():
+            if name in names:
+                continue
+            lower, upper = info[index][8], info[index][9]
+            q = float(given.pop(name)) if name in given else (min(max(0.0, lower), upper) if lower <= upper else 0.0)
+            self.held[index] = q
+        if given:
+            raise ValueError(f"locked_joints: {sorted(given)} are not movable joints outside the controlled ones")
+
+    def _chain_joints(self, info, base: int) -> list[str]:
+        chain, link = [], self.tip
+        while link != base:
+            if link == -1:
+                raise ValueError(f"tip_link '{self.config.tip_link}' is not below base_link '{self.config.base_link}'")
+            j = info[link]
+            if j[2] in (self.pb.JOINT_REVOLUTE, self.pb.JOINT_PRISMATIC):
+                chain.append(j[1].decode())
+            link = j[16]
+        return chain[::-1]
+
+    def _configure_dynamics(self) -> None:
+        pb, c = self.pb, self.config
+        for i in range(-1, len(self._info)):
             pb.changeDynamics(
                 self.body, i, linearDamping=c.link_damping, angularDamping=c.link_damping, physicsClientId=self.client
             )
@@ -187,28 +404,32 @@ class Simulation:
             self.body,
             self.joints,
             pb.VELOCITY_CONTROL,
-            targetVelocities=[0.0] * n,
-            forces=[0.0] * n,
+            targetVelocities=[0.0] * self.n,
+            forces=[0.0] * self.n,
             physicsClientId=self.client,
         )
-        # PyBullet replaces a non-physical inertia tensor by zero with only a warning: refuse to run then.
-        for j, name in zip(self.joints, names):
-            if min(pb.getDynamicsInfo(self.body, j, physicsClientId=self.client)[2]) <= 0.0:
-                self.close()
-                raise ValueError(
-                    f"PyBullet zeroed the inertia of the link moved by joint '{name}' (non-physical tensor)"
-                )
-        self.n = n
-        self.time = 0.0
-        self.tip_force = np.zeros(3)
-        self.hand: Optional[Hand] = None
-        self.last_hand_force = np.zeros(3)
+
+    def _hold_locked_joints(self) -> None:
+        for index, q in self.held.items():
+            self.pb.resetJointState(self.body, index, q, 0.0, physicsClientId=self.client)
+            self.pb.setJointMotorControl2(
+                self.body,
+                index,
+                self.pb.POSITION_CONTROL,
+                targetPosition=q,
+                positionGain=1.0,
+                velocityGain=1.0,
+                force=1e4,
+                physicsClientId=self.client,
+            )
 
     # ------------------------------------------------------------------ state
     def reset(self, q, qd=None) -> None:
         qd = np.zeros(self.n) if qd is None else qd
         for j, qi, vi in zip(self.joints, q, qd):
             self.pb.resetJointState(self.body, j, float(qi), float(vi), physicsClientId=self.client)
+        for index, qi in self.held.items():
+            self.pb.resetJointState(self.body, index, qi, 0.0, physicsClientId=self.client)
         self.time = 0.0
 
     def joint_state(self):
@@ -233,17 +454,20 @@ class Simulation:
         return M[np.ix_(index, index)]
 
     def tip_state(self):
-        """PyBullet's tip position and velocity in the world (= base) frame (position good to ~2e-7 m)."""
+        """PyBullet's TCP position and velocity in the world (= base) frame (position good to ~2e-7 m): the tip
+        link's origin moved by the tool offset."""
         s = self.pb.getLinkState(
             self.body, self.tip, computeLinkVelocity=1, computeForwardKinematics=1, physicsClientId=self.client
         )
         p_com, p_frame = np.array(s[0]), np.array(s[4])
+        R = np.array(self.pb.getMatrixFromQuaternion(s[5])).reshape(3, 3)
+        p_tcp = p_frame + R @ self.tool_offset
         v_com, w = np.array(s[6]), np.array(s[7])
-        return p_frame, v_com + np.cross(w, p_frame - p_com)
+        return p_tcp, v_com + np.cross(w, p_tcp - p_com)
 
     # ------------------------------------------------------------------ stepping
     def set_tip_force(self, force) -> None:
-        """A force (3,), N, in the base frame, applied at the tip origin at every step until changed."""
+        """A force (3,), N, in the base frame, applied at the TCP (``tip_state``) at every step until changed."""
         self.tip_force = np.asarray(force, dtype=float).reshape(3)
 
     def attach_hand(self, hand: Optional[Hand]) -> None:

@@ -8,7 +8,7 @@ import pytest
 
 import seaic
 
-ELBOW_LOW = np.deg2rad([0, 101.29, 0, 81.86, 0, 70.57, 0])  # parameters.md: tip at the paper's reference
+ELBOW_LOW = seaic.robots.ELBOW_LOW  # parameters.md: tip at the paper's reference
 
 
 def skew(v):

@@ -13,10 +13,13 @@ pytest.importorskip("pybullet")
 
 import seaic  # noqa: E402
 from seaic import experiments as ex  # noqa: E402
-from seaic.sim import LWR4_DRIVE_INERTIA, Simulation, urdf_with_drive_inertia  # noqa: E402
+from seaic.robots import LWR4_DRIVE_INERTIA  # noqa: E402
+from seaic.sim import Simulation, urdf_with_drive_inertia  # noqa: E402
 
 E_MAX, P_MAX = 1.0, 2.0
 TOL = 1e-9
+
+LWR_DRIVES = dict(zip(seaic.lwr4().joint_names, LWR4_DRIVE_INERTIA))  # joint name -> kg m²
 
 
 @pytest.fixture(scope="module")
@@ -42,7 +45,7 @@ def tanks():
 
 def test_drive_inertia_urdf_is_physical_and_adds_the_rotor(tmp_path):
     model = seaic.lwr4()  # the links only
-    path = urdf_with_drive_inertia(seaic.LWR4_URDF, LWR4_DRIVE_INERTIA, str(tmp_path / "drives.urdf"))
+    path = urdf_with_drive_inertia(seaic.LWR4_URDF, LWR_DRIVES, str(tmp_path / "drives.urdf"))
     drives = seaic.RobotModel.from_urdf_file(path, "lwr_base_link", "lwr_7_link")  # seaic validates the tensors
     rng = np.random.default_rng(0)
     for _ in range(10):
@@ -77,7 +80,7 @@ def test_link_damping_is_zero_unless_asked(tmp_path, model):
     """PyBullet's default link damping (0.04) would dissipate energy: with it set to zero, gravity off and
     no torque, the arm's kinetic energy is kept (to the integrator's accuracy); with 0.04 it is not."""
     drives = seaic.RobotModel.from_urdf_file(
-        urdf_with_drive_inertia(seaic.LWR4_URDF, LWR4_DRIVE_INERTIA, str(tmp_path / "d.urdf")),
+        urdf_with_drive_inertia(seaic.LWR4_URDF, LWR_DRIVES, str(tmp_path / "d.urdf")),
         "lwr_base_link",
         "lwr_7_link",
     )

@@ -12,8 +12,14 @@ pytest.importorskip("pybullet")
 from invariant_checks import InvariantTracker  # noqa: E402
 
 import seaic  # noqa: E402
-from seaic.experiments import ELBOW_LOW, lwr4_paper_setup  # noqa: E402
-from seaic.sim import LWR4_DRIVE_INERTIA, Simulation, urdf_with_drive_inertia  # noqa: E402
+from seaic.experiments import lwr4_paper_setup  # noqa: E402
+from seaic.robots import (
+    ELBOW_LOW,  # noqa: E402
+    LWR4_DRIVE_INERTIA,  # noqa: E402
+)
+from seaic.sim import Simulation, urdf_with_drive_inertia  # noqa: E402
+
+LWR_DRIVES = dict(zip(seaic.lwr4().joint_names, LWR4_DRIVE_INERTIA))  # joint name -> kg m²
 
 
 @pytest.fixture(scope="module")
@@ -40,7 +46,7 @@ def _setup(model, params=None, q0=ELBOW_LOW, offset=(0.0, 0.1, 0.0), **sim_args)
 @pytest.fixture(scope="module")
 def plant_model(tmp_path_factory):
     """The simulated arm's own model (links plus drive rotors): its kinetic energy is the plant's."""
-    path = urdf_with_drive_inertia(seaic.LWR4_URDF, LWR4_DRIVE_INERTIA, str(tmp_path_factory.mktemp("d") / "d.urdf"))
+    path = urdf_with_drive_inertia(seaic.LWR4_URDF, LWR_DRIVES, str(tmp_path_factory.mktemp("d") / "d.urdf"))
     return seaic.RobotModel.from_urdf_file(path, "lwr_base_link", "lwr_7_link")
 
 

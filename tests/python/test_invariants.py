@@ -17,8 +17,9 @@ pybullet_data = pytest.importorskip("pybullet_data")
 from invariant_checks import InvariantTracker  # noqa: E402
 
 import seaic  # noqa: E402
-from seaic.experiments import ELBOW_LOW  # noqa: E402
-from seaic.sim import LWR4_DRIVE_INERTIA, Hand, Simulation  # noqa: E402
+from seaic.experiments import lwr4_paper_setup  # noqa: E402
+from seaic.robots import ELBOW_LOW, LWR4_DRIVE_INERTIA  # noqa: E402
+from seaic.sim import Hand, Simulation  # noqa: E402
 
 IIWA = os.path.join(pybullet_data.getDataPath(), "kuka_iiwa", "model.urdf")
 IIWA_Q0 = np.array([0.0, 0.5, 0.0, -1.2, 0.0, 0.8, 0.0])
@@ -61,7 +62,8 @@ def random_chain_urdf(rng, n: int) -> str:
 
 def episode_robot(rng, tmp_path, seed):
     """50 % the LWR 4+ with its drives (the controller knows them as armature), 25 % pybullet_data's iiwa,
-    25 % a random light chain. Returns (label, model, simulation config, q0, plant_is_model)."""
+    25 % a random light chain (episode_params adds a posture spring to half of them and a payload, in the
+    simulated arm too, to 30 %). Returns (label, model, simulation config, q0, plant_is_model)."""
     pick = rng.uniform()
     if pick < 0.5:
         model = seaic.lwr4().with_armature(LWR4_DRIVE_INERTIA)
@@ -95,6 +97,12 @@ def episode_params(rng, n: int, lwr: bool):
     p.tank_epsilon = rng.uniform(0.05, 0.4)
     if lwr:
         p.kinetic_energy_includes_armature = bool(rng.uniform() < 0.5)
+    if rng.uniform() < 0.5:  # a posture spring, inside the energy budget
+        p.K_q = np.diag(rng.uniform(0.0, 5.0, n))
+    if rng.uniform() < 0.3:  # a payload, in the simulated arm too (run_episode)
+        mass = rng.uniform(0.1, 2.0)
+        com = [rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05), rng.uniform(0.0, 0.1)]
+        p.payload = seaic.Payload(mass=mass, com=com, inertia=np.diag(mass * 1e-3 * rng.uniform(1, 2, 3)))
     return p
 
 
@@ -104,7 +112,8 @@ def run_episode(seed, tmp_path):
     n = model.dof
     p = episode_params(rng, n, not plant_is_model)
     ctrl = seaic.Controller(model, p)
-    with Simulation(joint_names=model.joint_names, **sim_args) as sim:
+    payload = p.payload if p.payload.mass > 0 else None
+    with Simulation(joint_names=model.joint_names, payload=payload, **sim_args) as sim:
         q0 = np.clip(q0, model.lower_limits, model.upper_limits)
         sim.reset(q0, rng.normal(size=n) * 0.2)
         H0 = model.forward_kinematics(q0)
@@ -168,9 +177,12 @@ def test_random_episodes_on_pybullet(episode_seeds, tmp_path):
     kind = [("random chains" if r[1].startswith("random") else r[1]) for r in runs]
     robots = {k: kind.count(k) for k in sorted(set(kind))}
     light = [r[2] for r in runs if r[2].plant_mass_matrix is not None]
+    posture = sum(r[2].ctrl.params.K_q is not None and np.any(np.asarray(r[2].ctrl.params.K_q) != 0) for r in runs)
+    payload = sum(r[2].ctrl.params.payload.mass > 0 for r in runs)
     print(
         f"[invariants/pybullet] episodes {len(runs)} (seeds {episode_seeds[0]}..{episode_seeds[-1]}; "
-        f"{', '.join(f'{v} {k}' for k, v in robots.items())}), {2000 * len(runs)} steps: "
+        f"{', '.join(f'{v} {k}' for k, v in robots.items())}; {posture} with a posture spring, {payload} with "
+        f"a payload), {2000 * len(runs)} steps: "
         f"max (E_tot-E_max)/E_max = {e[2].energy_over:.3g} (seed {e[0]}), "
         f"max (P-P_max)/P_max = {pw[2].power_over:.3g} (seed {pw[0]}), "
         f"max delivered power while T >= E_max = {max(r[2].injected_above for r in runs):.3g} W, "
@@ -183,7 +195,7 @@ def test_random_episodes_on_pybullet(episode_seeds, tmp_path):
     )
     if len(runs) > 20:
         assert counts["energy"] > 0 and counts["power"] > 0 and counts["depleted"] > 0 and counts["capped"] > 0
-        assert len(robots) == 3
+        assert len(robots) == 3 and posture > 0 and payload > 0
 
 
 class _Mutant:
@@ -223,7 +235,7 @@ class _Mutant:
 )
 def test_the_checks_catch_mutants(kind):
     """The tracker must fail on the defects it exists to catch (and pass the real controller)."""
-    model, params, drives = seaic.experiments.lwr4_paper_setup()
+    model, params, drives = lwr4_paper_setup()
     params.kinetic_energy_includes_armature = True
     mutant = _Mutant(seaic.Controller(model, params), kind, start=300)
     with Simulation(joint_names=model.joint_names, drive_inertia=drives) as sim:

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 import seaic
-from seaic.experiments import ELBOW_LOW
+from seaic.robots import ELBOW_LOW
 
 pybullet_data = pytest.importorskip("pybullet_data")
 pb = pytest.importorskip("pybullet")
