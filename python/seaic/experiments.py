@@ -103,23 +103,24 @@ def _progress(label: str, steps: int, enabled: bool):
 
 
 def _part_stats(cols: dict[str, np.ndarray], parts, settle: float = 0.0) -> dict[str, dict]:
+    """Per part: mean and SD of the errors (the arm's ‖e_t‖ and ‖e_o‖, or the 1-DOF |x_d − x|), the largest
+    total energy and controller power, the lowest tank."""
     t = cols["time"]
+    errors = [("position_error", "m"), ("orientation_error", "rad")]
     out = {}
     for label, start, end in parts:
         m = (t >= start + settle) & (t < end)
         if not np.any(m):
             continue
-        out[label] = {
-            "start_s": start,
-            "end_s": end,
-            "position_error_mean_m": float(np.mean(cols["position_error"][m])),
-            "position_error_sd_m": float(np.std(cols["position_error"][m])),
-            "orientation_error_mean_rad": float(np.mean(cols["orientation_error"][m])),
-            "orientation_error_sd_rad": float(np.std(cols["orientation_error"][m])),
-            "max_total_energy_J": float(np.max(cols["total_energy"][m])),
-            "max_controller_power_W": float(np.max(cols["controller_power"][m])),
-            "min_tank_energy_J": float(np.min(cols["tank_energy"][m])),
-        }
+        stats: dict = {"start_s": start, "end_s": end}
+        for name, unit in errors:
+            if name in cols:
+                stats[f"{name}_mean_{unit}"] = float(np.mean(cols[name][m]))
+                stats[f"{name}_sd_{unit}"] = float(np.std(cols[name][m]))
+        stats["max_total_energy_J"] = float(np.max(cols["total_energy"][m]))
+        stats["max_controller_power_W"] = float(np.max(cols["controller_power"][m]))
+        stats["min_tank_energy_J"] = float(np.min(cols["tank_energy"][m]))
+        out[label] = stats
     return out
 
 
@@ -483,6 +484,27 @@ ONEDOF = {
 }
 
 
+#: The 1-DOF telemetry recorded per step (OneDofTelemetry's fields).
+_ONEDOF_COLUMNS = (
+    "kinetic_energy",
+    "initial_potential_energy",
+    "potential_energy",
+    "total_energy",
+    "stiffness",
+    "energy_scale",
+    "damping",
+    "damping_scale",
+    "controller_power",
+    "tank_energy",
+    "force_before_tank",
+    "force",
+    "energy_limit_active",
+    "power_limit_active",
+    "tank_depleted",
+    "fault",
+)
+
+
 def run_onedof(duration: float = 20.0, progress: bool = False, **overrides) -> ExperimentResult:
     """A mass on a line (exact zero-order-hold integration) driven by OneDofController.
 
@@ -491,10 +513,47 @@ def run_onedof(duration: float = 20.0, progress: bool = False, **overrides) -> E
     friction (``plant_friction``, N s/m), so every move costs the tank energy (without it the tank would
     only exchange the mass's kinetic energy): its small initial energy runs out, the controller is
     decoupled (law 26), and a push of ``push_force`` away from the reference for ``push_length`` s puts
-    energy back into the tank.
+    energy back into the tank. The period is the params' (1 ms).
     """
     cfg = dict(ONEDOF, **overrides)
-    params = seaic.OneDofParams(
+    params = _onedof_params(cfg)
+    ctrl = seaic.OneDofController(params)
+    dt = params.period
+    steps = int(round(duration / dt))
+    rec = _Recorder(steps)
+    x, v, paid = 0.0, 0.0, 0.0
+    ctrl.reset(x)
+    push_end = cfg["push_start"] + cfg["push_length"]
+    wall0 = time.perf_counter()
+    with _progress("onedof", steps, progress) as bar:
+        for k in range(steps):
+            t = k * dt
+            x_d = cfg["step"] if (t % cfg["step_period"]) < cfg["step_period"] / 2 else 0.0
+            ctrl.set_reference(x_d)
+            F = ctrl.step(x, v)
+            pushing = cfg["push_start"] <= t < push_end
+            f_ext = -cfg["push_force"] * np.sign(x_d - x if x_d != x else 1.0) if pushing else 0.0
+            _record_onedof(rec, t, x, v, x_d, ctrl.telemetry, paid, f_ext)
+            x_new, v_new = _mass_with_friction(x, v, F + f_ext, cfg["mass"], cfg["plant_friction"], dt)
+            paid += F * (x_new - x)
+            x, v = x_new, v_new
+            bar.update(1)
+    wall = time.perf_counter() - wall0
+    cols = rec.columns()
+    cols["position_error"] = np.abs(cols["reference"] - cols["x"])
+    parts = [
+        ("reference steps", 0.0, cfg["push_start"]),
+        ("push", cfg["push_start"], min(push_end, duration)),
+        ("after the push", min(push_end, duration), duration),
+    ]
+    parts = [p for p in parts if p[2] > p[1]]
+    result = ExperimentResult("onedof", cols, parts, (cfg["push_start"], min(push_end, duration)))
+    result.summary = _onedof_summary(cfg, cols, parts, duration, wall, dt)
+    return result
+
+
+def _onedof_params(cfg: dict) -> seaic.OneDofParams:
+    return seaic.OneDofParams(
         mass=cfg["mass"],
         stiffness=cfg["stiffness"],
         damping=cfg["damping"],
@@ -503,101 +562,45 @@ def run_onedof(duration: float = 20.0, progress: bool = False, **overrides) -> E
         tank_initial_energy=cfg["tank_initial_energy"],
         tank_epsilon=cfg["tank_epsilon"],
     )
-    ctrl = seaic.OneDofController(params)
-    dt = 1e-3
-    steps = int(round(duration / dt))
-    rec = _Recorder(steps)
-    x, v = 0.0, 0.0
-    ctrl.reset(x)
-    m = cfg["mass"]
-    push_end = cfg["push_start"] + cfg["push_length"]
-    wall0 = time.perf_counter()
-    paid = 0.0
-    bar = _progress("onedof", steps, progress)
-    for k in range(steps):
-        t = k * dt
-        x_d = cfg["step"] if (t % cfg["step_period"]) < cfg["step_period"] / 2 else 0.0
-        ctrl.set_reference(x_d)
-        F = ctrl.step(x, v)
-        tel = ctrl.telemetry
-        f_ext = -cfg["push_force"] * np.sign(x_d - x if x_d != x else 1.0) if cfg["push_start"] <= t < push_end else 0.0
-        rec.put("time", t)
-        rec.put("x", x)
-        rec.put("xd", v)
-        rec.put("reference", x_d)
-        for key in (
-            "kinetic_energy",
-            "initial_potential_energy",
-            "potential_energy",
-            "total_energy",
-            "stiffness",
-            "energy_scale",
-            "damping",
-            "damping_scale",
-            "controller_power",
-            "tank_energy",
-            "force_before_tank",
-            "force",
-            "energy_limit_active",
-            "power_limit_active",
-            "tank_depleted",
-            "fault",
-        ):
-            rec.put(key, getattr(tel, key))
-        rec.put("tank_paid", paid)
-        rec.put("external_force", f_ext)
-        rec.next()
-        # Exact integration of m ẍ = F + f_ext − c ẋ with the forces held over the period.
-        c_f = cfg["plant_friction"]
-        u = F + f_ext
-        if c_f > 0:
-            decay = np.exp(-c_f / m * dt)
-            v_new = v * decay + u / c_f * (1 - decay)
-            x_new = x + (m / c_f) * (v - u / c_f) * (1 - decay) + u / c_f * dt
-        else:
-            v_new = v + u / m * dt
-            x_new = x + v * dt + 0.5 * u / m * dt * dt
-        paid += F * (x_new - x)
-        x, v = x_new, v_new
-        bar.update(1)
-    bar.close()
-    wall = time.perf_counter() - wall0
-    cols = rec.columns()
-    parts = [
-        ("reference steps", 0.0, cfg["push_start"]),
-        ("push", cfg["push_start"], min(push_end, duration)),
-        ("after the push", min(push_end, duration), duration),
-    ]
-    parts = [p for p in parts if p[2] > p[1]]
-    result = ExperimentResult("onedof", cols, parts, (cfg["push_start"], min(push_end, duration)))
-    tdata = cols["time"]
-    per_part = {}
-    for label, a_, b_ in parts:
-        msk = (tdata >= a_) & (tdata < b_)
-        per_part[label] = {
-            "position_error_mean_m": float(np.mean(np.abs(cols["reference"][msk] - cols["x"][msk]))),
-            "position_error_sd_m": float(np.std(np.abs(cols["reference"][msk] - cols["x"][msk]))),
-            "max_total_energy_J": float(np.max(cols["total_energy"][msk])),
-            "max_controller_power_W": float(np.max(cols["controller_power"][msk])),
-            "min_tank_energy_J": float(np.min(cols["tank_energy"][msk])),
-        }
-    result.summary = {
+
+
+def _mass_with_friction(x: float, v: float, u: float, m: float, c: float, dt: float) -> tuple[float, float]:
+    """Exact integration of m ẍ = u − c ẋ over dt with u held (zero-order hold): (x, ẋ) at the end."""
+    if c > 0:
+        decay = np.exp(-c / m * dt)
+        v_new = v * decay + u / c * (1 - decay)
+        return x + (m / c) * (v - u / c) * (1 - decay) + u / c * dt, v_new
+    return x + v * dt + 0.5 * u / m * dt * dt, v + u / m * dt
+
+
+def _record_onedof(rec: _Recorder, t, x, v, x_d, tel, paid, f_ext) -> None:
+    rec.put("time", t)
+    rec.put("x", x)
+    rec.put("xd", v)
+    rec.put("reference", x_d)
+    for key in _ONEDOF_COLUMNS:
+        rec.put(key, getattr(tel, key))
+    rec.put("tank_paid", paid)
+    rec.put("external_force", f_ext)
+    rec.next()
+
+
+def _onedof_summary(cfg: dict, cols, parts, duration: float, wall: float, dt: float) -> dict:
+    ledger = cfg["tank_initial_energy"] - cols["tank_paid"]
+    return {
         "experiment": "onedof",
         "duration_s": duration,
         "wall_time_s": wall,
         "real_time_factor": duration / wall if wall > 0 else float("inf"),
         "time_step_s": dt,
         "setup": cfg,
-        "parts": per_part,
+        "parts": _part_stats(cols, parts),
         "energy_limit_steps": int(np.sum(cols["energy_limit_active"])),
         "power_limit_steps": int(np.sum(cols["power_limit_active"])),
         "tank_depleted_steps": int(np.sum(cols["tank_depleted"])),
-        "tank_balance_error_J": float(
-            np.max(np.abs(cols["tank_energy"] - (cfg["tank_initial_energy"] - cols["tank_paid"])))
-        ),
+        "tank_balance_error_J": float(np.max(np.abs(cols["tank_energy"] - ledger))),
         "faults": int(np.sum(cols["fault"])),
     }
-    return result
 
 
 # ---------------------------------------------------------------------------- output
