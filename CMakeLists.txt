@@ -36,6 +36,7 @@ add_library(seaic STATIC
   cpp/src/energy_tanks.cpp
   cpp/src/controller.cpp
   cpp/src/energy_monitor.cpp
+  cpp/src/iso15066.cpp
   cpp/src/exact_plant.cpp
   cpp/src/one_dof_controller.cpp
 )
@@ -75,7 +76,7 @@ if(SEAIC_BUILD_PYTHON)
   find_package(pybind11 CONFIG REQUIRED)
   pybind11_add_module(_core MODULE cpp/bindings/module.cpp cpp/bindings/conversions.cpp
                       cpp/bindings/robot_model.cpp cpp/bindings/params.cpp cpp/bindings/controller.cpp
-                      cpp/bindings/monitor.cpp)
+                      cpp/bindings/monitor.cpp cpp/bindings/iso15066.cpp)
   target_link_libraries(_core PRIVATE seaic::seaic)
   set_target_properties(_core PROPERTIES CXX_STANDARD 17 CXX_EXTENSIONS OFF)
   install(TARGETS _core LIBRARY DESTINATION seaic)
@@ -96,6 +97,7 @@ if(SEAIC_BUILD_TESTS)
     tests/cpp/test_invariants.cpp
     tests/cpp/test_safety_layer.cpp
     tests/cpp/test_safety.cpp
+    tests/cpp/test_iso15066.cpp
   )
   find_package(Threads REQUIRED)
   target_link_libraries(seaic_tests PRIVATE seaic::seaic GTest::gtest GTest::gtest_main Threads::Threads)

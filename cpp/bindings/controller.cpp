@@ -64,6 +64,10 @@ py::dict telemetry_dict(const seaic::Telemetry& t) {
   d["total_tank_deficit"] = t.total_tank_deficit;
   d["position_error"] = t.position_error;
   d["orientation_error"] = t.orientation_error;
+  d["tip_speed"] = t.tip_speed;
+  d["reflected_mass"] = t.reflected_mass;
+  d["collision_energy"] = t.collision_energy;
+  d["collision_force"] = t.collision_force;
   d["tank_energy"] = read_only(t.tank_energy);
   d["tank_deficit"] = read_only(t.tank_deficit);
   d["damping_torque"] = read_only(t.damping_torque);
@@ -135,6 +139,10 @@ void bind_telemetry(py::module_& m) {
       .def_readonly("total_tank_deficit", &T::total_tank_deficit)
       .def_readonly("position_error", &T::position_error)
       .def_readonly("orientation_error", &T::orientation_error)
+      .def_readonly("tip_speed", &T::tip_speed, "m/s")
+      .def_readonly("reflected_mass", &T::reflected_mass, "kg, along the tip's velocity (or the spring's force)")
+      .def_readonly("collision_energy", &T::collision_energy, "1/2 mu v^2 for params.body_region, J")
+      .def_readonly("collision_force", &T::collision_force, "sqrt(2 k E): predicted transient contact force, N")
       .def_property_readonly("spring_wrench", [](const T& t) { return read_only(t.spring_wrench); })
       .def_property_readonly("tip_pose", [](const T& t) { return read_only(t.tip_pose); })
       .def_property_readonly("tank_energy", vec(&T::tank_energy))

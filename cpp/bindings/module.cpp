@@ -6,6 +6,7 @@
 PYBIND11_MODULE(_core, m) {
   m.doc() = "seaic core: robot model, spatial spring, safety- and energy-aware impedance controller, monitor";
   seaic_py::bind_errors(m);
+  seaic_py::bind_iso15066(m);
   seaic_py::bind_robot_model(m);
   seaic_py::bind_spring(m);
   seaic_py::bind_params(m);

@@ -117,6 +117,19 @@ std::vector<Field<CP>> controller_fields() {
                   p.payload = v.cast<seaic::Payload>();
                 },
                 "A payload at the tip beyond the model's (seaic.Payload), applied through the same lock-free path."},
+      Field<CP>{"body_region", "BodyRegion | None",
+                [](const CP& p) -> py::object { return p.body_region.empty() ? py::none() : py::cast(p.body_region); },
+                [](CP& p, py::handle v) {
+                  if (v.is_none()) {
+                    p.body_region = seaic::iso15066::BodyRegion{};
+                  } else {
+                    if (!py::isinstance<seaic::iso15066::BodyRegion>(v))
+                      throw py::type_error("body_region: expected a seaic.BodyRegion or None");
+                    p.body_region = v.cast<seaic::iso15066::BodyRegion>();
+                  }
+                },
+                "The ISO/TS 15066 body region the collision telemetry is computed for (seaic.iso15066.region), or "
+                "None: the robot alone."},
   };
 }
 

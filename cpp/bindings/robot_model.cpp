@@ -225,6 +225,15 @@ void bind_computations(py::class_<PyRobotModel, std::shared_ptr<PyRobotModel>>& 
           },
           py::arg("q"), "Joint-space mass matrix M(q) + diag(armature) (n x n), kg m^2.")
       .def(
+          "reflected_mass",
+          [](S s, const ArrayLike& q, const ArrayLike& u) {
+            return seaic::reflected_mass(*s.model, *s.data, Vector(q.obj, s.model->dof(), "q").map(),
+                                         Vector(u.obj, 3, "u").map());
+          },
+          py::arg("q"), py::arg("u"),
+          "Reflected mass at the tip origin along u (base frame, normalised), 1 / (u^T J_v M^-1 J_v^T u), kg "
+          "(M with the armature); 0 if the arm cannot move along u.")
+      .def(
           "gravity_torques",
           [](S s, const ArrayLike& q) {
             return Eigen::VectorXd(seaic::gravity_torques(*s.model, *s.data, Vector(q.obj, s.model->dof(), "q").map()));

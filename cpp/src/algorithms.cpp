@@ -1,5 +1,7 @@
 #include "seaic/algorithms.hpp"
 
+#include "seaic/iso15066.hpp"
+
 #include <sstream>
 
 namespace seaic {
@@ -50,6 +52,15 @@ const Eigen::MatrixXd& mass_matrix(const RobotModel& model, RobotData& data,
                                    const Eigen::Ref<const Eigen::VectorXd>& q) {
   compute_all(model, data, q);
   return finite_result(data.mass_matrix, "q");
+}
+
+double reflected_mass(const RobotModel& model, RobotData& data, const Eigen::Ref<const Eigen::VectorXd>& q,
+                      const Eigen::Vector3d& u) {
+  if (!u.allFinite() || u.norm() == 0.0) throw InvalidParameter("u", "must be a finite, non-zero direction");
+  compute_all(model, data, q);
+  finite_result(data.mass_matrix, "q");
+  iso15066::ReflectedMass m(model.dof());
+  return m.along(data.mass_matrix, data.jacobian.topRows<3>(), u.normalized());
 }
 
 const Eigen::VectorXd& gravity_torques(const RobotModel& model, RobotData& data,

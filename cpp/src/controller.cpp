@@ -71,6 +71,7 @@ Controller::Controller(std::shared_ptr<const RobotModel> model, const Controller
       spring_(params.K_o, params.K_t, params.K_c),
       data_(*model_),
       damping_(n_),
+      reflected_mass_(n_),
       tanks_(n_),
       telemetry_(n_),
       initial_tank_energy_(Eigen::VectorXd::Zero(n_)),
@@ -79,10 +80,11 @@ Controller::Controller(std::shared_ptr<const RobotModel> model, const Controller
       dq_(Eigen::VectorXd::Zero(n_)),
       momentum_(Eigen::VectorXd::Zero(n_)),
       inertia_(Eigen::VectorXd::Zero(n_)),
+      lower_(Eigen::VectorXd::Zero(n_)),
+      upper_(Eigen::VectorXd::Zero(n_)),
       q_rest_(Eigen::VectorXd::Zero(n_)),
       posture_torque_(Eigen::VectorXd::Zero(n_)),
-      lower_(Eigen::VectorXd::Zero(n_)),
-      upper_(Eigen::VectorXd::Zero(n_)) {
+      energy_mass_(Eigen::MatrixXd::Zero(n_, n_)) {
   apply_params();
   tanks_.reset(initial_tank_energy_);
   telemetry_.tank_energy = tanks_.energy();
@@ -247,6 +249,7 @@ bool Controller::step(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::R
   if (!out.torque.allFinite() || !std::isfinite(s.T_k) || !std::isfinite(s.V_initial))
     return fault_step(q, qd, Fault::nonfinite_output, out), true;
   report(s, out);
+  estimate_collision(p, qd, out);  // 9
   record(q, out);
   return true;
 }
@@ -307,6 +310,29 @@ bool Controller::gate_tanks(const ControllerParams& p, const Eigen::Ref<const Ei
   damping_.effective_inertia(inertia_);
   return tanks_.gate(out.torque_before_tanks, qd, inertia_, p.tank_epsilon, p.period, DepletedLaw::fade, out.torque,
                      out.status.tank_depleted);
+}
+
+// 9. The collision estimate along the tip's motion (or, at rest, the spring's push), for the body region.
+void Controller::estimate_collision(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd,
+                                    Telemetry& out) noexcept {
+  const Eigen::Vector3d v = data_.jacobian.topRows<3>() * qd;
+  const Eigen::Vector3d force = data_.tip_pose.topLeftCorner<3, 3>() * out.spring_wrench.tail<3>();
+  out.tip_speed = v.norm();
+  out.reflected_mass = out.collision_energy = out.collision_force = 0.0;
+  Eigen::Vector3d u;
+  if (out.tip_speed > 1e-4)
+    u = v / out.tip_speed;
+  else if (force.norm() > 1e-9)
+    u = force.normalized();
+  else
+    return;
+  energy_mass_ = data_.mass_matrix;
+  if (!p.kinetic_energy_includes_armature) energy_mass_.diagonal() -= model_->armature();
+  out.reflected_mass = reflected_mass_.along(energy_mass_, data_.jacobian.topRows<3>(), u);
+  const double mu =
+      p.body_region.empty() ? out.reflected_mass : iso15066::reduced_mass(p.body_region, out.reflected_mass);
+  out.collision_energy = 0.5 * mu * out.tip_speed * out.tip_speed;
+  out.collision_force = iso15066::contact_force(p.body_region, out.collision_energy);
 }
 
 // The record of a step that did not fault.
@@ -401,6 +427,7 @@ void Controller::fault_step(const Eigen::Ref<const Eigen::VectorXd>& q, const Ei
   const bool q_ok = q.size() == n_ && q.allFinite(), qd_ok = qd.size() == n_ && qd.allFinite();
   out.kinetic_energy = out.initial_potential_energy = kNaN;
   out.position_error = out.orientation_error = kNaN;
+  out.tip_speed = out.reflected_mass = out.collision_energy = out.collision_force = kNaN;
   out.tip_pose.setConstant(kNaN);
   out.damping_power = 0.0;
   out.damping_cap_ratio = 1.0;
@@ -426,6 +453,7 @@ void Controller::fault_step(const Eigen::Ref<const Eigen::VectorXd>& q, const Ei
       out.damping_cap_ratio = requested > 0.0 ? out.damping_power / requested : 1.0;
       s.damping_capped = damping_.capped(1.0);
       if (!out.damping_torque.allFinite()) out.damping_torque.setZero();
+      estimate_collision(p, qd, out);  // the arm may still move: along its velocity
     }
   }
   out.torque_before_tanks = out.damping_torque;

@@ -92,6 +92,7 @@ void validate_posture(const ControllerParams& p, int dof) {
     checks::finite(p.q_rest, "q_rest");
   }
   p.payload.validate();
+  p.body_region.validate();
 }
 
 void validate_limits(const ControllerParams& p, int dof) {

@@ -12,6 +12,7 @@ import os as _os
 from importlib import metadata as _metadata
 
 from ._core import (  # noqa: F401
+    BodyRegion,
     Controller,
     ControllerParams,
     ControllerParamsSnapshot,
@@ -38,6 +39,7 @@ from ._core import (  # noqa: F401
 )
 
 __all__ = [
+    "BodyRegion",
     "Controller",
     "ControllerParams",
     "ControllerParamsSnapshot",
@@ -64,6 +66,7 @@ __all__ = [
     "LWR4_URDF",
     "lwr4",
     "robots",
+    "iso15066",
 ]
 try:
     __version__ = _metadata.version("seaic")  # one source: the project() line of CMakeLists.txt
@@ -79,4 +82,4 @@ def lwr4(gravity=(0.0, 0.0, -9.81)) -> RobotModel:
     return RobotModel.from_urdf_file(LWR4_URDF, "lwr_base_link", "lwr_7_link", gravity)
 
 
-from . import robots  # noqa: E402  (presets: seaic.robots.get("panda"); imports only _core)
+from . import iso15066, robots  # noqa: E402  (seaic.iso15066.limits_for(...); seaic.robots.get("panda"))

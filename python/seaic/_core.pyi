@@ -3,11 +3,12 @@ seaic core: robot model, spatial spring, safety- and energy-aware impedance cont
 """
 from __future__ import annotations
 import builtins
+import collections.abc
 import numpy
 import numpy.typing
 import os
 import typing
-__all__: list[str] = ['Controller', 'ControllerParams', 'ControllerParamsSnapshot', 'EnergyMonitor', 'Error', 'Fault', 'FileNotFoundError', 'InvalidParameter', 'InvalidParameterError', 'LWR4_BASE_LINK', 'LWR4_TIP_LINK', 'ModelError', 'MonitorConfig', 'MonitorConfigSnapshot', 'MonitorReport', 'OneDofController', 'OneDofParams', 'OneDofParamsSnapshot', 'OneDofTelemetry', 'Payload', 'RobotModel', 'SpatialSpring', 'StepStatus', 'Telemetry', 'ViolationRecord', 'lwr4_drive_inertia', 'lwr4_elbow_low', 'lwr4_paper_reference']
+__all__: list[str] = ['BodyRegion', 'Controller', 'ControllerParams', 'ControllerParamsSnapshot', 'EnergyMonitor', 'Error', 'Fault', 'FileNotFoundError', 'InvalidParameter', 'InvalidParameterError', 'Iso15066Limits', 'LWR4_BASE_LINK', 'LWR4_TIP_LINK', 'ModelError', 'MonitorConfig', 'MonitorConfigSnapshot', 'MonitorReport', 'OneDofController', 'OneDofParams', 'OneDofParamsSnapshot', 'OneDofTelemetry', 'Payload', 'RobotModel', 'SpatialSpring', 'StepStatus', 'Telemetry', 'ViolationRecord', 'iso15066_contact_force', 'iso15066_limits_for', 'iso15066_max_relative_speed', 'iso15066_permissible_force', 'iso15066_reduced_mass', 'iso15066_region', 'iso15066_table', 'iso15066_transferred_energy_limit', 'lwr4_drive_inertia', 'lwr4_elbow_low', 'lwr4_paper_reference']
 class Error(RuntimeError):
     """
     Base of every error seaic raises.
@@ -20,6 +21,109 @@ class InvalidParameter(Error, ValueError):
     """
     A parameter or argument is out of range or has the wrong size; .parameter names it.
     """
+class BodyRegion:
+    """
+    One body region of ISO/TS 15066 (Annex A): permissible quasi-static pressure p_qs (N/cm^2) and force F_qs (N),
+    effective spring constant k (N/mm), effective mass m_H (kg), and the factor of the permissible transient
+    force over F_qs (2; 1 where transient contact is not permitted). Immutable; picklable.
+    """
+    def __eq__(self, arg0: typing.Any) -> typing.Any:
+        ...
+    def __getstate__(self) -> tuple[str, float, float, float, float, float]:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __init__(self, name: str, *, p_qs: float, F_qs: float, k: float, m_H: float, transient_factor: float = 2.0) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: tuple) -> None:
+        ...
+    @property
+    def F_qs(self) -> float:
+        """
+        N
+        """
+    @property
+    def k(self) -> float:
+        """
+        N/mm
+        """
+    @property
+    def m_H(self) -> float:
+        """
+        kg
+        """
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def p_qs(self) -> float:
+        """
+        N/cm^2
+        """
+    @property
+    def transient_factor(self) -> float:
+        ...
+class Iso15066Limits:
+    """
+    E_max and P_max suggested for one body region, and why (report).
+    """
+    def __str__(self) -> str:
+        ...
+    @property
+    def E_max(self) -> float:
+        """
+        J
+        """
+    @property
+    def P_max(self) -> float:
+        """
+        W
+        """
+    @property
+    def clamping_energy_limit(self) -> float:
+        """
+        F_qs^2 / (2 k_max(K_t)), J
+        """
+    @property
+    def clamping_force_bound(self) -> float:
+        """
+        sqrt(2 k_max E_max), N
+        """
+    @property
+    def max_relative_speed(self) -> float:
+        """
+        m/s
+        """
+    @property
+    def permissible_quasi_static_force(self) -> float:
+        """
+        N
+        """
+    @property
+    def permissible_transient_force(self) -> float:
+        """
+        N
+        """
+    @property
+    def report(self) -> str:
+        ...
+    @property
+    def robot_effective_mass(self) -> float:
+        """
+        kg
+        """
+    @property
+    def speed_at_E_max(self) -> float:
+        """
+        m/s
+        """
+    @property
+    def transient_energy_limit(self) -> float:
+        """
+        F_t^2 / (2k), J
+        """
 class RobotModel:
     """
     A serial chain of a URDF robot between a base link and a tip link (KDL chain loaded through urdfdom).
@@ -74,6 +178,10 @@ class RobotModel:
     def mass_matrix(self, q: numpy.typing.ArrayLike) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
         """
         Joint-space mass matrix M(q) + diag(armature) (n x n), kg m^2.
+        """
+    def reflected_mass(self, q: numpy.typing.ArrayLike, u: numpy.typing.ArrayLike) -> float:
+        """
+        Reflected mass at the tip origin along u (base frame, normalised), 1 / (u^T J_v M^-1 J_v^T u), kg (M with the armature); 0 if the arm cannot move along u.
         """
     def with_armature(self, armature: numpy.typing.ArrayLike) -> RobotModel:
         """
@@ -219,7 +327,7 @@ class ControllerParams:
     seaic.InvalidParameter (a ValueError; .parameter names the field) in validate() and when a Controller is built or
     given them; a wrong type (a bool for a number, a complex array) raises TypeError at once.
     """
-    _field_types: typing.ClassVar[dict] = {'K_t': 'numpy.typing.ArrayLike', 'K_o': 'numpy.typing.ArrayLike', 'K_c': 'numpy.typing.ArrayLike', 'B': 'numpy.typing.ArrayLike', 'E_max': 'float', 'P_max': 'float', 'energy_limit': 'bool', 'power_limit': 'bool', 'tanks': 'bool', 'gravity_compensation': 'bool', 'tank_initial_energy': 'numpy.typing.ArrayLike', 'tank_epsilon': 'float', 'tank_max_energy': 'float | None', 'period': 'float', 'torque_limit': 'numpy.typing.ArrayLike | None', 'torque_rate_limit': 'float | None', 'damping_bound': 'float', 'overdraft_tolerance': 'float', 'kinetic_energy_includes_armature': 'bool', 'K_q': 'numpy.typing.ArrayLike | None', 'q_rest': 'numpy.typing.ArrayLike | None', 'payload': 'Payload'}
+    _field_types: typing.ClassVar[dict] = {'K_t': 'numpy.typing.ArrayLike', 'K_o': 'numpy.typing.ArrayLike', 'K_c': 'numpy.typing.ArrayLike', 'B': 'numpy.typing.ArrayLike', 'E_max': 'float', 'P_max': 'float', 'energy_limit': 'bool', 'power_limit': 'bool', 'tanks': 'bool', 'gravity_compensation': 'bool', 'tank_initial_energy': 'numpy.typing.ArrayLike', 'tank_epsilon': 'float', 'tank_max_energy': 'float | None', 'period': 'float', 'torque_limit': 'numpy.typing.ArrayLike | None', 'torque_rate_limit': 'float | None', 'damping_bound': 'float', 'overdraft_tolerance': 'float', 'kinetic_energy_includes_armature': 'bool', 'K_q': 'numpy.typing.ArrayLike | None', 'q_rest': 'numpy.typing.ArrayLike | None', 'payload': 'Payload', 'body_region': 'BodyRegion | None'}
     @staticmethod
     def paper(dof: typing.SupportsInt | typing.SupportsIndex) -> ControllerParams:
         """
@@ -231,7 +339,7 @@ class ControllerParams:
         ...
     def __getstate__(self) -> dict:
         ...
-    def __init__(self, *, K_t: numpy.typing.ArrayLike | None = None, K_o: numpy.typing.ArrayLike | None = None, K_c: numpy.typing.ArrayLike | None = None, B: numpy.typing.ArrayLike | None = None, E_max: float | None = None, P_max: float | None = None, energy_limit: bool | None = None, power_limit: bool | None = None, tanks: bool | None = None, gravity_compensation: bool | None = None, tank_initial_energy: numpy.typing.ArrayLike | None = None, tank_epsilon: float | None = None, tank_max_energy: float | None = None, period: float | None = None, torque_limit: numpy.typing.ArrayLike | None = None, torque_rate_limit: float | None = None, damping_bound: float | None = None, overdraft_tolerance: float | None = None, kinetic_energy_includes_armature: bool | None = None, K_q: numpy.typing.ArrayLike | None = None, q_rest: numpy.typing.ArrayLike | None = None, payload: Payload | None = None) -> None:
+    def __init__(self, *, K_t: numpy.typing.ArrayLike | None = None, K_o: numpy.typing.ArrayLike | None = None, K_c: numpy.typing.ArrayLike | None = None, B: numpy.typing.ArrayLike | None = None, E_max: float | None = None, P_max: float | None = None, energy_limit: bool | None = None, power_limit: bool | None = None, tanks: bool | None = None, gravity_compensation: bool | None = None, tank_initial_energy: numpy.typing.ArrayLike | None = None, tank_epsilon: float | None = None, tank_max_energy: float | None = None, period: float | None = None, torque_limit: numpy.typing.ArrayLike | None = None, torque_rate_limit: float | None = None, damping_bound: float | None = None, overdraft_tolerance: float | None = None, kinetic_energy_includes_armature: bool | None = None, K_q: numpy.typing.ArrayLike | None = None, q_rest: numpy.typing.ArrayLike | None = None, payload: Payload | None = None, body_region: BodyRegion | None = None) -> None:
         """
         Defaults, then each given field (None keeps the default).
         """
@@ -304,6 +412,14 @@ class ControllerParams:
         """
     @P_max.setter
     def P_max(self, arg1: float) -> None:
+        ...
+    @property
+    def body_region(self) -> BodyRegion | None:
+        """
+        The ISO/TS 15066 body region the collision telemetry is computed for (seaic.iso15066.region), or None: the robot alone.
+        """
+    @body_region.setter
+    def body_region(self, arg1: BodyRegion | None) -> None:
         ...
     @property
     def damping_bound(self) -> float:
@@ -429,7 +545,7 @@ class ControllerParamsSnapshot:
     """
     A read-only snapshot of ControllerParams (Controller.params): copy() gives an editable ControllerParams to pass to set_params().
     """
-    _field_types: typing.ClassVar[dict] = {'K_t': 'numpy.typing.ArrayLike', 'K_o': 'numpy.typing.ArrayLike', 'K_c': 'numpy.typing.ArrayLike', 'B': 'numpy.typing.ArrayLike', 'E_max': 'float', 'P_max': 'float', 'energy_limit': 'bool', 'power_limit': 'bool', 'tanks': 'bool', 'gravity_compensation': 'bool', 'tank_initial_energy': 'numpy.typing.ArrayLike', 'tank_epsilon': 'float', 'tank_max_energy': 'float | None', 'period': 'float', 'torque_limit': 'numpy.typing.ArrayLike | None', 'torque_rate_limit': 'float | None', 'damping_bound': 'float', 'overdraft_tolerance': 'float', 'kinetic_energy_includes_armature': 'bool', 'K_q': 'numpy.typing.ArrayLike | None', 'q_rest': 'numpy.typing.ArrayLike | None', 'payload': 'Payload'}
+    _field_types: typing.ClassVar[dict] = {'K_t': 'numpy.typing.ArrayLike', 'K_o': 'numpy.typing.ArrayLike', 'K_c': 'numpy.typing.ArrayLike', 'B': 'numpy.typing.ArrayLike', 'E_max': 'float', 'P_max': 'float', 'energy_limit': 'bool', 'power_limit': 'bool', 'tanks': 'bool', 'gravity_compensation': 'bool', 'tank_initial_energy': 'numpy.typing.ArrayLike', 'tank_epsilon': 'float', 'tank_max_energy': 'float | None', 'period': 'float', 'torque_limit': 'numpy.typing.ArrayLike | None', 'torque_rate_limit': 'float | None', 'damping_bound': 'float', 'overdraft_tolerance': 'float', 'kinetic_energy_includes_armature': 'bool', 'K_q': 'numpy.typing.ArrayLike | None', 'q_rest': 'numpy.typing.ArrayLike | None', 'payload': 'Payload', 'body_region': 'BodyRegion | None'}
     def as_dict(self) -> dict:
         """
         Every field in a dict.
@@ -472,6 +588,11 @@ class ControllerParamsSnapshot:
     def P_max(self) -> float:
         """
         Power limit, W (> 0): the power of spring plus damping is capped here by beta (eq. 22).
+        """
+    @property
+    def body_region(self) -> BodyRegion | None:
+        """
+        The ISO/TS 15066 body region the collision telemetry is computed for (seaic.iso15066.region), or None: the robot alone.
         """
     @property
     def damping_bound(self) -> float:
@@ -889,6 +1010,16 @@ class Telemetry:
         Every field (and status flag) in a dict, for logging.
         """
     @property
+    def collision_energy(self) -> float:
+        """
+        1/2 mu v^2 for params.body_region, J
+        """
+    @property
+    def collision_force(self) -> float:
+        """
+        sqrt(2 k E): predicted transient contact force, N
+        """
+    @property
     def controller_power(self) -> float:
         ...
     @property
@@ -934,6 +1065,11 @@ class Telemetry:
     def potential_energy(self) -> float:
         ...
     @property
+    def reflected_mass(self) -> float:
+        """
+        kg, along the tip's velocity (or the spring's force)
+        """
+    @property
     def spring_wrench(self) -> numpy.ndarray:
         ...
     @property
@@ -948,6 +1084,11 @@ class Telemetry:
     @property
     def tip_pose(self) -> numpy.ndarray:
         ...
+    @property
+    def tip_speed(self) -> float:
+        """
+        m/s
+        """
     @property
     def torque(self) -> numpy.ndarray:
         ...
@@ -1468,6 +1609,38 @@ class EnergyMonitor:
 class FileNotFoundError(Error, builtins.FileNotFoundError):
     """
     A file does not exist, cannot be read, or is not a regular file.
+    """
+def iso15066_contact_force(region: BodyRegion, energy: typing.SupportsFloat | typing.SupportsIndex) -> float:
+    """
+    sqrt(2 k E), N.
+    """
+def iso15066_limits_for(region: BodyRegion, robot_effective_mass: float, K_t: numpy.typing.ArrayLike, safety_factor: float = 0.5, contact_area_cm2: float = 0.0) -> Iso15066Limits:
+    """
+    E_max and P_max for contacts with one body region.
+    """
+def iso15066_max_relative_speed(region: BodyRegion, robot_effective_mass: float) -> float:
+    """
+    F_t / sqrt(mu k), m/s.
+    """
+def iso15066_permissible_force(region: BodyRegion, contact: str = 'transient') -> float:
+    """
+    N.
+    """
+def iso15066_reduced_mass(region: BodyRegion, robot_effective_mass: typing.SupportsFloat | typing.SupportsIndex) -> float:
+    """
+    (1/m_H + 1/m_R)^-1, kg.
+    """
+def iso15066_region(name: str, table: collections.abc.Sequence[BodyRegion] | None = None) -> BodyRegion:
+    """
+    The region of that name (in table, default Annex A's).
+    """
+def iso15066_table() -> list[BodyRegion]:
+    """
+    ISO/TS 15066:2016 Annex A's body regions (Tables A.2, A.3).
+    """
+def iso15066_transferred_energy_limit(region: BodyRegion, contact: str = 'transient') -> float:
+    """
+    E = F^2 / (2k) at the permissible force, J.
     """
 def lwr4_drive_inertia() -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
     """

@@ -316,6 +316,7 @@ TEST(Controller, StepAllocatesNothingOnAnyPath) {
   ControllerParams p = ControllerParams::paper(7);
   p.tank_initial_energy = Eigen::VectorXd::Constant(1, 0.6);
   p.tank_epsilon = 0.5;
+  p.body_region = seaic::iso15066::region("chest");  // the collision estimate (stage 9) runs on every path
   Controller c(m, p);
   Controller no_ref(m, p);
   seaic::Telemetry external(7), wrong(6);
@@ -337,7 +338,7 @@ TEST(Controller, StepAllocatesNothingOnAnyPath) {
   const Eigen::VectorXd along = 0.05 * drain.telemetry().torque_before_tanks.normalized();
   Eigen::VectorXd q_drain = q;
   bool seen_energy = false, seen_power = false, seen_depleted = false, seen_fault = false, seen_guard = false;
-  bool seen_capped = false, seen_overdraft = false;
+  bool seen_capped = false, seen_overdraft = false, seen_collision = false;
   // An overdraft: the tanks billed for a jump in q along the torque they passed.
   Controller overdrawn(m, p);
   overdrawn.set_reference(far);
@@ -404,8 +405,10 @@ TEST(Controller, StepAllocatesNothingOnAnyPath) {
     seen_depleted |= s.tank_depleted.any();
     seen_fault |= s.fault;
     seen_guard |= s.tank_guard_active;
+    seen_collision |= c.telemetry().collision_force > 0.0 && c.telemetry().reflected_mass > 0.0;
   }
   EXPECT_EQ(counter.count(), 0u);
+  EXPECT_TRUE(seen_collision);
   EXPECT_TRUE(seen_energy);
   EXPECT_TRUE(seen_power);
   EXPECT_TRUE(seen_depleted);

@@ -25,6 +25,12 @@ const Eigen::MatrixXd& mass_matrix(const RobotModel& model, RobotData& data,
 /// @throws as forward_kinematics().
 const Eigen::VectorXd& gravity_torques(const RobotModel& model, RobotData& data,
                                        const Eigen::Ref<const Eigen::VectorXd>& q);
+/// Reflected (effective) mass of the arm at the tip origin along a direction u (base frame; normalised here),
+/// m_u(q) = 1 / (uᵀ J_v M⁻¹ J_vᵀ u) with M = M(q) + diag(armature), kg (Khatib 1995). 0 if the arm cannot move
+/// along u at q (J_vᵀ u = 0). ISO/TS 15066's robot effective mass for a contact moving along u.
+/// @throws as forward_kinematics(), and InvalidParameter("u") if u is not finite or is zero.
+double reflected_mass(const RobotModel& model, RobotData& data, const Eigen::Ref<const Eigen::VectorXd>& q,
+                      const Eigen::Vector3d& u);
 /// Coriolis and centrifugal torques C(q, q̇)q̇ (n), N·m / N.
 /// @throws as forward_kinematics(), and InvalidParameter("qd") for q̇.
 const Eigen::VectorXd& coriolis_torques(const RobotModel& model, RobotData& data,

@@ -39,6 +39,9 @@ namespace seaic {
 ///   7. tanks:   τ_o = tank gate of τ_c (gate_tank: law (28), guard)
 ///   8. output:  τ_o clamped to the rate limit's and the torque limit's boxes; then the joints that deliver
 ///               power are lowered until τ_oᵀq̇ ≤ P_max (and ≤ 0 while T_k ≥ E_max); τ = τ_o + Ĝ(q)
+///   9. collision: along u = v/‖v‖ (v = J_v q̇; or the spring force's direction at rest) the reflected mass
+///               m_u = 1/(uᵀ J_v M⁻¹ J_vᵀ u), E_c = ½ μ ‖v‖² with μ for params.body_region, F_c = √(2 k E_c)
+///               (telemetry only: ISO/TS 15066's two-body model, iso15066.hpp)
 ///
 /// Preconditions: set_reference() before the first step; reset(q) before the first step of a run (a
 /// step without reset starts the run at its own q). The step is noexcept, allocates nothing and takes
@@ -138,6 +141,8 @@ class Controller {
             Telemetry& out) noexcept;
   bool gate_tanks(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd, Telemetry& out) noexcept;
   void report(const StepState& s, Telemetry& out) noexcept;
+  void estimate_collision(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd,
+                          Telemetry& out) noexcept;
   double kinetic_energy(const Eigen::Ref<const Eigen::VectorXd>& qd) noexcept;
   void limit_output(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd, double T_k,
                     Telemetry& out) noexcept;
@@ -164,6 +169,7 @@ class Controller {
   SpatialSpring spring_;
   RobotData data_;
   SampledDamping damping_;
+  iso15066::ReflectedMass reflected_mass_;
   EnergyTanks tanks_;
   Telemetry telemetry_;
 
@@ -177,6 +183,7 @@ class Controller {
   double delivered_energy_ = 0.0;
   Eigen::VectorXd initial_tank_energy_, q_previous_, output_previous_, dq_, momentum_, inertia_, lower_, upper_;
   Eigen::VectorXd q_rest_, posture_torque_;  // the posture's rest configuration, −K_q (q − q_rest)
+  Eigen::MatrixXd energy_mass_;              // the M that T_k uses (without the armature when it leaves it out)
 };
 
 }  // namespace seaic

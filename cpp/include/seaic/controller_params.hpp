@@ -5,6 +5,7 @@
 #include <optional>
 
 #include "seaic/errors.hpp"
+#include "seaic/iso15066.hpp"
 #include "seaic/robot_model.hpp"
 
 namespace seaic {
@@ -69,6 +70,10 @@ struct ControllerParams {
   /// Whether T_k includes the model's armature: ½ q̇ᵀ (M + diag(armature)) q̇ (true) or the links only,
   /// ½ q̇ᵀ M q̇, as in the paper (false). The damping bound always uses M + diag(armature).
   bool kinetic_energy_includes_armature = true;
+  /// The body region a collision would meet (ISO/TS 15066; iso15066::region("chest")), or empty: what the
+  /// step's collision telemetry is computed for (reduced mass μ with m_H, contact force with k). Empty: the
+  /// robot alone (μ = m_R, an upper bound of any region's) and no contact force.
+  iso15066::BodyRegion body_region;
 
   /// The paper's Section V parameters for an n-joint arm: K_t = 1000 I, K_o = 100 I, K_c = 0,
   /// B = 50 I, E_max = 1 J, P_max = 2 W, tanks at 12 J.
@@ -78,7 +83,8 @@ struct ControllerParams {
   /// Checks every field for a robot with `dof` joints.
   /// @throws InvalidParameter naming the field (K_t, K_o, K_c, B, E_max, P_max, tank_initial_energy,
   ///         tank_epsilon, tank_max_energy, period, torque_limit, torque_rate_limit, damping_bound,
-  ///         overdraft_tolerance, K_q, q_rest, payload) and what is wrong; "dof" if dof < 1.
+  ///         overdraft_tolerance, K_q, q_rest, payload, and the body region's field) and what is wrong; "dof"
+  ///         if dof < 1.
   void validate(int dof) const;
 
   /// Initial tank energies for `dof` joints (the single value repeated, or the vector as given), written

@@ -66,6 +66,12 @@ struct Telemetry {
   double total_tank_deficit = 0;  ///< Σ tank_deficit
   double position_error = 0;      ///< ‖p_t^v‖, m
   double orientation_error = 0;   ///< angle of R_t^v (axis-angle), rad ∈ [0, π]
+  /// Collision estimate (ISO/TS 15066 two-body model) along the tip's velocity, or, when it is below 1e-4 m/s,
+  /// along the spring's force; 0 when neither gives a direction. The arm's M is the one T_k uses.
+  double tip_speed = 0;         ///< ‖J_v q̇‖ at the tip origin, m/s
+  double reflected_mass = 0;    ///< m_u = 1 / (uᵀ J_v M⁻¹ J_vᵀ u) along that direction, kg
+  double collision_energy = 0;  ///< ½ μ v², μ = (1/m_H + 1/m_u)⁻¹ for params.body_region (μ = m_u without one), J
+  double collision_force = 0;  ///< √(2 k E): the transient contact force on the region's spring, N (0: no region)
   Vector6d spring_wrench = Vector6d::Zero();               ///< scaled W^t = [m; f] on the tip, tip coordinates
   Eigen::Matrix4d tip_pose = Eigen::Matrix4d::Identity();  ///< H_t^0
   Eigen::VectorXd tank_energy;                             ///< H_n of every tank after this step's charge, J
