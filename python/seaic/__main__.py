@@ -1,5 +1,6 @@
 """Command line of seaic.
 
+seaic run collision [--robot lwr4|iiwa14|panda] [--body-region REGION|all] [--out DIR] [--duration S]
 seaic run comanipulation|tanks|onedof|all [--out DIR] [--duration S] [--gui] [--drive-inertia-scale X]
                                           [--joint-friction F]
                                           [--robot lwr4|iiwa14|panda | --urdf PATH --base LINK --tip LINK [--q0 Q]]
@@ -9,6 +10,7 @@ seaic demo
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import sys
 import time
@@ -150,7 +152,51 @@ def _check_out(out: str) -> None:
         _fail(f"--out {out}: cannot write there ({e.strerror})")
 
 
+def _run_collision(args) -> int:
+    """seaic run collision: the ISO/TS 15066 bench (seaic.collision), one set of outputs."""
+    from . import collision, iso15066
+    from .experiments import _json_default, write_summary
+    from .outputs import OutputInUse, OutputSet
+
+    if args.urdf is not None:
+        _fail("collision runs on a preset (--robot); --urdf is not supported here")
+    regions = None if args.body_region == "all" else [args.body_region]
+    if regions is not None and regions[0] not in iso15066.body_regions():
+        _fail(f"--body-region {args.body_region}: not one of all, {', '.join(iso15066.body_regions())}")
+    config = collision.CollisionConfig(robot=_robot(args))
+    if args.duration is not None:
+        config.duration = args.duration
+        _check_duration(args.duration)
+    _check_out(args.out)
+    try:
+        outputs = OutputSet(args.out)
+    except OutputInUse as e:
+        _fail(f"--out {e}")
+    t0 = time.perf_counter()
+    with outputs:
+        results = collision.run_collisions(regions, config, progress=lambda label: print(f"  {label}", file=sys.stderr))
+        staged = collision.write_outputs(results, outputs.staging)
+        path = write_summary([], outputs.staging, files=staged)
+        with open(path) as f:
+            content = json.load(f)
+        content.update(collision.summary(results, config))
+        with open(path, "w") as f:
+            json.dump(content, f, indent=2, default=_json_default)
+        written = outputs.commit([os.path.basename(p) for p in staged] + ["summary.json"])
+    print(collision.table(results))
+    print(f"\nwrote {len(written)} files to {args.out} in {time.perf_counter() - t0:.1f} s")
+    problems = collision.verdict(results)
+    if problems:
+        more = f" (and {len(problems) - 1} more, see summary.json)" if len(problems) > 1 else ""
+        print("\nVIOLATION: " + problems[0] + more)
+        return 1
+    print("\ncollision: with the limits from the region, every contact stayed within the permissible forces")
+    return 0
+
+
 def _run(args) -> int:
+    if args.experiment == "collision":
+        return _run_collision(args)
     from . import experiments as ex
     from .outputs import OutputInUse, OutputSet
 
@@ -249,7 +295,7 @@ def main(argv: list[str] | None = None) -> int:
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     sub.add_parser("demo", help="load the LWR 4+ and print its pose, mass matrix and gravity torques")
     run = sub.add_parser("run", help="run the paper's experiments in PyBullet and write CSV, PNG and summary.json")
-    run.add_argument("experiment", choices=EXPERIMENTS + ("all",))
+    run.add_argument("experiment", choices=EXPERIMENTS + ("all", "collision"))
     run.add_argument("--out", default="seaic-results", help="output directory (default: %(default)s)")
     run.add_argument(
         "--duration",
@@ -275,6 +321,11 @@ def main(argv: list[str] | None = None) -> int:
     from . import robots
 
     arm.add_argument("--robot", choices=robots.names(), default=None, help="a preset (default lwr4)")
+    run.add_argument(
+        "--body-region",
+        default="all",
+        help="collision: the ISO/TS 15066 body region of the phantom, or all (default)",
+    )
     arm.add_argument("--urdf", default=None, help="any URDF instead of a preset (with --base and --tip)")
     arm.add_argument("--base", default=None, help="the chain's base link in --urdf")
     arm.add_argument("--tip", default=None, help="the chain's tip link in --urdf (the spring acts at its origin)")

@@ -133,3 +133,30 @@ def _onedof(result, path):
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def collision_figure(region: str, cases: dict, path: str) -> str:
+    """The collision bench for one body region: the phantom's spring force against the permissible transient
+    and quasi-static forces, and the energy the phantom took and the arm's true kinetic energy, per case."""
+    plt, fig, ax = _figure(2)
+    colours = {"limits_off": "#c0392b", "limits_link_only": "#e69f00", "limits_with_armature": "#0072b2"}
+    any_summary = next(iter(cases.values())).summary
+    for case, r in cases.items():
+        c = r.columns
+        ax[0].plot(c["time"], c["spring_force"], lw=0.9, color=colours.get(case), label=case)
+        ax[1].plot(c["time"], c["plate_energy"], lw=0.9, color=colours.get(case), label=f"{case}: phantom")
+        ax[1].plot(c["time"], c["arm_kinetic_energy"], lw=0.7, ls=":", color=colours.get(case), label=f"{case}: arm T")
+    ax[0].axhline(any_summary["permissible_transient_N"], color="k", ls="--", lw=1, label="permissible transient")
+    ax[0].axhline(any_summary["permissible_quasi_static_N"], color="k", ls=":", lw=1, label="permissible quasi-static")
+    ax[0].set_ylabel("force (N)")
+    ax[0].set_title(f"collision bench: {region}")
+    ax[0].legend(fontsize=7, loc="upper right")
+    ax[1].set_ylabel("energy (J)")
+    ax[1].set_xlabel("time (s)")
+    ax[1].legend(fontsize=6, loc="upper right", ncol=2)
+    for a in ax:
+        a.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

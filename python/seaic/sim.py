@@ -54,6 +54,7 @@ def _write_urdf_copy(
     payload=None,
     payload_parent: Optional[str] = None,
     payload_frame: Optional[np.ndarray] = None,
+    collider_radius: float = 0.0,
 ) -> str:
     """``urdf_with_drive_inertia``, and a payload (``seaic.Payload``) as a link fixed to ``payload_parent`` at
     ``payload_frame`` (4x4, in that link's frame: the controller's tip frame)."""
@@ -80,6 +81,12 @@ def _write_urdf_copy(
         if payload_parent not in links:
             raise ValueError(f"payload: '{payload_parent}' is not a link of {urdf_path}")
         _add_payload_link(root, str(payload_parent), np.eye(4) if payload_frame is None else payload_frame, payload)
+    if collider_radius > 0.0:
+        if payload_parent not in links:
+            raise ValueError(f"collider: '{payload_parent}' is not a link of {urdf_path}")
+        _add_collider_link(
+            root, str(payload_parent), np.eye(4) if payload_frame is None else payload_frame, collider_radius
+        )
     _absolute_mesh_paths(root, os.path.dirname(os.path.abspath(urdf_path)))
     tree.write(out_path)
     return out_path
@@ -115,6 +122,26 @@ def _add_payload_link(root: ET.Element, parent: str, frame: np.ndarray, payload)
         "origin",
         xyz=" ".join(repr(float(v)) for v in np.asarray(frame)[:3, 3]),
         rpy=" ".join(repr(float(v)) for v in rpy),
+    )
+
+
+def _add_collider_link(root: ET.Element, parent: str, frame: np.ndarray, radius: float) -> None:
+    """A massless link ``seaic_tool_collider``: a sphere of ``radius`` centred at ``frame`` (the TCP)."""
+    link = ET.SubElement(root, "link", name="seaic_tool_collider")
+    inertial = ET.SubElement(link, "inertial")
+    ET.SubElement(inertial, "mass", value="0")
+    ET.SubElement(inertial, "inertia", ixx="0", iyy="0", izz="0", ixy="0", ixz="0", iyz="0")
+    collision = ET.SubElement(link, "collision")
+    geometry = ET.SubElement(collision, "geometry")
+    ET.SubElement(geometry, "sphere", radius=repr(float(radius)))
+    joint = ET.SubElement(root, "joint", name="seaic_tool_collider_joint", type="fixed")
+    ET.SubElement(joint, "parent", link=parent)
+    ET.SubElement(joint, "child", link="seaic_tool_collider")
+    ET.SubElement(
+        joint,
+        "origin",
+        xyz=" ".join(repr(float(v)) for v in np.asarray(frame)[:3, 3]),
+        rpy=" ".join(repr(float(v)) for v in _matrix_rpy(np.asarray(frame)[:3, :3])),
     )
 
 
@@ -217,6 +244,9 @@ class SimulationConfig:
     #: a ``seaic.Payload`` fixed to the tip (in the tip frame: the tip link moved by ``tool``), loaded with the
     #: arm; None: none. (The controller's payload can change at run time; the simulated one is fixed at load.)
     payload: Optional[object] = None
+    #: radius of a sphere, m, put at the TCP as collision geometry (the contact point of the collision bench);
+    #: 0: none (the URDF's own collision shapes only)
+    collider_radius: float = 0.0
     joint_damping: float = 0.0  #: N m s/rad, PyBullet's jointDamping
     #: Coulomb joint friction, N m: −f tanh(q̇ / 0.01 rad/s) is added to the applied torque
     joint_friction: float = 0.0
@@ -337,6 +367,7 @@ class Simulation:
             payload=c.payload,
             payload_parent=c.tip_link,
             payload_frame=None if c.tool is None else np.asarray(c.tool, dtype=float).reshape(4, 4),
+            collider_radius=c.collider_radius,
         )
 
     def _find_joints(self) -> None:
