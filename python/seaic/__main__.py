@@ -163,7 +163,7 @@ def _run_collision(args) -> int:
     regions = None if args.body_region == "all" else [args.body_region]
     if regions is not None and regions[0] not in iso15066.body_regions():
         _fail(f"--body-region {args.body_region}: not one of all, {', '.join(iso15066.body_regions())}")
-    config = collision.CollisionConfig(robot=_robot(args))
+    config = collision.CollisionConfig(robot=_robot(args), backend=args.sim)
     if args.duration is not None:
         config.duration = args.duration
         _check_duration(args.duration)
@@ -194,9 +194,40 @@ def _run_collision(args) -> int:
     return 0
 
 
+def _run_crosscheck(args) -> int:
+    """seaic run crosscheck: Fig. 7 and Fig. 8 on PyBullet and MuJoCo, side by side."""
+    from . import experiments as ex
+    from .outputs import OutputInUse, OutputSet
+
+    _check_out(args.out)
+    try:
+        outputs = OutputSet(args.out)
+    except OutputInUse as e:
+        _fail(f"--out {e}")
+    scale = 1.0 if args.duration is None else args.duration / 60.0
+    with outputs:
+        results = ex.run_crosscheck(scale, progress=True)
+        table, numbers = ex.crosscheck_table(results)
+        flat = [r for by_backend in results.values() for r in by_backend.values()]
+        for r in flat:
+            r.name = f"{r.name}_{r.summary['simulator']}"
+        path = ex.write_summary(flat, outputs.staging, files=[])
+        with open(path) as f:
+            content = json.load(f)
+        content["crosscheck"] = numbers
+        with open(path, "w") as f:
+            json.dump(content, f, indent=2, default=ex._json_default)
+        outputs.commit(["summary.json"])
+    print(table)
+    print(f"\nwrote {os.path.join(args.out, 'summary.json')}")
+    return _verdict(flat)
+
+
 def _run(args) -> int:
     if args.experiment == "collision":
         return _run_collision(args)
+    if args.experiment == "crosscheck":
+        return _run_crosscheck(args)
     from . import experiments as ex
     from .outputs import OutputInUse, OutputSet
 
@@ -263,6 +294,7 @@ def _experiment(ex, name: str, args, robot):
     if name == "onedof":
         return ex.run_onedof(duration, progress=True)
     cfg = ex.RunConfig(
+        backend=args.sim,
         robot=robot,
         duration=duration,
         gui=args.gui,
@@ -295,7 +327,7 @@ def main(argv: list[str] | None = None) -> int:
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     sub.add_parser("demo", help="load the LWR 4+ and print its pose, mass matrix and gravity torques")
     run = sub.add_parser("run", help="run the paper's experiments in PyBullet and write CSV, PNG and summary.json")
-    run.add_argument("experiment", choices=EXPERIMENTS + ("all", "collision"))
+    run.add_argument("experiment", choices=EXPERIMENTS + ("all", "collision", "crosscheck"))
     run.add_argument("--out", default="seaic-results", help="output directory (default: %(default)s)")
     run.add_argument(
         "--duration",
@@ -304,6 +336,12 @@ def main(argv: list[str] | None = None) -> int:
         help="simulated seconds per experiment (default: 60 comanipulation, 30 tanks, 20 onedof)",
     )
     run.add_argument("--gui", action="store_true", help="show the PyBullet GUI (needs a display)")
+    run.add_argument(
+        "--sim",
+        choices=("pybullet", "mujoco"),
+        default="pybullet",
+        help="the simulator (default pybullet; mujoco simulates the drives' inertia exactly, as joint armature)",
+    )
     run.add_argument(
         "--drive-inertia-scale",
         type=_finite("--drive-inertia-scale", 0.0),

@@ -39,7 +39,7 @@ import seaic
 
 from . import iso15066, robots
 from .experiments import ExperimentResult, _Recorder, lwr4_paper_setup
-from .sim import Simulation
+from .sim import Phantom, Simulation
 
 CASES = ("limits_off", "limits_link_only", "limits_with_armature")
 PHANTOM_DAMPING_RATIO = 0.1  #: of the plate on its spring: c = 2 ζ sqrt(k m_H)
@@ -61,6 +61,7 @@ class CollisionConfig:
     collider_radius: float = 0.01  #: m
     contact_area_cm2: float = 2.0  #: stated contact area for the pressure (and the limits' p · A)
     safety_factor: float = 0.5  #: of iso15066.limits_for
+    backend: str = "pybullet"  #: the simulator (seaic.sim): "pybullet" or "mujoco" (exact drive armature)
     plate_half_size: float = 0.08  #: m, the plate's half width
     plate_thickness: float = 0.01  #: m
 
@@ -85,57 +86,6 @@ def _case_params(robot: robots.Robot, case: str, limits: Optional[iso15066.Limit
     return params
 
 
-class _Phantom:
-    """The plate on its spring in one PyBullet world; ``x`` > 0: pushed away from the robot, m."""
-
-    def __init__(self, sim: Simulation, face_center: np.ndarray, direction: np.ndarray, region, cfg: CollisionConfig):
-        pb, client = sim.pb, sim.client
-        self.pb, self.client = pb, client
-        self.k = region.k * 1e3
-        self.m = region.m_H
-        self.c = 2.0 * PHANTOM_DAMPING_RATIO * np.sqrt(self.k * self.m)
-        self.direction = direction
-        self.gravity_along = float(np.dot(sim.config.gravity, direction))
-        half = cfg.plate_thickness / 2
-        box = pb.createCollisionShape(
-            pb.GEOM_BOX, halfExtents=[cfg.plate_half_size, cfg.plate_half_size, half], physicsClientId=client
-        )
-        anchor = face_center + direction * half
-        self.body = pb.createMultiBody(
-            baseMass=0.0,
-            basePosition=[float(v) for v in anchor],
-            baseOrientation=_quaternion_z_to(direction),
-            linkMasses=[self.m],
-            linkCollisionShapeIndices=[box],
-            linkVisualShapeIndices=[-1],
-            linkPositions=[[0.0, 0.0, 0.0]],
-            linkOrientations=[[0.0, 0.0, 0.0, 1.0]],
-            linkInertialFramePositions=[[0.0, 0.0, 0.0]],
-            linkInertialFrameOrientations=[[0.0, 0.0, 0.0, 1.0]],
-            linkParentIndices=[0],
-            linkJointTypes=[pb.JOINT_PRISMATIC],
-            linkJointAxis=[[0.0, 0.0, 1.0]],
-            physicsClientId=client,
-        )
-        pb.changeDynamics(self.body, 0, linearDamping=0.0, angularDamping=0.0, restitution=0.0, physicsClientId=client)
-        pb.setJointMotorControl2(self.body, 0, pb.VELOCITY_CONTROL, force=0.0, physicsClientId=client)
-        self.dissipated = 0.0
-
-    def state(self) -> tuple[float, float]:
-        s = self.pb.getJointState(self.body, 0, physicsClientId=self.client)
-        return float(s[0]), float(s[1])
-
-    def apply_spring(self, dt: float) -> None:
-        x, v = self.state()
-        force = -self.k * x - self.c * v - self.m * self.gravity_along
-        self.dissipated += self.c * v * v * dt
-        self.pb.setJointMotorControl2(self.body, 0, self.pb.TORQUE_CONTROL, force=force, physicsClientId=self.client)
-
-    def contact_force(self, robot_body: int) -> float:
-        points = self.pb.getContactPoints(self.body, robot_body, physicsClientId=self.client)
-        return float(sum(p[9] for p in points))
-
-
 def _reference_travel(t: float, approach: float, cfg: CollisionConfig) -> float:
     """How far along the tool axis the reference is at t, m: at approach_speed to the plate's face, then at
     push_speed to push_through behind it, then held."""
@@ -143,27 +93,6 @@ def _reference_travel(t: float, approach: float, cfg: CollisionConfig) -> float:
     if t < t_face:
         return cfg.approach_speed * t
     return approach + min(cfg.push_speed * (t - t_face), cfg.push_through)
-
-
-def _front_of_the_tool(sim: Simulation, tcp: np.ndarray, d: np.ndarray) -> float:
-    """Distance from the TCP to the robot's frontmost surface along d (a ray cast back onto the arm), m."""
-    start = tcp + 0.5 * d
-    hit = sim.pb.rayTest([float(v) for v in start], [float(v) for v in tcp], physicsClientId=sim.client)[0]
-    if hit[0] != sim.body:
-        raise ValueError("the tool has no collision geometry along its axis: give collider_radius > 0")
-    return 0.5 * (1.0 - hit[2])
-
-
-def _quaternion_z_to(d: np.ndarray) -> list[float]:
-    """The rotation taking the z axis to the unit vector d, as PyBullet's [x, y, z, w]."""
-    z = np.array([0.0, 0.0, 1.0])
-    axis = np.cross(z, d)
-    s, c = np.linalg.norm(axis), float(np.dot(z, d))
-    if s < 1e-12:
-        return [0.0, 0.0, 0.0, 1.0] if c > 0 else [1.0, 0.0, 0.0, 0.0]
-    half = 0.5 * np.arctan2(s, c)
-    a = axis / s * np.sin(half)
-    return [float(a[0]), float(a[1]), float(a[2]), float(np.cos(half))]
 
 
 def run_collision(region_name: str, case: str, config: Optional[CollisionConfig] = None) -> ExperimentResult:
@@ -183,11 +112,23 @@ def run_collision(region_name: str, case: str, config: Optional[CollisionConfig]
     H0 = robot.model.forward_kinematics(robot.q0)
     d = np.asarray(cfg.direction, dtype=float) / np.linalg.norm(cfg.direction)
     rec = _Recorder(steps)
-    with Simulation(robot.simulation_config(collider_radius=cfg.collider_radius, time_step=dt)) as sim:
+    sim_config = robot.simulation_config(collider_radius=cfg.collider_radius, time_step=dt, backend=cfg.backend)
+    with Simulation(sim_config) as probe:  # the tool's frontmost point along d, before the phantom is there
+        probe.reset(robot.q0)
+        reach = probe.distance_to_robot(H0[:3, 3], d)
+    approach = reach + cfg.gap  # reference travel to the plate's face
+    phantom = Phantom(
+        face_center=H0[:3, 3] + d * approach,
+        direction=d,
+        stiffness=region.k * 1e3,
+        mass=region.m_H,
+        damping=2.0 * PHANTOM_DAMPING_RATIO * np.sqrt(region.k * 1e3 * region.m_H),
+        half_size=cfg.plate_half_size,
+        thickness=cfg.plate_thickness,
+    )
+    dissipated = 0.0
+    with Simulation(sim_config, phantom=phantom) as sim:
         sim.reset(robot.q0)
-        reach = _front_of_the_tool(sim, H0[:3, 3], d)  # the robot's frontmost point along d, from the TCP
-        approach = reach + cfg.gap  # reference travel to the plate's face
-        phantom = _Phantom(sim, H0[:3, 3] + d * approach, d, region, cfg)
         ctrl.set_reference(H0)
         ctrl.reset(robot.q0)
         wall0 = time.perf_counter()
@@ -199,13 +140,12 @@ def run_collision(region_name: str, case: str, config: Optional[CollisionConfig]
             q, qd = sim.joint_state()
             tau = ctrl.step(q, qd)
             tel = ctrl.telemetry
-            x, v = phantom.state()
+            x, v = sim.phantom_state()
             rec.put("time", t)
             rec.put("plate_position", x)
             rec.put("plate_speed", v)
-            rec.put("spring_force", phantom.k * x)
-            rec.put("contact_force", phantom.contact_force(sim.body))
-            rec.put("plate_energy", 0.5 * phantom.k * x * x + 0.5 * phantom.m * v * v + phantom.dissipated)
+            rec.put("spring_force", phantom.stiffness * x)
+            rec.put("plate_energy", 0.5 * phantom.stiffness * x * x + 0.5 * phantom.mass * v * v + dissipated)
             rec.put("arm_kinetic_energy", 0.5 * qd @ sim.mass_matrix(q) @ qd)
             for key in (
                 "kinetic_energy",
@@ -222,7 +162,7 @@ def run_collision(region_name: str, case: str, config: Optional[CollisionConfig]
                 rec.put(key, getattr(tel, key))
             rec.put("fault", tel.status.fault)
             rec.next()
-            phantom.apply_spring(dt)
+            dissipated += phantom.damping * v * v * dt
             sim.step(tau)
         wall = time.perf_counter() - wall0
     cols = rec.columns()

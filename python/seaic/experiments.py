@@ -133,12 +133,16 @@ class RunConfig:
     #: a preset name (``seaic.robots.names()``) or a ``seaic.robots.Robot`` (e.g. ``robots.from_urdf(...)``)
     robot: Union[str, robots.Robot] = "lwr4"
     drive_inertia_scale: float = 1.0  #: scale of the drives' rotor inertia, in the plant and the model
+    #: the simulator: "pybullet" (drives as link tensors, an approximation) or "mujoco" (drives as armature, exact)
+    backend: str = "pybullet"
     joint_friction: float = 0.0  #: Coulomb friction in every simulated joint, N m
     gui: bool = False
     progress: bool = False  #: a progress bar on stderr (only when it is a terminal)
     params: Optional[seaic.ControllerParams] = None
     #: A test double between controller and robot: ``torque_filter(step, tau, q, qd) -> tau`` is what is sent.
     torque_filter: Optional[Callable[[int, np.ndarray, np.ndarray, np.ndarray], np.ndarray]] = None
+    #: record the simulated arm's own kinetic energy ½ q̇ᵀ M_sim q̇ (drives included) in "plant_kinetic_energy"
+    record_plant_energy: bool = False
 
 
 def _config(config: Optional[RunConfig], fields: dict) -> RunConfig:
@@ -220,6 +224,7 @@ def _run_arm(
             time_step=dt,
             joint_friction=cfg.joint_friction,
             payload=setup.params.payload if setup.params.payload.mass > 0 else None,
+            backend=cfg.backend,
         )
     )
     hand = hand_factory(setup.reference) if hand_factory is not None else None
@@ -232,6 +237,9 @@ def _run_arm(
         wall0 = time.perf_counter()
         with _progress(name, steps, cfg.progress) as bar:
             for k in range(steps):
+                if cfg.record_plant_energy:
+                    q, qd = sim.joint_state()
+                    rec.put("plant_kinetic_energy", 0.5 * qd @ sim.mass_matrix(q) @ qd)
                 _arm_step(k, k * dt, sim, ctrl, monitor, schedule, setup.reference, hand, cfg.torque_filter, rec)
                 bar.update(1)
         wall = time.perf_counter() - wall0
@@ -297,6 +305,7 @@ def _arm_summary(name, cfg, setup: _Setup, result, monitor, wall, dt) -> dict:
         "wall_time_s": wall,
         "real_time_factor": cfg.duration / wall if wall > 0 else float("inf"),
         "time_step_s": dt,
+        "simulator": cfg.backend,
         "drive_inertia_kgm2": list(setup.drives),
         "joint_friction_Nm": cfg.joint_friction,
         "controller_model": {
@@ -464,6 +473,51 @@ def run_tanks(
         "energy, joint 2 (near-zero velocity) does not; the tank levels rise with the force."
     )
     return result
+
+
+# ---------------------------------------------------------------------------- crosscheck
+def run_crosscheck(duration_scale: float = 1.0, progress: bool = False) -> dict:
+    """Fig. 7's three parts and Fig. 8's pulse on both simulators (PyBullet: drives as link tensors; MuJoCo:
+    drives as armature, exact), the arm's own kinetic energy (drives included) recorded.
+    Returns ``{"comanipulation": {backend: result}, "tanks": {backend: result}}``."""
+    out: dict[str, dict[str, ExperimentResult]] = {"comanipulation": {}, "tanks": {}}
+    for backend in ("pybullet", "mujoco"):
+        cfg = RunConfig(backend=backend, record_plant_energy=True, progress=progress)
+        out["comanipulation"][backend] = run_comanipulation(cfg, duration=60.0 * duration_scale)
+        out["tanks"][backend] = run_tanks(cfg, duration=30.0 * duration_scale, force_start=15.0 * duration_scale)
+    return out
+
+
+def crosscheck_table(results: dict) -> tuple[str, dict]:
+    """The side-by-side table (text) and its numbers (for summary.json)."""
+    rows: list[tuple[str, dict[str, dict[str, float]]]] = []
+    for experiment, by_backend in results.items():
+        for label in by_backend["pybullet"].summary["parts"]:
+            values = {}
+            for backend, r in by_backend.items():
+                part = r.summary["parts"][label]
+                mask = (r.columns["time"] >= part["start_s"]) & (r.columns["time"] < part["end_s"])
+                values[backend] = {
+                    "position_error_mean_m": part["position_error_mean_m"],
+                    "max_controller_power_W": part["max_controller_power_W"],
+                    "max_plant_kinetic_energy_J": float(np.max(r.columns["plant_kinetic_energy"][mask])),
+                    "min_tank_energy_J": part["min_tank_energy_J"],
+                }
+            rows.append((f"{experiment} / {label}", values))
+    keys = [
+        ("position_error_mean_m", "|e_t| mean m", "{:.4f}"),
+        ("max_controller_power_W", "max P_c W", "{:.2f}"),
+        ("max_plant_kinetic_energy_J", "max arm T J", "{:.3f}"),
+        ("min_tank_energy_J", "min tank J", "{:.3f}"),
+    ]
+    head = f"{'experiment / part':<42}" + "".join(f" {title + ' PB / MJ':>26}" for _, title, _ in keys)
+    lines = [head, "-" * len(head)]
+    for label, values in rows:
+        cells = "".join(
+            f" {fmt.format(values['pybullet'][k]) + ' / ' + fmt.format(values['mujoco'][k]):>26}" for k, _, fmt in keys
+        )
+        lines.append(f"{label:<42}{cells}")
+    return "\n".join(lines), {label: values for label, values in rows}
 
 
 # ---------------------------------------------------------------------------- 1-DOF

@@ -219,9 +219,27 @@ class Hand:
 
 
 @dataclass
+class Phantom:
+    """A plate of ``mass`` (kg) on a prismatic joint along ``direction`` (unit, base frame), held against a rigid
+    support by a spring ``stiffness`` (N/m) with ``damping`` (N s/m), its face centred at ``face_center`` (m, base
+    frame) at rest; gravity along the joint is compensated, so the spring carries the contact alone. The
+    collision bench's ISO/TS 15066-like measuring device (``seaic.collision``)."""
+
+    face_center: Sequence[float]
+    direction: Sequence[float]
+    stiffness: float
+    mass: float
+    damping: float
+    half_size: float = 0.08  #: m, half the plate's width
+    thickness: float = 0.01  #: m
+
+
+@dataclass
 class SimulationConfig:
     """What a ``Simulation`` loads and how. The defaults are the paper's arm: the LWR 4+ with its drives."""
 
+    #: "pybullet" (the default) or "mujoco" (exact drive armature; ``seaic.sim_mujoco``)
+    backend: str = "pybullet"
     urdf_path: Optional[str] = None  #: None: the LWR 4+ shipped with seaic (``seaic.LWR4_URDF``)
     tip_link: Optional[str] = None  #: the link the controller's tip is on; None: ``lwr_7_link`` (LWR only)
     #: the chain's first link; None: the URDF's root (the fixed base). Joints above it are held.
@@ -247,10 +265,11 @@ class SimulationConfig:
     #: radius of a sphere, m, put at the TCP as collision geometry (the contact point of the collision bench);
     #: 0: none (the URDF's own collision shapes only)
     collider_radius: float = 0.0
-    joint_damping: float = 0.0  #: N m s/rad, PyBullet's jointDamping
+    phantom: Optional[Phantom] = None  #: a collision phantom in the world (the bench's), or None
+    joint_damping: float = 0.0  #: N m s/rad, viscous damping in the controlled joints
     #: Coulomb joint friction, N m: −f tanh(q̇ / 0.01 rad/s) is added to the applied torque
     joint_friction: float = 0.0
-    link_damping: float = 0.0  #: PyBullet's linear and angular link damping (default 0.04)
+    link_damping: float = 0.0  #: PyBullet's linear and angular link damping (its default 0.04; MuJoCo has none)
     gravity: Sequence[float] = (0.0, 0.0, -9.81)  #: m/s², world (= base) frame
 
     @classmethod
@@ -280,40 +299,127 @@ class SimulationConfig:
 
 
 LWR4_TIP = "lwr_7_link"
+BACKENDS = ("pybullet", "mujoco")
 
 
-class Simulation:
-    """One PyBullet world with one fixed-base arm in torque control.
+def Simulation(config: SimulationConfig | None = None, **overrides) -> SimulationBackend:  # noqa: N802
+    """One simulated world with one fixed-base arm in torque control, on ``config.backend``: PyBullet
+    (``PyBulletSimulation``, the default) or MuJoCo (``seaic.sim_mujoco.MujocoSimulation``), both with the
+    interface of ``SimulationBackend``.
 
     Construct it from a ``SimulationConfig`` (``SimulationConfig.for_model`` for a model's own arm) and/or its
-    fields as keywords. Raises ValueError naming what is wrong: an unknown link or joint, a non-physical
-    inertia PyBullet would silently zero, drive inertia on a joint that is not controlled.
+    fields as keywords. Raises ValueError naming what is wrong: an unknown backend, link or joint, a
+    non-physical inertia the simulator would silently change, drive inertia on a joint that is not controlled.
     """
+    backend = overrides.get("backend", config.backend if config is not None else "pybullet")
+    if backend == "pybullet":
+        return PyBulletSimulation(config, **overrides)
+    if backend == "mujoco":
+        from .sim_mujoco import MujocoSimulation
 
-    def __init__(self, config: SimulationConfig | None = None, **overrides):
-        import pybullet as pb
+        return MujocoSimulation(config, **overrides)
+    raise ValueError(f"backend: '{backend}' is not one of {', '.join(BACKENDS)}")
 
+
+class SimulationBackend:
+    """What every backend offers: the controlled joints' state, the simulator's own mass matrix, the TCP's
+    state, forces at the TCP (a constant force and a simulated hand), stepping, the collision phantom."""
+
+    joint_names: list[str]
+    n: int
+
+    def __init__(self, config: SimulationConfig | None, overrides: dict):
         self.config = dataclasses.replace(config) if config is not None else SimulationConfig()
         for k, v in overrides.items():
             if not hasattr(self.config, k):
                 raise TypeError(f"unexpected keyword argument '{k}'")
             setattr(self.config, k, v)
-        self.pb = pb
         self._tmpdir: Optional[tempfile.TemporaryDirectory] = None
-        self.client = -1
         self._resolve_defaults()
-        self.client = pb.connect(pb.GUI if self.config.gui else pb.DIRECT)
-        if self.client < 0:
-            raise RuntimeError("could not connect to PyBullet" + (" (GUI needs a display)" if self.config.gui else ""))
-        try:
-            self._load()
-        except Exception:
-            self.close()
-            raise
         self.time = 0.0
         self.tip_force = np.zeros(3)
         self.hand: Optional[Hand] = None
         self.last_hand_force = np.zeros(3)
+        c = self.config
+        tool = np.eye(4) if c.tool is None else np.asarray(c.tool, dtype=float).reshape(4, 4)
+        self.tool_offset = tool[:3, 3].copy()
+
+    # ------------------------------------------------------------------ what a backend implements
+    def reset(self, q, qd=None) -> None:
+        """Puts the controlled joints at (q, q̇) (q̇ default 0), the held ones where they are held; time 0."""
+        raise NotImplementedError
+
+    def joint_state(self) -> tuple[np.ndarray, np.ndarray]:
+        """Measured (q, q̇) of the controlled joints, rad and rad/s."""
+        raise NotImplementedError
+
+    def mass_matrix(self, q) -> np.ndarray:
+        """The simulator's own joint-space mass matrix at q (the controlled joints), kg m²."""
+        raise NotImplementedError
+
+    def tip_state(self) -> tuple[np.ndarray, np.ndarray]:
+        """The TCP's position and velocity in the world (= base) frame, m and m/s."""
+        raise NotImplementedError
+
+    def phantom_state(self) -> tuple[float, float]:
+        """The phantom plate's displacement (> 0: pushed away from its rest) and speed, m and m/s."""
+        raise NotImplementedError
+
+    def distance_to_robot(self, point, direction, length: float = 0.5) -> float:
+        """How far from ``point`` along ``direction`` the robot's surface reaches (a ray cast from ``length``
+        ahead back towards ``point``), m. Raises ValueError if the robot has no surface on that line."""
+        raise NotImplementedError
+
+    def _advance(self, torque: np.ndarray, force: np.ndarray) -> None:
+        """One time step with the joint torques and the force at the TCP (base frame)."""
+        raise NotImplementedError
+
+    # ------------------------------------------------------------------ shared
+    def set_tip_force(self, force) -> None:
+        """A force (3,), N, in the base frame, applied at the TCP (``tip_state``) at every step until changed."""
+        self.tip_force = np.asarray(force, dtype=float).reshape(3)
+
+    def attach_hand(self, hand: Optional[Hand]) -> None:
+        self.hand = hand
+
+    def external_force(self) -> np.ndarray:
+        """The total force (3,), N, that the next step applies at the tip (tip force plus hand)."""
+        f = self.tip_force.copy()
+        if self.hand is not None:
+            p, v = self.tip_state()
+            self.last_hand_force = self.hand.force(self.time, p, v)
+            f += self.last_hand_force
+        else:
+            self.last_hand_force = np.zeros(3)
+        return f
+
+    def step(self, torque, external_force=None) -> None:
+        """Applies the joint torque (n,), N m (less the configured Coulomb friction), and the external force at
+        the TCP for one time step."""
+        f = self.external_force() if external_force is None else np.asarray(external_force, dtype=float)
+        torque = np.asarray(torque, dtype=float)
+        if self.config.joint_friction > 0.0:
+            _, qd = self.joint_state()
+            torque = torque - self.config.joint_friction * np.tanh(qd / 0.01)
+        self._advance(torque, f)
+        self.time += self.config.time_step
+
+    def close(self) -> None:
+        if self._tmpdir is not None:
+            self._tmpdir.cleanup()
+            self._tmpdir = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def __del__(self):
+        try:
+            self.close()
+        except Exception:
+            pass
 
     def _resolve_defaults(self) -> None:
         c = self.config
@@ -324,6 +430,55 @@ class Simulation:
                 c.drive_inertia = LWR4_DRIVE_INERTIA
         if c.tip_link is None:
             raise ValueError(f"tip_link: required for {c.urdf_path} (the link the controller's tip is on)")
+
+    def _urdf_copy(self, drives: Mapping[str, float], **extra) -> str:
+        """The URDF as this backend loads it (see ``_write_urdf_copy``), in a temporary folder of its own."""
+        c = self.config
+        self._tmpdir = tempfile.TemporaryDirectory(prefix="seaic-sim-")
+        return _write_urdf_copy(
+            str(c.urdf_path),
+            drives,
+            os.path.join(self._tmpdir.name, "arm.urdf"),
+            payload=c.payload,
+            payload_parent=c.tip_link,
+            payload_frame=None if c.tool is None else np.asarray(c.tool, dtype=float).reshape(4, 4),
+            collider_radius=c.collider_radius,
+            **extra,
+        )
+
+    def _drives_by_name(self) -> dict[str, float]:
+        c = self.config
+        drives = c.drive_inertia if c.drive_inertia is not None else {}
+        if not isinstance(drives, Mapping):
+            if c.joint_names is None:
+                raise ValueError("drive_inertia: a sequence needs joint_names (or give a mapping joint -> value)")
+            if len(drives) != len(c.joint_names):
+                raise ValueError(
+                    f"drive_inertia: expected {len(c.joint_names)} values (one per joint of joint_names), "
+                    f"got {len(drives)}"
+                )
+            drives = dict(zip(c.joint_names, drives))
+        return {str(k): float(v) for k, v in drives.items()}
+
+
+class PyBulletSimulation(SimulationBackend):
+    """One PyBullet world with one fixed-base arm in torque control (see the module's docstring)."""
+
+    def __init__(self, config: SimulationConfig | None = None, **overrides):
+        import pybullet as pb
+
+        self.pb = pb
+        self.client = -1
+        self.phantom_body = -1
+        super().__init__(config, overrides)
+        self.client = pb.connect(pb.GUI if self.config.gui else pb.DIRECT)
+        if self.client < 0:
+            raise RuntimeError("could not connect to PyBullet" + (" (GUI needs a display)" if self.config.gui else ""))
+        try:
+            self._load()
+        except Exception:
+            self.close()
+            raise
 
     def _load(self) -> None:
         pb, c = self.pb, self.config
@@ -343,32 +498,12 @@ class Simulation:
                 raise ValueError(
                     f"PyBullet zeroed the inertia of the link moved by joint '{name}' (non-physical tensor)"
                 )
-        tool = np.eye(4) if c.tool is None else np.asarray(c.tool, dtype=float).reshape(4, 4)
-        self.tool_offset = tool[:3, 3].copy()
+        if c.phantom is not None:
+            self._add_phantom(c.phantom)
 
     def _urdf_to_load(self) -> str:
-        c = self.config
-        drives = c.drive_inertia if c.drive_inertia is not None else {}
-        if not isinstance(drives, Mapping):
-            if c.joint_names is None:
-                raise ValueError("drive_inertia: a sequence needs joint_names (or give a mapping joint -> value)")
-            if len(drives) != len(c.joint_names):
-                raise ValueError(
-                    f"drive_inertia: expected {len(c.joint_names)} values (one per joint of joint_names), "
-                    f"got {len(drives)}"
-                )
-            drives = dict(zip(c.joint_names, drives))
         # Always a copy: it also gives links without <inertial> an explicit zero (PyBullet's default is 1 kg).
-        self._tmpdir = tempfile.TemporaryDirectory(prefix="seaic-sim-")
-        return _write_urdf_copy(
-            str(c.urdf_path),
-            drives,
-            os.path.join(self._tmpdir.name, "arm.urdf"),
-            payload=c.payload,
-            payload_parent=c.tip_link,
-            payload_frame=None if c.tool is None else np.asarray(c.tool, dtype=float).reshape(4, 4),
-            collider_radius=c.collider_radius,
-        )
+        return self._urdf_copy(self._drives_by_name())
 
     def _find_joints(self) -> None:
         """The controlled joints (by name; default: the base→tip chain in chain order) and the held ones."""
@@ -496,48 +631,72 @@ class Simulation:
         v_com, w = np.array(s[6]), np.array(s[7])
         return p_tcp, v_com + np.cross(w, p_tcp - p_com)
 
-    # ------------------------------------------------------------------ stepping
-    def set_tip_force(self, force) -> None:
-        """A force (3,), N, in the base frame, applied at the TCP (``tip_state``) at every step until changed."""
-        self.tip_force = np.asarray(force, dtype=float).reshape(3)
+    def phantom_state(self) -> tuple[float, float]:
+        if self.phantom_body < 0:
+            raise ValueError("phantom_state: this simulation has no phantom (SimulationConfig.phantom)")
+        s = self.pb.getJointState(self.phantom_body, 0, physicsClientId=self.client)
+        return float(s[0]), float(s[1])
 
-    def attach_hand(self, hand: Optional[Hand]) -> None:
-        self.hand = hand
+    def distance_to_robot(self, point, direction, length: float = 0.5) -> float:
+        point, direction = np.asarray(point, dtype=float), np.asarray(direction, dtype=float)
+        start = point + length * direction
+        hit = self.pb.rayTest([float(v) for v in start], [float(v) for v in point], physicsClientId=self.client)[0]
+        if hit[0] != self.body:
+            raise ValueError("the robot has no collision geometry on that line (give collider_radius > 0)")
+        return length * (1.0 - hit[2])
 
-    def external_force(self) -> np.ndarray:
-        """The total force (3,), N, that the next step applies at the tip (tip force plus hand)."""
-        f = self.tip_force.copy()
-        if self.hand is not None:
-            p, v = self.tip_state()
-            self.last_hand_force = self.hand.force(self.time, p, v)
-            f += self.last_hand_force
-        else:
-            self.last_hand_force = np.zeros(3)
-        return f
+    def _add_phantom(self, ph: Phantom) -> None:
+        pb, client = self.pb, self.client
+        d = np.asarray(ph.direction, dtype=float)
+        d = d / np.linalg.norm(d)
+        box = pb.createCollisionShape(
+            pb.GEOM_BOX, halfExtents=[ph.half_size, ph.half_size, ph.thickness / 2], physicsClientId=client
+        )
+        anchor = np.asarray(ph.face_center, dtype=float) + d * ph.thickness / 2
+        self.phantom_body = pb.createMultiBody(
+            baseMass=0.0,
+            basePosition=[float(v) for v in anchor],
+            baseOrientation=_quaternion_z_to(d),
+            linkMasses=[ph.mass],
+            linkCollisionShapeIndices=[box],
+            linkVisualShapeIndices=[-1],
+            linkPositions=[[0.0, 0.0, 0.0]],
+            linkOrientations=[[0.0, 0.0, 0.0, 1.0]],
+            linkInertialFramePositions=[[0.0, 0.0, 0.0]],
+            linkInertialFrameOrientations=[[0.0, 0.0, 0.0, 1.0]],
+            linkParentIndices=[0],
+            linkJointTypes=[pb.JOINT_PRISMATIC],
+            linkJointAxis=[[0.0, 0.0, 1.0]],
+            physicsClientId=client,
+        )
+        pb.changeDynamics(
+            self.phantom_body, 0, linearDamping=0.0, angularDamping=0.0, restitution=0.0, physicsClientId=client
+        )
+        pb.setJointMotorControl2(self.phantom_body, 0, pb.VELOCITY_CONTROL, force=0.0, physicsClientId=client)
+        self._phantom_gravity = ph.mass * float(np.dot(self.config.gravity, d))
 
-    def step(self, torque, external_force=None) -> None:
-        """Applies the joint torque (n,), N m, and the external force for one time step."""
+    def _advance(self, torque: np.ndarray, force: np.ndarray) -> None:
         pb = self.pb
-        f = self.external_force() if external_force is None else np.asarray(external_force, dtype=float)
-        if np.any(f != 0.0):
+        if np.any(force != 0.0):
             p, _ = self.tip_state()
             pb.applyExternalForce(
                 self.body,
                 self.tip,
-                [float(v) for v in f],
+                [float(v) for v in force],
                 [float(v) for v in p],
                 pb.WORLD_FRAME,
                 physicsClientId=self.client,
             )
-        torque = np.asarray(torque, dtype=float)
-        if self.config.joint_friction > 0.0:
-            _, qd = self.joint_state()
-            torque = torque - self.config.joint_friction * np.tanh(qd / 0.01)
+        if self.phantom_body >= 0:  # the phantom's spring and damper, gravity along the joint compensated
+            ph = self.config.phantom
+            assert ph is not None
+            x, v = self.phantom_state()
+            f = -ph.stiffness * x - ph.damping * v - self._phantom_gravity
+            pb.setJointMotorControl2(self.phantom_body, 0, pb.TORQUE_CONTROL, force=f, physicsClientId=self.client)
         pb.setJointMotorControlArray(
             self.body, self.joints, pb.TORQUE_CONTROL, forces=[float(t) for t in torque], physicsClientId=self.client
         )
         pb.stepSimulation(physicsClientId=self.client)
-        self.time += self.config.time_step
 
     def close(self) -> None:
         if self.client is not None and self.client >= 0:
@@ -546,18 +705,16 @@ class Simulation:
             except Exception:  # already disconnected
                 pass
             self.client = -1
-        if self._tmpdir is not None:
-            self._tmpdir.cleanup()
-            self._tmpdir = None
+        super().close()
 
-    def __enter__(self):
-        return self
 
-    def __exit__(self, *exc):
-        self.close()
-
-    def __del__(self):
-        try:
-            self.close()
-        except Exception:
-            pass
+def _quaternion_z_to(d: np.ndarray) -> list[float]:
+    """The rotation taking the z axis to the unit vector d, as PyBullet's [x, y, z, w]."""
+    z = np.array([0.0, 0.0, 1.0])
+    axis = np.cross(z, d)
+    s, c = np.linalg.norm(axis), float(np.dot(z, d))
+    if s < 1e-12:
+        return [0.0, 0.0, 0.0, 1.0] if c > 0 else [1.0, 0.0, 0.0, 0.0]
+    half = 0.5 * np.arctan2(s, c)
+    a = axis / s * np.sin(half)
+    return [float(a[0]), float(a[1]), float(a[2]), float(np.cos(half))]
