@@ -10,6 +10,7 @@
 #include <sstream>
 #include <string>
 
+#include "seaic/energy_tanks.hpp"
 #include "seaic/errors.hpp"
 #include "seaic/robot_data.hpp"
 #include "seaic/robot_model.hpp"
@@ -113,6 +114,10 @@ struct PyRobotModel {
   std::shared_ptr<const seaic::RobotModel> model;
   std::shared_ptr<seaic::RobotData> data;
 };
+
+/// A seaic.TankPolicy or its name ("per_joint", "shared", "budgeted"). @throws TypeError for another type,
+/// InvalidParameter(name) for an unknown name.
+seaic::TankPolicy as_tank_policy(py::handle obj, const char* name);
 
 void bind_errors(py::module_& m);
 void bind_robot_model(py::module_& m);

@@ -62,6 +62,10 @@ py::dict telemetry_dict(const seaic::Telemetry& t) {
   d["delivered_power"] = t.delivered_power;
   d["delivered_energy"] = t.delivered_energy;
   d["total_tank_deficit"] = t.total_tank_deficit;
+  d["total_tank_energy"] = t.total_tank_energy;
+  d["task_energy_rate"] = t.task_energy_rate;
+  d["budget_remaining"] = t.budget_remaining;
+  d["refill_power"] = t.refill_power;
   d["position_error"] = t.position_error;
   d["orientation_error"] = t.orientation_error;
   d["tip_speed"] = t.tip_speed;
@@ -137,6 +141,11 @@ void bind_telemetry(py::module_& m) {
       .def_readonly("delivered_power", &T::delivered_power)
       .def_readonly("delivered_energy", &T::delivered_energy)
       .def_readonly("total_tank_deficit", &T::total_tank_deficit)
+      .def_readonly("total_tank_energy", &T::total_tank_energy, "J: the sum of the tanks (shared: the reservoir)")
+      .def_readonly("task_energy_rate", &T::task_energy_rate,
+                    "W: the energy rate the task draws, averaged over params.task_energy_window")
+      .def_readonly("budget_remaining", &T::budget_remaining, "J: what is left of params.tank_budget (budgeted)")
+      .def_readonly("refill_power", &T::refill_power, "W: this step's refill from the budget")
       .def_readonly("position_error", &T::position_error)
       .def_readonly("orientation_error", &T::orientation_error)
       .def_readonly("tip_speed", &T::tip_speed, "m/s")
@@ -220,7 +229,14 @@ void bind_controller_step(py::class_<seaic::Controller>& cls) {
       .def_property_readonly(
           "tank_discarded", [](const C& c) { return read_only(c.tanks().discarded()); }, "J (n,)")
       .def_property_readonly(
-          "tank_deficit", [](const C& c) { return read_only(c.tanks().deficit()); }, "J (n,)");
+          "tank_deficit", [](const C& c) { return read_only(c.tanks().deficit()); }, "J (n,)")
+      .def_property_readonly(
+          "tank_refilled", [](const C& c) { return read_only(c.tanks().refilled()); },
+          "J (n,): what the budget added to each tank since reset")
+      .def_property_readonly(
+          "total_tank_energy", [](const C& c) { return c.tanks().total_energy(); },
+          "J: the sum of the tanks (shared: the reservoir)")
+      .def_property_readonly("budget_spent", &C::budget_spent, "J: what the budgeted tanks received since reset");
 }
 
 }  // namespace

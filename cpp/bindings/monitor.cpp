@@ -55,6 +55,11 @@ std::vector<Field<MC>> monitor_fields() {
                     c.tank_max_energy = as_real(v, "tank_max_energy");
                 },
                 "J, or None."},
+      Field<MC>{"tank_policy", "TankPolicy", [](const MC& c) -> py::object { return py::cast(c.tank_policy); },
+                [](MC& c, py::handle v) { c.tank_policy = as_tank_policy(v, "tank_policy"); },
+                "As ControllerParams.tank_policy: one ledger per joint, one for the arm (shared), or per joint "
+                "with the budget over all (budgeted)."},
+      SEAIC_REAL(tank_budget, "J (>= 0): the budget a budgeted controller may refill its tanks from."),
       SEAIC_REAL(energy_tolerance, "Relative tolerance on E_max."),
       SEAIC_REAL(power_tolerance, "Relative tolerance on P_max."),
       SEAIC_REAL(tank_tolerance, "J: a ledger below minus this is a violation."),

@@ -76,6 +76,13 @@ py::object optional_vector_get(const Eigen::VectorXd& v) {
   return v.size() == 0 ? py::none() : py::object(read_only(v));
 }
 
+Field<CP> tank_policy_field() {
+  return Field<CP>{"tank_policy", "TankPolicy", [](const CP& p) -> py::object { return py::cast(p.tank_policy); },
+                   [](CP& p, py::handle v) { p.tank_policy = as_tank_policy(v, "tank_policy"); },
+                   "How the tanks are organised: TankPolicy.per_joint (the paper), shared (one reservoir for the "
+                   "arm) or budgeted (per-joint tanks topped up from tank_budget); a name string is accepted."};
+}
+
 std::vector<Field<CP>> controller_fields() {
   return {
       SEAIC_MATRIX3(K_t, "Translational stiffness K_t at the set point, N/m (3x3, symmetric positive definite)."),
@@ -94,7 +101,14 @@ std::vector<Field<CP>> controller_fields() {
       Field<CP>{"tank_initial_energy", "numpy.typing.ArrayLike", &tank_energy_get, &tank_energy_set,
                 "Initial energy of each tank, J: one value for every joint, or one per joint."},
       SEAIC_REAL(CP, tank_epsilon, "Depletion threshold epsilon, J: 0 < epsilon < every initial energy (eq. 28)."),
-      SEAIC_OPTIONAL_REAL(CP, tank_max_energy, "Upper bound of every tank, J (>= initial energy), or None."),
+      SEAIC_OPTIONAL_REAL(CP, tank_max_energy,
+                          "Upper bound of every tank, J (>= initial energy), or None (shared: n times it)."),
+      tank_policy_field(),
+      SEAIC_REAL(CP, tank_budget,
+                 "Energy budget of a run under TankPolicy.budgeted, J (>= 0): what the tanks may be topped up with."),
+      SEAIC_REAL(CP, tank_refill_power,
+                 "Largest refill power under TankPolicy.budgeted, W (0 < power <= P_max when budgeted)."),
+      SEAIC_REAL(CP, task_energy_window, "Window of Telemetry.task_energy_rate, s (> 0): e.g. the task's period."),
       SEAIC_REAL(CP, period, "Nominal control period, s (> 0): tank guard, rate limit, sampled-data damping bound."),
       Field<CP>{"torque_limit", "numpy.typing.ArrayLike | None", &torque_limit_get, &torque_limit_set,
                 "Per-joint limit on the torque sent, N m (n values, > 0), or None."},
@@ -193,8 +207,25 @@ void bind_payload(py::module_& m) {
       .def("__repr__", [](const PL& p) { return "<seaic.Payload " + std::to_string(p.mass) + " kg>"; });
 }
 
+seaic::TankPolicy as_tank_policy(py::handle v, const char* name) {
+  if (py::isinstance<seaic::TankPolicy>(v)) return v.cast<seaic::TankPolicy>();
+  if (!py::isinstance<py::str>(v))
+    throw py::type_error(std::string(name) + ": expected a seaic.TankPolicy or its name, got " +
+                         std::string(py::str(py::type::of(v).attr("__name__"))));
+  const std::string s = v.cast<std::string>();
+  for (auto policy : {seaic::TankPolicy::per_joint, seaic::TankPolicy::shared, seaic::TankPolicy::budgeted})
+    if (s == seaic::to_string(policy)) return policy;
+  throw seaic::InvalidParameter(name, "unknown policy '" + s + "' (expected per_joint, shared or budgeted)");
+}
+
 void bind_params(py::module_& m) {
   bind_payload(m);
+  py::enum_<seaic::TankPolicy>(m, "TankPolicy",
+                               "How the arm's energy tanks are organised (ControllerParams.tank_policy).")
+      .value("per_joint", seaic::TankPolicy::per_joint, "One tank per joint, law (28) (the paper).")
+      .value("shared", seaic::TankPolicy::shared, "One reservoir for the arm: no energy stranded in a still joint.")
+      .value("budgeted", seaic::TankPolicy::budgeted,
+             "Per-joint tanks topped up from tank_budget at tank_refill_power at most.");
   bind_fields<CP>(m, "ControllerParams", controller_fields(), R"doc(
 Gains, limits and tank settings of seaic.Controller (keyword arguments only). Defaults: the paper's Section V
 values (K_t = 1000 I N/m, K_o = 100 I N m/rad, K_c = 0, E_max = 1 J, P_max = 2 W, tanks at 12 J), except B,

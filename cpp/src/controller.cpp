@@ -73,11 +73,13 @@ Controller::Controller(std::shared_ptr<const RobotModel> model, const Controller
       damping_(n_),
       reflected_mass_(n_),
       tanks_(n_),
+      task_rate_(n_),
       telemetry_(n_),
       initial_tank_energy_(Eigen::VectorXd::Zero(n_)),
       q_previous_(Eigen::VectorXd::Zero(n_)),
       output_previous_(Eigen::VectorXd::Zero(n_)),
       dq_(Eigen::VectorXd::Zero(n_)),
+      port_energy_(Eigen::VectorXd::Zero(n_)),
       momentum_(Eigen::VectorXd::Zero(n_)),
       inertia_(Eigen::VectorXd::Zero(n_)),
       lower_(Eigen::VectorXd::Zero(n_)),
@@ -86,8 +88,9 @@ Controller::Controller(std::shared_ptr<const RobotModel> model, const Controller
       posture_torque_(Eigen::VectorXd::Zero(n_)),
       energy_mass_(Eigen::MatrixXd::Zero(n_, n_)) {
   apply_params();
-  tanks_.reset(initial_tank_energy_);
+  tanks_.reset(initial_tank_energy_, params.tank_policy);
   telemetry_.tank_energy = tanks_.energy();
+  telemetry_.total_tank_energy = tanks_.total_energy();
 }
 
 // ---------------------------------------------------------------- changes
@@ -95,6 +98,7 @@ void Controller::apply_params() noexcept {
   const ControllerParams& p = params();
   spring_ = SpatialSpring(p.K_o, p.K_t, p.K_c);
   p.initial_tank_energies(initial_tank_energy_);
+  if (tanks_.policy() != p.tank_policy) tanks_.set_policy(p.tank_policy, initial_tank_energy_);  // energy kept
   tanks_.cap(max_energy_of(p));  // a lowered upper bound applies at once
   data_.set_payload(p.payload);
   if (p.q_rest.size() == n_) q_rest_ = p.q_rest;
@@ -174,8 +178,9 @@ void Controller::take_published_changes() noexcept {
 }
 
 void Controller::reset(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept {
-  tanks_.reset(initial_tank_energy_);
-  delivered_energy_ = 0.0;
+  tanks_.reset(initial_tank_energy_, params().tank_policy);
+  task_rate_.reset();
+  delivered_energy_ = budget_spent_ = refill_ = 0.0;
   latched_ = Fault::none;
   has_previous_ = bill_previous_ = false;
   if (q.size() != n_) {
@@ -207,13 +212,29 @@ Fault Controller::check_inputs(const Eigen::Ref<const Eigen::VectorXd>& q,
   return reference_fault_;
 }
 
+// 1. The port energy of the period just ended: into the delivered energy, the task's rate and the tanks; then
+// the budget's refill. @return false on an overdraft.
 bool Controller::charge_tanks(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept {
   if (!has_previous_) return true;
   const ControllerParams& p = params();
   dq_ = q - q_previous_;
-  delivered_energy_ += output_previous_.dot(dq_);
+  port_energy_ = output_previous_.cwiseProduct(dq_);
+  delivered_energy_ += port_energy_.sum();
+  task_rate_.add(port_energy_, p.period, p.task_energy_window);
   if (bill_previous_) tanks_.absorb(output_previous_, dq_, max_energy_of(p));
-  return !(tanks_.total_deficit() > p.overdraft_tolerance);
+  if (!(tanks_.total_deficit() > p.overdraft_tolerance)) {
+    if (p.tanks && p.tank_policy == TankPolicy::budgeted) refill_budget(p);
+    return true;
+  }
+  return false;
+}
+
+// 1b. Budgeted tanks: topped up toward their initial energy by at most tank_refill_power·period from what is
+// left of the budget.
+void Controller::refill_budget(const ControllerParams& p) noexcept {
+  const double left = std::max(0.0, p.tank_budget - budget_spent_);
+  refill_ = tanks_.refill(initial_tank_energy_, std::min(p.tank_refill_power * p.period, left));
+  budget_spent_ += refill_;
 }
 
 double Controller::kinetic_energy(const Eigen::Ref<const Eigen::VectorXd>& qd) noexcept {
@@ -232,6 +253,7 @@ bool Controller::step(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::R
   }
   take_published_changes();
   const ControllerParams& p = params();
+  refill_ = 0.0;
   const Fault input = check_inputs(q, qd);
   if (input != Fault::none) {
     if (has_previous_ && q.size() == n_ && q.allFinite()) delivered_energy_ += output_previous_.dot(q - q_previous_);
@@ -407,6 +429,10 @@ void Controller::record(const Eigen::Ref<const Eigen::VectorXd>& q, Telemetry& o
   out.tank_energy = tanks_.energy();
   out.tank_deficit = tanks_.deficit();
   out.total_tank_deficit = tanks_.total_deficit();
+  out.total_tank_energy = tanks_.total_energy();
+  out.task_energy_rate = task_rate_.rate(p.tank_policy == TankPolicy::shared);
+  out.budget_remaining = p.tank_policy == TankPolicy::budgeted ? std::max(0.0, p.tank_budget - budget_spent_) : 0.0;
+  out.refill_power = refill_ / p.period;
   out.delivered_energy = delivered_energy_;
   output_previous_ = out.torque - out.gravity_torque;
   q_previous_ = q;

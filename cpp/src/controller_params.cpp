@@ -111,6 +111,30 @@ void validate_limits(const ControllerParams& p, int dof) {
   if (p.torque_rate_limit) checks::positive(*p.torque_rate_limit, "torque_rate_limit", "N m/s");
 }
 
+void validate_budget(const ControllerParams& p) {
+  switch (p.tank_policy) {
+    case TankPolicy::per_joint:
+    case TankPolicy::shared:
+    case TankPolicy::budgeted: break;
+    default: throw InvalidParameter("tank_policy", "is not one of per_joint, shared, budgeted");
+  }
+  checks::non_negative(p.tank_budget, "tank_budget", "J");
+  checks::non_negative(p.tank_refill_power, "tank_refill_power", "W");
+  if (p.tank_policy == TankPolicy::budgeted) {
+    std::ostringstream os;
+    if (!(p.tank_refill_power > 0.0)) {
+      os << "must be > 0 W under the budgeted policy (got " << p.tank_refill_power << " W: the budget could never "
+         << "be drawn)";
+      throw InvalidParameter("tank_refill_power", os.str());
+    }
+    if (p.tank_refill_power > p.P_max) {
+      os << "must be <= P_max under the budgeted policy (" << p.tank_refill_power << " W > " << p.P_max << " W)";
+      throw InvalidParameter("tank_refill_power", os.str());
+    }
+  }
+  checks::positive(p.task_energy_window, "task_energy_window", "s");
+}
+
 void validate_tanks(const ControllerParams& p, int dof) {
   const Eigen::VectorXd& H0 = p.tank_initial_energy;
   if (H0.size() != 1 && H0.size() != dof) {
@@ -120,10 +144,13 @@ void validate_tanks(const ControllerParams& p, int dof) {
   }
   checks::finite(H0, "tank_initial_energy");
   checks::positive(p.tank_epsilon, "tank_epsilon", "J");
-  if (!(p.tank_epsilon < H0.minCoeff())) {
+  // ε is each tank's threshold, or the one reservoir's: below its initial energy (the sum of the initial ones).
+  const bool shared = p.tank_policy == TankPolicy::shared;
+  const double lowest = shared ? (H0.size() == 1 ? dof * H0(0) : H0.sum()) : H0.minCoeff();
+  if (!(p.tank_epsilon < lowest)) {
     std::ostringstream os;
-    os << "must be below the initial tank energy (epsilon " << p.tank_epsilon << " J, lowest initial energy "
-       << H0.minCoeff() << " J)";
+    os << "must be below the initial " << (shared ? "reservoir energy (epsilon " : "tank energy (epsilon ")
+       << p.tank_epsilon << " J, " << (shared ? "initial reservoir " : "lowest initial energy ") << lowest << " J)";
     throw InvalidParameter("tank_epsilon", os.str());
   }
   if (p.tank_max_energy) {
@@ -136,6 +163,7 @@ void validate_tanks(const ControllerParams& p, int dof) {
     }
   }
   checks::non_negative(p.overdraft_tolerance, "overdraft_tolerance", "J");
+  validate_budget(p);
 }
 
 }  // namespace

@@ -31,6 +31,8 @@ MonitorConfig MonitorConfig::from(const ControllerParams& p) {
   c.kinetic_energy_includes_armature = p.kinetic_energy_includes_armature;
   c.tank_initial_energy = p.tank_initial_energy;
   c.tank_max_energy = p.tank_max_energy;
+  c.tank_policy = p.tank_policy;
+  c.tank_budget = p.tank_budget;
   c.payload = p.payload;
   return c;
 }
@@ -46,6 +48,7 @@ void MonitorConfig::validate(int dof) const {
   if (!tank_initial_energy.allFinite() || (tank_initial_energy.array() < 0.0).any())
     throw InvalidParameter("tank_initial_energy", "every value must be finite and >= 0 J");
   if (tank_max_energy) checks::non_negative(*tank_max_energy, "tank_max_energy");
+  checks::non_negative(tank_budget, "tank_budget", "J");
   payload.validate();
 }
 
@@ -66,7 +69,7 @@ EnergyMonitor::EnergyMonitor(std::shared_ptr<const RobotModel> model, const Moni
     initial_.setConstant(config_.tank_initial_energy(0));
   else
     initial_ = config_.tank_initial_energy;
-  ledger_ = initial_;
+  reset_ledger();
   kdl_.set_payload(config_.payload);
 }
 
@@ -76,9 +79,16 @@ void EnergyMonitor::set_payload(const Payload& payload) {
   kdl_.set_payload(payload);
 }
 
+void EnergyMonitor::reset_ledger() noexcept {
+  if (config_.tank_policy == TankPolicy::shared)
+    ledger_.setConstant(initial_.sum());
+  else
+    ledger_ = initial_;
+}
+
 void EnergyMonitor::reset(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept {
   report_ = MonitorReport{};
-  ledger_ = initial_;
+  reset_ledger();
   report_.min_tank_ledger = ledger_.minCoeff();
   output_previous_.setZero();
   has_previous_ = q.size() == ledger_.size() && q.allFinite();
@@ -123,14 +133,24 @@ bool EnergyMonitor::update(double t, const Eigen::Ref<const Eigen::VectorXd>& q,
   // The tank ledger: the port energy of the period just ended, with the torque held over it.
   if (has_previous_) {
     const double max_energy = c.tank_max_energy ? *c.tank_max_energy : std::numeric_limits<double>::infinity();
-    for (int i = 0; i < n; ++i) {
-      const double work = output_previous_(i) * (q(i) - q_previous_(i));
+    if (c.tank_policy == TankPolicy::shared) {  // one reservoir: the arm's work against the sum
+      double work = 0.0;
+      for (int i = 0; i < n; ++i) work += output_previous_(i) * (q(i) - q_previous_(i));
       report_.delivered_energy += work;
-      ledger_(i) = std::min(ledger_(i) - work, max_energy);
+      ledger_.setConstant(std::min(ledger_(0) - work, max_energy * n));
+    } else {
+      for (int i = 0; i < n; ++i) {
+        const double work = output_previous_(i) * (q(i) - q_previous_(i));
+        report_.delivered_energy += work;
+        ledger_(i) = std::min(ledger_(i) - work, max_energy);
+      }
     }
     const double lowest = ledger_.minCoeff();
     report_.min_tank_ledger = std::min(report_.min_tank_ledger, lowest);
-    if (c.tanks && lowest < -c.tank_tolerance) count(report_.tank, t, -lowest);
+    // Budgeted: no tank's ledger counts the refills, which the monitor does not see; what the controller
+    // delivered beyond the initial energies and what was returned must fit in the whole budget.
+    const double shortfall = c.tank_policy == TankPolicy::budgeted ? -(ledger_.sum() + c.tank_budget) : -lowest;
+    if (c.tanks && shortfall > c.tank_tolerance) count(report_.tank, t, shortfall);
   }
 
   // The arm's energy, from the monitor's own M(q).

@@ -34,6 +34,7 @@ from ._core import (  # noqa: F401
     RobotModel,
     SpatialSpring,
     StepStatus,
+    TankPolicy,
     Telemetry,
     ViolationRecord,
 )
@@ -61,12 +62,14 @@ __all__ = [
     "RobotModel",
     "SpatialSpring",
     "StepStatus",
+    "TankPolicy",
     "Telemetry",
     "ViolationRecord",
     "LWR4_URDF",
     "lwr4",
     "robots",
     "iso15066",
+    "tanks",
 ]
 try:
     __version__ = _metadata.version("seaic")  # one source: the project() line of CMakeLists.txt
@@ -82,4 +85,4 @@ def lwr4(gravity=(0.0, 0.0, -9.81)) -> RobotModel:
     return RobotModel.from_urdf_file(LWR4_URDF, "lwr_base_link", "lwr_7_link", gravity)
 
 
-from . import iso15066, robots  # noqa: E402  (seaic.iso15066.limits_for(...); seaic.robots.get("panda"))
+from . import iso15066, robots, tanks  # noqa: E402  (seaic.iso15066.limits_for(...); seaic.robots.get("panda"))

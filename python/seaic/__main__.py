@@ -1,8 +1,10 @@
 """Command line of seaic.
 
 seaic run collision [--robot lwr4|iiwa14|panda] [--body-region REGION|all] [--out DIR] [--duration S]
+seaic run autonomy [--duration S] [--joint-friction F] [--robot R] [--sim pybullet|mujoco] [--out DIR]
 seaic run comanipulation|tanks|onedof|all [--out DIR] [--duration S] [--gui] [--drive-inertia-scale X]
-                                          [--joint-friction F]
+                                          [--joint-friction F] [--tank-policy per_joint|shared|budgeted]
+                                          [--tank-budget J] [--tank-refill-power W]
                                           [--robot lwr4|iiwa14|panda | --urdf PATH --base LINK --tip LINK [--q0 Q]]
 seaic demo
 """
@@ -152,10 +154,31 @@ def _check_out(out: str) -> None:
         _fail(f"--out {out}: cannot write there ({e.strerror})")
 
 
+def _add_to_summary(path: str, extra: dict) -> None:
+    """Adds ``extra``'s entries to the summary.json at ``path``."""
+    from .experiments import _json_default
+
+    with open(path) as f:
+        content = json.load(f)
+    content.update(extra)
+    with open(path, "w") as f:
+        json.dump(content, f, indent=2, default=_json_default)
+
+
+def _report(problems: list[str], ok: str) -> int:
+    """Prints the first broken guarantee (exit 1) or ``ok`` (exit 0)."""
+    if problems:
+        more = f" (and {len(problems) - 1} more, see summary.json)" if len(problems) > 1 else ""
+        print("\nVIOLATION: " + problems[0] + more)
+        return 1
+    print("\n" + ok)
+    return 0
+
+
 def _run_collision(args) -> int:
     """seaic run collision: the ISO/TS 15066 bench (seaic.collision), one set of outputs."""
     from . import collision, iso15066
-    from .experiments import _json_default, write_summary
+    from .experiments import write_summary
     from .outputs import OutputInUse, OutputSet
 
     if args.urdf is not None:
@@ -176,22 +199,14 @@ def _run_collision(args) -> int:
     with outputs:
         results = collision.run_collisions(regions, config, progress=lambda label: print(f"  {label}", file=sys.stderr))
         staged = collision.write_outputs(results, outputs.staging)
-        path = write_summary([], outputs.staging, files=staged)
-        with open(path) as f:
-            content = json.load(f)
-        content.update(collision.summary(results, config))
-        with open(path, "w") as f:
-            json.dump(content, f, indent=2, default=_json_default)
+        _add_to_summary(write_summary([], outputs.staging, files=staged), collision.summary(results, config))
         written = outputs.commit([os.path.basename(p) for p in staged] + ["summary.json"])
     print(collision.table(results))
     print(f"\nwrote {len(written)} files to {args.out} in {time.perf_counter() - t0:.1f} s")
-    problems = collision.verdict(results)
-    if problems:
-        more = f" (and {len(problems) - 1} more, see summary.json)" if len(problems) > 1 else ""
-        print("\nVIOLATION: " + problems[0] + more)
-        return 1
-    print("\ncollision: with the limits from the region, every contact stayed within the permissible forces")
-    return 0
+    return _report(
+        collision.verdict(results),
+        "collision: with the limits from the region, every contact stayed within the permissible forces",
+    )
 
 
 def _run_crosscheck(args) -> int:
@@ -211,21 +226,61 @@ def _run_crosscheck(args) -> int:
         flat = [r for by_backend in results.values() for r in by_backend.values()]
         for r in flat:
             r.name = f"{r.name}_{r.summary['simulator']}"
-        path = ex.write_summary(flat, outputs.staging, files=[])
-        with open(path) as f:
-            content = json.load(f)
-        content["crosscheck"] = numbers
-        with open(path, "w") as f:
-            json.dump(content, f, indent=2, default=ex._json_default)
+        _add_to_summary(ex.write_summary(flat, outputs.staging, files=[]), {"crosscheck": numbers})
         outputs.commit(["summary.json"])
     print(table)
     print(f"\nwrote {os.path.join(args.out, 'summary.json')}")
     return _verdict(flat)
 
 
+def _run_autonomy(args) -> int:
+    """seaic run autonomy: the three tank policies on the paper's task with joint friction (seaic.autonomy)."""
+    from . import autonomy
+    from .experiments import write_csv, write_summary
+    from .outputs import OutputInUse, OutputSet
+
+    if args.urdf is not None:
+        _fail("autonomy runs on a preset (--robot); --urdf is not supported here")
+    if args.tank_policy is not None or args.tank_budget is not None or args.tank_refill_power is not None:
+        _fail(
+            "autonomy compares every policy and sizes the budget itself: "
+            "no --tank-policy, --tank-budget or --tank-refill-power"
+        )
+    config = autonomy.AutonomyConfig(robot=_robot(args), backend=args.sim, progress=True)
+    if args.duration is not None:
+        _check_duration(args.duration)
+        config.duration = args.duration
+        config.calibration = min(config.calibration, max(args.duration, 20.0))
+    if args.joint_friction is not None:
+        config.joint_friction = args.joint_friction
+    _check_out(args.out)
+    try:
+        outputs = OutputSet(args.out)
+    except OutputInUse as e:
+        _fail(f"--out {e}")
+    t0 = time.perf_counter()
+    with outputs:
+        out = autonomy.run_autonomy(config)
+        results = list(out["policies"].values())
+        staged = [os.path.join(outputs.staging, f"{r.name}.csv") for r in results]
+        for r, path in zip(results, staged):
+            write_csv(r, path)
+        staged.append(autonomy.figure(out, os.path.join(outputs.staging, "autonomy.png")))
+        _add_to_summary(write_summary(results, outputs.staging, files=staged), {"autonomy": autonomy.summary(out)})
+        written = outputs.commit([os.path.basename(p) for p in staged] + ["summary.json"])
+    print(autonomy.table(out))
+    print(f"\nwrote {len(written)} files to {args.out} in {time.perf_counter() - t0:.1f} s")
+    return _report(
+        autonomy.verdict(out),
+        "autonomy: E_tot <= E_max, P_c <= P_max, tank balance <= 1e-9 J and no monitor violation, every policy",
+    )
+
+
 def _run(args) -> int:
     if args.experiment == "collision":
         return _run_collision(args)
+    if args.experiment == "autonomy":
+        return _run_autonomy(args)
     if args.experiment == "crosscheck":
         return _run_crosscheck(args)
     from . import experiments as ex
@@ -235,6 +290,7 @@ def _run(args) -> int:
     for name in names:
         _check_duration(args.duration if args.duration is not None else DEFAULT_DURATION[name])
     robot = _robot(args) if names != ("onedof",) else None
+    _check_tank_args(args, robot.params.P_max if robot is not None else float("inf"))
     _check_out(args.out)
     try:
         outputs = OutputSet(args.out)
@@ -253,6 +309,16 @@ def _run(args) -> int:
     for p in written:
         print("  " + p)
     return _verdict(results)
+
+
+def _check_tank_args(args, P_max: float) -> None:
+    budget_args = args.tank_budget is not None or args.tank_refill_power is not None
+    if args.tank_policy == "budgeted" and (args.tank_budget is None or args.tank_refill_power is None):
+        _fail("--tank-policy budgeted needs --tank-budget J and --tank-refill-power W")
+    if budget_args and args.tank_policy != "budgeted":
+        _fail("--tank-budget and --tank-refill-power go with --tank-policy budgeted")
+    if args.tank_refill_power is not None and args.tank_refill_power > P_max:
+        _fail(f"--tank-refill-power {args.tank_refill_power:g}: must be <= the robot's P_max ({P_max:g} W)")
 
 
 def _robot(args):
@@ -299,8 +365,11 @@ def _experiment(ex, name: str, args, robot):
         duration=duration,
         gui=args.gui,
         drive_inertia_scale=args.drive_inertia_scale,
-        joint_friction=args.joint_friction,
+        joint_friction=args.joint_friction or 0.0,
         progress=True,
+        tank_policy=args.tank_policy,
+        tank_budget=args.tank_budget,
+        tank_refill_power=args.tank_refill_power,
     )
     return ex.run_comanipulation(cfg) if name == "comanipulation" else ex.run_tanks(cfg)
 
@@ -327,7 +396,7 @@ def main(argv: list[str] | None = None) -> int:
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     sub.add_parser("demo", help="load the LWR 4+ and print its pose, mass matrix and gravity torques")
     run = sub.add_parser("run", help="run the paper's experiments in PyBullet and write CSV, PNG and summary.json")
-    run.add_argument("experiment", choices=EXPERIMENTS + ("all", "collision", "crosscheck"))
+    run.add_argument("experiment", choices=EXPERIMENTS + ("all", "collision", "crosscheck", "autonomy"))
     run.add_argument("--out", default="seaic-results", help="output directory (default: %(default)s)")
     run.add_argument(
         "--duration",
@@ -352,8 +421,25 @@ def main(argv: list[str] | None = None) -> int:
     run.add_argument(
         "--joint-friction",
         type=_finite("--joint-friction", 0.0),
-        default=0.0,
-        help="Coulomb friction in every simulated joint, N m (default 0, as PyBullet's defaults are zeroed)",
+        default=None,
+        help="Coulomb friction in every simulated joint, N m (default 0, as PyBullet's defaults are zeroed; "
+        "autonomy: 1)",
+    )
+    tank = run.add_argument_group("the tanks (comanipulation and tanks)")
+    tank.add_argument(
+        "--tank-policy",
+        choices=("per_joint", "shared", "budgeted"),
+        default=None,
+        help="per_joint (the paper, default), shared (one reservoir) or budgeted (topped up from --tank-budget)",
+    )
+    tank.add_argument(
+        "--tank-budget", type=_finite("--tank-budget", 0.0), default=None, help="J, with --tank-policy budgeted"
+    )
+    tank.add_argument(
+        "--tank-refill-power",
+        type=_finite("--tank-refill-power", 0.0, lo_open=True),
+        default=None,
+        help="W (<= P_max), with --tank-policy budgeted",
     )
     arm = run.add_argument_group("the arm (comanipulation and tanks; onedof is a mass on a line)")
     from . import robots

@@ -8,7 +8,7 @@ import numpy
 import numpy.typing
 import os
 import typing
-__all__: list[str] = ['BodyRegion', 'Controller', 'ControllerParams', 'ControllerParamsSnapshot', 'EnergyMonitor', 'Error', 'Fault', 'FileNotFoundError', 'InvalidParameter', 'InvalidParameterError', 'Iso15066Limits', 'LWR4_BASE_LINK', 'LWR4_TIP_LINK', 'ModelError', 'MonitorConfig', 'MonitorConfigSnapshot', 'MonitorReport', 'OneDofController', 'OneDofParams', 'OneDofParamsSnapshot', 'OneDofTelemetry', 'Payload', 'RobotModel', 'SpatialSpring', 'StepStatus', 'Telemetry', 'ViolationRecord', 'iso15066_contact_force', 'iso15066_limits_for', 'iso15066_max_relative_speed', 'iso15066_permissible_force', 'iso15066_reduced_mass', 'iso15066_region', 'iso15066_table', 'iso15066_transferred_energy_limit', 'lwr4_drive_inertia', 'lwr4_elbow_low', 'lwr4_paper_reference']
+__all__: list[str] = ['BodyRegion', 'Controller', 'ControllerParams', 'ControllerParamsSnapshot', 'EnergyMonitor', 'Error', 'Fault', 'FileNotFoundError', 'InvalidParameter', 'InvalidParameterError', 'Iso15066Limits', 'LWR4_BASE_LINK', 'LWR4_TIP_LINK', 'ModelError', 'MonitorConfig', 'MonitorConfigSnapshot', 'MonitorReport', 'OneDofController', 'OneDofParams', 'OneDofParamsSnapshot', 'OneDofTelemetry', 'Payload', 'RobotModel', 'SpatialSpring', 'StepStatus', 'TankPolicy', 'Telemetry', 'ViolationRecord', 'iso15066_contact_force', 'iso15066_limits_for', 'iso15066_max_relative_speed', 'iso15066_permissible_force', 'iso15066_reduced_mass', 'iso15066_region', 'iso15066_table', 'iso15066_transferred_energy_limit', 'lwr4_drive_inertia', 'lwr4_elbow_low', 'lwr4_paper_reference']
 class Error(RuntimeError):
     """
     Base of every error seaic raises.
@@ -318,6 +318,56 @@ class Payload:
         """
         kg
         """
+class TankPolicy:
+    """
+    How the arm's energy tanks are organised (ControllerParams.tank_policy).
+    
+    Members:
+    
+      per_joint : One tank per joint, law (28) (the paper).
+    
+      shared : One reservoir for the arm: no energy stranded in a still joint.
+    
+      budgeted : Per-joint tanks topped up from tank_budget at tank_refill_power at most.
+    """
+    __members__: typing.ClassVar[dict[str, TankPolicy]]
+    budgeted: typing.ClassVar[TankPolicy]
+    per_joint: typing.ClassVar[TankPolicy]
+    shared: typing.ClassVar[TankPolicy]
+    @typing.overload
+    def __eq__(self, other: TankPolicy) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: TankPolicy) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
 class ControllerParams:
     """
     Gains, limits and tank settings of seaic.Controller (keyword arguments only). Defaults: the paper's Section V
@@ -327,7 +377,7 @@ class ControllerParams:
     seaic.InvalidParameter (a ValueError; .parameter names the field) in validate() and when a Controller is built or
     given them; a wrong type (a bool for a number, a complex array) raises TypeError at once.
     """
-    _field_types: typing.ClassVar[dict] = {'K_t': 'numpy.typing.ArrayLike', 'K_o': 'numpy.typing.ArrayLike', 'K_c': 'numpy.typing.ArrayLike', 'B': 'numpy.typing.ArrayLike', 'E_max': 'float', 'P_max': 'float', 'energy_limit': 'bool', 'power_limit': 'bool', 'tanks': 'bool', 'gravity_compensation': 'bool', 'tank_initial_energy': 'numpy.typing.ArrayLike', 'tank_epsilon': 'float', 'tank_max_energy': 'float | None', 'period': 'float', 'torque_limit': 'numpy.typing.ArrayLike | None', 'torque_rate_limit': 'float | None', 'damping_bound': 'float', 'overdraft_tolerance': 'float', 'kinetic_energy_includes_armature': 'bool', 'K_q': 'numpy.typing.ArrayLike | None', 'q_rest': 'numpy.typing.ArrayLike | None', 'payload': 'Payload', 'body_region': 'BodyRegion | None'}
+    _field_types: typing.ClassVar[dict] = {'K_t': 'numpy.typing.ArrayLike', 'K_o': 'numpy.typing.ArrayLike', 'K_c': 'numpy.typing.ArrayLike', 'B': 'numpy.typing.ArrayLike', 'E_max': 'float', 'P_max': 'float', 'energy_limit': 'bool', 'power_limit': 'bool', 'tanks': 'bool', 'gravity_compensation': 'bool', 'tank_initial_energy': 'numpy.typing.ArrayLike', 'tank_epsilon': 'float', 'tank_max_energy': 'float | None', 'tank_policy': 'TankPolicy', 'tank_budget': 'float', 'tank_refill_power': 'float', 'task_energy_window': 'float', 'period': 'float', 'torque_limit': 'numpy.typing.ArrayLike | None', 'torque_rate_limit': 'float | None', 'damping_bound': 'float', 'overdraft_tolerance': 'float', 'kinetic_energy_includes_armature': 'bool', 'K_q': 'numpy.typing.ArrayLike | None', 'q_rest': 'numpy.typing.ArrayLike | None', 'payload': 'Payload', 'body_region': 'BodyRegion | None'}
     @staticmethod
     def paper(dof: typing.SupportsInt | typing.SupportsIndex) -> ControllerParams:
         """
@@ -339,7 +389,7 @@ class ControllerParams:
         ...
     def __getstate__(self) -> dict:
         ...
-    def __init__(self, *, K_t: numpy.typing.ArrayLike | None = None, K_o: numpy.typing.ArrayLike | None = None, K_c: numpy.typing.ArrayLike | None = None, B: numpy.typing.ArrayLike | None = None, E_max: float | None = None, P_max: float | None = None, energy_limit: bool | None = None, power_limit: bool | None = None, tanks: bool | None = None, gravity_compensation: bool | None = None, tank_initial_energy: numpy.typing.ArrayLike | None = None, tank_epsilon: float | None = None, tank_max_energy: float | None = None, period: float | None = None, torque_limit: numpy.typing.ArrayLike | None = None, torque_rate_limit: float | None = None, damping_bound: float | None = None, overdraft_tolerance: float | None = None, kinetic_energy_includes_armature: bool | None = None, K_q: numpy.typing.ArrayLike | None = None, q_rest: numpy.typing.ArrayLike | None = None, payload: Payload | None = None, body_region: BodyRegion | None = None) -> None:
+    def __init__(self, *, K_t: numpy.typing.ArrayLike | None = None, K_o: numpy.typing.ArrayLike | None = None, K_c: numpy.typing.ArrayLike | None = None, B: numpy.typing.ArrayLike | None = None, E_max: float | None = None, P_max: float | None = None, energy_limit: bool | None = None, power_limit: bool | None = None, tanks: bool | None = None, gravity_compensation: bool | None = None, tank_initial_energy: numpy.typing.ArrayLike | None = None, tank_epsilon: float | None = None, tank_max_energy: float | None = None, tank_policy: TankPolicy | None = None, tank_budget: float | None = None, tank_refill_power: float | None = None, task_energy_window: float | None = None, period: float | None = None, torque_limit: numpy.typing.ArrayLike | None = None, torque_rate_limit: float | None = None, damping_bound: float | None = None, overdraft_tolerance: float | None = None, kinetic_energy_includes_armature: bool | None = None, K_q: numpy.typing.ArrayLike | None = None, q_rest: numpy.typing.ArrayLike | None = None, payload: Payload | None = None, body_region: BodyRegion | None = None) -> None:
         """
         Defaults, then each given field (None keeps the default).
         """
@@ -494,6 +544,14 @@ class ControllerParams:
     def q_rest(self, arg1: numpy.typing.ArrayLike | None) -> None:
         ...
     @property
+    def tank_budget(self) -> float:
+        """
+        Energy budget of a run under TankPolicy.budgeted, J (>= 0): what the tanks may be topped up with.
+        """
+    @tank_budget.setter
+    def tank_budget(self, arg1: float) -> None:
+        ...
+    @property
     def tank_epsilon(self) -> float:
         """
         Depletion threshold epsilon, J: 0 < epsilon < every initial energy (eq. 28).
@@ -512,10 +570,26 @@ class ControllerParams:
     @property
     def tank_max_energy(self) -> float | None:
         """
-        Upper bound of every tank, J (>= initial energy), or None.
+        Upper bound of every tank, J (>= initial energy), or None (shared: n times it).
         """
     @tank_max_energy.setter
     def tank_max_energy(self, arg1: float | None) -> None:
+        ...
+    @property
+    def tank_policy(self) -> TankPolicy:
+        """
+        How the tanks are organised: TankPolicy.per_joint (the paper), shared (one reservoir for the arm) or budgeted (per-joint tanks topped up from tank_budget); a name string is accepted.
+        """
+    @tank_policy.setter
+    def tank_policy(self, arg1: TankPolicy) -> None:
+        ...
+    @property
+    def tank_refill_power(self) -> float:
+        """
+        Largest refill power under TankPolicy.budgeted, W (0 < power <= P_max when budgeted).
+        """
+    @tank_refill_power.setter
+    def tank_refill_power(self, arg1: float) -> None:
         ...
     @property
     def tanks(self) -> bool:
@@ -524,6 +598,14 @@ class ControllerParams:
         """
     @tanks.setter
     def tanks(self, arg1: bool) -> None:
+        ...
+    @property
+    def task_energy_window(self) -> float:
+        """
+        Window of Telemetry.task_energy_rate, s (> 0): e.g. the task's period.
+        """
+    @task_energy_window.setter
+    def task_energy_window(self, arg1: float) -> None:
         ...
     @property
     def torque_limit(self) -> numpy.typing.ArrayLike | None:
@@ -545,7 +627,7 @@ class ControllerParamsSnapshot:
     """
     A read-only snapshot of ControllerParams (Controller.params): copy() gives an editable ControllerParams to pass to set_params().
     """
-    _field_types: typing.ClassVar[dict] = {'K_t': 'numpy.typing.ArrayLike', 'K_o': 'numpy.typing.ArrayLike', 'K_c': 'numpy.typing.ArrayLike', 'B': 'numpy.typing.ArrayLike', 'E_max': 'float', 'P_max': 'float', 'energy_limit': 'bool', 'power_limit': 'bool', 'tanks': 'bool', 'gravity_compensation': 'bool', 'tank_initial_energy': 'numpy.typing.ArrayLike', 'tank_epsilon': 'float', 'tank_max_energy': 'float | None', 'period': 'float', 'torque_limit': 'numpy.typing.ArrayLike | None', 'torque_rate_limit': 'float | None', 'damping_bound': 'float', 'overdraft_tolerance': 'float', 'kinetic_energy_includes_armature': 'bool', 'K_q': 'numpy.typing.ArrayLike | None', 'q_rest': 'numpy.typing.ArrayLike | None', 'payload': 'Payload', 'body_region': 'BodyRegion | None'}
+    _field_types: typing.ClassVar[dict] = {'K_t': 'numpy.typing.ArrayLike', 'K_o': 'numpy.typing.ArrayLike', 'K_c': 'numpy.typing.ArrayLike', 'B': 'numpy.typing.ArrayLike', 'E_max': 'float', 'P_max': 'float', 'energy_limit': 'bool', 'power_limit': 'bool', 'tanks': 'bool', 'gravity_compensation': 'bool', 'tank_initial_energy': 'numpy.typing.ArrayLike', 'tank_epsilon': 'float', 'tank_max_energy': 'float | None', 'tank_policy': 'TankPolicy', 'tank_budget': 'float', 'tank_refill_power': 'float', 'task_energy_window': 'float', 'period': 'float', 'torque_limit': 'numpy.typing.ArrayLike | None', 'torque_rate_limit': 'float | None', 'damping_bound': 'float', 'overdraft_tolerance': 'float', 'kinetic_energy_includes_armature': 'bool', 'K_q': 'numpy.typing.ArrayLike | None', 'q_rest': 'numpy.typing.ArrayLike | None', 'payload': 'Payload', 'body_region': 'BodyRegion | None'}
     def as_dict(self) -> dict:
         """
         Every field in a dict.
@@ -640,6 +722,11 @@ class ControllerParamsSnapshot:
         The posture's rest configuration, rad (n,), or None: the q given to reset().
         """
     @property
+    def tank_budget(self) -> float:
+        """
+        Energy budget of a run under TankPolicy.budgeted, J (>= 0): what the tanks may be topped up with.
+        """
+    @property
     def tank_epsilon(self) -> float:
         """
         Depletion threshold epsilon, J: 0 < epsilon < every initial energy (eq. 28).
@@ -652,12 +739,27 @@ class ControllerParamsSnapshot:
     @property
     def tank_max_energy(self) -> float | None:
         """
-        Upper bound of every tank, J (>= initial energy), or None.
+        Upper bound of every tank, J (>= initial energy), or None (shared: n times it).
+        """
+    @property
+    def tank_policy(self) -> TankPolicy:
+        """
+        How the tanks are organised: TankPolicy.per_joint (the paper), shared (one reservoir for the arm) or budgeted (per-joint tanks topped up from tank_budget); a name string is accepted.
+        """
+    @property
+    def tank_refill_power(self) -> float:
+        """
+        Largest refill power under TankPolicy.budgeted, W (0 < power <= P_max when budgeted).
         """
     @property
     def tanks(self) -> bool:
         """
         Pass the torque through the energy tanks (eqs. 27-29).
+        """
+    @property
+    def task_energy_window(self) -> float:
+        """
+        Window of Telemetry.task_energy_rate, s (> 0): e.g. the task's period.
         """
     @property
     def torque_limit(self) -> numpy.typing.ArrayLike | None:
@@ -1010,6 +1112,11 @@ class Telemetry:
         Every field (and status flag) in a dict, for logging.
         """
     @property
+    def budget_remaining(self) -> float:
+        """
+        J: what is left of params.tank_budget (budgeted)
+        """
+    @property
     def collision_energy(self) -> float:
         """
         1/2 mu v^2 for params.body_region, J
@@ -1065,6 +1172,11 @@ class Telemetry:
     def potential_energy(self) -> float:
         ...
     @property
+    def refill_power(self) -> float:
+        """
+        W: this step's refill from the budget
+        """
+    @property
     def reflected_mass(self) -> float:
         """
         kg, along the tip's velocity (or the spring's force)
@@ -1081,6 +1193,11 @@ class Telemetry:
     @property
     def tank_energy(self) -> numpy.ndarray:
         ...
+    @property
+    def task_energy_rate(self) -> float:
+        """
+        W: the energy rate the task draws, averaged over params.task_energy_window
+        """
     @property
     def tip_pose(self) -> numpy.ndarray:
         ...
@@ -1101,6 +1218,11 @@ class Telemetry:
     @property
     def total_tank_deficit(self) -> float:
         ...
+    @property
+    def total_tank_energy(self) -> float:
+        """
+        J: the sum of the tanks (shared: the reservoir)
+        """
 class Controller:
     """
     The Safety- and Energy-Aware Impedance Controller (docs/controller.md has the control law).
@@ -1155,6 +1277,11 @@ class Controller:
         The last step's telemetry as a dict.
         """
     @property
+    def budget_spent(self) -> float:
+        """
+        J: what the budgeted tanks received since reset
+        """
+    @property
     def dof(self) -> int:
         ...
     @property
@@ -1181,9 +1308,19 @@ class Controller:
         J (n,)
         """
     @property
+    def tank_refilled(self) -> numpy.ndarray:
+        """
+        J (n,): what the budget added to each tank since reset
+        """
+    @property
     def telemetry(self) -> Telemetry:
         """
         A snapshot of the last step.
+        """
+    @property
+    def total_tank_energy(self) -> float:
+        """
+        J: the sum of the tanks (shared: the reservoir)
         """
 class OneDofTelemetry:
     """
@@ -1285,7 +1422,7 @@ class MonitorConfig:
     """
     What the EnergyMonitor is told (keyword arguments only).
     """
-    _field_types: typing.ClassVar[dict] = {'E_max': 'float', 'P_max': 'float', 'energy_limit': 'bool', 'power_limit': 'bool', 'tanks': 'bool', 'gravity_compensation': 'bool', 'kinetic_energy_includes_armature': 'bool', 'tank_initial_energy': 'numpy.typing.ArrayLike', 'tank_max_energy': 'float | None', 'energy_tolerance': 'float', 'power_tolerance': 'float', 'tank_tolerance': 'float', 'payload': 'Payload'}
+    _field_types: typing.ClassVar[dict] = {'E_max': 'float', 'P_max': 'float', 'energy_limit': 'bool', 'power_limit': 'bool', 'tanks': 'bool', 'gravity_compensation': 'bool', 'kinetic_energy_includes_armature': 'bool', 'tank_initial_energy': 'numpy.typing.ArrayLike', 'tank_max_energy': 'float | None', 'tank_policy': 'TankPolicy', 'tank_budget': 'float', 'energy_tolerance': 'float', 'power_tolerance': 'float', 'tank_tolerance': 'float', 'payload': 'Payload'}
     @staticmethod
     @typing.overload
     def from_params(params: ControllerParams) -> MonitorConfig:
@@ -1302,7 +1439,7 @@ class MonitorConfig:
         ...
     def __getstate__(self) -> dict:
         ...
-    def __init__(self, *, E_max: float | None = None, P_max: float | None = None, energy_limit: bool | None = None, power_limit: bool | None = None, tanks: bool | None = None, gravity_compensation: bool | None = None, kinetic_energy_includes_armature: bool | None = None, tank_initial_energy: numpy.typing.ArrayLike | None = None, tank_max_energy: float | None = None, energy_tolerance: float | None = None, power_tolerance: float | None = None, tank_tolerance: float | None = None, payload: Payload | None = None) -> None:
+    def __init__(self, *, E_max: float | None = None, P_max: float | None = None, energy_limit: bool | None = None, power_limit: bool | None = None, tanks: bool | None = None, gravity_compensation: bool | None = None, kinetic_energy_includes_armature: bool | None = None, tank_initial_energy: numpy.typing.ArrayLike | None = None, tank_max_energy: float | None = None, tank_policy: TankPolicy | None = None, tank_budget: float | None = None, energy_tolerance: float | None = None, power_tolerance: float | None = None, tank_tolerance: float | None = None, payload: Payload | None = None) -> None:
         """
         Defaults, then each given field (None keeps the default).
         """
@@ -1391,6 +1528,14 @@ class MonitorConfig:
     def power_tolerance(self, arg1: float) -> None:
         ...
     @property
+    def tank_budget(self) -> float:
+        """
+        J (>= 0): the budget a budgeted controller may refill its tanks from.
+        """
+    @tank_budget.setter
+    def tank_budget(self, arg1: float) -> None:
+        ...
+    @property
     def tank_initial_energy(self) -> numpy.typing.ArrayLike:
         """
         J: one value for every joint, or one per joint.
@@ -1405,6 +1550,14 @@ class MonitorConfig:
         """
     @tank_max_energy.setter
     def tank_max_energy(self, arg1: float | None) -> None:
+        ...
+    @property
+    def tank_policy(self) -> TankPolicy:
+        """
+        As ControllerParams.tank_policy: one ledger per joint, one for the arm (shared), or per joint with the budget over all (budgeted).
+        """
+    @tank_policy.setter
+    def tank_policy(self, arg1: TankPolicy) -> None:
         ...
     @property
     def tank_tolerance(self) -> float:
@@ -1426,7 +1579,7 @@ class MonitorConfigSnapshot:
     """
     A read-only snapshot of MonitorConfig (Controller.params): copy() gives an editable MonitorConfig to pass to set_params().
     """
-    _field_types: typing.ClassVar[dict] = {'E_max': 'float', 'P_max': 'float', 'energy_limit': 'bool', 'power_limit': 'bool', 'tanks': 'bool', 'gravity_compensation': 'bool', 'kinetic_energy_includes_armature': 'bool', 'tank_initial_energy': 'numpy.typing.ArrayLike', 'tank_max_energy': 'float | None', 'energy_tolerance': 'float', 'power_tolerance': 'float', 'tank_tolerance': 'float', 'payload': 'Payload'}
+    _field_types: typing.ClassVar[dict] = {'E_max': 'float', 'P_max': 'float', 'energy_limit': 'bool', 'power_limit': 'bool', 'tanks': 'bool', 'gravity_compensation': 'bool', 'kinetic_energy_includes_armature': 'bool', 'tank_initial_energy': 'numpy.typing.ArrayLike', 'tank_max_energy': 'float | None', 'tank_policy': 'TankPolicy', 'tank_budget': 'float', 'energy_tolerance': 'float', 'power_tolerance': 'float', 'tank_tolerance': 'float', 'payload': 'Payload'}
     def as_dict(self) -> dict:
         """
         Every field in a dict.
@@ -1481,6 +1634,11 @@ class MonitorConfigSnapshot:
         Relative tolerance on P_max.
         """
     @property
+    def tank_budget(self) -> float:
+        """
+        J (>= 0): the budget a budgeted controller may refill its tanks from.
+        """
+    @property
     def tank_initial_energy(self) -> numpy.typing.ArrayLike:
         """
         J: one value for every joint, or one per joint.
@@ -1489,6 +1647,11 @@ class MonitorConfigSnapshot:
     def tank_max_energy(self) -> float | None:
         """
         J, or None.
+        """
+    @property
+    def tank_policy(self) -> TankPolicy:
+        """
+        As ControllerParams.tank_policy: one ledger per joint, one for the arm (shared), or per joint with the budget over all (budgeted).
         """
     @property
     def tank_tolerance(self) -> float:

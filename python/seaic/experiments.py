@@ -143,6 +143,13 @@ class RunConfig:
     torque_filter: Optional[Callable[[int, np.ndarray, np.ndarray, np.ndarray], np.ndarray]] = None
     #: record the simulated arm's own kinetic energy ½ q̇ᵀ M_sim q̇ (drives included) in "plant_kinetic_energy"
     record_plant_energy: bool = False
+    #: the tank policy ("per_joint", "shared", "budgeted" or a seaic.TankPolicy); None: the params'
+    tank_policy: Union[None, str, seaic.TankPolicy] = None
+    tank_budget: Optional[float] = None  #: J (budgeted); None: the params'
+    tank_refill_power: Optional[float] = None  #: W (budgeted); None: the params'
+    task_energy_window: Optional[float] = None  #: s, the window of task_energy_rate; None: the params'
+    #: record every k-th step only (long runs); the controller and the monitor still see every step
+    record_every: int = 1
 
 
 def _config(config: Optional[RunConfig], fields: dict) -> RunConfig:
@@ -186,6 +193,10 @@ def _setup(cfg: RunConfig) -> _Setup:
         drives = [cfg.drive_inertia_scale * float(v) for v in robot.armature]
         model, params = robot.model.with_armature(drives), robot.params
     params = cfg.params.copy() if cfg.params is not None else params
+    for name in ("tank_policy", "tank_budget", "tank_refill_power", "task_energy_window"):
+        if getattr(cfg, name) is not None:
+            setattr(params, name, getattr(cfg, name))
+    params.validate(model.dof)
     return _Setup(robot, model, params, drives, _reference_for(robot, model))
 
 
@@ -213,6 +224,9 @@ def _run_arm(
     dt = setup.params.period
     assert cfg.duration is not None  # each experiment sets its default
     steps = int(round(cfg.duration / dt))
+    every = int(cfg.record_every)
+    if every < 1:
+        raise ValueError(f"record_every: must be >= 1 (got {cfg.record_every})")
     q0 = setup.robot.q0
     sim = Simulation(
         SimulationConfig.for_model(
@@ -228,7 +242,7 @@ def _run_arm(
         )
     )
     hand = hand_factory(setup.reference) if hand_factory is not None else None
-    rec = _Recorder(steps)
+    rec = _Recorder((steps + every - 1) // every)
     try:
         sim.reset(q0)
         ctrl.set_reference(setup.reference(0.0))
@@ -240,7 +254,7 @@ def _run_arm(
                 if cfg.record_plant_energy:
                     q, qd = sim.joint_state()
                     rec.put("plant_kinetic_energy", 0.5 * qd @ sim.mass_matrix(q) @ qd)
-                _arm_step(k, k * dt, sim, ctrl, monitor, schedule, setup.reference, hand, cfg.torque_filter, rec)
+                _arm_step(k, k * dt, sim, ctrl, monitor, schedule, setup.reference, hand, cfg.torque_filter, rec, every)
                 bar.update(1)
         wall = time.perf_counter() - wall0
     finally:
@@ -250,8 +264,8 @@ def _run_arm(
     return result
 
 
-def _arm_step(k, t, sim, ctrl, monitor, schedule, reference, hand, torque_filter, rec) -> None:
-    """One control period: schedule, measurement, controller, monitor, record, plant."""
+def _arm_step(k, t, sim, ctrl, monitor, schedule, reference, hand, torque_filter, rec, every=1) -> None:
+    """One control period: schedule, measurement, controller, monitor, record (every ``every`` steps), plant."""
     phase = schedule(t)
     ctrl.set_energy_limit(phase["energy_limit"])
     ctrl.set_power_limit(phase["power_limit"])
@@ -267,6 +281,12 @@ def _arm_step(k, t, sim, ctrl, monitor, schedule, reference, hand, torque_filter
     tel = ctrl.telemetry_dict()
     clean = monitor.update(t, q, qd, tau, tel["potential_energy"])
     f_ext = sim.external_force()
+    if k % every == 0:
+        _record_arm(rec, t, phase, q, qd, tau, tel, ctrl, monitor, clean, f_ext, sim, H_ref)
+    sim.step(tau, external_force=f_ext)
+
+
+def _record_arm(rec, t, phase, q, qd, tau, tel, ctrl, monitor, clean, f_ext, sim, H_ref) -> None:
     rec.put("time", t)
     rec.put("part", phase["part"])
     rec.put("q", q)
@@ -278,13 +298,16 @@ def _arm_step(k, t, sim, ctrl, monitor, schedule, reference, hand, torque_filter
     rec.put("monitor_kinetic_energy", monitor.kinetic_energy)
     rec.put("monitor_delivered_power", monitor.delivered_power)
     rec.put("monitor_tank_ledger", monitor.tank_ledger)
+    rec.put("monitor_delivered_energy", monitor.report.delivered_energy)
+    rec.put("tank_refilled", ctrl.tank_refilled)
+    rec.put("tank_discarded", ctrl.tank_discarded)
+    rec.put("budget_spent", ctrl.budget_spent)
     rec.put("monitor_violation", not clean)
     rec.put("external_force", f_ext)
     rec.put("hand_force", sim.last_hand_force)
     rec.put("reference_position", H_ref[:3, 3])
     rec.put("tip_position", tel["tip_pose"][:3, 3])
     rec.next()
-    sim.step(tau, external_force=f_ext)
 
 
 def _arm_summary(name, cfg, setup: _Setup, result, monitor, wall, dt) -> dict:
@@ -324,14 +347,52 @@ def _arm_summary(name, cfg, setup: _Setup, result, monitor, wall, dt) -> dict:
             "tank_initial_energy_J": params.tank_initial_energy,
             "tank_epsilon_J": params.tank_epsilon,
         },
+        "tanks": _tank_summary(cols, params),
         "parts": _part_stats(cols, result.parts),
         "faults": int(np.sum(cols["fault"])),
-        # Each tank against the monitor's ledger: H0 − Σ τ_o·Δq from the torques sent and the measured joints.
-        "tank_balance_error_J": float(np.max(np.abs(cols["tank_energy"] - cols["monitor_tank_ledger"]))),
+        # Each tank against the monitor's ledger: H0 − Σ τ_o·Δq from the torques sent and the measured joints
+        # (budgeted: plus the refills; see _tank_balance).
+        "tank_balance_error_J": _tank_balance(cols, params),
         "tank_deficit_J": float(cols["total_tank_deficit"][-1]),
         "delivered_energy_J": float(cols["delivered_energy"][-1]),
         "damping_capped_steps": int(np.sum(cols["damping_capped"])),
         "monitor": monitor.report_dict(),
+    }
+
+
+def _tank_balance(cols: dict[str, np.ndarray], params) -> float:
+    """The largest error of the tanks' energy balance, J. Per tank H_n = L_n + refilled_n (the monitor's ledger
+    L_n = H_n(0) − Σ τ_o,n·Δq_n, capped like a tank; under shared both show the reservoir in every entry);
+    budgeted with an upper bound, where the ledger's cap and the tank's differ, the totals
+    Σ H = Σ H(0) − Σ τ_o·Δq − discarded + refilled (spent from the budget)."""
+    if params.tank_policy == seaic.TankPolicy.budgeted and params.tank_max_energy is not None:
+        H0 = float(np.sum(np.broadcast_to(np.asarray(params.tank_initial_energy, float), cols["q"].shape[1:])))
+        expected = (
+            H0
+            - cols["monitor_delivered_energy"]
+            - cols["tank_discarded"].sum(axis=1)
+            + cols["tank_refilled"].sum(axis=1)
+        )
+        return float(np.max(np.abs(cols["total_tank_energy"] - expected)))
+    return float(np.max(np.abs(cols["tank_energy"] - cols["monitor_tank_ledger"] - cols["tank_refilled"])))
+
+
+def _tank_summary(cols: dict[str, np.ndarray], params) -> dict:
+    """The tanks over the run: the policy and budget, when a tank first reached ε (the arm decouples there:
+    law 28 fades its torque), the task's energy rate, what the budget paid."""
+    t, depleted = cols["time"], np.any(cols["tank_depleted"], axis=1)
+    first = float(t[np.argmax(depleted)]) if np.any(depleted) else None
+    policy = params.tank_policy
+    return {
+        "policy": policy.name,
+        "budget_J": params.tank_budget if policy == seaic.TankPolicy.budgeted else None,
+        "refill_power_W": params.tank_refill_power if policy == seaic.TankPolicy.budgeted else None,
+        "budget_spent_J": float(cols["budget_spent"][-1]),
+        "first_depletion_s": first,
+        "min_total_tank_energy_J": float(np.min(cols["total_tank_energy"])),
+        "final_tank_energy_J": cols["tank_energy"][-1].tolist(),
+        "task_energy_rate_final_W": float(cols["task_energy_rate"][-1]),
+        "task_energy_window_s": params.task_energy_window,
     }
 
 

@@ -344,6 +344,17 @@ class SimulationBackend:
         tool = np.eye(4) if c.tool is None else np.asarray(c.tool, dtype=float).reshape(4, 4)
         self.tool_offset = tool[:3, 3].copy()
 
+    def _load_or_close(self) -> None:
+        """Loads the scene (the backend's ``_load``); on any error releases what was made, then re-raises."""
+        try:
+            self._load()
+        except Exception:
+            self.close()
+            raise
+
+    def _load(self) -> None:
+        raise NotImplementedError
+
     # ------------------------------------------------------------------ what a backend implements
     def reset(self, q, qd=None) -> None:
         """Puts the controlled joints at (q, q̇) (q̇ default 0), the held ones where they are held; time 0."""
@@ -474,11 +485,7 @@ class PyBulletSimulation(SimulationBackend):
         self.client = pb.connect(pb.GUI if self.config.gui else pb.DIRECT)
         if self.client < 0:
             raise RuntimeError("could not connect to PyBullet" + (" (GUI needs a display)" if self.config.gui else ""))
-        try:
-            self._load()
-        except Exception:
-            self.close()
-            raise
+        self._load_or_close()
 
     def _load(self) -> None:
         pb, c = self.pb, self.config

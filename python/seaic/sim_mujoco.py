@@ -38,11 +38,7 @@ class MujocoSimulation(SimulationBackend):
         super().__init__(config, overrides)
         if self.config.gui:
             raise ValueError("gui: the MuJoCo backend runs headless (use backend='pybullet' for a window)")
-        try:
-            self._load()
-        except Exception:
-            self.close()
-            raise
+        self._load_or_close()
 
     # ------------------------------------------------------------------ loading
     def _load(self) -> None:

@@ -21,6 +21,9 @@ struct InvariantChecker {
                    const Eigen::VectorXd& q0)
       : monitor(model, seaic::MonitorConfig::from(p)) {
     monitor.reset(q0);
+    Eigen::VectorXd H0(model->dof());
+    p.initial_tank_energies(H0);
+    initial_total = H0.sum();
   }
 
   /// One step: the plant's q, q̇ (what the controller was given), the torque sent, the telemetry, the controller.
@@ -56,12 +59,15 @@ struct InvariantChecker {
     // Tanks: the monitor's ledger (initial energy less Σ τ_o·Δq of what was sent, capped like a tank) is each
     // tank's energy; no tank below zero; no deficit at all.
     if (p.tanks) {
-      const double err = (t.tank_energy - monitor.tank_ledger()).cwiseAbs().maxCoeff();
+      const double err = tank_balance_error(c, t);
       balance_error = std::max(balance_error, err);
       if (!(err < tol)) fail << "tank balance off by " << err << " J; ";
       if (!(t.tank_energy.minCoeff() >= 0.0)) fail << "tank below zero; ";
       lowest_tank = std::min(lowest_tank, t.tank_energy.minCoeff());
     }
+    if (budget_fail)
+      fail << "budget: spent " << c.budget_spent() << " J of " << p.tank_budget << " J, refill power " << t.refill_power
+           << " W (at most " << p.tank_refill_power << " W); ";
     if (t.total_tank_deficit != 0.0 || c.tanks().total_deficit() != 0.0)
       fail << "tank deficit " << t.total_tank_deficit << " J; ";
     // (The monitor's own energy count also sees energy that external forces put into the arm; the controller's
@@ -76,7 +82,28 @@ struct InvariantChecker {
     return fail.str();
   }
 
+  // The tanks against the monitor's ledger. per_joint and shared: entry by entry (under shared both show the
+  // reservoir in every entry). budgeted: the ledger does not count the refills, the controller's record of them
+  // does: entry by entry H_n = L_n + refilled_n while no tank is capped; with a cap, the totals
+  // Σ H = Σ H(0) − Σ τ·Δq − discarded + refilled. Then the budget: spent ≤ tank_budget, refill ≤ its power.
+  double tank_balance_error(const seaic::Controller& c, const seaic::Telemetry& t) {
+    const seaic::ControllerParams& p = c.params();
+    if (p.tank_policy != seaic::TankPolicy::budgeted)
+      return (t.tank_energy - monitor.tank_ledger()).cwiseAbs().maxCoeff();
+    refill_seen = std::max(refill_seen, c.tanks().refilled().sum());
+    if (c.budget_spent() > p.tank_budget * (1 + 1e-12) + 1e-12) budget_fail = true;
+    if (t.refill_power > p.tank_refill_power * (1 + 1e-12)) budget_fail = true;
+    if (std::abs(c.budget_spent() - c.tanks().refilled().sum()) > tol) budget_fail = true;
+    if (!p.tank_max_energy) return (t.tank_energy - monitor.tank_ledger() - c.tanks().refilled()).cwiseAbs().maxCoeff();
+    const double expected =
+        initial_total - monitor.report().delivered_energy - c.tanks().discarded().sum() + c.tanks().refilled().sum();
+    return std::abs(t.total_tank_energy - expected);
+  }
+
   seaic::EnergyMonitor monitor;
+  double initial_total = 0;  // Σ H_n(0) of the run, J (set by the episode)
+  double refill_seen = 0;    // the most the budget has refilled in a run, J
+  bool budget_fail = false;
   double energy_over = -INFINITY, power_over = -INFINITY, injected_above = -INFINITY;
   double lowest_tank = INFINITY, balance_error = 0;
   long energy_active = 0, power_active = 0, capped = 0, depleted = 0;

@@ -337,6 +337,20 @@ TEST(Controller, StepAllocatesNothingOnAnyPath) {
   drain.step(q, zero);
   const Eigen::VectorXd along = 0.05 * drain.telemetry().torque_before_tanks.normalized();
   Eigen::VectorXd q_drain = q;
+  // The same drain on a shared reservoir and on budgeted tanks (their refill runs).
+  ControllerParams p_shared = p, p_budget = p;
+  p_shared.tank_policy = seaic::TankPolicy::shared;
+  p_shared.tank_initial_energy = Eigen::VectorXd::Constant(1, 0.03);  // a reservoir of 0.21 J, ε = 0.1 J
+  p_shared.tank_epsilon = 0.1;
+  p_budget.tank_policy = seaic::TankPolicy::budgeted;
+  p_budget.tank_budget = 1e3;
+  p_budget.tank_refill_power = 0.01;
+  Controller pooled(m, p_shared), budget(m, p_budget);
+  for (Controller* k : {&pooled, &budget}) {
+    k->set_reference(far);
+    k->set_energy_limit(false);
+  }
+  bool seen_refill = false, seen_pooled_depleted = false;
   bool seen_energy = false, seen_power = false, seen_depleted = false, seen_fault = false, seen_guard = false;
   bool seen_capped = false, seen_overdraft = false, seen_collision = false;
   // An overdraft: the tanks billed for a jump in q along the torque they passed.
@@ -387,6 +401,11 @@ TEST(Controller, StepAllocatesNothingOnAnyPath) {
           q_drain = q;
         }
         drain.step(q_drain, along);
+        if (i % 20000 == 9) pooled.reset(q), budget.reset(q);
+        pooled.step(q_drain, along);
+        budget.step(q_drain, along);
+        seen_refill |= budget.telemetry().refill_power > 0.0;
+        seen_pooled_depleted |= pooled.telemetry().status.tank_depleted.all();
         q_drain += 1e-3 * along;
         break;
     }
@@ -416,6 +435,8 @@ TEST(Controller, StepAllocatesNothingOnAnyPath) {
   EXPECT_TRUE(seen_guard);
   EXPECT_TRUE(seen_capped);
   EXPECT_TRUE(seen_overdraft);
+  EXPECT_TRUE(seen_refill);
+  EXPECT_TRUE(seen_pooled_depleted);
 }
 
 TEST(Controller, ParametersChangeBetweenStepsAndBadOnesAreRefused) {

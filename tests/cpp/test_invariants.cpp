@@ -23,6 +23,7 @@ using seaic::Controller;
 using seaic::ControllerParams;
 using seaic::RobotData;
 using seaic::RobotModel;
+using seaic::TankPolicy;
 
 namespace {
 
@@ -32,6 +33,7 @@ struct EpisodeResult {
   std::unique_ptr<seaic_test::InvariantChecker> checker;
   int steps = 0;
   bool posture = false;
+  TankPolicy policy = TankPolicy::per_joint;
 };
 
 std::string replay(unsigned seed) {
@@ -95,6 +97,14 @@ ControllerParams episode_params(std::mt19937& rng, int n) {
     p.payload.inertia =
         (p.payload.mass * 1e-3 * Eigen::Vector3d(uniform(1, 2), uniform(1, 2), uniform(1, 2))).asDiagonal();
   }
+  // The tank policy: 40 % per joint (the paper), 30 % one shared reservoir, 30 % budgeted (a budget of 0-10 J
+  // refilled at 5-100 % of P_max).
+  const double policy = u01(rng);
+  if (policy >= 0.4) p.tank_policy = policy < 0.7 ? TankPolicy::shared : TankPolicy::budgeted;
+  if (p.tank_policy == TankPolicy::budgeted) {
+    p.tank_budget = uniform(0.0, 10.0);
+    p.tank_refill_power = uniform(0.05, 1.0) * p.P_max;
+  }
   return p;
 }
 
@@ -111,6 +121,7 @@ EpisodeResult run_episode(unsigned seed) {
   const ControllerParams p = episode_params(rng, n);
   Controller c(model, p);
   r.posture = p.K_q.size() != 0;
+  r.policy = p.tank_policy;
   seaic_test::ExactPlant plant(*model, p.gravity_compensation);
   plant.set_payload(p.payload);  // the plant carries what the controller is told it carries
   plant.q = q0;
@@ -186,6 +197,7 @@ TEST(Invariants, RandomEpisodesOnTheExactModelPlant) {
   double balance_error = 0;
   unsigned worst_energy_seed = 0, worst_power_seed = 0, lowest_tank_seed = 0;
   long energy_active = 0, power_active = 0, capped = 0, depleted = 0, steps = 0, light = 0, posture = 0;
+  long shared = 0, budgeted = 0, refilled = 0;
   for (unsigned seed = first; seed <= last; ++seed) {
     const EpisodeResult r = run_episode(seed);
     const seaic_test::InvariantChecker* checker = r.checker.get();
@@ -202,10 +214,14 @@ TEST(Invariants, RandomEpisodesOnTheExactModelPlant) {
     steps += r.steps;
     light += r.robot.find("drives") == std::string::npos;
     posture += r.posture;
+    shared += r.policy == TankPolicy::shared;
+    budgeted += r.policy == TankPolicy::budgeted;
+    refilled += checker->refill_seen > 0.0;
     if (HasFailure()) break;
   }
   std::cout << "[invariants/exact-plant] episodes " << (last - first + 1) << " (seeds " << first << ".." << last << ", "
-            << light << " on bare links or random light chains, " << posture << " with posture stiffness), " << steps
+            << light << " on bare links or random light chains, " << posture << " with posture stiffness, " << shared
+            << " with a shared tank, " << budgeted << " budgeted, " << refilled << " of them refilled), " << steps
             << " steps: max (E_tot-E_max)/E_max = " << energy_over << " (seed " << worst_energy_seed
             << "), max (P-P_max)/P_max = " << power_over << " (seed " << worst_power_seed
             << "), max delivered power while T_k >= E_max = " << injected_above << " W, lowest tank = " << lowest_tank
@@ -218,5 +234,7 @@ TEST(Invariants, RandomEpisodesOnTheExactModelPlant) {
     EXPECT_GT(power_active, 0);
     EXPECT_GT(capped, 0);
     EXPECT_GT(depleted, 0);
+    EXPECT_GT(shared, 0);
+    EXPECT_GT(refilled, 0);
   }
 }

@@ -57,6 +57,102 @@ TEST(ControllerParams, EveryBadFieldIsRejectedByName) {
   expect_rejected([](auto& p) { p.tank_initial_energy = Eigen::VectorXd::LinSpaced(7, 0.1, 12); }, "tank_epsilon");
   expect_rejected([](auto& p) { p.tank_max_energy = 10.0; }, "tank_max_energy");
   expect_rejected([](auto& p) { p.tank_max_energy = NAN; }, "tank_max_energy");
+  for (double bad : {-1.0, std::nan(""), HUGE_VAL}) {
+    expect_rejected([bad](auto& p) { p.tank_budget = bad; }, "tank_budget");
+    expect_rejected([bad](auto& p) { p.tank_refill_power = bad; }, "tank_refill_power");
+    expect_rejected([bad](auto& p) { p.task_energy_window = bad; }, "task_energy_window");
+  }
+  expect_rejected([](auto& p) { p.task_energy_window = 0.0; }, "task_energy_window");
+  expect_rejected([](auto& p) { p.tank_policy = static_cast<seaic::TankPolicy>(7); }, "tank_policy");
+  auto budgeted = [](double power) {
+    return [power](ControllerParams& p) {
+      p.tank_policy = seaic::TankPolicy::budgeted;
+      p.tank_refill_power = power;
+    };
+  };
+  expect_rejected(budgeted(0.0), "tank_refill_power");  // a budget that can never be drawn
+  expect_rejected(budgeted(2.5), "tank_refill_power");  // above P_max = 2 W
+  ControllerParams ok = ControllerParams::paper(7);
+  budgeted(2.0)(ok);
+  EXPECT_NO_THROW(ok.validate(7));
+}
+
+// The shared reservoir: one charge for the arm's port energy, one fade and one guard factor for every joint;
+// a policy change keeps the energy.
+TEST(EnergyTanks, SharedReservoirPaysForTheWholeArm) {
+  seaic::EnergyTanks tanks(3);
+  const Eigen::Vector3d H0(1.0, 2.0, 3.0);
+  tanks.reset(H0, seaic::TankPolicy::shared);
+  EXPECT_DOUBLE_EQ(tanks.total_energy(), 6.0);
+  EXPECT_EQ(tanks.energy(), Eigen::Vector3d::Constant(6.0));
+  // Joint 1 draws 4 J (more than its own 1 J), joint 2 returns 1 J: the reservoir pays 3 J, no deficit.
+  tanks.absorb(Eigen::Vector3d(4.0, -1.0, 0.0), Eigen::Vector3d(1.0, 1.0, 0.0), INFINITY);
+  EXPECT_DOUBLE_EQ(tanks.total_energy(), 3.0);
+  EXPECT_EQ(tanks.total_deficit(), 0.0);
+  // An upper bound of 2 J per tank is 6 J for the reservoir: 4 J returned leaves 6 J and discards 1 J.
+  tanks.absorb(Eigen::Vector3d(-4.0, 0.0, 0.0), Eigen::Vector3d(1.0, 0.0, 0.0), 2.0);
+  EXPECT_DOUBLE_EQ(tanks.total_energy(), 6.0);
+  EXPECT_DOUBLE_EQ(tanks.discarded()(0), 1.0);
+  EXPECT_DOUBLE_EQ(tanks.discarded().sum(), 1.0);
+  // Below ε every joint fades by the reservoir's H/ε, the same factor.
+  tanks.reset(Eigen::Vector3d::Constant(0.1), seaic::TankPolicy::shared);  // 0.3 J, ε = 0.6 J: H/ε = 0.5
+  Eigen::Vector3d out;
+  seaic::VectorXb depleted(3);
+  const Eigen::Vector3d tau(1.0, -2.0, 3.0), still = Eigen::Vector3d::Zero(), heavy = Eigen::Vector3d::Constant(1e9);
+  EXPECT_FALSE(tanks.gate(tau, still, heavy, 0.6, 1e-3, seaic::DepletedLaw::fade, out, depleted));
+  EXPECT_TRUE(out.isApprox(0.5 * tau, 1e-15));
+  EXPECT_TRUE(depleted.all());
+  // The guard: one factor s for the arm's foreseen draw Σ (s a_n + s² b_n) = ½ H.
+  tanks.reset(Eigen::Vector3d::Constant(1.0), seaic::TankPolicy::shared);
+  const Eigen::Vector3d qd(1000.0, 0.0, 1000.0);
+  EXPECT_TRUE(tanks.gate(tau, qd, heavy, 0.5, 1e-3, seaic::DepletedLaw::fade, out, depleted));
+  const double s = out(0) / tau(0), h = seaic::tank_guard_horizon * 1e-3;
+  EXPECT_TRUE(out.isApprox(s * tau, 1e-15));
+  EXPECT_NEAR(s * tau.dot(qd) * h, seaic::tank_guard_fraction * 3.0, 1e-6);  // b ≈ 0 on a heavy arm
+  // Policy changes keep the total: the reservoir split in proportion to the initial energies, and back.
+  tanks.reset(H0, seaic::TankPolicy::shared);
+  tanks.absorb(Eigen::Vector3d(3.0, 0.0, 0.0), Eigen::Vector3d(1.0, 0.0, 0.0), INFINITY);  // 3 J left
+  tanks.set_policy(seaic::TankPolicy::per_joint, H0);
+  EXPECT_TRUE(tanks.energy().isApprox(Eigen::Vector3d(0.5, 1.0, 1.5), 1e-15));
+  tanks.set_policy(seaic::TankPolicy::shared, H0);
+  EXPECT_DOUBLE_EQ(tanks.total_energy(), 3.0);
+}
+
+// Refill: toward the target, at most the amount given, in proportion to each tank's shortfall; the balance
+// H = H(0) − Σ τ·Δq − discarded + deficit + refilled exact.
+TEST(EnergyTanks, RefillIsProportionalBoundedAndBooked) {
+  seaic::EnergyTanks tanks(3);
+  const Eigen::Vector3d H0 = Eigen::Vector3d::Constant(2.0);
+  tanks.reset(H0, seaic::TankPolicy::budgeted);
+  tanks.absorb(Eigen::Vector3d(1.0, 0.5, -1.0), Eigen::Vector3d::Ones(), INFINITY);  // 1, 1.5, 3 J
+  EXPECT_DOUBLE_EQ(tanks.refill(H0, 0.3), 0.3);  // shortfalls 1 and 0.5: 0.2 and 0.1
+  EXPECT_TRUE(tanks.energy().isApprox(Eigen::Vector3d(1.2, 1.6, 3.0), 1e-15));
+  EXPECT_DOUBLE_EQ(tanks.refill(H0, 10.0), 1.2);  // the rest of the shortfall, never above the target
+  EXPECT_TRUE(tanks.energy().isApprox(Eigen::Vector3d(2.0, 2.0, 3.0), 1e-15));
+  EXPECT_EQ(tanks.refill(H0, 10.0), 0.0);
+  EXPECT_TRUE(tanks.refilled().isApprox(Eigen::Vector3d(1.0, 0.5, 0.0), 1e-15));
+  const Eigen::Vector3d ledger = H0 - Eigen::Vector3d(1.0, 0.5, -1.0) + tanks.refilled();
+  EXPECT_LT((tanks.energy() - ledger).cwiseAbs().maxCoeff(), 1e-15);
+  tanks.reset(H0, seaic::TankPolicy::shared);
+  EXPECT_EQ(tanks.refill(H0, 1.0), 0.0);  // the reservoir is not refilled
+}
+
+// The task's energy rate: a constant draw gives its rate; a joint that returns energy counts as 0 per joint
+// and nets out pooled; the window forgets what is older than it.
+TEST(TaskEnergyRate, SlidingWindowAgainstClosedForms) {
+  seaic::TaskEnergyRate rate(2);
+  EXPECT_EQ(rate.rate(false), 0.0);
+  const double dt = 1e-3, window = 1.0;
+  for (int k = 0; k < 3000; ++k) rate.add(Eigen::Vector2d(2.0 * dt, -0.5 * dt), dt, window);  // 2 W and −0.5 W
+  EXPECT_NEAR(rate.rate(false), 2.0, 1e-9);
+  EXPECT_NEAR(rate.rate(true), 1.5, 1e-9);
+  for (int k = 0; k < 1000; ++k) rate.add(Eigen::Vector2d(0.0, 0.0), dt, window);  // a full window of rest
+  EXPECT_LT(rate.rate(false), 2.0 / seaic::TaskEnergyRate::buckets + 1e-9);        // at most one old bucket left
+  for (int k = 0; k < 2000; ++k) rate.add(Eigen::Vector2d(0.0, 0.0), dt, window);
+  EXPECT_EQ(rate.rate(false), 0.0);
+  rate.reset();
+  rate.add(Eigen::Vector2d(3e-3, 0.0), dt, window);  // one period: its own rate
+  EXPECT_NEAR(rate.rate(false), 3.0, 1e-12);
 }
 
 TEST(EnergyTanks, GuardForeseesTheHeldTorquesOwnMotion) {

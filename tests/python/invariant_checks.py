@@ -38,6 +38,9 @@ class InvariantTracker:
         self.power_over = -np.inf
         self.injected_above = -np.inf
         self.lowest_tank = np.inf
+        self.refill_seen = 0.0
+        H0 = np.broadcast_to(np.asarray(ctrl.params.tank_initial_energy, dtype=float), (ctrl.dof,))
+        self.initial_total = float(np.sum(H0))
         self.balance_error = 0.0
         self.plant_energy_error = 0.0
         self.max_plant_kinetic_energy = 0.0
@@ -91,9 +94,32 @@ class InvariantTracker:
             assert t["controller_power"] <= p.P_max * (1 + TOL), f"{where}: P_c = {t['controller_power']} W > P_max"
             self.power_over = max(self.power_over, (P - p.P_max) / p.P_max)
 
+    def tank_balance_error(self, p, t) -> float:
+        """The tanks against the monitor's ledger: entry by entry (under a shared reservoir both show it in
+        every entry); budgeted, the ledger plus the controller's record of the refills (H_n = L_n + refilled_n
+        while no tank is capped; with a cap, the totals Σ H = Σ H(0) − Σ τ·Δq − discarded + refilled), with
+        the budget spent ≤ tank_budget and the refill power ≤ tank_refill_power."""
+        if p.tank_policy != seaic.TankPolicy.budgeted:
+            return float(np.max(np.abs(t["tank_energy"] - self.monitor.tank_ledger)))
+        refilled = np.asarray(self.ctrl.tank_refilled)
+        self.refill_seen = max(self.refill_seen, float(refilled.sum()))
+        spent = self.ctrl.budget_spent
+        assert spent <= p.tank_budget * (1 + 1e-12) + 1e-12, f"budget: spent {spent} J of {p.tank_budget} J"
+        assert abs(spent - refilled.sum()) <= TOL, f"budget: spent {spent} J, refilled {refilled.sum()} J"
+        assert t["refill_power"] <= p.tank_refill_power * (1 + 1e-12), f"refill power {t['refill_power']} W"
+        if p.tank_max_energy is None:
+            return float(np.max(np.abs(t["tank_energy"] - self.monitor.tank_ledger - refilled)))
+        expected = (
+            self.initial_total
+            - self.monitor.report.delivered_energy
+            - float(np.sum(self.ctrl.tank_discarded))
+            + float(refilled.sum())
+        )
+        return abs(t["total_tank_energy"] - expected)
+
     def _check_tanks(self, where, p, t):
         if p.tanks:
-            err = float(np.max(np.abs(t["tank_energy"] - self.monitor.tank_ledger)))
+            err = self.tank_balance_error(p, t)
             assert err < TOL, f"{where}: tank balance off by {err} J"
             assert np.min(t["tank_energy"]) >= 0.0, f"{where}: tank below zero"
             self.balance_error = max(self.balance_error, err)

@@ -103,6 +103,12 @@ def episode_params(rng, n: int, lwr: bool):
         mass = rng.uniform(0.1, 2.0)
         com = [rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05), rng.uniform(0.0, 0.1)]
         p.payload = seaic.Payload(mass=mass, com=com, inertia=np.diag(mass * 1e-3 * rng.uniform(1, 2, 3)))
+    policy = rng.uniform()  # 40 % per joint (the paper), 30 % one shared reservoir, 30 % budgeted
+    if policy >= 0.4:
+        p.tank_policy = seaic.TankPolicy.shared if policy < 0.7 else seaic.TankPolicy.budgeted
+    if p.tank_policy == seaic.TankPolicy.budgeted:
+        p.tank_budget = rng.uniform(0.0, 10.0)
+        p.tank_refill_power = rng.uniform(0.05, 1.0) * p.P_max
     return p
 
 
@@ -179,10 +185,15 @@ def test_random_episodes_on_pybullet(episode_seeds, tmp_path):
     light = [r[2] for r in runs if r[2].plant_mass_matrix is not None]
     posture = sum(r[2].ctrl.params.K_q is not None and np.any(np.asarray(r[2].ctrl.params.K_q) != 0) for r in runs)
     payload = sum(r[2].ctrl.params.payload.mass > 0 for r in runs)
+    policies = [r[2].ctrl.params.tank_policy for r in runs]
+    shared = policies.count(seaic.TankPolicy.shared)
+    budgeted = policies.count(seaic.TankPolicy.budgeted)
+    refilled = sum(r[2].refill_seen > 0 for r in runs)
     print(
         f"[invariants/pybullet] episodes {len(runs)} (seeds {episode_seeds[0]}..{episode_seeds[-1]}; "
         f"{', '.join(f'{v} {k}' for k, v in robots.items())}; {posture} with a posture spring, {payload} with "
-        f"a payload), {2000 * len(runs)} steps: "
+        f"a payload; {shared} with a shared tank, {budgeted} budgeted, {refilled} of them "
+        f"refilled), {2000 * len(runs)} steps: "
         f"max (E_tot-E_max)/E_max = {e[2].energy_over:.3g} (seed {e[0]}), "
         f"max (P-P_max)/P_max = {pw[2].power_over:.3g} (seed {pw[0]}), "
         f"max delivered power while T >= E_max = {max(r[2].injected_above for r in runs):.3g} W, "
@@ -195,7 +206,7 @@ def test_random_episodes_on_pybullet(episode_seeds, tmp_path):
     )
     if len(runs) > 20:
         assert counts["energy"] > 0 and counts["power"] > 0 and counts["depleted"] > 0 and counts["capped"] > 0
-        assert len(robots) == 3 and posture > 0 and payload > 0
+        assert len(robots) == 3 and posture > 0 and payload > 0 and shared > 0 and refilled > 0
 
 
 class _Mutant:

@@ -26,7 +26,10 @@ namespace seaic {
 ///
 /// Each step, with the measured q, q̇ (rad, rad/s), M = M(q) + diag(armature) of the model:
 ///   1. tanks:   H_n ← H_n − τ_o,n(k−1)·(q_n(k) − q_n(k−1))   (exact port energy of the last period; a total
-///               deficit above overdraft_tolerance latches energy_overdraft)
+///               deficit above overdraft_tolerance latches energy_overdraft; under TankPolicy::shared one
+///               reservoir H ← H − τ_o(k−1)ᵀΔq). The same port energies feed the task's energy rate
+///               (TaskEnergyRate). Budgeted: the tanks are topped up toward H_n(0) by at most
+///               min(tank_refill_power·period, budget left), in proportion to their shortfall
 ///   2. spring:  W_i^t, V_pi from the initial stiffnesses (SpatialSpring), plus the posture spring
 ///               V_q = ½ (q − q_rest)ᵀ K_q (q − q_rest);  T_k = ½ q̇ᵀ M q̇
 ///   3. energy:  λ = energy_scale(T_k, V_pi, E_max)   (λ = 1 if T_k + V_pi ≤ E_max, else clamp((E_max − T_k)/V_pi, 0,
@@ -36,7 +39,8 @@ namespace seaic {
 ///               β = smallest β ≥ 1 with τ_sᵀq̇ − q̇ᵀB_a(β)q̇ ≤ P_max (limit_power; if even the bounded damping
 ///               cannot, the spring is scaled by α as well)
 ///   6. τ_c = α τ_s − B_a(β) q̇;  P_c = α τ_sᵀq̇ − q̇ᵀB_a(β)q̇   (= P_max exactly when the limit acts)
-///   7. tanks:   τ_o = tank gate of τ_c (gate_tank: law (28), guard)
+///   7. tanks:   τ_o = tank gate of τ_c (gate_tank: law (28), guard; shared: the reservoir's H/ε and one
+///               guard factor for the arm)
 ///   8. output:  τ_o clamped to the rate limit's and the torque limit's boxes; then the joints that deliver
 ///               power are lowered until τ_oᵀq̇ ≤ P_max (and ≤ 0 while T_k ≥ E_max); τ = τ_o + Ĝ(q)
 ///   9. collision: along u = v/‖v‖ (v = J_v q̇; or the spring force's direction at rest) the reflected mass
@@ -111,6 +115,8 @@ class Controller {
   int dof() const noexcept { return n_; }
   /// Tank energies now, J.
   const EnergyTanks& tanks() const noexcept { return tanks_; }
+  /// What the budgeted tanks received from tank_budget since reset, J.
+  double budget_spent() const noexcept { return budget_spent_; }
 
  private:
   template <typename T>
@@ -133,6 +139,7 @@ class Controller {
   Fault check_inputs(const Eigen::Ref<const Eigen::VectorXd>& q,
                      const Eigen::Ref<const Eigen::VectorXd>& qd) const noexcept;
   bool charge_tanks(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept;
+  void refill_budget(const ControllerParams& p) noexcept;
   void evaluate_spring(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& q,
                        const Eigen::Ref<const Eigen::VectorXd>& qd, StepState& s, Telemetry& out) noexcept;
   void scale_spring(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd, StepState& s,
@@ -171,6 +178,7 @@ class Controller {
   SampledDamping damping_;
   iso15066::ReflectedMass reflected_mass_;
   EnergyTanks tanks_;
+  TaskEnergyRate task_rate_;
   Telemetry telemetry_;
 
   Eigen::Matrix4d reference_inverse_ = Eigen::Matrix4d::Identity();
@@ -181,7 +189,10 @@ class Controller {
   bool has_previous_ = false;   // q_previous_ and output_previous_ describe the period just ended
   bool bill_previous_ = false;  // the tanks were on when output_previous_ was sent: they pay for it
   double delivered_energy_ = 0.0;
-  Eigen::VectorXd initial_tank_energy_, q_previous_, output_previous_, dq_, momentum_, inertia_, lower_, upper_;
+  double budget_spent_ = 0.0;  // what the budgeted tanks received since reset, J
+  double refill_ = 0.0;        // this step's refill, J
+  Eigen::VectorXd initial_tank_energy_, q_previous_, output_previous_, dq_, port_energy_, momentum_, inertia_, lower_,
+      upper_;
   Eigen::VectorXd q_rest_, posture_torque_;  // the posture's rest configuration, −K_q (q − q_rest)
   Eigen::MatrixXd energy_mass_;              // the M that T_k uses (without the armature when it leaves it out)
 };

@@ -4,6 +4,7 @@
 #include <Eigen/Core>
 #include <optional>
 
+#include "seaic/energy_tanks.hpp"
 #include "seaic/errors.hpp"
 #include "seaic/iso15066.hpp"
 #include "seaic/robot_model.hpp"
@@ -33,10 +34,26 @@ struct ControllerParams {
   bool gravity_compensation = true;  ///< add G(q) to the output (not paid from the tanks)
   /// Initial energy of each tank, J: one value for every joint (size 1) or one per joint (size n).
   Eigen::VectorXd tank_initial_energy = Eigen::VectorXd::Constant(1, 12.0);
-  /// Threshold ε, J: below it a tank is depleted and its output fades as H/ε (eq. 28). 0 < ε < initial.
+  /// Threshold ε, J: below it a tank is depleted and its output fades as H/ε (eq. 28). 0 < ε < initial (under
+  /// TankPolicy::shared: the reservoir's threshold, below the sum of the initial energies).
   double tank_epsilon = 0.5;
-  /// Upper bound of every tank, J (≥ initial energy), or none. Energy offered above it is discarded.
+  /// Upper bound of every tank, J (≥ initial energy), or none. Energy offered above it is discarded. Under
+  /// TankPolicy::shared the reservoir's bound is n·tank_max_energy.
   std::optional<double> tank_max_energy;
+  /// How the tanks are organised: per_joint (the paper's law 28), shared (one reservoir for the arm) or
+  /// budgeted (per-joint tanks topped up from tank_budget at tank_refill_power). A change while running keeps
+  /// the stored energy (to shared: the sum; from shared: split in proportion to the initial energies).
+  TankPolicy tank_policy = TankPolicy::per_joint;
+  /// The energy budget of a run under TankPolicy::budgeted, J (≥ 0, finite): what the tanks may be topped up
+  /// with in all since reset(). A new value applies at once: the remaining budget is tank_budget less what
+  /// the run has spent (never below 0). Ignored by the other policies (their telemetry shows 0 remaining).
+  double tank_budget = 0.0;
+  /// The largest refill power under TankPolicy::budgeted, W (0 < power ≤ P_max when budgeted; ≥ 0 otherwise):
+  /// each step the tanks below their initial energy receive together at most tank_refill_power·period.
+  double tank_refill_power = 0.0;
+  /// The window over which Telemetry::task_energy_rate averages the energy the task draws, s (> 0). For a
+  /// periodic reference, one period (or a whole number of them) gives the task's mean rate without ripple.
+  double task_energy_window = 10.0;
   /// Nominal control period, s (> 0). Used only to foresee a tank's draw over the next period, so that
   /// no tank is driven below zero (the guard of docs/controller.md); the energy balance itself uses
   /// measured joint increments, not this value.
@@ -82,7 +99,8 @@ struct ControllerParams {
 
   /// Checks every field for a robot with `dof` joints.
   /// @throws InvalidParameter naming the field (K_t, K_o, K_c, B, E_max, P_max, tank_initial_energy,
-  ///         tank_epsilon, tank_max_energy, period, torque_limit, torque_rate_limit, damping_bound,
+  ///         tank_epsilon, tank_max_energy, tank_budget,
+  ///         tank_refill_power, task_energy_window, period, torque_limit, torque_rate_limit, damping_bound,
   ///         overdraft_tolerance, K_q, q_rest, payload, and the body region's field) and what is wrong; "dof"
   ///         if dof < 1.
   void validate(int dof) const;

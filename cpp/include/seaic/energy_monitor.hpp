@@ -23,9 +23,11 @@ struct MonitorConfig {
   bool kinetic_energy_includes_armature = true;  ///< as ControllerParams::kinetic_energy_includes_armature
   Eigen::VectorXd tank_initial_energy = Eigen::VectorXd::Constant(1, 12.0);  ///< J, one value or n
   std::optional<double> tank_max_energy;                                     ///< J, or none
-  double energy_tolerance = 1e-6;  ///< relative: an energy above E_max (1 + this) is a violation
-  double power_tolerance = 1e-6;   ///< relative: a power above P_max (1 + this) is a violation
-  double tank_tolerance = 1e-9;    ///< J: a ledger below −this is a violation
+  TankPolicy tank_policy = TankPolicy::per_joint;  ///< as ControllerParams::tank_policy: what the ledger is
+  double tank_budget = 0.0;                        ///< J (≥ 0): the budget a budgeted controller may refill from
+  double energy_tolerance = 1e-6;                  ///< relative: an energy above E_max (1 + this) is a violation
+  double power_tolerance = 1e-6;                   ///< relative: a power above P_max (1 + this) is a violation
+  double tank_tolerance = 1e-9;                    ///< J: a ledger below −this is a violation
   /// A payload at the tip beyond the model's (as ControllerParams::payload; update with set_payload()).
   Payload payload;
 
@@ -49,7 +51,8 @@ struct MonitorReport {
   std::int64_t steps = 0;
   ViolationRecord energy;  ///< T_arm + V_reported > E_max (energy limit armed)
   ViolationRecord power;   ///< (τ − Ĝ)ᵀ q̇ > P_max (power limit armed)
-  ViolationRecord tank;    ///< a joint delivered more than its tank's initial energy plus what was returned to it
+  ViolationRecord tank;    ///< a joint (shared: the arm) delivered more than its tank's initial energy plus what was
+                           ///< returned to it (budgeted: plus the whole budget, over all joints)
   double max_kinetic_energy = 0;   ///< J
   double max_total_energy = 0;     ///< T_arm + V_reported, J
   double max_delivered_power = 0;  ///< W
@@ -66,7 +69,11 @@ struct MonitorReport {
 ///   - energy: T_arm + V ≥ E_max (1 + energy_tolerance), T_arm = ½ q̇ᵀ M q̇ from the monitor's own M(q);
 ///   - power: τ_oᵀ q̇ > P_max (1 + power_tolerance), τ_o = τ − Ĝ(q) with the monitor's own Ĝ;
 ///   - tank: per joint, the ledger L_n = H_n(0) − Σ τ_o,n(k−1)·Δq_n (capped at tank_max_energy like a tank)
-///     below −tank_tolerance: energy delivered beyond the initial energy plus what was returned.
+///     below −tank_tolerance: energy delivered beyond the initial energy plus what was returned. Under
+///     TankPolicy::shared one ledger for the arm, L = Σ H_n(0) − Σ τ_o(k−1)ᵀΔq (capped at n·tank_max_energy;
+///     tank_ledger() shows it in every entry); under budgeted, Σ_n L_n + tank_budget below −tank_tolerance (the
+///     refills are the controller's, which the monitor does not see: the per-joint ledgers may go negative by
+///     what the budget paid, never the sum by more than the budget).
 /// update() is noexcept and allocation-free.
 class EnergyMonitor {
  public:
@@ -98,6 +105,7 @@ class EnergyMonitor {
 
  private:
   void count(ViolationRecord& r, double t, double excess) noexcept;
+  void reset_ledger() noexcept;
 
   std::shared_ptr<const RobotModel> model_;
   MonitorConfig config_;

@@ -2,10 +2,29 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
+#include <cstdint>
 
 #include "seaic/types.hpp"
 
 namespace seaic {
+
+/// How the arm's tanks are organised (ControllerParams::tank_policy). docs/controller.md, "Tank policies".
+enum class TankPolicy : std::uint8_t {
+  /// One tank per joint, law (27)-(29) (the paper): joint n's torque is paid from tank n only.
+  per_joint = 0,
+  /// One reservoir for the arm holding the sum of the initial energies (at most n·tank_max_energy): every
+  /// joint draws from it and returns to it, so energy a still joint does not use is not stranded. The gate
+  /// fades every joint by H/ε of the reservoir and the guard scales the whole τ_c by one factor.
+  shared,
+  /// Per-joint tanks topped up from a declared budget (tank_budget, J) at a bounded power (tank_refill_power,
+  /// W): each step the tanks below their initial energy receive together at most tank_refill_power·period, in
+  /// proportion to their shortfall, until the budget is spent; then they run down as in per_joint.
+  budgeted,
+};
+
+/// Name of a policy, e.g. "shared".
+const char* to_string(TankPolicy policy) noexcept;
 
 /// What a depleted tank does to the torque it carries.
 enum class DepletedLaw {
@@ -50,45 +69,99 @@ struct TankGate {
 TankGate gate_tank(double energy, double torque, double qd, double inertia, double epsilon, double period,
                    DepletedLaw law) noexcept;
 
-/// n energy tanks, one per joint, over charge_tank() and gate_tank(). The energy balance
-/// H(k) = H(0) − Σ τ·Δq − discarded + deficit holds to rounding at every step. No function allocates or
-/// throws after construction.
+/// The arm's energy tanks over charge_tank() and gate_tank(), organised by a TankPolicy: n tanks (per_joint,
+/// budgeted) or one reservoir (shared). The energy balance
+///   Σ H(k) = Σ H(0) − Σ τ·Δq − discarded + deficit + refilled
+/// holds to rounding at every step (Σ H is total_energy(): the reservoir's energy under shared). No function
+/// allocates or throws after construction.
+///
+/// Per-joint records under shared: energy() shows the reservoir's energy in every entry (each joint draws on
+/// it); discarded() and deficit() hold the reservoir's in entry 0 and zero elsewhere, so their sums are its.
 class EnergyTanks {
  public:
   /// @throws std::bad_alloc only.
   explicit EnergyTanks(int n);
 
   int size() const noexcept { return static_cast<int>(energy_.size()); }
+  TankPolicy policy() const noexcept { return policy_; }
 
-  /// Sets every tank to `initial` (size n) and clears the discarded and deficit records.
-  void reset(const Eigen::Ref<const Eigen::VectorXd>& initial) noexcept;
+  /// Starts the tanks under `policy` from `initial` (size n; the reservoir holds its sum under shared) and
+  /// clears the discarded, deficit and refilled records.
+  void reset(const Eigen::Ref<const Eigen::VectorXd>& initial, TankPolicy policy = TankPolicy::per_joint) noexcept;
 
-  /// Charges the tanks with the port energy of the last period: H ← H − torque_held ⊙ dq.
-  /// @param max_energy upper bound of every tank, J (+infinity for none).
+  /// Changes the policy keeping the total energy: to shared, the reservoir gets the tanks' sum; from shared,
+  /// the reservoir is split in proportion to `initial` (size n, the initial energies). Records are kept.
+  void set_policy(TankPolicy policy, const Eigen::Ref<const Eigen::VectorXd>& initial) noexcept;
+
+  /// Charges the tanks with the port energy of the last period: H ← H − torque_held ⊙ dq (the reservoir:
+  /// H ← H − torque_heldᵀ dq).
+  /// @param max_energy upper bound of every tank, J (+infinity for none); the reservoir's is n·max_energy.
   void absorb(const Eigen::Ref<const Eigen::VectorXd>& torque_held, const Eigen::Ref<const Eigen::VectorXd>& dq,
               double max_energy) noexcept;
 
-  /// Lowers every tank above `max_energy` to it (the excess is discarded).
+  /// Lowers every tank above `max_energy` (the reservoir above n·max_energy) to it; the excess is discarded.
   void cap(double max_energy) noexcept;
 
-  /// Gates the torque τ_c into τ_o (written into `out`, size n); `depleted` per joint H_n ≤ ε.
+  /// Tops the tanks up toward `target` (size n, J) by at most `most` J in all, shared among the tanks below
+  /// their target in proportion to their shortfall; never above the target. Per-joint policies only (the
+  /// reservoir is not refilled: returns 0). @return the energy added, J (≥ 0, ≤ most).
+  double refill(const Eigen::Ref<const Eigen::VectorXd>& target, double most) noexcept;
+
+  /// Gates the torque τ_c into τ_o (written into `out`, size n); `depleted` per joint: its tank H_n ≤ ε (under
+  /// shared, every joint: the reservoir's H ≤ ε).
   /// @param inertia each joint's effective inertia for the guard, 1/(M⁻¹)_nn, kg·m².
   /// @return true if the guard reduced any torque.
   bool gate(const Eigen::Ref<const Eigen::VectorXd>& torque, const Eigen::Ref<const Eigen::VectorXd>& qd,
             const Eigen::Ref<const Eigen::VectorXd>& inertia, double epsilon, double period, DepletedLaw law,
             Eigen::Ref<Eigen::VectorXd> out, Eigen::Ref<VectorXb> depleted) const noexcept;
 
-  /// Energy in each tank, J (≥ 0).
+  /// Energy in each tank, J (≥ 0); under shared, the reservoir's in every entry.
   const Eigen::VectorXd& energy() const noexcept { return energy_; }
+  /// The energy stored in all: Σ H_n, or the reservoir's, J.
+  double total_energy() const noexcept { return policy_ == TankPolicy::shared ? energy_(0) : energy_.sum(); }
   /// Energy refused by each tank because it was full, J, since reset.
   const Eigen::VectorXd& discarded() const noexcept { return discarded_; }
   /// Energy each tank delivered beyond what it held (set back to 0), J, since reset. 0 in normal operation.
   const Eigen::VectorXd& deficit() const noexcept { return deficit_; }
+  /// Energy refill() added to each tank, J, since reset.
+  const Eigen::VectorXd& refilled() const noexcept { return refilled_; }
   /// Sum of deficit(), J.
   double total_deficit() const noexcept { return deficit_.sum(); }
 
  private:
-  Eigen::VectorXd energy_, discarded_, deficit_;
+  bool gate_shared(const Eigen::Ref<const Eigen::VectorXd>& torque, const Eigen::Ref<const Eigen::VectorXd>& qd,
+                   const Eigen::Ref<const Eigen::VectorXd>& inertia, double epsilon, double period, DepletedLaw law,
+                   Eigen::Ref<Eigen::VectorXd> out, Eigen::Ref<VectorXb> depleted) const noexcept;
+
+  TankPolicy policy_ = TankPolicy::per_joint;
+  Eigen::VectorXd energy_, discarded_, deficit_, refilled_;
+};
+
+/// The energy rate a task draws, averaged over a sliding window (ControllerParams::task_energy_window): what
+/// a set of tanks must be refilled at to last. Each step adds the port energy τ_o,n(k−1)·Δq_n per joint; the
+/// rate is Σ_n max(0, E_n)/T over the window's energies E_n and its span T (per-joint tanks: a joint that
+/// returns energy over the window needs none; `pooled`: max(0, Σ_n E_n)/T, as a shared reservoir sees it). The
+/// window is kept as `buckets` sub-windows, so it slides in steps of window/buckets and covers between
+/// (buckets−1)/buckets and all of the window (or the time since reset, if shorter). Allocation-free after
+/// construction.
+class TaskEnergyRate {
+ public:
+  static constexpr int buckets = 50;
+  /// @throws std::bad_alloc only.
+  explicit TaskEnergyRate(int n);
+  void reset() noexcept;
+  /// One period of `dt` s (> 0) in which joint n took energy(n) J; `window` s (> 0).
+  void add(const Eigen::Ref<const Eigen::VectorXd>& energy, double dt, double window) noexcept;
+  /// W (≥ 0); 0 before the first period.
+  double rate(bool pooled) const noexcept;
+
+ private:
+  Eigen::MatrixXd done_;                // n × buckets: the energies of the finished sub-windows (a ring)
+  Eigen::VectorXd current_;             // the sub-window being filled
+  Eigen::VectorXd sum_;                 // per joint: Σ of the finished sub-windows kept plus current_
+  std::array<double, buckets> span_{};  // each finished sub-window's duration, s
+  double current_span_ = 0, done_span_ = 0;
+  int next_ = 0, count_ = 0;
 };
 
 }  // namespace seaic

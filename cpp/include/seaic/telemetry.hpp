@@ -64,8 +64,13 @@ struct Telemetry {
   double delivered_power = 0;     ///< τ_oᵀ q̇: power of what was sent less gravity compensation
   double delivered_energy = 0;    ///< Σ τ_o(k−1)·Δq since reset: energy the controller put into the robot
   double total_tank_deficit = 0;  ///< Σ tank_deficit
-  double position_error = 0;      ///< ‖p_t^v‖, m
-  double orientation_error = 0;   ///< angle of R_t^v (axis-angle), rad ∈ [0, π]
+  double total_tank_energy = 0;   ///< the energy stored in all tanks: Σ H_n, or the shared reservoir's, J
+  /// The energy rate the task draws from the tanks, averaged over params.task_energy_window (TaskEnergyRate), W
+  double task_energy_rate = 0;
+  double budget_remaining = 0;   ///< what is left of params.tank_budget (TankPolicy::budgeted; 0 otherwise), J
+  double refill_power = 0;       ///< this step's refill from the budget over the period, W (≤ tank_refill_power)
+  double position_error = 0;     ///< ‖p_t^v‖, m
+  double orientation_error = 0;  ///< angle of R_t^v (axis-angle), rad ∈ [0, π]
   /// Collision estimate (ISO/TS 15066 two-body model) along the tip's velocity, or, when it is below 1e-4 m/s,
   /// along the spring's force; 0 when neither gives a direction. The arm's M is the one T_k uses.
   double tip_speed = 0;         ///< ‖J_v q̇‖ at the tip origin, m/s
@@ -74,7 +79,9 @@ struct Telemetry {
   double collision_force = 0;  ///< √(2 k E): the transient contact force on the region's spring, N (0: no region)
   Vector6d spring_wrench = Vector6d::Zero();               ///< scaled W^t = [m; f] on the tip, tip coordinates
   Eigen::Matrix4d tip_pose = Eigen::Matrix4d::Identity();  ///< H_t^0
-  Eigen::VectorXd tank_energy;                             ///< H_n of every tank after this step's charge, J
+  /// H_n of every tank after this step's charge and refill, J (under TankPolicy::shared: the reservoir's H in
+  /// every entry)
+  Eigen::VectorXd tank_energy;
   Eigen::VectorXd tank_deficit;    ///< energy each tank delivered beyond what it held since reset, J (0 normally)
   Eigen::VectorXd damping_torque;  ///< −B_a q̇: the applied damping
   Eigen::VectorXd torque_before_tanks;  ///< τ_c = α τ_s − B_a q̇: spring plus damping, before the tanks (14 without Ĝ)
