@@ -33,6 +33,7 @@ add_library(seaic STATIC
   cpp/src/spatial_spring.cpp
   cpp/src/safety_layer.cpp
   cpp/src/controller_params.cpp
+  cpp/src/contact.cpp
   cpp/src/energy_tanks.cpp
   cpp/src/controller.cpp
   cpp/src/energy_monitor.cpp
@@ -98,6 +99,7 @@ if(SEAIC_BUILD_TESTS)
     tests/cpp/test_safety_layer.cpp
     tests/cpp/test_safety.cpp
     tests/cpp/test_iso15066.cpp
+    tests/cpp/test_contact.cpp
   )
   find_package(Threads REQUIRED)
   target_link_libraries(seaic_tests PRIVATE seaic::seaic GTest::gtest GTest::gtest_main Threads::Threads)

@@ -80,6 +80,9 @@ py::dict telemetry_dict(const seaic::Telemetry& t) {
   d["torque"] = read_only(t.torque);
   d["spring_wrench"] = read_only(t.spring_wrench);
   d["tip_pose"] = read_only(t.tip_pose);
+  d["external_torque"] = read_only(t.external_torque);
+  d["external_wrench"] = read_only(t.external_wrench);
+  d["contact_time"] = t.contact_time;
   const seaic::StepStatus& s = t.status;
   d["energy_limit_active"] = s.energy_limit_active;
   d["power_limit_active"] = s.power_limit_active;
@@ -93,6 +96,8 @@ py::dict telemetry_dict(const seaic::Telemetry& t) {
   d["fault"] = s.fault;
   d["fault_code"] = s.fault_code;
   d["tank_depleted"] = read_only(s.tank_depleted);
+  d["contact"] = s.contact;
+  d["contact_reaction_active"] = s.contact_reaction_active;
   return d;
 }
 
@@ -123,6 +128,8 @@ void bind_telemetry(py::module_& m) {
       .def_readonly("gravity_limited", &SS::gravity_limited)
       .def_readonly("fault", &SS::fault)
       .def_readonly("fault_code", &SS::fault_code)
+      .def_readonly("contact", &SS::contact, "a contact is detected (with hysteresis)")
+      .def_readonly("contact_reaction_active", &SS::contact_reaction_active, "the configured reaction acts")
       .def_property_readonly("tank_depleted", [](const SS& s) { return read_only(s.tank_depleted); });
 
   using T = seaic::Telemetry;
@@ -154,6 +161,13 @@ void bind_telemetry(py::module_& m) {
       .def_readonly("collision_force", &T::collision_force, "sqrt(2 k E): predicted transient contact force, N")
       .def_property_readonly("spring_wrench", [](const T& t) { return read_only(t.spring_wrench); })
       .def_property_readonly("tip_pose", [](const T& t) { return read_only(t.tip_pose); })
+      .def_property_readonly(
+          "external_torque", [](const T& t) { return read_only(t.external_torque); },
+          "The momentum observer's tau_ext estimate, N m (n,)")
+      .def_property_readonly(
+          "external_wrench", [](const T& t) { return read_only(t.external_wrench); },
+          "The estimated external wrench [m; f] at the tip, tip coordinates (6,)")
+      .def_readonly("contact_time", &T::contact_time, "s since reset when the contact in force was detected (NaN)")
       .def_property_readonly("tank_energy", vec(&T::tank_energy))
       .def_property_readonly("tank_deficit", vec(&T::tank_deficit))
       .def_property_readonly("damping_torque", vec(&T::damping_torque))
@@ -236,7 +250,9 @@ void bind_controller_step(py::class_<seaic::Controller>& cls) {
       .def_property_readonly(
           "total_tank_energy", [](const C& c) { return c.tanks().total_energy(); },
           "J: the sum of the tanks (shared: the reservoir)")
-      .def_property_readonly("budget_spent", &C::budget_spent, "J: what the budgeted tanks received since reset");
+      .def_property_readonly("budget_spent", &C::budget_spent, "J: what the budgeted tanks received since reset")
+      .def("release_contact", &C::release_contact,
+           "Lets a latched contact reaction (retract, stop) go: the spring pulls to the set reference again.");
 }
 
 }  // namespace

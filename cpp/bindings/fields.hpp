@@ -107,6 +107,10 @@ py::class_<P> bind_fields(py::module_& m, const char* name, const std::vector<Fi
         f.name, [get](const Snapshot<P>& s) { return get(s.value); }, f.doc);
   }
   snap.attr("_field_types") = types;
+  snap.def(py::pickle([](const Snapshot<P>& s) { return state_of(fields, s.value); },
+                      [defaults, name](const py::dict& d) {
+                        return Snapshot<P>{from_kwargs(fields, defaults(), py::kwargs(d), name)};
+                      }));
   snap.def(
           "copy", [](const Snapshot<P>& s) { return P(s.value); }, (std::string("An editable ") + name + ".").c_str())
       .def(

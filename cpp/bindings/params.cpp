@@ -76,6 +76,8 @@ py::object optional_vector_get(const Eigen::VectorXd& v) {
   return v.size() == 0 ? py::none() : py::object(read_only(v));
 }
 
+Field<CP> contact_field();
+
 Field<CP> tank_policy_field() {
   return Field<CP>{"tank_policy", "TankPolicy", [](const CP& p) -> py::object { return py::cast(p.tank_policy); },
                    [](CP& p, py::handle v) { p.tank_policy = as_tank_policy(v, "tank_policy"); },
@@ -144,6 +146,12 @@ std::vector<Field<CP>> controller_fields() {
                 },
                 "The ISO/TS 15066 body region the collision telemetry is computed for (seaic.iso15066.region), or "
                 "None: the robot alone."},
+      contact_field(),
+      Field<CP>{"wrench_feedforward", "numpy.typing.ArrayLike",
+                [](const CP& p) -> py::object { return read_only(p.wrench_feedforward); },
+                [](CP& p, py::handle v) { p.wrench_feedforward = Vector(v, 6, "wrench_feedforward").map(); },
+                "Wrench feedforward [m; f] at the tip, tip coordinates (N m, N): paid from the tanks, limited "
+                "with the rest."},
   };
 }
 
@@ -164,6 +172,62 @@ std::vector<Field<OP>> one_dof_fields() {
       SEAIC_REAL(OP, damping_bound, "Sampled-data bound on b period / m, (0, 2]."),
       SEAIC_REAL(OP, overdraft_tolerance, "J (>= 0)."),
   };
+}
+
+using KP = seaic::ContactParams;
+
+seaic::ContactReaction as_reaction(py::handle v) {
+  if (py::isinstance<seaic::ContactReaction>(v)) return v.cast<seaic::ContactReaction>();
+  if (!py::isinstance<py::str>(v))
+    throw py::type_error("reaction: expected a seaic.ContactReaction or its name, got " +
+                         std::string(py::str(py::type::of(v).attr("__name__"))));
+  const std::string s = v.cast<std::string>();
+  for (auto r : {seaic::ContactReaction::none, seaic::ContactReaction::lower_limits, seaic::ContactReaction::retract,
+                 seaic::ContactReaction::stop})
+    if (s == seaic::to_string(r)) return r;
+  throw seaic::InvalidParameter("contact.reaction",
+                                "unknown reaction '" + s + "' (expected none, lower_limits, retract or stop)");
+}
+
+std::vector<Field<KP>> contact_fields() {
+  return {
+      SEAIC_REAL(KP, observer_gain,
+                 "Momentum observer gain K_O, 1/s (>= 0; 0: no estimation; K_O period <= 1): time constant 1/K_O."),
+      SEAIC_REAL(KP, wrench_damping, "Damping mu of the TCP wrench's pseudo-inverse (J J^T + mu^2 I)^-1 J (> 0)."),
+      Field<KP>{"torque_threshold", "numpy.typing.ArrayLike | None",
+                [](const KP& c) { return optional_vector_get(c.torque_threshold); },
+                [](KP& c, py::handle v) {
+                  c.torque_threshold = v.is_none() ? Eigen::VectorXd() : any_vector(v, "torque_threshold");
+                },
+                "Detection on |tau_ext| per joint, N m (n values, > 0), or None."},
+      SEAIC_OPTIONAL_REAL(KP, force_threshold, "Detection on the estimated TCP force |f_ext|, N (> 0), or None."),
+      SEAIC_REAL(KP, release_ratio, "Hysteresis: released below this fraction of every threshold, (0, 1)."),
+      Field<KP>{"reaction", "ContactReaction", [](const KP& c) -> py::object { return py::cast(c.reaction); },
+                [](KP& c, py::handle v) { c.reaction = as_reaction(v); },
+                "ContactReaction.none, lower_limits, retract or stop (or its name)."},
+      SEAIC_REAL(KP, contact_E_max, "lower_limits: E_max while in contact, J (0 < it <= E_max)."),
+      SEAIC_REAL(KP, contact_P_max, "lower_limits: P_max while in contact, W (0 < it <= P_max)."),
+      SEAIC_REAL(KP, retract_distance, "retract: how far the reference backs off along the estimated force, m (> 0)."),
+  };
+}
+
+KP default_contact_params() {
+  return KP{};
+}
+
+Field<CP> contact_field() {
+  return Field<CP>{"contact", "ContactParams | ContactParamsSnapshot",
+                   [](const CP& p) -> py::object { return py::cast(Snapshot<KP>{p.contact}); },
+                   [](CP& p, py::handle v) {
+                     if (py::isinstance<KP>(v))
+                       p.contact = v.cast<KP>();
+                     else if (py::isinstance<Snapshot<KP>>(v))
+                       p.contact = v.cast<Snapshot<KP>>().value;
+                     else
+                       throw py::type_error("contact: expected a seaic.ContactParams");
+                   },
+                   "Contact awareness (seaic.ContactParams): the observer, detection and reaction. Reads back "
+                   "read-only: assign a new ContactParams (p.contact = seaic.ContactParams(...)) to change it."};
 }
 
 CP default_controller_params() {
@@ -226,6 +290,21 @@ void bind_params(py::module_& m) {
       .value("shared", seaic::TankPolicy::shared, "One reservoir for the arm: no energy stranded in a still joint.")
       .value("budgeted", seaic::TankPolicy::budgeted,
              "Per-joint tanks topped up from tank_budget at tank_refill_power at most.");
+  py::enum_<seaic::ContactReaction>(m, "ContactReaction", "What the controller does on a detected contact.")
+      .value("none", seaic::ContactReaction::none, "Report only.")
+      .value("lower_limits", seaic::ContactReaction::lower_limits, "contact_E_max, contact_P_max while in contact.")
+      .value("retract", seaic::ContactReaction::retract, "Back off by retract_distance along the estimated force.")
+      .value("stop", seaic::ContactReaction::stop, "Reference frozen, spring released: damping only.");
+  bind_fields<KP>(m, "ContactParams", contact_fields(),
+                  "Contact estimation, detection and reaction (ControllerParams.contact), keyword arguments only.",
+                  &default_contact_params)
+      .def(
+          "validate",
+          [](const KP& c, int dof, double E_max, double P_max, double period) {
+            c.validate(dof, E_max, P_max, period);
+          },
+          py::arg("dof"), py::arg("E_max") = 1.0, py::arg("P_max") = 2.0, py::arg("period") = 1e-3,
+          "Checks every field.");
   bind_fields<CP>(m, "ControllerParams", controller_fields(), R"doc(
 Gains, limits and tank settings of seaic.Controller (keyword arguments only). Defaults: the paper's Section V
 values (K_t = 1000 I N/m, K_o = 100 I N m/rad, K_c = 0, E_max = 1 J, P_max = 2 W, tanks at 12 J), except B,

@@ -27,14 +27,15 @@ Telemetry::Telemetry(int dof)
       damping_torque(Eigen::VectorXd::Zero(dof)),
       torque_before_tanks(Eigen::VectorXd::Zero(dof)),
       gravity_torque(Eigen::VectorXd::Zero(dof)),
-      torque(Eigen::VectorXd::Zero(dof)) {
+      torque(Eigen::VectorXd::Zero(dof)),
+      external_torque(Eigen::VectorXd::Zero(dof)) {
   status.tank_depleted = VectorXb::Constant(dof, false);
 }
 
 bool Telemetry::fits(int n) const noexcept {
   return torque.size() == n && gravity_torque.size() == n && torque_before_tanks.size() == n &&
          damping_torque.size() == n && tank_energy.size() == n && tank_deficit.size() == n &&
-         status.tank_depleted.size() == n;
+         status.tank_depleted.size() == n && external_torque.size() == n;
 }
 
 namespace {
@@ -72,6 +73,7 @@ Controller::Controller(std::shared_ptr<const RobotModel> model, const Controller
       data_(*model_),
       damping_(n_),
       reflected_mass_(n_),
+      observer_(*model_),
       tanks_(n_),
       task_rate_(n_),
       telemetry_(n_),
@@ -79,6 +81,7 @@ Controller::Controller(std::shared_ptr<const RobotModel> model, const Controller
       q_previous_(Eigen::VectorXd::Zero(n_)),
       output_previous_(Eigen::VectorXd::Zero(n_)),
       dq_(Eigen::VectorXd::Zero(n_)),
+      sent_previous_(Eigen::VectorXd::Zero(n_)),
       port_energy_(Eigen::VectorXd::Zero(n_)),
       momentum_(Eigen::VectorXd::Zero(n_)),
       inertia_(Eigen::VectorXd::Zero(n_)),
@@ -101,6 +104,9 @@ void Controller::apply_params() noexcept {
   if (tanks_.policy() != p.tank_policy) tanks_.set_policy(p.tank_policy, initial_tank_energy_);  // energy kept
   tanks_.cap(max_energy_of(p));  // a lowered upper bound applies at once
   data_.set_payload(p.payload);
+  observer_.set_payload(p.payload);
+  if (p.contact.reaction != ContactReaction::retract && p.contact.reaction != ContactReaction::stop)
+    reaction_latched_ = false;  // a reaction that is no longer configured lets go
   if (p.q_rest.size() == n_) q_rest_ = p.q_rest;
 }
 
@@ -180,7 +186,11 @@ void Controller::take_published_changes() noexcept {
 void Controller::reset(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept {
   tanks_.reset(initial_tank_energy_, params().tank_policy);
   task_rate_.reset();
+  observer_.reset();
   delivered_energy_ = budget_spent_ = refill_ = 0.0;
+  contact_ = reaction_latched_ = false;
+  contact_time_ = kNaN;
+  steps_since_reset_ = 0;
   latched_ = Fault::none;
   has_previous_ = bill_previous_ = false;
   if (q.size() != n_) {
@@ -261,11 +271,12 @@ bool Controller::step(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::R
   }
   StepState s;
   if (!charge_tanks(q)) return fault_step(q, qd, Fault::energy_overdraft, out), true;   // 1
+  observe_contact(p, q, qd, s, out);                                                    // 2a
   evaluate_spring(p, q, qd, s, out);                                                    // 2
   scale_spring(p, qd, s, out);                                                          // 3-4
   if (!damp(p, qd, s, out)) return fault_step(q, qd, Fault::model_failure, out), true;  // 5-6
   s.guarded = gate_tanks(p, qd, out);                                                   // 7
-  limit_output(p, qd, s.T_k, out);                                                      // 8
+  limit_output(p, qd, s.T_k, s.E_max, s.P_max, out);                                    // 8
   s.delivered_power = out.torque.dot(qd);
   out.torque += out.gravity_torque;
   if (!out.torque.allFinite() || !std::isfinite(s.T_k) || !std::isfinite(s.V_initial))
@@ -276,15 +287,84 @@ bool Controller::step(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::R
   return true;
 }
 
+// 2a. Kinematics and dynamics (one pass), then the contact: the observer's τ_ext and TCP wrench, detection with
+// hysteresis, the reaction (the limits in force, the reference the spring pulls to).
+void Controller::observe_contact(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& q,
+                                 const Eigen::Ref<const Eigen::VectorXd>& qd, StepState& s, Telemetry& out) noexcept {
+  data_.compute_all(q);  // sizes checked: cannot fail
+  s.E_max = p.E_max;
+  s.P_max = p.P_max;
+  const ContactParams& c = p.contact;
+  if (c.observer_gain > 0.0 &&
+      observer_.update(data_, q, qd, sent_previous_, p.gravity_compensation, p.period, c.observer_gain)) {
+    out.external_torque = observer_.external_torque();
+    out.external_wrench = tip_wrench_from_torque(data_.jacobian, data_.tip_pose, out.external_torque, c.wrench_damping);
+  } else {
+    observer_.reset();
+    out.external_torque.setZero();
+    out.external_wrench.setZero();
+  }
+  detect_contact(c, out);
+  react(c, qd, s, out);
+}
+
+// Detection: any joint's |τ_ext| or the TCP force above its threshold starts a contact; it ends when every one
+// is below release_ratio × its threshold.
+void Controller::detect_contact(const ContactParams& c, const Telemetry& out) noexcept {
+  if (!c.detects()) {
+    contact_ = false;
+    return;
+  }
+  const double ratio = contact_ ? c.release_ratio : 1.0;
+  bool over = false;
+  if (c.torque_threshold.size() == n_)
+    over = (out.external_torque.array().abs() > ratio * c.torque_threshold.array()).any();
+  if (c.force_threshold) over |= out.external_wrench.tail<3>().norm() > ratio * *c.force_threshold;
+  if (over && !contact_) contact_time_ = static_cast<double>(steps_since_reset_) * params().period;
+  contact_ = over;
+}
+
+// The reaction: lower limits while in contact; retract or stop latched at detection (a reference of its own).
+void Controller::react(const ContactParams& c, const Eigen::Ref<const Eigen::VectorXd>& qd, StepState& s,
+                       const Telemetry& out) noexcept {
+  const bool latching = c.reaction == ContactReaction::retract || c.reaction == ContactReaction::stop;
+  if (latching && contact_ && !reaction_latched_) {
+    Eigen::Matrix4d H = data_.tip_pose;
+    if (c.reaction == ContactReaction::retract) {  // back off along the force the contact exerts on the robot
+      const Eigen::Vector3d f = data_.tip_pose.topLeftCorner<3, 3>() * out.external_wrench.tail<3>();
+      const Eigen::Vector3d v = data_.jacobian.topRows<3>() * qd;
+      Eigen::Vector3d away = Eigen::Vector3d::Zero();
+      if (f.norm() > 1e-9)
+        away = f.normalized();
+      else if (v.norm() > 1e-9)
+        away = -v.normalized();
+      H.topRightCorner<3, 1>() += c.retract_distance * away;
+    }
+    const Eigen::Matrix3d R = H.topLeftCorner<3, 3>();
+    reaction_reference_inverse_.setIdentity();
+    reaction_reference_inverse_.topLeftCorner<3, 3>() = R.transpose();
+    reaction_reference_inverse_.topRightCorner<3, 1>() = -R.transpose() * H.topRightCorner<3, 1>();
+    reaction_latched_ = true;
+  }
+  if (c.reaction == ContactReaction::lower_limits && contact_) {
+    s.E_max = std::min(s.E_max, c.contact_E_max);
+    s.P_max = std::min(s.P_max, c.contact_P_max);
+  }
+  s.spring_released = reaction_latched_ && c.reaction == ContactReaction::stop;
+}
+
+void Controller::release_contact() noexcept {
+  reaction_latched_ = false;
+}
+
 // 2. Kinematics, dynamics, the spring at the initial stiffnesses, the kinetic energy; Ĝ(q) into the record.
 void Controller::evaluate_spring(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& q,
                                  const Eigen::Ref<const Eigen::VectorXd>& qd, StepState& s, Telemetry& out) noexcept {
-  data_.compute_all(q);  // sizes checked: cannot fail
   if (p.gravity_compensation)
     out.gravity_torque = data_.gravity_torques;
   else
     out.gravity_torque.setZero();
-  s.H_tv = reference_inverse_ * data_.tip_pose;
+  s.H_tv = (reaction_latched_ ? reaction_reference_inverse_ : reference_inverse_) * data_.tip_pose;
   spring_.evaluate(s.H_tv, s.W_initial, s.V_initial);
   s.V_posture = 0.0;
   if (p.K_q.size() != 0) {  // the posture spring: part of V_pi, scaled by λ with the spatial spring
@@ -299,13 +379,18 @@ void Controller::evaluate_spring(const ControllerParams& p, const Eigen::Ref<con
 // 3-4. λ (19, corrected) and the spring torque τ_s = Jᵀ [R_t^0 λ f; R_t^0 λ m] (into out.torque_before_tanks).
 void Controller::scale_spring(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd, StepState& s,
                               Telemetry& out) noexcept {
-  s.lambda = energy_scale(s.T_k, s.V_initial, p.E_max, p.energy_limit);
+  s.lambda = s.spring_released ? 0.0 : energy_scale(s.T_k, s.V_initial, s.E_max, p.energy_limit);
   const Eigen::Matrix3d R_t0 = data_.tip_pose.topLeftCorner<3, 3>();
   Vector6d W_base;  // [f; m] in base coordinates, KDL's row order
   W_base.head<3>() = s.lambda * (R_t0 * s.W_initial.tail<3>());
   W_base.tail<3>() = s.lambda * (R_t0 * s.W_initial.head<3>());
   out.torque_before_tanks.noalias() = data_.jacobian.transpose() * W_base;
   if (p.K_q.size() != 0) out.torque_before_tanks += s.lambda * posture_torque_;
+  if (!s.spring_released && !p.wrench_feedforward.isZero(0.0)) {  // W_ff: not a potential, not scaled by λ
+    W_base.head<3>() = R_t0 * p.wrench_feedforward.tail<3>();
+    W_base.tail<3>() = R_t0 * p.wrench_feedforward.head<3>();
+    out.torque_before_tanks.noalias() += data_.jacobian.transpose() * W_base;
+  }
   s.spring_power = out.torque_before_tanks.dot(qd);
 }
 
@@ -313,7 +398,7 @@ void Controller::scale_spring(const ControllerParams& p, const Eigen::Ref<const 
 bool Controller::damp(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd, StepState& s,
                       Telemetry& out) noexcept {
   if (!damping_.prepare(data_.mass_matrix, p.B, qd, p.period, p.damping_bound)) return false;
-  s.scaling = limit_power(s.spring_power, damping_, p.P_max, p.power_limit);
+  s.scaling = limit_power(s.spring_power, damping_, s.P_max, p.power_limit);
   damping_.torque(s.scaling.damping_scale, out.damping_torque);
   out.damping_torque = -out.damping_torque;
   out.torque_before_tanks *= s.scaling.spring_scale;
@@ -387,7 +472,7 @@ void Controller::report(const StepState& s, Telemetry& out) noexcept {
 }
 
 void Controller::limit_output(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd, double T_k,
-                              Telemetry& out) noexcept {
+                              double E_max, double P_max, Telemetry& out) noexcept {
   StepStatus& s = out.status;
   s.torque_rate_limit_active = s.torque_limit_active = s.gravity_limited = s.delivered_power_limited = false;
   const bool rate = p.torque_rate_limit.has_value(), torque = p.torque_limit.size() == n_;
@@ -419,8 +504,8 @@ void Controller::limit_output(const ControllerParams& p, const Eigen::Ref<const 
     upper_(i) = hi;
   }
   double cap = kInf;
-  if (p.power_limit) cap = p.P_max;
-  if (p.energy_limit && T_k >= p.E_max) cap = std::min(cap, 0.0);  // λ = 0: no power into the arm
+  if (p.power_limit) cap = P_max;
+  if (p.energy_limit && T_k >= E_max) cap = std::min(cap, 0.0);  // λ = 0: no power into the arm
   if (cap < kInf) s.delivered_power_limited = limit_delivered_power(out.torque, qd, lower_, upper_, cap).acted;
 }
 
@@ -435,6 +520,12 @@ void Controller::record(const Eigen::Ref<const Eigen::VectorXd>& q, Telemetry& o
   out.refill_power = refill_ / p.period;
   out.delivered_energy = delivered_energy_;
   output_previous_ = out.torque - out.gravity_torque;
+  sent_previous_ = out.torque;
+  ++steps_since_reset_;
+  out.status.contact = contact_;
+  out.status.contact_reaction_active =
+      reaction_latched_ || (contact_ && p.contact.reaction == ContactReaction::lower_limits);
+  out.contact_time = contact_time_;
   q_previous_ = q;
   has_previous_ = true;
   bill_previous_ = p.tanks && !out.status.fault;
@@ -444,6 +535,9 @@ void Controller::fault_step(const Eigen::Ref<const Eigen::VectorXd>& q, const Ei
                             Fault why, Telemetry& out) noexcept {
   const ControllerParams& p = params();
   if (why != Fault::no_reference) latched_ = why;
+  observer_.reset();  // the observer starts again at the next good step
+  out.external_torque.setZero();
+  out.external_wrench.setZero();
   StepStatus& s = out.status;
   s.energy_limit_active = s.power_limit_active = s.damping_capped = s.spring_power_limited = false;
   s.delivered_power_limited = s.tank_guard_active = s.torque_limit_active = s.torque_rate_limit_active = false;
@@ -485,7 +579,7 @@ void Controller::fault_step(const Eigen::Ref<const Eigen::VectorXd>& q, const Ei
   out.torque_before_tanks = out.damping_torque;
   out.torque = out.damping_torque;
   if (why == Fault::no_reference) {
-    limit_output(p, qd, 0.0, out);  // not latched (q̇ was checked before): the rate limit still holds
+    limit_output(p, qd, 0.0, p.E_max, p.P_max, out);  // not latched (q̇ was checked before): the rate limit still holds
   } else if (p.torque_limit.size() == n_) {
     for (int i = 0; i < n_; ++i) {  // latched: the torque limit only (the controller's part drops at once)
       const double g = out.gravity_torque(i), lim = p.torque_limit(i);

@@ -182,6 +182,8 @@ void ControllerParams::validate(int dof) const {
   validate_limits(*this, dof);
   validate_tanks(*this, dof);
   validate_posture(*this, dof);
+  contact.validate(dof, E_max, P_max, period);
+  if (!wrench_feedforward.allFinite()) throw InvalidParameter("wrench_feedforward", "every entry must be finite");
 }
 
 void ControllerParams::initial_tank_energies(Eigen::Ref<Eigen::VectorXd> out) const noexcept {

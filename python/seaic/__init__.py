@@ -13,6 +13,9 @@ from importlib import metadata as _metadata
 
 from ._core import (  # noqa: F401
     BodyRegion,
+    ContactParams,
+    ContactParamsSnapshot,
+    ContactReaction,
     Controller,
     ControllerParams,
     ControllerParamsSnapshot,
@@ -41,6 +44,9 @@ from ._core import (  # noqa: F401
 
 __all__ = [
     "BodyRegion",
+    "ContactParams",
+    "ContactParamsSnapshot",
+    "ContactReaction",
     "Controller",
     "ControllerParams",
     "ControllerParamsSnapshot",

@@ -1,6 +1,7 @@
 """Command line of seaic.
 
 seaic run collision [--robot lwr4|iiwa14|panda] [--body-region REGION|all] [--out DIR] [--duration S]
+seaic run contact [--robot R] [--sim pybullet|mujoco] [--out DIR]
 seaic run autonomy [--duration S] [--joint-friction F] [--robot R] [--sim pybullet|mujoco] [--out DIR]
 seaic run comanipulation|tanks|onedof|all [--out DIR] [--duration S] [--gui] [--drive-inertia-scale X]
                                           [--joint-friction F] [--tank-policy per_joint|shared|budgeted]
@@ -154,6 +155,17 @@ def _check_out(out: str) -> None:
         _fail(f"--out {out}: cannot write there ({e.strerror})")
 
 
+def _outputs(out: str):
+    """The output set for --out (exit 2 if the folder cannot be one, or another run is writing it)."""
+    from .outputs import OutputInUse, OutputSet
+
+    _check_out(out)
+    try:
+        return OutputSet(out)
+    except OutputInUse as e:
+        _fail(f"--out {e}")
+
+
 def _add_to_summary(path: str, extra: dict) -> None:
     """Adds ``extra``'s entries to the summary.json at ``path``."""
     from .experiments import _json_default
@@ -179,7 +191,6 @@ def _run_collision(args) -> int:
     """seaic run collision: the ISO/TS 15066 bench (seaic.collision), one set of outputs."""
     from . import collision, iso15066
     from .experiments import write_summary
-    from .outputs import OutputInUse, OutputSet
 
     if args.urdf is not None:
         _fail("collision runs on a preset (--robot); --urdf is not supported here")
@@ -190,11 +201,7 @@ def _run_collision(args) -> int:
     if args.duration is not None:
         config.duration = args.duration
         _check_duration(args.duration)
-    _check_out(args.out)
-    try:
-        outputs = OutputSet(args.out)
-    except OutputInUse as e:
-        _fail(f"--out {e}")
+    outputs = _outputs(args.out)
     t0 = time.perf_counter()
     with outputs:
         results = collision.run_collisions(regions, config, progress=lambda label: print(f"  {label}", file=sys.stderr))
@@ -212,13 +219,8 @@ def _run_collision(args) -> int:
 def _run_crosscheck(args) -> int:
     """seaic run crosscheck: Fig. 7 and Fig. 8 on PyBullet and MuJoCo, side by side."""
     from . import experiments as ex
-    from .outputs import OutputInUse, OutputSet
 
-    _check_out(args.out)
-    try:
-        outputs = OutputSet(args.out)
-    except OutputInUse as e:
-        _fail(f"--out {e}")
+    outputs = _outputs(args.out)
     scale = 1.0 if args.duration is None else args.duration / 60.0
     with outputs:
         results = ex.run_crosscheck(scale, progress=True)
@@ -237,7 +239,6 @@ def _run_autonomy(args) -> int:
     """seaic run autonomy: the three tank policies on the paper's task with joint friction (seaic.autonomy)."""
     from . import autonomy
     from .experiments import write_csv, write_summary
-    from .outputs import OutputInUse, OutputSet
 
     if args.urdf is not None:
         _fail("autonomy runs on a preset (--robot); --urdf is not supported here")
@@ -253,11 +254,7 @@ def _run_autonomy(args) -> int:
         config.calibration = min(config.calibration, max(args.duration, 20.0))
     if args.joint_friction is not None:
         config.joint_friction = args.joint_friction
-    _check_out(args.out)
-    try:
-        outputs = OutputSet(args.out)
-    except OutputInUse as e:
-        _fail(f"--out {e}")
+    outputs = _outputs(args.out)
     t0 = time.perf_counter()
     with outputs:
         out = autonomy.run_autonomy(config)
@@ -276,7 +273,35 @@ def _run_autonomy(args) -> int:
     )
 
 
+def _run_contact(args) -> int:
+    """seaic run contact: detection and each reaction at a collision, and a push with W_ff (seaic.contact)."""
+    from . import contact
+    from .experiments import write_summary
+
+    if args.urdf is not None:
+        _fail("contact runs on a preset (--robot); --urdf is not supported here")
+    config = contact.ContactConfig(robot=_robot(args), backend=args.sim)
+    if args.duration is not None:
+        _check_duration(args.duration)
+        config.duration = args.duration
+    outputs = _outputs(args.out)
+    t0 = time.perf_counter()
+    with outputs:
+        out = contact.run_contact(config, progress=lambda label: print(f"  {label}", file=sys.stderr))
+        staged = [contact.figure(out, os.path.join(outputs.staging, "contact.png"))]
+        _add_to_summary(write_summary([], outputs.staging, files=staged), {"contact": contact.summary(out)})
+        written = outputs.commit([os.path.basename(p) for p in staged] + ["summary.json"])
+    print(contact.table(out))
+    print(f"\nwrote {len(written)} files to {args.out} in {time.perf_counter() - t0:.1f} s")
+    return _report(
+        contact.verdict(out),
+        "contact: detected within 20 ms by every reaction, no false detection, no fault, E_tot <= E_max, P_c <= P_max",
+    )
+
+
 def _run(args) -> int:
+    if args.experiment == "contact":
+        return _run_contact(args)
     if args.experiment == "collision":
         return _run_collision(args)
     if args.experiment == "autonomy":
@@ -284,18 +309,13 @@ def _run(args) -> int:
     if args.experiment == "crosscheck":
         return _run_crosscheck(args)
     from . import experiments as ex
-    from .outputs import OutputInUse, OutputSet
 
     names = EXPERIMENTS if args.experiment == "all" else (args.experiment,)
     for name in names:
         _check_duration(args.duration if args.duration is not None else DEFAULT_DURATION[name])
     robot = _robot(args) if names != ("onedof",) else None
     _check_tank_args(args, robot.params.P_max if robot is not None else float("inf"))
-    _check_out(args.out)
-    try:
-        outputs = OutputSet(args.out)
-    except OutputInUse as e:
-        _fail(f"--out {e}")
+    outputs = _outputs(args.out)
     with outputs:
         results, staged = [], []
         t0 = time.perf_counter()
@@ -396,7 +416,7 @@ def main(argv: list[str] | None = None) -> int:
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     sub.add_parser("demo", help="load the LWR 4+ and print its pose, mass matrix and gravity torques")
     run = sub.add_parser("run", help="run the paper's experiments in PyBullet and write CSV, PNG and summary.json")
-    run.add_argument("experiment", choices=EXPERIMENTS + ("all", "collision", "crosscheck", "autonomy"))
+    run.add_argument("experiment", choices=EXPERIMENTS + ("all", "collision", "crosscheck", "autonomy", "contact"))
     run.add_argument("--out", default="seaic-results", help="output directory (default: %(default)s)")
     run.add_argument(
         "--duration",

@@ -8,7 +8,7 @@ import numpy
 import numpy.typing
 import os
 import typing
-__all__: list[str] = ['BodyRegion', 'Controller', 'ControllerParams', 'ControllerParamsSnapshot', 'EnergyMonitor', 'Error', 'Fault', 'FileNotFoundError', 'InvalidParameter', 'InvalidParameterError', 'Iso15066Limits', 'LWR4_BASE_LINK', 'LWR4_TIP_LINK', 'ModelError', 'MonitorConfig', 'MonitorConfigSnapshot', 'MonitorReport', 'OneDofController', 'OneDofParams', 'OneDofParamsSnapshot', 'OneDofTelemetry', 'Payload', 'RobotModel', 'SpatialSpring', 'StepStatus', 'TankPolicy', 'Telemetry', 'ViolationRecord', 'iso15066_contact_force', 'iso15066_limits_for', 'iso15066_max_relative_speed', 'iso15066_permissible_force', 'iso15066_reduced_mass', 'iso15066_region', 'iso15066_table', 'iso15066_transferred_energy_limit', 'lwr4_drive_inertia', 'lwr4_elbow_low', 'lwr4_paper_reference']
+__all__: list[str] = ['BodyRegion', 'ContactParams', 'ContactParamsSnapshot', 'ContactReaction', 'Controller', 'ControllerParams', 'ControllerParamsSnapshot', 'EnergyMonitor', 'Error', 'Fault', 'FileNotFoundError', 'InvalidParameter', 'InvalidParameterError', 'Iso15066Limits', 'LWR4_BASE_LINK', 'LWR4_TIP_LINK', 'ModelError', 'MonitorConfig', 'MonitorConfigSnapshot', 'MonitorReport', 'OneDofController', 'OneDofParams', 'OneDofParamsSnapshot', 'OneDofTelemetry', 'Payload', 'RobotModel', 'SpatialSpring', 'StepStatus', 'TankPolicy', 'Telemetry', 'ViolationRecord', 'iso15066_contact_force', 'iso15066_limits_for', 'iso15066_max_relative_speed', 'iso15066_permissible_force', 'iso15066_reduced_mass', 'iso15066_region', 'iso15066_table', 'iso15066_transferred_energy_limit', 'lwr4_drive_inertia', 'lwr4_elbow_low', 'lwr4_paper_reference']
 class Error(RuntimeError):
     """
     Base of every error seaic raises.
@@ -368,6 +368,222 @@ class TankPolicy:
     @property
     def value(self) -> int:
         ...
+class ContactReaction:
+    """
+    What the controller does on a detected contact.
+    
+    Members:
+    
+      none : Report only.
+    
+      lower_limits : contact_E_max, contact_P_max while in contact.
+    
+      retract : Back off by retract_distance along the estimated force.
+    
+      stop : Reference frozen, spring released: damping only.
+    """
+    __members__: typing.ClassVar[dict[str, ContactReaction]]
+    lower_limits: typing.ClassVar[ContactReaction]
+    none: typing.ClassVar[ContactReaction]
+    retract: typing.ClassVar[ContactReaction]
+    stop: typing.ClassVar[ContactReaction]
+    @typing.overload
+    def __eq__(self, other: ContactReaction) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: ContactReaction) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class ContactParams:
+    """
+    Contact estimation, detection and reaction (ControllerParams.contact), keyword arguments only.
+    """
+    _field_types: typing.ClassVar[dict] = {'observer_gain': 'float', 'wrench_damping': 'float', 'torque_threshold': 'numpy.typing.ArrayLike | None', 'force_threshold': 'float | None', 'release_ratio': 'float', 'reaction': 'ContactReaction', 'contact_E_max': 'float', 'contact_P_max': 'float', 'retract_distance': 'float'}
+    def __copy__(self) -> ContactParams:
+        ...
+    def __deepcopy__(self, memo: dict) -> ContactParams:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, *, observer_gain: float | None = None, wrench_damping: float | None = None, torque_threshold: numpy.typing.ArrayLike | None = None, force_threshold: float | None = None, release_ratio: float | None = None, reaction: ContactReaction | None = None, contact_E_max: float | None = None, contact_P_max: float | None = None, retract_distance: float | None = None) -> None:
+        """
+        Defaults, then each given field (None keeps the default).
+        """
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def as_dict(self) -> dict:
+        """
+        Every field in a dict.
+        """
+    def copy(self) -> ContactParams:
+        """
+        An independent copy.
+        """
+    def validate(self, dof: typing.SupportsInt | typing.SupportsIndex, E_max: typing.SupportsFloat | typing.SupportsIndex = 1.0, P_max: typing.SupportsFloat | typing.SupportsIndex = 2.0, period: typing.SupportsFloat | typing.SupportsIndex = 0.001) -> None:
+        """
+        Checks every field.
+        """
+    @property
+    def contact_E_max(self) -> float:
+        """
+        lower_limits: E_max while in contact, J (0 < it <= E_max).
+        """
+    @contact_E_max.setter
+    def contact_E_max(self, arg1: float) -> None:
+        ...
+    @property
+    def contact_P_max(self) -> float:
+        """
+        lower_limits: P_max while in contact, W (0 < it <= P_max).
+        """
+    @contact_P_max.setter
+    def contact_P_max(self, arg1: float) -> None:
+        ...
+    @property
+    def force_threshold(self) -> float | None:
+        """
+        Detection on the estimated TCP force |f_ext|, N (> 0), or None.
+        """
+    @force_threshold.setter
+    def force_threshold(self, arg1: float | None) -> None:
+        ...
+    @property
+    def observer_gain(self) -> float:
+        """
+        Momentum observer gain K_O, 1/s (>= 0; 0: no estimation; K_O period <= 1): time constant 1/K_O.
+        """
+    @observer_gain.setter
+    def observer_gain(self, arg1: float) -> None:
+        ...
+    @property
+    def reaction(self) -> ContactReaction:
+        """
+        ContactReaction.none, lower_limits, retract or stop (or its name).
+        """
+    @reaction.setter
+    def reaction(self, arg1: ContactReaction) -> None:
+        ...
+    @property
+    def release_ratio(self) -> float:
+        """
+        Hysteresis: released below this fraction of every threshold, (0, 1).
+        """
+    @release_ratio.setter
+    def release_ratio(self, arg1: float) -> None:
+        ...
+    @property
+    def retract_distance(self) -> float:
+        """
+        retract: how far the reference backs off along the estimated force, m (> 0).
+        """
+    @retract_distance.setter
+    def retract_distance(self, arg1: float) -> None:
+        ...
+    @property
+    def torque_threshold(self) -> numpy.typing.ArrayLike | None:
+        """
+        Detection on |tau_ext| per joint, N m (n values, > 0), or None.
+        """
+    @torque_threshold.setter
+    def torque_threshold(self, arg1: numpy.typing.ArrayLike | None) -> None:
+        ...
+    @property
+    def wrench_damping(self) -> float:
+        """
+        Damping mu of the TCP wrench's pseudo-inverse (J J^T + mu^2 I)^-1 J (> 0).
+        """
+    @wrench_damping.setter
+    def wrench_damping(self, arg1: float) -> None:
+        ...
+class ContactParamsSnapshot:
+    """
+    A read-only snapshot of ContactParams (Controller.params): copy() gives an editable ContactParams to pass to set_params().
+    """
+    _field_types: typing.ClassVar[dict] = {'observer_gain': 'float', 'wrench_damping': 'float', 'torque_threshold': 'numpy.typing.ArrayLike | None', 'force_threshold': 'float | None', 'release_ratio': 'float', 'reaction': 'ContactReaction', 'contact_E_max': 'float', 'contact_P_max': 'float', 'retract_distance': 'float'}
+    def __getstate__(self) -> dict:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def as_dict(self) -> dict:
+        """
+        Every field in a dict.
+        """
+    def copy(self) -> ContactParams:
+        """
+        An editable ContactParams.
+        """
+    @property
+    def contact_E_max(self) -> float:
+        """
+        lower_limits: E_max while in contact, J (0 < it <= E_max).
+        """
+    @property
+    def contact_P_max(self) -> float:
+        """
+        lower_limits: P_max while in contact, W (0 < it <= P_max).
+        """
+    @property
+    def force_threshold(self) -> float | None:
+        """
+        Detection on the estimated TCP force |f_ext|, N (> 0), or None.
+        """
+    @property
+    def observer_gain(self) -> float:
+        """
+        Momentum observer gain K_O, 1/s (>= 0; 0: no estimation; K_O period <= 1): time constant 1/K_O.
+        """
+    @property
+    def reaction(self) -> ContactReaction:
+        """
+        ContactReaction.none, lower_limits, retract or stop (or its name).
+        """
+    @property
+    def release_ratio(self) -> float:
+        """
+        Hysteresis: released below this fraction of every threshold, (0, 1).
+        """
+    @property
+    def retract_distance(self) -> float:
+        """
+        retract: how far the reference backs off along the estimated force, m (> 0).
+        """
+    @property
+    def torque_threshold(self) -> numpy.typing.ArrayLike | None:
+        """
+        Detection on |tau_ext| per joint, N m (n values, > 0), or None.
+        """
+    @property
+    def wrench_damping(self) -> float:
+        """
+        Damping mu of the TCP wrench's pseudo-inverse (J J^T + mu^2 I)^-1 J (> 0).
+        """
 class ControllerParams:
     """
     Gains, limits and tank settings of seaic.Controller (keyword arguments only). Defaults: the paper's Section V
@@ -377,7 +593,7 @@ class ControllerParams:
     seaic.InvalidParameter (a ValueError; .parameter names the field) in validate() and when a Controller is built or
     given them; a wrong type (a bool for a number, a complex array) raises TypeError at once.
     """
-    _field_types: typing.ClassVar[dict] = {'K_t': 'numpy.typing.ArrayLike', 'K_o': 'numpy.typing.ArrayLike', 'K_c': 'numpy.typing.ArrayLike', 'B': 'numpy.typing.ArrayLike', 'E_max': 'float', 'P_max': 'float', 'energy_limit': 'bool', 'power_limit': 'bool', 'tanks': 'bool', 'gravity_compensation': 'bool', 'tank_initial_energy': 'numpy.typing.ArrayLike', 'tank_epsilon': 'float', 'tank_max_energy': 'float | None', 'tank_policy': 'TankPolicy', 'tank_budget': 'float', 'tank_refill_power': 'float', 'task_energy_window': 'float', 'period': 'float', 'torque_limit': 'numpy.typing.ArrayLike | None', 'torque_rate_limit': 'float | None', 'damping_bound': 'float', 'overdraft_tolerance': 'float', 'kinetic_energy_includes_armature': 'bool', 'K_q': 'numpy.typing.ArrayLike | None', 'q_rest': 'numpy.typing.ArrayLike | None', 'payload': 'Payload', 'body_region': 'BodyRegion | None'}
+    _field_types: typing.ClassVar[dict] = {'K_t': 'numpy.typing.ArrayLike', 'K_o': 'numpy.typing.ArrayLike', 'K_c': 'numpy.typing.ArrayLike', 'B': 'numpy.typing.ArrayLike', 'E_max': 'float', 'P_max': 'float', 'energy_limit': 'bool', 'power_limit': 'bool', 'tanks': 'bool', 'gravity_compensation': 'bool', 'tank_initial_energy': 'numpy.typing.ArrayLike', 'tank_epsilon': 'float', 'tank_max_energy': 'float | None', 'tank_policy': 'TankPolicy', 'tank_budget': 'float', 'tank_refill_power': 'float', 'task_energy_window': 'float', 'period': 'float', 'torque_limit': 'numpy.typing.ArrayLike | None', 'torque_rate_limit': 'float | None', 'damping_bound': 'float', 'overdraft_tolerance': 'float', 'kinetic_energy_includes_armature': 'bool', 'K_q': 'numpy.typing.ArrayLike | None', 'q_rest': 'numpy.typing.ArrayLike | None', 'payload': 'Payload', 'body_region': 'BodyRegion | None', 'contact': 'ContactParams | ContactParamsSnapshot', 'wrench_feedforward': 'numpy.typing.ArrayLike'}
     @staticmethod
     def paper(dof: typing.SupportsInt | typing.SupportsIndex) -> ControllerParams:
         """
@@ -389,7 +605,7 @@ class ControllerParams:
         ...
     def __getstate__(self) -> dict:
         ...
-    def __init__(self, *, K_t: numpy.typing.ArrayLike | None = None, K_o: numpy.typing.ArrayLike | None = None, K_c: numpy.typing.ArrayLike | None = None, B: numpy.typing.ArrayLike | None = None, E_max: float | None = None, P_max: float | None = None, energy_limit: bool | None = None, power_limit: bool | None = None, tanks: bool | None = None, gravity_compensation: bool | None = None, tank_initial_energy: numpy.typing.ArrayLike | None = None, tank_epsilon: float | None = None, tank_max_energy: float | None = None, tank_policy: TankPolicy | None = None, tank_budget: float | None = None, tank_refill_power: float | None = None, task_energy_window: float | None = None, period: float | None = None, torque_limit: numpy.typing.ArrayLike | None = None, torque_rate_limit: float | None = None, damping_bound: float | None = None, overdraft_tolerance: float | None = None, kinetic_energy_includes_armature: bool | None = None, K_q: numpy.typing.ArrayLike | None = None, q_rest: numpy.typing.ArrayLike | None = None, payload: Payload | None = None, body_region: BodyRegion | None = None) -> None:
+    def __init__(self, *, K_t: numpy.typing.ArrayLike | None = None, K_o: numpy.typing.ArrayLike | None = None, K_c: numpy.typing.ArrayLike | None = None, B: numpy.typing.ArrayLike | None = None, E_max: float | None = None, P_max: float | None = None, energy_limit: bool | None = None, power_limit: bool | None = None, tanks: bool | None = None, gravity_compensation: bool | None = None, tank_initial_energy: numpy.typing.ArrayLike | None = None, tank_epsilon: float | None = None, tank_max_energy: float | None = None, tank_policy: TankPolicy | None = None, tank_budget: float | None = None, tank_refill_power: float | None = None, task_energy_window: float | None = None, period: float | None = None, torque_limit: numpy.typing.ArrayLike | None = None, torque_rate_limit: float | None = None, damping_bound: float | None = None, overdraft_tolerance: float | None = None, kinetic_energy_includes_armature: bool | None = None, K_q: numpy.typing.ArrayLike | None = None, q_rest: numpy.typing.ArrayLike | None = None, payload: Payload | None = None, body_region: BodyRegion | None = None, contact: ContactParams | ContactParamsSnapshot | None = None, wrench_feedforward: numpy.typing.ArrayLike | None = None) -> None:
         """
         Defaults, then each given field (None keeps the default).
         """
@@ -470,6 +686,14 @@ class ControllerParams:
         """
     @body_region.setter
     def body_region(self, arg1: BodyRegion | None) -> None:
+        ...
+    @property
+    def contact(self) -> ContactParams | ContactParamsSnapshot:
+        """
+        Contact awareness (seaic.ContactParams): the observer, detection and reaction. Reads back read-only: assign a new ContactParams (p.contact = seaic.ContactParams(...)) to change it.
+        """
+    @contact.setter
+    def contact(self, arg1: ContactParams | ContactParamsSnapshot) -> None:
         ...
     @property
     def damping_bound(self) -> float:
@@ -623,11 +847,23 @@ class ControllerParams:
     @torque_rate_limit.setter
     def torque_rate_limit(self, arg1: float | None) -> None:
         ...
+    @property
+    def wrench_feedforward(self) -> numpy.typing.ArrayLike:
+        """
+        Wrench feedforward [m; f] at the tip, tip coordinates (N m, N): paid from the tanks, limited with the rest.
+        """
+    @wrench_feedforward.setter
+    def wrench_feedforward(self, arg1: numpy.typing.ArrayLike) -> None:
+        ...
 class ControllerParamsSnapshot:
     """
     A read-only snapshot of ControllerParams (Controller.params): copy() gives an editable ControllerParams to pass to set_params().
     """
-    _field_types: typing.ClassVar[dict] = {'K_t': 'numpy.typing.ArrayLike', 'K_o': 'numpy.typing.ArrayLike', 'K_c': 'numpy.typing.ArrayLike', 'B': 'numpy.typing.ArrayLike', 'E_max': 'float', 'P_max': 'float', 'energy_limit': 'bool', 'power_limit': 'bool', 'tanks': 'bool', 'gravity_compensation': 'bool', 'tank_initial_energy': 'numpy.typing.ArrayLike', 'tank_epsilon': 'float', 'tank_max_energy': 'float | None', 'tank_policy': 'TankPolicy', 'tank_budget': 'float', 'tank_refill_power': 'float', 'task_energy_window': 'float', 'period': 'float', 'torque_limit': 'numpy.typing.ArrayLike | None', 'torque_rate_limit': 'float | None', 'damping_bound': 'float', 'overdraft_tolerance': 'float', 'kinetic_energy_includes_armature': 'bool', 'K_q': 'numpy.typing.ArrayLike | None', 'q_rest': 'numpy.typing.ArrayLike | None', 'payload': 'Payload', 'body_region': 'BodyRegion | None'}
+    _field_types: typing.ClassVar[dict] = {'K_t': 'numpy.typing.ArrayLike', 'K_o': 'numpy.typing.ArrayLike', 'K_c': 'numpy.typing.ArrayLike', 'B': 'numpy.typing.ArrayLike', 'E_max': 'float', 'P_max': 'float', 'energy_limit': 'bool', 'power_limit': 'bool', 'tanks': 'bool', 'gravity_compensation': 'bool', 'tank_initial_energy': 'numpy.typing.ArrayLike', 'tank_epsilon': 'float', 'tank_max_energy': 'float | None', 'tank_policy': 'TankPolicy', 'tank_budget': 'float', 'tank_refill_power': 'float', 'task_energy_window': 'float', 'period': 'float', 'torque_limit': 'numpy.typing.ArrayLike | None', 'torque_rate_limit': 'float | None', 'damping_bound': 'float', 'overdraft_tolerance': 'float', 'kinetic_energy_includes_armature': 'bool', 'K_q': 'numpy.typing.ArrayLike | None', 'q_rest': 'numpy.typing.ArrayLike | None', 'payload': 'Payload', 'body_region': 'BodyRegion | None', 'contact': 'ContactParams | ContactParamsSnapshot', 'wrench_feedforward': 'numpy.typing.ArrayLike'}
+    def __getstate__(self) -> dict:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
     def as_dict(self) -> dict:
         """
         Every field in a dict.
@@ -675,6 +911,11 @@ class ControllerParamsSnapshot:
     def body_region(self) -> BodyRegion | None:
         """
         The ISO/TS 15066 body region the collision telemetry is computed for (seaic.iso15066.region), or None: the robot alone.
+        """
+    @property
+    def contact(self) -> ContactParams | ContactParamsSnapshot:
+        """
+        Contact awareness (seaic.ContactParams): the observer, detection and reaction. Reads back read-only: assign a new ContactParams (p.contact = seaic.ContactParams(...)) to change it.
         """
     @property
     def damping_bound(self) -> float:
@@ -770,6 +1011,11 @@ class ControllerParamsSnapshot:
     def torque_rate_limit(self) -> float | None:
         """
         Limit on the rate of change of tau_o (gravity excluded), N m/s, or None.
+        """
+    @property
+    def wrench_feedforward(self) -> numpy.typing.ArrayLike:
+        """
+        Wrench feedforward [m; f] at the tip, tip coordinates (N m, N): paid from the tanks, limited with the rest.
         """
 class OneDofParams:
     """
@@ -917,6 +1163,10 @@ class OneDofParamsSnapshot:
     A read-only snapshot of OneDofParams (Controller.params): copy() gives an editable OneDofParams to pass to set_params().
     """
     _field_types: typing.ClassVar[dict] = {'mass': 'float', 'stiffness': 'float', 'damping': 'float', 'E_max': 'float', 'P_max': 'float', 'energy_limit': 'bool', 'power_limit': 'bool', 'tank': 'bool', 'tank_initial_energy': 'float', 'tank_epsilon': 'float', 'tank_max_energy': 'float | None', 'period': 'float', 'damping_bound': 'float', 'overdraft_tolerance': 'float'}
+    def __getstate__(self) -> dict:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
     def as_dict(self) -> dict:
         """
         Every field in a dict.
@@ -1068,6 +1318,16 @@ class StepStatus:
     Status flags of one step (see docs/controller.md).
     """
     @property
+    def contact(self) -> bool:
+        """
+        a contact is detected (with hysteresis)
+        """
+    @property
+    def contact_reaction_active(self) -> bool:
+        """
+        the configured reaction acts
+        """
+    @property
     def damping_capped(self) -> bool:
         ...
     @property
@@ -1127,6 +1387,11 @@ class Telemetry:
         sqrt(2 k E): predicted transient contact force, N
         """
     @property
+    def contact_time(self) -> float:
+        """
+        s since reset when the contact in force was detected (NaN)
+        """
+    @property
     def controller_power(self) -> float:
         ...
     @property
@@ -1150,6 +1415,16 @@ class Telemetry:
     @property
     def energy_scale(self) -> float:
         ...
+    @property
+    def external_torque(self) -> numpy.ndarray:
+        """
+        The momentum observer's tau_ext estimate, N m (n,)
+        """
+    @property
+    def external_wrench(self) -> numpy.ndarray:
+        """
+        The estimated external wrench [m; f] at the tip, tip coordinates (6,)
+        """
     @property
     def gravity_torque(self) -> numpy.ndarray:
         ...
@@ -1247,6 +1522,10 @@ class Controller:
     def publish_reference(self, H_v0: numpy.typing.ArrayLike) -> None:
         """
         From another thread: validates (raises seaic.InvalidParameter) and hands over a reference.
+        """
+    def release_contact(self) -> None:
+        """
+        Lets a latched contact reaction (retract, stop) go: the spring pulls to the set reference again.
         """
     def reset(self, q: numpy.typing.ArrayLike) -> None:
         """
@@ -1580,6 +1859,10 @@ class MonitorConfigSnapshot:
     A read-only snapshot of MonitorConfig (Controller.params): copy() gives an editable MonitorConfig to pass to set_params().
     """
     _field_types: typing.ClassVar[dict] = {'E_max': 'float', 'P_max': 'float', 'energy_limit': 'bool', 'power_limit': 'bool', 'tanks': 'bool', 'gravity_compensation': 'bool', 'kinetic_energy_includes_armature': 'bool', 'tank_initial_energy': 'numpy.typing.ArrayLike', 'tank_max_energy': 'float | None', 'tank_policy': 'TankPolicy', 'tank_budget': 'float', 'energy_tolerance': 'float', 'power_tolerance': 'float', 'tank_tolerance': 'float', 'payload': 'Payload'}
+    def __getstate__(self) -> dict:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
     def as_dict(self) -> dict:
         """
         Every field in a dict.

@@ -166,7 +166,7 @@ def verdict(out: dict) -> list[str]:
 def figure(out: dict, path: str) -> str:
     """Tank levels per policy (the shared reservoir as one line; the budget left on the budgeted panel) and
     the tracking error."""
-    from .plots import _figure
+    from .plots import _figure, _save
 
     plt, fig, ax = _figure(4)
     for i, name in enumerate(POLICIES):
@@ -188,13 +188,8 @@ def figure(out: dict, path: str) -> str:
     ax[3].set_ylabel("|e_t| (m)")
     ax[3].set_xlabel("time (s)")
     ax[3].legend(fontsize=7, loc="upper right")
-    for a in ax:
-        a.grid(alpha=0.3)
     fig.suptitle("tank autonomy with joint friction: per_joint, shared, budgeted", y=0.995)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, ax, path)
 
 
 def summary(out: dict) -> dict:

@@ -116,9 +116,9 @@ def run_collision(region_name: str, case: str, config: Optional[CollisionConfig]
     with Simulation(sim_config) as probe:  # the tool's frontmost point along d, before the phantom is there
         probe.reset(robot.q0)
         reach = probe.distance_to_robot(H0[:3, 3], d)
-    approach = reach + cfg.gap  # reference travel to the plate's face
+    approach = cfg.gap  # the tool's front is `gap` from the face: the reference travel that touches it
     phantom = Phantom(
-        face_center=H0[:3, 3] + d * approach,
+        face_center=H0[:3, 3] + d * (reach + cfg.gap),
         direction=d,
         stiffness=region.k * 1e3,
         mass=region.m_H,

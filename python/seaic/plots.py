@@ -19,6 +19,16 @@ def _figure(rows):
     return plt, fig, axes
 
 
+def _save(plt, fig, axes, path: str) -> str:
+    """Grid on every axis, tight layout, written to ``path`` (110 dpi) and closed; returns ``path``."""
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
 def _shade(axes, result):
     for ax in axes:
         for i, (_label, a, b) in enumerate(result.parts):
@@ -154,9 +164,4 @@ def collision_figure(region: str, cases: dict, path: str) -> str:
     ax[1].set_ylabel("energy (J)")
     ax[1].set_xlabel("time (s)")
     ax[1].legend(fontsize=6, loc="upper right", ncol=2)
-    for a in ax:
-        a.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, ax, path)

@@ -79,6 +79,7 @@ struct InvariantChecker {
     power_active += t.status.power_limit_active;
     capped += t.status.damping_capped;
     depleted += t.status.tank_depleted.any();
+    contacts += t.status.contact;
     return fail.str();
   }
 
@@ -106,7 +107,7 @@ struct InvariantChecker {
   bool budget_fail = false;
   double energy_over = -INFINITY, power_over = -INFINITY, injected_above = -INFINITY;
   double lowest_tank = INFINITY, balance_error = 0;
-  long energy_active = 0, power_active = 0, capped = 0, depleted = 0;
+  long energy_active = 0, power_active = 0, capped = 0, depleted = 0, contacts = 0;
 };
 
 }  // namespace seaic_test

@@ -351,6 +351,16 @@ TEST(Controller, StepAllocatesNothingOnAnyPath) {
     k->set_energy_limit(false);
   }
   bool seen_refill = false, seen_pooled_depleted = false;
+  // The contact stages: the observer, the TCP wrench, detection and a latched reaction, and the feedforward.
+  ControllerParams p_contact = p;
+  p_contact.contact.observer_gain = 100.0;
+  p_contact.contact.force_threshold = 1.0;
+  p_contact.contact.torque_threshold = Eigen::VectorXd::Constant(7, 2.0);
+  p_contact.contact.reaction = seaic::ContactReaction::retract;
+  p_contact.wrench_feedforward(5) = 2.0;
+  Controller sensing(m, p_contact);
+  sensing.set_reference(far);
+  bool seen_contact = false, seen_reaction = false;
   bool seen_energy = false, seen_power = false, seen_depleted = false, seen_fault = false, seen_guard = false;
   bool seen_capped = false, seen_overdraft = false, seen_collision = false;
   // An overdraft: the tanks billed for a jump in q along the torque they passed.
@@ -405,6 +415,11 @@ TEST(Controller, StepAllocatesNothingOnAnyPath) {
         pooled.step(q_drain, along);
         budget.step(q_drain, along);
         seen_refill |= budget.telemetry().refill_power > 0.0;
+        if (i % 20000 == 9) sensing.reset(q);
+        if (i % 4000 == 9) sensing.release_contact();
+        sensing.step(q_drain, along);
+        seen_contact |= sensing.telemetry().status.contact;
+        seen_reaction |= sensing.telemetry().status.contact_reaction_active;
         seen_pooled_depleted |= pooled.telemetry().status.tank_depleted.all();
         q_drain += 1e-3 * along;
         break;
@@ -436,6 +451,8 @@ TEST(Controller, StepAllocatesNothingOnAnyPath) {
   EXPECT_TRUE(seen_capped);
   EXPECT_TRUE(seen_overdraft);
   EXPECT_TRUE(seen_refill);
+  EXPECT_TRUE(seen_contact);
+  EXPECT_TRUE(seen_reaction);
   EXPECT_TRUE(seen_pooled_depleted);
 }
 

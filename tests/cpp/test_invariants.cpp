@@ -34,6 +34,7 @@ struct EpisodeResult {
   int steps = 0;
   bool posture = false;
   TankPolicy policy = TankPolicy::per_joint;
+  bool sensing = false;  // contact awareness on
 };
 
 std::string replay(unsigned seed) {
@@ -105,6 +106,19 @@ ControllerParams episode_params(std::mt19937& rng, int n) {
     p.tank_budget = uniform(0.0, 10.0);
     p.tank_refill_power = uniform(0.05, 1.0) * p.P_max;
   }
+  // Contact awareness in half of the episodes: the observer, a force threshold and one of the reactions (the
+  // episodes' pushes and reference steps trigger it); a wrench feedforward in a fifth.
+  if (u01(rng) < 0.5) {
+    p.contact.observer_gain = uniform(20.0, 200.0);
+    p.contact.force_threshold = uniform(3.0, 20.0);
+    p.contact.reaction = static_cast<seaic::ContactReaction>(static_cast<int>(uniform(0.0, 3.999)));
+    p.contact.contact_E_max = uniform(0.2, 1.0) * p.E_max;
+    p.contact.contact_P_max = uniform(0.2, 1.0) * p.P_max;
+    p.contact.retract_distance = uniform(0.01, 0.1);
+  }
+  if (u01(rng) < 0.2)
+    p.wrench_feedforward << uniform(-1, 1), uniform(-1, 1), uniform(-1, 1), uniform(-10, 10), uniform(-10, 10),
+        uniform(-10, 10);
   return p;
 }
 
@@ -122,6 +136,7 @@ EpisodeResult run_episode(unsigned seed) {
   Controller c(model, p);
   r.posture = p.K_q.size() != 0;
   r.policy = p.tank_policy;
+  r.sensing = p.contact.detects();
   seaic_test::ExactPlant plant(*model, p.gravity_compensation);
   plant.set_payload(p.payload);  // the plant carries what the controller is told it carries
   plant.q = q0;
@@ -197,7 +212,7 @@ TEST(Invariants, RandomEpisodesOnTheExactModelPlant) {
   double balance_error = 0;
   unsigned worst_energy_seed = 0, worst_power_seed = 0, lowest_tank_seed = 0;
   long energy_active = 0, power_active = 0, capped = 0, depleted = 0, steps = 0, light = 0, posture = 0;
-  long shared = 0, budgeted = 0, refilled = 0;
+  long shared = 0, budgeted = 0, refilled = 0, sensing = 0, contacts = 0;
   for (unsigned seed = first; seed <= last; ++seed) {
     const EpisodeResult r = run_episode(seed);
     const seaic_test::InvariantChecker* checker = r.checker.get();
@@ -217,11 +232,14 @@ TEST(Invariants, RandomEpisodesOnTheExactModelPlant) {
     shared += r.policy == TankPolicy::shared;
     budgeted += r.policy == TankPolicy::budgeted;
     refilled += checker->refill_seen > 0.0;
+    sensing += r.sensing;
+    contacts += checker->contacts;
     if (HasFailure()) break;
   }
   std::cout << "[invariants/exact-plant] episodes " << (last - first + 1) << " (seeds " << first << ".." << last << ", "
             << light << " on bare links or random light chains, " << posture << " with posture stiffness, " << shared
-            << " with a shared tank, " << budgeted << " budgeted, " << refilled << " of them refilled), " << steps
+            << " with a shared tank, " << budgeted << " budgeted, " << refilled << " of them refilled, " << sensing
+            << " with contact detection, " << contacts << " steps in contact), " << steps
             << " steps: max (E_tot-E_max)/E_max = " << energy_over << " (seed " << worst_energy_seed
             << "), max (P-P_max)/P_max = " << power_over << " (seed " << worst_power_seed
             << "), max delivered power while T_k >= E_max = " << injected_above << " W, lowest tank = " << lowest_tank
@@ -236,5 +254,6 @@ TEST(Invariants, RandomEpisodesOnTheExactModelPlant) {
     EXPECT_GT(depleted, 0);
     EXPECT_GT(shared, 0);
     EXPECT_GT(refilled, 0);
+    EXPECT_GT(contacts, 0);
   }
 }

@@ -44,7 +44,7 @@ class InvariantTracker:
         self.balance_error = 0.0
         self.plant_energy_error = 0.0
         self.max_plant_kinetic_energy = 0.0
-        self.counts = {"energy": 0, "power": 0, "depleted": 0, "fault": 0, "capped": 0}
+        self.counts = {"energy": 0, "power": 0, "depleted": 0, "fault": 0, "capped": 0, "contact": 0}
 
     def check(self, step: int, q, qd, tau, allow_fault: bool = False, dt: float = 1e-3):
         q, qd = np.asarray(q, dtype=float), np.asarray(qd, dtype=float)
@@ -68,6 +68,7 @@ class InvariantTracker:
         self.counts["power"] += bool(t["power_limit_active"])
         self.counts["capped"] += bool(t["damping_capped"])
         self.counts["depleted"] += bool(np.any(t["tank_depleted"]))
+        self.counts["contact"] += bool(t["contact"])
         return t
 
     def _check_step(self, where, p, t, q, qd):

@@ -17,7 +17,7 @@ from seaic import collision, iso15066  # noqa: E402
 
 @pytest.fixture(scope="module")
 def bench():
-    return collision.run_collisions(["chest", "hand"])
+    return collision.run_collisions(["chest", "hand", "face"])
 
 
 @pytest.mark.parametrize("region", ["chest", "hand"])
@@ -44,9 +44,13 @@ def test_limits_from_the_region_keep_the_contact_within_the_permissible_forces(b
     )
 
 
-def test_the_hand_is_hit_too_hard_without_limits(bench):
-    s = bench["hand"]["limits_off"].summary
+def test_the_face_is_hit_too_hard_without_limits_and_not_touched_with_them(bench):
+    """The face admits no transient contact (F_t = F_qs = 65 N): at 0.5 m/s the plain impedance controller hits
+    it with about twice that; the face's E_max (14 mJ) keeps the tool from reaching it at all."""
+    s = bench["face"]["limits_off"].summary
     assert s["peak_force_N"] > s["permissible_transient_N"]
+    for case in ("limits_link_only", "limits_with_armature"):
+        assert not bench["face"][case].summary["contact"]
 
 
 def test_the_link_only_model_underestimates_the_arms_energy(bench):

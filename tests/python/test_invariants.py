@@ -109,6 +109,17 @@ def episode_params(rng, n: int, lwr: bool):
     if p.tank_policy == seaic.TankPolicy.budgeted:
         p.tank_budget = rng.uniform(0.0, 10.0)
         p.tank_refill_power = rng.uniform(0.05, 1.0) * p.P_max
+    if rng.uniform() < 0.5:  # contact awareness: the observer, a force threshold, one of the reactions
+        p.contact = seaic.ContactParams(
+            observer_gain=rng.uniform(20.0, 200.0),
+            force_threshold=rng.uniform(3.0, 20.0),
+            reaction=list(seaic.ContactReaction.__members__.values())[int(rng.integers(0, 4))],
+            contact_E_max=rng.uniform(0.2, 1.0) * p.E_max,
+            contact_P_max=rng.uniform(0.2, 1.0) * p.P_max,
+            retract_distance=rng.uniform(0.01, 0.1),
+        )
+    if rng.uniform() < 0.2:  # a wrench feedforward
+        p.wrench_feedforward = np.concatenate([rng.uniform(-1, 1, 3), rng.uniform(-10, 10, 3)])
     return p
 
 
@@ -189,11 +200,15 @@ def test_random_episodes_on_pybullet(episode_seeds, tmp_path):
     shared = policies.count(seaic.TankPolicy.shared)
     budgeted = policies.count(seaic.TankPolicy.budgeted)
     refilled = sum(r[2].refill_seen > 0 for r in runs)
+    sensing = sum(r[2].ctrl.params.contact.force_threshold is not None for r in runs)
+    contact_steps = sum(r[2].counts["contact"] for r in runs)
+    reactions = {str(r[2].ctrl.params.contact.reaction).split(".")[-1] for r in runs if r[2].counts["contact"] > 0}
     print(
         f"[invariants/pybullet] episodes {len(runs)} (seeds {episode_seeds[0]}..{episode_seeds[-1]}; "
         f"{', '.join(f'{v} {k}' for k, v in robots.items())}; {posture} with a posture spring, {payload} with "
         f"a payload; {shared} with a shared tank, {budgeted} budgeted, {refilled} of them "
-        f"refilled), {2000 * len(runs)} steps: "
+        f"refilled; {sensing} with contact detection, {contact_steps} steps in contact, "
+        f"reactions {sorted(reactions)}), {2000 * len(runs)} steps: "
         f"max (E_tot-E_max)/E_max = {e[2].energy_over:.3g} (seed {e[0]}), "
         f"max (P-P_max)/P_max = {pw[2].power_over:.3g} (seed {pw[0]}), "
         f"max delivered power while T >= E_max = {max(r[2].injected_above for r in runs):.3g} W, "
@@ -207,6 +222,7 @@ def test_random_episodes_on_pybullet(episode_seeds, tmp_path):
     if len(runs) > 20:
         assert counts["energy"] > 0 and counts["power"] > 0 and counts["depleted"] > 0 and counts["capped"] > 0
         assert len(robots) == 3 and posture > 0 and payload > 0 and shared > 0 and refilled > 0
+        assert contact_steps > 0 and len(reactions) == 4
 
 
 class _Mutant:

@@ -4,9 +4,11 @@
 #include <Eigen/Core>
 #include <atomic>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <mutex>
 
+#include "seaic/contact.hpp"
 #include "seaic/controller_params.hpp"
 #include "seaic/energy_tanks.hpp"
 #include "seaic/robot_data.hpp"
@@ -30,11 +32,15 @@ namespace seaic {
 ///               reservoir H ← H − τ_o(k−1)ᵀΔq). The same port energies feed the task's energy rate
 ///               (TaskEnergyRate). Budgeted: the tanks are topped up toward H_n(0) by at most
 ///               min(tank_refill_power·period, budget left), in proportion to their shortfall
+///  2a. contact: the momentum observer's τ_ext (MomentumObserver, when contact.observer_gain > 0) and the TCP
+///               wrench W_ext = (J Jᵀ + μ² I)⁻¹ J τ_ext; detection with hysteresis; the reaction sets the limits
+///               in force (lower_limits) or the reference the spring pulls to (retract, stop: latched)
 ///   2. spring:  W_i^t, V_pi from the initial stiffnesses (SpatialSpring), plus the posture spring
 ///               V_q = ½ (q − q_rest)ᵀ K_q (q − q_rest);  T_k = ½ q̇ᵀ M q̇
 ///   3. energy:  λ = energy_scale(T_k, V_pi, E_max)   (λ = 1 if T_k + V_pi ≤ E_max, else clamp((E_max − T_k)/V_pi, 0,
 ///   1))
 ///   4. torque:  τ_s = λ (Jᵀ [R_t^0 f_i; R_t^0 m_i] − K_q (q − q_rest))   (J: base frame, tip origin, rows [v; ω])
+///               + Jᵀ [R_t^0 f_ff; R_t^0 m_ff] (the wrench feedforward, not scaled by λ; stop: τ_s = 0)
 ///   5. damping: B_a(β) = B̄ with every mode of M⁻¹B̄ held at the sampled-data bound (SampledDamping);
 ///               β = smallest β ≥ 1 with τ_sᵀq̇ − q̇ᵀB_a(β)q̇ ≤ P_max (limit_power; if even the bounded damping
 ///               cannot, the spring is scaled by α as well)
@@ -106,6 +112,10 @@ class Controller {
   void publish_reference(const Eigen::Matrix4d& H_v0);
   /// The parameters in force. The stepping thread only (another thread reads a value the step may replace).
   const ControllerParams& params() const noexcept { return params_box_.front().value; }
+  /// Lets a latched contact reaction (retract, stop) go: the spring pulls to set_reference()'s reference again
+  /// from the next step on (a contact still detected does not latch again until it has been released by the
+  /// hysteresis). noexcept; the stepping thread.
+  void release_contact() noexcept;
   /// Switches the energy limit (λ) on or off from the next step on. noexcept; the stepping thread.
   void set_energy_limit(bool on) noexcept;
   /// Switches the power limit (β) on or off from the next step on. noexcept; the stepping thread.
@@ -130,6 +140,8 @@ class Controller {
     Eigen::Matrix4d H_tv = Eigen::Matrix4d::Identity();
     Vector6d W_initial = Vector6d::Zero();
     double V_initial = 0, V_posture = 0, T_k = 0, lambda = 1, spring_power = 0, delivered_power = 0;
+    double E_max = 0, P_max = 0;   // the limits in force this step (lowered by the contact reaction)
+    bool spring_released = false;  // the stop reaction: damping only
     PowerScaling scaling;
     bool guarded = false;
   };
@@ -139,6 +151,11 @@ class Controller {
   Fault check_inputs(const Eigen::Ref<const Eigen::VectorXd>& q,
                      const Eigen::Ref<const Eigen::VectorXd>& qd) const noexcept;
   bool charge_tanks(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept;
+  void observe_contact(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& q,
+                       const Eigen::Ref<const Eigen::VectorXd>& qd, StepState& s, Telemetry& out) noexcept;
+  void detect_contact(const ContactParams& c, const Telemetry& out) noexcept;
+  void react(const ContactParams& c, const Eigen::Ref<const Eigen::VectorXd>& qd, StepState& s,
+             const Telemetry& out) noexcept;
   void refill_budget(const ControllerParams& p) noexcept;
   void evaluate_spring(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& q,
                        const Eigen::Ref<const Eigen::VectorXd>& qd, StepState& s, Telemetry& out) noexcept;
@@ -151,8 +168,8 @@ class Controller {
   void estimate_collision(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd,
                           Telemetry& out) noexcept;
   double kinetic_energy(const Eigen::Ref<const Eigen::VectorXd>& qd) noexcept;
-  void limit_output(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd, double T_k,
-                    Telemetry& out) noexcept;
+  void limit_output(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd, double T_k, double E_max,
+                    double P_max, Telemetry& out) noexcept;
   void record(const Eigen::Ref<const Eigen::VectorXd>& q, Telemetry& out) noexcept;
   void fault_step(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& qd, Fault why,
                   Telemetry& out) noexcept;
@@ -177,6 +194,7 @@ class Controller {
   RobotData data_;
   SampledDamping damping_;
   iso15066::ReflectedMass reflected_mass_;
+  MomentumObserver observer_;
   EnergyTanks tanks_;
   TaskEnergyRate task_rate_;
   Telemetry telemetry_;
@@ -189,10 +207,15 @@ class Controller {
   bool has_previous_ = false;   // q_previous_ and output_previous_ describe the period just ended
   bool bill_previous_ = false;  // the tanks were on when output_previous_ was sent: they pay for it
   double delivered_energy_ = 0.0;
-  double budget_spent_ = 0.0;  // what the budgeted tanks received since reset, J
-  double refill_ = 0.0;        // this step's refill, J
-  Eigen::VectorXd initial_tank_energy_, q_previous_, output_previous_, dq_, port_energy_, momentum_, inertia_, lower_,
-      upper_;
+  double budget_spent_ = 0.0;      // what the budgeted tanks received since reset, J
+  double refill_ = 0.0;            // this step's refill, J
+  bool contact_ = false;           // a contact is detected (with hysteresis)
+  bool reaction_latched_ = false;  // retract/stop hold their own reference until release_contact() or reset()
+  double contact_time_ = std::numeric_limits<double>::quiet_NaN();  // s since reset, at the detection in force
+  std::int64_t steps_since_reset_ = 0;
+  Eigen::Matrix4d reaction_reference_inverse_ = Eigen::Matrix4d::Identity();
+  Eigen::VectorXd initial_tank_energy_, q_previous_, output_previous_, dq_, sent_previous_, port_energy_, momentum_,
+      inertia_, lower_, upper_;
   Eigen::VectorXd q_rest_, posture_torque_;  // the posture's rest configuration, −K_q (q − q_rest)
   Eigen::MatrixXd energy_mass_;              // the M that T_k uses (without the armature when it leaves it out)
 };

@@ -4,6 +4,7 @@
 #include <Eigen/Core>
 #include <optional>
 
+#include "seaic/contact.hpp"
 #include "seaic/energy_tanks.hpp"
 #include "seaic/errors.hpp"
 #include "seaic/iso15066.hpp"
@@ -91,6 +92,12 @@ struct ControllerParams {
   /// step's collision telemetry is computed for (reduced mass μ with m_H, contact force with k). Empty: the
   /// robot alone (μ = m_R, an upper bound of any region's) and no contact force.
   iso15066::BodyRegion body_region;
+  /// Contact awareness: the external-torque observer, detection thresholds and the reaction (ContactParams).
+  ContactParams contact;
+  /// A wrench feedforward W_ff = [m; f] at the tip origin in tip coordinates (N·m, N), added to the spring's:
+  /// τ_ff = Jᵀ [R_t^0 f; R_t^0 m]. It is not a potential: its power is paid from the tanks, counts in P_c and is
+  /// limited with the rest (β, α, the delivered-power guard); λ's energy bound holds for the spring part.
+  Vector6d wrench_feedforward = Vector6d::Zero();
 
   /// The paper's Section V parameters for an n-joint arm: K_t = 1000 I, K_o = 100 I, K_c = 0,
   /// B = 50 I, E_max = 1 J, P_max = 2 W, tanks at 12 J.

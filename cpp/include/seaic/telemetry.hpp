@@ -3,6 +3,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <limits>
 
 #include "seaic/types.hpp"
 
@@ -38,7 +39,9 @@ struct StepStatus {
   bool gravity_limited = false;    ///< the torque limit is below |Ĝ(q)| on some joint: gravity compensation was cut
   bool fault = false;              ///< the step is in its fault state (see Controller)
   Fault fault_code = Fault::none;  ///< why, when fault is set
-  VectorXb tank_depleted;          ///< per joint: H_n ≤ ε (output fading, eq. 28)
+  bool contact = false;            ///< a contact is detected (ContactParams thresholds, with hysteresis)
+  bool contact_reaction_active = false;  ///< the configured reaction acts (lower limits, retracted or stopped)
+  VectorXb tank_depleted;                ///< per joint: H_n ≤ ε (output fading, eq. 28)
 };
 
 /// Everything one step computed. Vectors have n entries; allocated once (Telemetry(n)), written in place.
@@ -77,6 +80,11 @@ struct Telemetry {
   double reflected_mass = 0;    ///< m_u = 1 / (uᵀ J_v M⁻¹ J_vᵀ u) along that direction, kg
   double collision_energy = 0;  ///< ½ μ v², μ = (1/m_H + 1/m_u)⁻¹ for params.body_region (μ = m_u without one), J
   double collision_force = 0;  ///< √(2 k E): the transient contact force on the region's spring, N (0: no region)
+  /// When the contact in force was detected, s since reset (NaN: none yet)
+  double contact_time = std::numeric_limits<double>::quiet_NaN();
+  /// The momentum observer's estimate of the external wrench, [m; f] at the tip origin in tip coordinates
+  /// (N·m, N; zero when the observer is off)
+  Vector6d external_wrench = Vector6d::Zero();
   Vector6d spring_wrench = Vector6d::Zero();               ///< scaled W^t = [m; f] on the tip, tip coordinates
   Eigen::Matrix4d tip_pose = Eigen::Matrix4d::Identity();  ///< H_t^0
   /// H_n of every tank after this step's charge and refill, J (under TankPolicy::shared: the reservoir's H in
@@ -85,8 +93,9 @@ struct Telemetry {
   Eigen::VectorXd tank_deficit;    ///< energy each tank delivered beyond what it held since reset, J (0 normally)
   Eigen::VectorXd damping_torque;  ///< −B_a q̇: the applied damping
   Eigen::VectorXd torque_before_tanks;  ///< τ_c = α τ_s − B_a q̇: spring plus damping, before the tanks (14 without Ĝ)
-  Eigen::VectorXd gravity_torque;  ///< Ĝ(q) added to the output (zero when gravity compensation is off)
-  Eigen::VectorXd torque;          ///< what is sent: τ_o + Ĝ(q)
+  Eigen::VectorXd gravity_torque;   ///< Ĝ(q) added to the output (zero when gravity compensation is off)
+  Eigen::VectorXd torque;           ///< what is sent: τ_o + Ĝ(q)
+  Eigen::VectorXd external_torque;  ///< the momentum observer's τ_ext estimate, N·m (zero when it is off)
   StepStatus status;
 };
 
