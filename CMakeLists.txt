@@ -33,6 +33,7 @@ add_library(seaic STATIC
   cpp/src/spatial_spring.cpp
   cpp/src/safety_layer.cpp
   cpp/src/controller_params.cpp
+  cpp/src/campaign.cpp
   cpp/src/contact.cpp
   cpp/src/energy_tanks.cpp
   cpp/src/controller.cpp
@@ -77,7 +78,7 @@ if(SEAIC_BUILD_PYTHON)
   find_package(pybind11 CONFIG REQUIRED)
   pybind11_add_module(_core MODULE cpp/bindings/module.cpp cpp/bindings/conversions.cpp
                       cpp/bindings/robot_model.cpp cpp/bindings/params.cpp cpp/bindings/controller.cpp
-                      cpp/bindings/monitor.cpp cpp/bindings/iso15066.cpp)
+                      cpp/bindings/monitor.cpp cpp/bindings/iso15066.cpp cpp/bindings/campaign.cpp)
   target_link_libraries(_core PRIVATE seaic::seaic)
   set_target_properties(_core PROPERTIES CXX_STANDARD 17 CXX_EXTENSIONS OFF)
   install(TARGETS _core LIBRARY DESTINATION seaic)
@@ -100,6 +101,7 @@ if(SEAIC_BUILD_TESTS)
     tests/cpp/test_safety.cpp
     tests/cpp/test_iso15066.cpp
     tests/cpp/test_contact.cpp
+    tests/cpp/test_campaign.cpp
   )
   find_package(Threads REQUIRED)
   target_link_libraries(seaic_tests PRIVATE seaic::seaic GTest::gtest GTest::gtest_main Threads::Threads)

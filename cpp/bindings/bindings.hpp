@@ -128,5 +128,6 @@ void bind_controller(py::module_& m);
 void bind_one_dof(py::module_& m);
 void bind_monitor(py::module_& m);
 void bind_iso15066(py::module_& m);
+void bind_campaign(py::module_& m);
 
 }  // namespace seaic_py

@@ -14,6 +14,7 @@ PYBIND11_MODULE(_core, m) {
   seaic_py::bind_controller(m);
   seaic_py::bind_one_dof(m);
   seaic_py::bind_monitor(m);
+  seaic_py::bind_campaign(m);
   // The LWR 4+ figures of include/seaic/lwr4.hpp: one source for C++ and Python (seaic.robots).
   m.attr("LWR4_BASE_LINK") = seaic::lwr4::base_link;
   m.attr("LWR4_TIP_LINK") = seaic::lwr4::tip_link;

@@ -7,6 +7,8 @@ seaic run comanipulation|tanks|onedof|all [--out DIR] [--duration S] [--gui] [--
                                           [--joint-friction F] [--tank-policy per_joint|shared|budgeted]
                                           [--tank-budget J] [--tank-refill-power W]
                                           [--robot lwr4|iiwa14|panda | --urdf PATH --base LINK --tip LINK [--q0 Q]]
+seaic campaign --episodes N [--seed S] [--robot R] [--duration S] [--workers W | --scheduler ADDR] [--out DIR]
+seaic campaign --replay ID [--seed S] [--robot R] [--duration S]
 seaic demo
 """
 
@@ -411,10 +413,85 @@ def _verdict(results) -> int:
     return 0
 
 
+def _campaign(args) -> int:
+    """seaic campaign: randomized episodes in C++ on Dask (seaic.campaign); --replay one of them."""
+    try:
+        from . import campaign
+    except ImportError as e:  # pragma: no cover - the dependency is declared
+        _fail(f"campaign needs {e.name}")
+    if args.replay is not None:
+        spec = campaign.draw_spec(args.replay, args.seed, args.robot, args.duration)
+        if args.replay in args.inject_fault:
+            spec["fault_power"] = 3.0 * spec["params"]["P_max"]
+        row = campaign.run_episode(spec)
+        print(json.dumps({"spec": spec, "result": row}, indent=1) if args.json else json.dumps(row, indent=1))
+        return 1 if row["violated"] else 0
+    if args.episodes is None:
+        _fail("--episodes N (or --replay ID)")
+    if args.episodes < 1:
+        _fail(f"--episodes {args.episodes}: must be >= 1")
+    if args.scheduler is None and (args.tls_ca_file or args.tls_cert or args.tls_key):
+        _fail("--tls-ca-file, --tls-cert and --tls-key go with --scheduler tls://HOST:PORT")
+    config = campaign.CampaignConfig(
+        episodes=args.episodes,
+        seed=args.seed,
+        robot=args.robot,
+        duration=args.duration,
+        workers=args.workers,
+        scheduler=args.scheduler,
+        tls_ca_file=args.tls_ca_file,
+        tls_cert=args.tls_cert,
+        tls_key=args.tls_key,
+        batch=args.batch,
+        faulty=tuple(args.inject_fault),
+    )
+    from tqdm import tqdm
+
+    with tqdm(total=args.episodes, unit="episode", disable=not sys.stderr.isatty(), file=sys.stderr) as bar:
+
+        def progress(done: int, total: int) -> None:
+            bar.n = done
+            bar.refresh()
+
+        summary = campaign.run_campaign(config, args.out, progress)
+    print(campaign.report(summary))
+    print(f"\nwrote {os.path.join(args.out, 'episodes.csv')} and summary.json")
+    return 1 if summary["violations"] else 0
+
+
+def _campaign_parser(sub) -> None:
+    c = sub.add_parser("campaign", help="randomized closed-loop episodes in C++ on Dask (safety evidence at scale)")
+    c.add_argument("--episodes", type=int, default=None, help="how many episodes (ids 0..N-1)")
+    c.add_argument("--seed", type=int, default=0, help="the campaign's seed (default 0)")
+    from . import robots
+
+    c.add_argument("--robot", choices=robots.names(), default="lwr4", help="a preset (default lwr4)")
+    c.add_argument(
+        "--duration", type=_finite("--duration", 0.0, lo_open=True), default=10.0, help="s per episode (default 10)"
+    )
+    c.add_argument("--workers", type=int, default=2, help="LocalCluster worker processes (default 2, on 127.0.0.1)")
+    c.add_argument("--scheduler", default=None, help="a running Dask scheduler, tcp://HOST:PORT or tls://HOST:PORT")
+    c.add_argument("--tls-ca-file", default=None, help="TLS: the CA certificate (with --scheduler tls://...)")
+    c.add_argument("--tls-cert", default=None, help="TLS: this client's certificate")
+    c.add_argument("--tls-key", default=None, help="TLS: this client's private key")
+    c.add_argument("--batch", type=int, default=0, help="episodes per Dask task (default: automatic)")
+    c.add_argument("--out", default="seaic-campaign", help="output directory (default: %(default)s); resumes")
+    c.add_argument("--replay", type=int, default=None, help="run episode ID alone, here, and print its result")
+    c.add_argument("--json", action="store_true", help="with --replay: print the spec too")
+    c.add_argument(
+        "--inject-fault",
+        type=int,
+        action="append",
+        default=[],
+        help="test the tooling: episode ID's drive adds 3 P_max of power along the motion (repeatable)",
+    )
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = _Parser(prog="seaic", description="Safety- and Energy-Aware Impedance Controller")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     sub.add_parser("demo", help="load the LWR 4+ and print its pose, mass matrix and gravity torques")
+    _campaign_parser(sub)
     run = sub.add_parser("run", help="run the paper's experiments in PyBullet and write CSV, PNG and summary.json")
     run.add_argument("experiment", choices=EXPERIMENTS + ("all", "collision", "crosscheck", "autonomy", "contact"))
     run.add_argument("--out", default="seaic-results", help="output directory (default: %(default)s)")
@@ -481,6 +558,8 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.command == "demo":
         return _demo()
+    if args.command == "campaign":
+        return _campaign(args)
     try:
         return _run(args)
     except KeyboardInterrupt:

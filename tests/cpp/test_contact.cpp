@@ -254,6 +254,12 @@ TEST(Contact, ParametersAreCheckedByName) {
 // reflected inertia) nor a payload, and differentiates M(q) backwards in time; with the LWR 4+'s drives the
 // estimate of a steady tip force is wrong by the drives' momentum whenever the arm moves.
 TEST(MomentumObserver, AgainstKdlsExternalWrenchEstimator) {
+#if defined(__SANITIZE_ADDRESS__)
+  // KDL's estimator has an inline destructor that frees Eigen members its constructor allocated inside Debian's
+  // liborocos-kdl; under AddressSanitizer the two sides disagree on Eigen's allocator (heap-buffer-overflow in
+  // handmade_aligned_free): a build mismatch of the comparison's subject, not of seaic. The test runs unsanitized.
+  GTEST_SKIP() << "KDL's estimator is not ASan-compatible as packaged";
+#endif
   const RobotModel bare = seaic_test::lwr4();
   const RobotModel m = bare.with_armature(seaic_test::lwr4_drive_inertia());
   for (const RobotModel* plant_model : {&bare, &m}) {

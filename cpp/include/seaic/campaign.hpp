@@ -1,0 +1,78 @@
+// seaic: the closed-loop episode runner for safety evidence at scale (seaic.campaign).
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "seaic/controller_params.hpp"
+#include "seaic/robot_model.hpp"
+
+namespace seaic {
+
+/// A force at the tip origin over a time window (base frame): an external push on the arm.
+struct Push {
+  double start = 0;                                 ///< s
+  double end = 0;                                   ///< s (> start)
+  Eigen::Vector3d force = Eigen::Vector3d::Zero();  ///< N, base frame
+};
+
+/// One closed-loop episode, as plain data. The plant is the model's own dynamics (ExactPlant: M(q) with the
+/// armature, C(q, q̇)q̇, G(q), optional friction) integrated with `substeps` semi-implicit Euler steps per period;
+/// the controller runs at params.period with the reference schedule; the independent EnergyMonitor watches
+/// every period with what the controller measured (a safety PLC on the same encoders: measurement noise does
+/// not break the controller's guarantees, which hold for the state it was given) and the torque the drive
+/// sends. SI units.
+struct EpisodeSpec {
+  ControllerParams params;
+  Eigen::VectorXd q0, qd0;  ///< start (n); qd0 empty: at rest
+  double duration = 10.0;   ///< s
+  int substeps = 4;         ///< plant steps per period (≥ 1)
+  /// The reference: H_v^0 = reference_poses[i] from reference_times[i] on (times increasing, the first 0 or
+  /// none: the start pose), plus a sinusoid of `sway_amplitude` (m, base frame vector) and `sway_period` (s).
+  std::vector<double> reference_times;
+  std::vector<Eigen::Matrix4d> reference_poses;
+  Eigen::Vector3d sway_amplitude = Eigen::Vector3d::Zero();
+  double sway_period = 4.0;
+  std::vector<Push> pushes;
+  double noise_q = 0, noise_qd = 0;  ///< SD of the measurement noise, rad and rad/s
+  double drop_probability = 0;       ///< a period whose step is skipped (the drive holds the last torque)
+  double jitter = 0;                 ///< the plant's period is period·(1 + U(−jitter, jitter)) (0 ≤ jitter < 1)
+  Eigen::VectorXd coulomb, viscous;  ///< plant friction, N·m and N·m·s/rad (empty, 1 or n values)
+  bool gravity = true;               ///< the plant has gravity (off: the host compensates it, as the controller)
+  std::uint64_t noise_seed = 1;      ///< the episode's random stream (noise, drops, jitter)
+  /// Test only: a broken drive that adds a torque along q̇ delivering this much power, W (0 in every real spec),
+  /// so that a campaign can be shown to find a violation.
+  double fault_power = 0.0;
+  /// Run the independent EnergyMonitor (its own KDL code path) on every period; off, the invariants are checked
+  /// on the controller's own record (faster; the tank balance is checked either way).
+  bool monitor = true;
+
+  /// @throws InvalidParameter naming the field.
+  void validate(int dof) const;
+};
+
+/// What an episode measured. Maxima are over every period; "over" values are relative (≤ 0: within).
+struct EpisodeResult {
+  std::int64_t steps = 0;
+  double energy_over = -1;         ///< max (E_tot − E_max)/E_max while T < E_max (energy limit on), monitor's
+  double power_over = -1;          ///< max (τ_oᵀq̇ − P_max)/P_max (power limit on), monitor's
+  double injected_above = 0;       ///< max τ_oᵀq̇ while T ≥ E_max, W (≤ 0: none)
+  double lowest_tank = 0;          ///< J
+  double balance_error = 0;        ///< max |Σ H − (Σ H(0) − Σ τ_o·Δq − discarded + refilled)|, J
+  double deficit = 0;              ///< J: > 0 only when a period outlasts the tank guard's horizon (a dropped cycle)
+  std::int64_t faults = 0;         ///< steps in a fault state
+  std::int64_t contact_steps = 0;  ///< steps with status.contact
+  std::int64_t monitor_violations = 0;  ///< the monitor's power + tank counts (its energy count includes pushes)
+  double max_kinetic_energy = 0;        ///< the plant's, J
+  double mean_position_error = 0, max_position_error = 0;  ///< m
+  bool violated = false;                                   ///< any invariant broken (see what)
+  double first_violation_time = -1;                        ///< s
+  std::string what;                                        ///< the first broken invariant, "" if none
+};
+
+/// Runs one episode on `model`. @throws InvalidParameter if the spec is invalid (nothing is run).
+EpisodeResult run_episode(const RobotModel& model, const EpisodeSpec& spec);
+
+}  // namespace seaic

@@ -1,0 +1,224 @@
+#include "seaic/campaign.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <random>
+#include <sstream>
+
+#include "seaic/algorithms.hpp"
+#include "seaic/checks.hpp"
+#include "seaic/controller.hpp"
+#include "seaic/energy_monitor.hpp"
+#include "seaic/errors.hpp"
+#include "seaic/exact_plant.hpp"
+
+namespace seaic {
+
+void EpisodeSpec::validate(int dof) const {
+  params.validate(dof);
+  if (q0.size() != dof) throw InvalidParameter("q0", "expected " + std::to_string(dof) + " values");
+  if (!q0.allFinite()) throw InvalidParameter("q0", "must be finite");
+  if (qd0.size() != 0 && (qd0.size() != dof || !qd0.allFinite()))
+    throw InvalidParameter("qd0", "expected " + std::to_string(dof) + " finite values (or none)");
+  checks::positive(duration, "duration", "s");
+  if (substeps < 1 || substeps > 1000) throw InvalidParameter("substeps", "must be in 1..1000");
+  if (reference_times.size() != reference_poses.size())
+    throw InvalidParameter("reference_times", "needs one pose per time (reference_poses)");
+  for (std::size_t i = 0; i < reference_times.size(); ++i) {
+    if (!std::isfinite(reference_times[i]) || (i > 0 && !(reference_times[i] > reference_times[i - 1])))
+      throw InvalidParameter("reference_times", "must be finite and increasing");
+    if (Controller::check_reference(reference_poses[i]) != Fault::none)
+      throw InvalidParameter("reference_poses", "entry " + std::to_string(i) + " is not a rigid transform");
+  }
+  if (!sway_amplitude.allFinite()) throw InvalidParameter("sway_amplitude", "must be finite");
+  checks::positive(sway_period, "sway_period", "s");
+  for (const Push& p : pushes)
+    if (!std::isfinite(p.start) || !(p.end > p.start) || !p.force.allFinite())
+      throw InvalidParameter("pushes", "each needs finite start < end and a finite force");
+  checks::non_negative(noise_q, "noise_q", "rad");
+  checks::non_negative(noise_qd, "noise_qd", "rad/s");
+  if (!(drop_probability >= 0.0 && drop_probability < 1.0))
+    throw InvalidParameter("drop_probability", "must be in [0, 1)");
+  if (!(jitter >= 0.0 && jitter < 1.0)) throw InvalidParameter("jitter", "must be in [0, 1)");
+  if (!std::isfinite(fault_power)) throw InvalidParameter("fault_power", "must be finite");
+}
+
+namespace {
+
+// The episode's state and checks, one period at a time.
+class Episode {
+ public:
+  Episode(const RobotModel& model, const EpisodeSpec& spec)
+      : spec_(spec),
+        n_(model.dof()),
+        model_(std::make_shared<const RobotModel>(model)),
+        controller_(model_, spec.params),
+        monitor_(model_, MonitorConfig::from(spec.params)),
+        plant_(*model_, spec.gravity),
+        data_(*model_),
+        rng_(spec.noise_seed),
+        tau_(Eigen::VectorXd::Zero(n_)),
+        tau_ext_(Eigen::VectorXd::Zero(n_)),
+        q_meas_(Eigen::VectorXd::Zero(n_)),
+        qd_meas_(Eigen::VectorXd::Zero(n_)) {
+    if (spec.coulomb.size() != 0 || spec.viscous.size() != 0)
+      plant_.set_friction(spec.coulomb.size() ? spec.coulomb : Eigen::VectorXd::Zero(1),
+                          spec.viscous.size() ? spec.viscous : Eigen::VectorXd::Zero(1));
+    plant_.set_payload(spec.params.payload);
+    plant_.q = spec.q0;
+    plant_.qd = spec.qd0.size() ? spec.qd0 : Eigen::VectorXd::Zero(n_);
+    start_pose_ = forward_kinematics(*model_, data_, spec.q0);
+    Eigen::VectorXd H0(n_);
+    spec.params.initial_tank_energies(H0);
+    initial_total_ = H0.sum();  // the reservoir's energy under shared, the sum of the tanks otherwise
+  }
+
+  EpisodeResult run() {
+    const double dt = spec_.params.period;
+    const auto steps = static_cast<std::int64_t>(std::llround(spec_.duration / dt));
+    controller_.set_reference(reference(0.0));
+    controller_.reset(plant_.q);
+    monitor_.reset(plant_.q);
+    std::uniform_real_distribution<double> u01(0.0, 1.0);
+    double time = 0.0, error_sum = 0.0;
+    for (std::int64_t k = 0; k < steps; ++k) {
+      measure();
+      const bool dropped = spec_.drop_probability > 0.0 && u01(rng_) < spec_.drop_probability;
+      if (!dropped) {
+        controller_.set_reference(reference(time));
+        const Eigen::VectorXd& out = controller_.step(q_meas_, qd_meas_);
+        tau_ = out;
+        const double speed2 = qd_meas_.squaredNorm();
+        if (spec_.fault_power != 0.0 && speed2 > 1e-12) tau_ += (spec_.fault_power / speed2) * qd_meas_;
+      }
+      // The monitor sees what the controller measured and what the drive sends (a safety PLC on the same
+      // encoders); a dropped period is not a step of the controller: its energy and power are not checked.
+      if (spec_.monitor) {
+        monitor_.arm(spec_.params.energy_limit && !dropped, spec_.params.power_limit && !dropped);
+        monitor_.update(time, q_meas_, qd_meas_, tau_, controller_.telemetry().potential_energy);
+      }
+      if (!dropped) check(time);
+      error_sum += controller_.telemetry().position_error;
+      const double h = dt * (1.0 + (spec_.jitter > 0.0 ? spec_.jitter * (2.0 * u01(rng_) - 1.0) : 0.0));
+      external_torque(time);
+      if (!plant_.advance(tau_, h, spec_.substeps, tau_ext_)) {
+        violate(time, "the plant failed (singular M or a non-finite state)");
+        break;
+      }
+      time += h;
+      ++r_.steps;
+    }
+    const MonitorReport& m = monitor_.report();
+    // The monitor's energy count also sees energy that pushes put into the arm (T ≥ E_max is then not the
+    // controller's doing; check() holds the controller to its part): its power and tank counts are violations.
+    r_.monitor_violations = m.power.count + m.tank.count;
+    if (r_.monitor_violations > 0 && !r_.violated)
+      violate(m.power.count ? m.power.first_time : m.tank.first_time, "the independent monitor counted violations");
+    r_.mean_position_error = r_.steps ? error_sum / static_cast<double>(r_.steps) : 0.0;
+    return r_;
+  }
+
+ private:
+  Eigen::Matrix4d reference(double t) const {
+    Eigen::Matrix4d H = start_pose_;
+    for (std::size_t i = 0; i < spec_.reference_times.size() && spec_.reference_times[i] <= t; ++i)
+      H = spec_.reference_poses[i];
+    H.topRightCorner<3, 1>() += spec_.sway_amplitude * std::sin(2.0 * M_PI * t / spec_.sway_period);
+    return H;
+  }
+
+  void measure() {
+    q_meas_ = plant_.q;
+    qd_meas_ = plant_.qd;
+    if (spec_.noise_q > 0.0 || spec_.noise_qd > 0.0) {
+      for (int i = 0; i < n_; ++i) {
+        q_meas_(i) += spec_.noise_q * normal_(rng_);
+        qd_meas_(i) += spec_.noise_qd * normal_(rng_);
+      }
+    }
+  }
+
+  void external_torque(double t) {
+    tau_ext_.setZero();
+    for (const Push& p : spec_.pushes) {
+      if (t < p.start || t >= p.end) continue;
+      data_.compute_all(plant_.q);
+      tau_ext_.noalias() += data_.jacobian.topRows<3>().transpose() * p.force;
+    }
+  }
+
+  void check(double t) {
+    const Telemetry& tel = controller_.telemetry();
+    const ControllerParams& p = spec_.params;
+    // The monitor's own numbers, or (monitor off) the controller's: T_k, E_tot and τ_oᵀq̇ of its record.
+    const double T = spec_.monitor ? monitor_.kinetic_energy() : tel.kinetic_energy;
+    const double E = spec_.monitor ? monitor_.total_energy() : tel.total_energy;
+    const double P = spec_.monitor ? monitor_.delivered_power() : tel.delivered_power;
+    r_.max_kinetic_energy = std::max(r_.max_kinetic_energy, T);
+    r_.max_position_error = std::max(r_.max_position_error, std::isfinite(tel.position_error) ? tel.position_error : 0);
+    if (tel.status.fault) ++r_.faults;
+    if (tel.status.contact) ++r_.contact_steps;
+    if (p.energy_limit) {
+      if (T < p.E_max) {
+        const double over = (E - p.E_max) / p.E_max;
+        r_.energy_over = std::max(r_.energy_over, over);
+        if (over > 1e-9) violate(t, "E_tot above E_max");
+      } else {
+        r_.injected_above = std::max(r_.injected_above, P);
+        if (P > 1e-9) violate(t, "power delivered while T >= E_max");
+      }
+    }
+    if (p.power_limit) {
+      const double over = (P - p.P_max) / p.P_max;
+      r_.power_over = std::max(r_.power_over, over);
+      if (over > 1e-9) violate(t, "delivered power above P_max");
+    }
+    if (p.tanks && r_.faults == 0) {  // a fault step is not billed: the balance holds between faults only
+      const EnergyTanks& tanks = controller_.tanks();
+      r_.lowest_tank = r_.steps == 0 ? tanks.energy().minCoeff() : std::min(r_.lowest_tank, tanks.energy().minCoeff());
+      // Σ H = Σ H(0) − Σ τ_o·Δq (the controller's delivered energy) − discarded + refilled, deficit 0.
+      const double expected = initial_total_ - tel.delivered_energy - tanks.discarded().sum() + tanks.deficit().sum() +
+                              tanks.refilled().sum();
+      const double err = std::abs(tanks.total_energy() - expected);
+      r_.balance_error = std::max(r_.balance_error, err);
+      if (err > 1e-9) violate(t, "tank balance off");
+      // A deficit within overdraft_tolerance is the documented slack of a period longer than the guard foresees
+      // (a dropped cycle); beyond it the controller faults (energy_overdraft), which is a violation here.
+      r_.deficit = tanks.total_deficit();
+      if (r_.deficit > p.overdraft_tolerance) violate(t, "tank deficit beyond overdraft_tolerance");
+    }
+    if (!tau_.allFinite()) violate(t, "non-finite torque");
+  }
+
+  void violate(double t, const char* what) {
+    if (r_.violated) return;
+    r_.violated = true;
+    r_.first_violation_time = t;
+    r_.what = what;
+  }
+
+  const EpisodeSpec& spec_;
+  int n_;
+  std::shared_ptr<const RobotModel> model_;
+  Controller controller_;
+  EnergyMonitor monitor_;
+  ExactPlant plant_;
+  RobotData data_;
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> normal_{0.0, 1.0};
+  Eigen::Matrix4d start_pose_;
+  double initial_total_ = 0;
+  Eigen::VectorXd tau_, tau_ext_, q_meas_, qd_meas_;
+  EpisodeResult r_;
+};
+
+}  // namespace
+
+EpisodeResult run_episode(const RobotModel& model, const EpisodeSpec& spec) {
+  spec.validate(model.dof());
+  Episode episode(model, spec);
+  return episode.run();
+}
+
+}  // namespace seaic

@@ -1,0 +1,431 @@
+"""Safety evidence at scale: randomized closed-loop episodes in C++, run as campaigns on Dask.
+
+An episode is plain data (a JSON-able dict, ``draw_spec``): the robot preset, the controller's parameters
+that differ from the preset's, the start, the reference schedule and the disturbances. ``run_episode(spec)``
+runs it in C++ (``seaic._core.run_episode``: the model's exact dynamics with its armature, integrated with
+``substeps`` semi-implicit Euler steps per period, the controller, the independent ``EnergyMonitor``; no
+Python per step) and returns its invariant maxima as a dict.
+
+**The randomization** (``draw_spec(episode, seed, robot, duration)``; the stream is seeded by (seed, episode),
+so an episode id replays exactly):
+
+- start: the preset's q0 plus U(−0.3, 0.3) rad per joint, inside the joint limits; q̇ N(0, 0.2²) rad/s;
+- gains: K_t = U(200, 2000)·diag(U(0.8, 1.2)) N/m, K_o = U(20, 200)·diag(U(0.8, 1.2)) N·m/rad, the preset's B
+  times U(0.5, 2), a posture spring in half (K_q = U(0, 1)·the preset's);
+- limits: E_max U(0.25, 2.5) J, P_max U(2, 80) W; tanks U(0.5, 12) J, ε U(0.05, 0.4) J; the tank policy
+  per_joint 40 %, shared 30 %, budgeted 30 % (budget U(0, 10) J at U(5, 100) % of P_max);
+- contact awareness in half (observer U(20, 200) /s, a force threshold U(3, 20) N, one of the four reactions),
+  a wrench feedforward (up to 1 N·m, 10 N) in a fifth;
+- reference: 0-3 steps at random times of up to 0.5 m and 90°, plus a sway of up to 0.3 m along a random
+  direction with a period of 2-8 s;
+- disturbances: 0-3 pushes at the tip of 0.2-1 s and up to 40 N; in 30 % each: measurement noise (up to 1 mrad,
+  0.01 rad/s), dropped cycles (up to 2 %), period jitter (up to ±20 %), Coulomb friction (up to 1 N·m).
+
+A campaign (``run_campaign``; ``seaic campaign``) draws N episodes, runs them on a ``dask.distributed``
+cluster (a ``LocalCluster`` of worker processes on 127.0.0.1 by default, or a running scheduler, TLS
+supported), streams each result to ``episodes.csv`` as it arrives (resumable: ids already there are skipped)
+and writes ``summary.json``: the invariant maxima, the worst episodes and their replay commands. A Dask
+scheduler runs whatever code its clients send: reach one only from machines and users you trust
+(docs/safety.md, "Safety evidence").
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import functools
+import json
+import os
+import time
+from collections.abc import Iterable
+from dataclasses import dataclass
+from typing import Any, Callable, Optional
+
+import numpy as np
+
+import seaic
+
+from . import _core, robots
+
+#: The result columns of episodes.csv, in order.
+COLUMNS = (
+    "episode",
+    "steps",
+    "energy_over",
+    "power_over",
+    "injected_above_W",
+    "lowest_tank_J",
+    "balance_error_J",
+    "deficit_J",
+    "faults",
+    "contact_steps",
+    "monitor_violations",
+    "max_kinetic_energy_J",
+    "mean_position_error_m",
+    "max_position_error_m",
+    "violated",
+    "first_violation_s",
+    "what",
+)
+
+
+# ---------------------------------------------------------------------------- episodes as data
+def _rotation(rng, max_angle: float) -> np.ndarray:
+    axis = rng.normal(size=3)
+    axis /= np.linalg.norm(axis)
+    a = rng.uniform(0.0, max_angle)
+    K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    return np.eye(3) + np.sin(a) * K + (1 - np.cos(a)) * K @ K
+
+
+def draw_spec(episode: int, seed: int = 0, robot: str = "lwr4", duration: float = 10.0) -> dict:
+    """Episode ``episode`` of campaign ``seed`` on preset ``robot`` (the randomization in the module's doc)."""
+    if robot not in robots.names():
+        raise ValueError(f"robot: '{robot}' is not one of {', '.join(robots.names())}")
+    rng = np.random.default_rng([int(seed), int(episode)])
+    r = _robot(robot)
+    n = r.model.dof
+    lo, hi = np.asarray(r.model.lower_limits), np.asarray(r.model.upper_limits)
+    q0 = np.clip(np.asarray(r.q0) + rng.uniform(-0.3, 0.3, n), lo + 1e-3, hi - 1e-3)
+    p: dict[str, Any] = {
+        "K_t": np.diag(rng.uniform(200, 2000) * rng.uniform(0.8, 1.2, 3)).tolist(),
+        "K_o": np.diag(rng.uniform(20, 200) * rng.uniform(0.8, 1.2, 3)).tolist(),
+        "B": (np.asarray(r.params.B) * rng.uniform(0.5, 2.0)).tolist(),
+        "E_max": rng.uniform(0.25, 2.5),
+        "P_max": rng.uniform(2.0, 80.0),
+        "tank_initial_energy": rng.uniform(0.5, 12.0),
+        "tank_epsilon": rng.uniform(0.05, 0.4),
+    }
+    base_Kq = r.params.K_q
+    p["K_q"] = (
+        (np.asarray(base_Kq) * rng.uniform(0, 1)).tolist() if base_Kq is not None and rng.uniform() < 0.5 else None
+    )
+    policy = rng.uniform()
+    p["tank_policy"] = "per_joint" if policy < 0.4 else ("shared" if policy < 0.7 else "budgeted")
+    if p["tank_policy"] == "budgeted":
+        p["tank_budget"] = rng.uniform(0.0, 10.0)
+        p["tank_refill_power"] = rng.uniform(0.05, 1.0) * p["P_max"]
+    contact = None
+    if rng.uniform() < 0.5:
+        contact = {
+            "observer_gain": rng.uniform(20.0, 200.0),
+            "force_threshold": rng.uniform(3.0, 20.0),
+            "reaction": ("none", "lower_limits", "retract", "stop")[int(rng.integers(0, 4))],
+            "contact_E_max": rng.uniform(0.2, 1.0) * p["E_max"],
+            "contact_P_max": rng.uniform(0.2, 1.0) * p["P_max"],
+            "retract_distance": rng.uniform(0.01, 0.1),
+        }
+    if rng.uniform() < 0.2:
+        p["wrench_feedforward"] = np.concatenate([rng.uniform(-1, 1, 3), rng.uniform(-10, 10, 3)]).tolist()
+    H0 = r.model.forward_kinematics(q0)
+    times, poses = [], []
+    for t in np.sort(rng.uniform(0.0, duration, int(rng.integers(0, 4)))):
+        H = H0.copy()
+        d = rng.normal(size=3)
+        H[:3, 3] += rng.uniform(0.0, 0.5) * d / np.linalg.norm(d)
+        H[:3, :3] = _rotation(rng, np.pi / 2) @ H0[:3, :3]
+        times.append(float(t))
+        poses.append(H.tolist())
+    sway = rng.normal(size=3)
+    pushes = []
+    for _ in range(int(rng.integers(0, 4))):
+        start = rng.uniform(0.0, duration)
+        f = rng.normal(size=3)
+        pushes.append([start, start + rng.uniform(0.2, 1.0)] + (rng.uniform(0, 40) * f / np.linalg.norm(f)).tolist())
+    return {
+        "robot": robot,
+        "episode": int(episode),
+        "seed": int(seed),
+        "params": p,
+        "contact": contact,
+        "q0": q0.tolist(),
+        "qd0": _start_speed(r, q0, rng.normal(0.0, 0.2, n), 0.5 * p["E_max"]).tolist(),
+        "duration": float(duration),
+        "substeps": 1,
+        "reference_times": times,
+        "reference_poses": poses,
+        "sway_amplitude": (rng.uniform(0.0, 0.3) * sway / np.linalg.norm(sway)).tolist(),
+        "sway_period": rng.uniform(2.0, 8.0),
+        "pushes": pushes,
+        "noise_q": rng.uniform(0, 1e-3) if rng.uniform() < 0.3 else 0.0,
+        "noise_qd": rng.uniform(0, 1e-2) if rng.uniform() < 0.3 else 0.0,
+        "drop_probability": rng.uniform(0, 0.02) if rng.uniform() < 0.3 else 0.0,
+        "jitter": rng.uniform(0, 0.2) if rng.uniform() < 0.3 else 0.0,
+        "coulomb": [rng.uniform(0, 1.0)] if rng.uniform() < 0.3 else [0.0],
+        "noise_seed": int(rng.integers(1, 2**62)),
+        "fault_power": 0.0,
+    }
+
+
+def _start_speed(r: robots.Robot, q0: np.ndarray, qd0: np.ndarray, most: float) -> np.ndarray:
+    """qd0 scaled so that the start's kinetic energy is at most ``most`` J (an episode starts within E_max)."""
+    T = 0.5 * qd0 @ np.asarray(r.model.mass_matrix(q0)) @ qd0
+    return qd0 * np.sqrt(most / T) if T > most else qd0
+
+
+@functools.lru_cache(maxsize=8)
+def _robot(name: str) -> robots.Robot:
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message="seaic.RobotModel: lumped")
+        return robots.get(name)
+
+
+def params_from(spec: dict) -> seaic.ControllerParams:
+    """The episode's controller parameters: the preset's, with the spec's fields."""
+    p = _robot(spec["robot"]).params.copy()
+    for key, value in spec["params"].items():
+        if key == "tank_policy":
+            value = seaic.TankPolicy.__members__[value]
+        elif isinstance(value, list):
+            value = np.asarray(value, dtype=float)
+        setattr(p, key, value)
+    if spec.get("contact"):
+        c = dict(spec["contact"])
+        c["reaction"] = seaic.ContactReaction.__members__[c["reaction"]]
+        p.contact = seaic.ContactParams(**c)
+    return p
+
+
+_RUNNER_KEYS = (
+    "q0",
+    "qd0",
+    "duration",
+    "substeps",
+    "reference_times",
+    "reference_poses",
+    "sway_amplitude",
+    "sway_period",
+    "pushes",
+    "noise_q",
+    "noise_qd",
+    "drop_probability",
+    "jitter",
+    "coulomb",
+    "noise_seed",
+    "fault_power",
+    "monitor",
+)
+
+
+def run_episode(spec: dict) -> dict:
+    """Runs one episode (a ``draw_spec`` dict, or one edited by hand) in C++; returns the result row (COLUMNS)."""
+    r = _robot(spec["robot"])
+    params = params_from(spec)
+    runner = {k: spec[k] for k in _RUNNER_KEYS if k in spec}
+    runner["gravity"] = bool(params.gravity_compensation)
+    if "reference_poses" in runner:
+        runner["reference_poses"] = np.asarray(runner["reference_poses"], dtype=float).reshape(-1, 4, 4)
+    if "pushes" in runner:
+        runner["pushes"] = np.asarray(runner["pushes"], dtype=float).reshape(-1, 5)
+    result = _core.run_episode(r.model, params, runner)
+    return {"episode": spec["episode"], **result}
+
+
+def _run_batch(ids: list[int], seed: int, robot: str, duration: float, faulty: tuple[int, ...]) -> list[dict]:
+    out = []
+    for i in ids:
+        spec = draw_spec(i, seed, robot, duration)
+        if i in faulty:
+            spec["fault_power"] = 3.0 * spec["params"]["P_max"]  # test only: a broken drive
+        out.append(run_episode(spec))
+    return out
+
+
+# ---------------------------------------------------------------------------- campaigns
+@dataclass
+class CampaignConfig:
+    """A campaign (SI units). ``scheduler`` None: a LocalCluster of ``workers`` processes on 127.0.0.1."""
+
+    episodes: int = 100
+    seed: int = 0
+    robot: str = "lwr4"
+    duration: float = 10.0
+    workers: int = 2
+    scheduler: Optional[str] = None  #: "tcp://host:port" or "tls://host:port"
+    tls_ca_file: Optional[str] = None
+    tls_cert: Optional[str] = None
+    tls_key: Optional[str] = None
+    batch: int = 0  #: episodes per Dask task (0: about 8 tasks per worker, at most 50 episodes each)
+    #: test only: episodes whose drive adds 3 P_max of power along q̇, to show that a violation is found
+    faulty: tuple[int, ...] = ()
+
+
+def _client(cfg: CampaignConfig):
+    from dask.distributed import Client, LocalCluster
+
+    if cfg.scheduler is None:
+        cluster = LocalCluster(
+            n_workers=cfg.workers,
+            threads_per_worker=1,
+            processes=True,
+            host="127.0.0.1",
+            dashboard_address=None,
+        )
+        return Client(cluster), cluster
+    security = None
+    if cfg.tls_ca_file or cfg.tls_cert or cfg.tls_key or cfg.scheduler.startswith("tls://"):
+        from distributed.security import Security
+
+        security = Security(
+            tls_ca_file=cfg.tls_ca_file,
+            tls_client_cert=cfg.tls_cert,
+            tls_client_key=cfg.tls_key,
+            require_encryption=True,
+        )
+    return Client(cfg.scheduler, security=security), None
+
+
+def done_ids(path: str) -> set[int]:
+    """The episode ids already in an episodes.csv (a campaign resumes after them)."""
+    if not os.path.exists(path):
+        return set()
+    with open(path, newline="") as f:
+        return {int(row["episode"]) for row in csv.DictReader(f) if row.get("episode")}
+
+
+def run_campaign(config: CampaignConfig, out_dir: str, progress: Optional[Callable[[int, int], None]] = None) -> dict:
+    """Runs the campaign into ``out_dir`` (episodes.csv, summary.json); returns the summary."""
+    cfg = dataclasses.replace(config)
+    if cfg.episodes < 1:
+        raise ValueError(f"episodes: must be >= 1 (got {cfg.episodes})")
+    if cfg.robot not in robots.names():
+        raise ValueError(f"robot: '{cfg.robot}' is not one of {', '.join(robots.names())}")
+    os.makedirs(out_dir, exist_ok=True)
+    path = os.path.join(out_dir, "episodes.csv")
+    skip = done_ids(path)
+    todo = [i for i in range(cfg.episodes) if i not in skip]
+    workers = cfg.workers if cfg.scheduler is None else 1
+    size = cfg.batch or max(1, min(50, len(todo) // max(1, 8 * workers) or 1))
+    batches = [todo[i : i + size] for i in range(0, len(todo), size)]
+    t0 = time.perf_counter()
+    new = not os.path.exists(path) or os.path.getsize(path) == 0
+    with open(path, "a", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=COLUMNS)
+        if new:
+            writer.writeheader()
+        if batches:
+            _stream(cfg, batches, writer, f, progress, len(skip))
+    wall = time.perf_counter() - t0
+    summary = summarize(path, cfg, wall, len(todo))
+    with open(os.path.join(out_dir, "summary.json"), "w") as g:
+        json.dump(summary, g, indent=2)
+    return summary
+
+
+def _stream(cfg, batches, writer, f, progress, already: int) -> None:
+    from dask.distributed import as_completed
+
+    client, cluster = _client(cfg)
+    try:
+        futures = [
+            client.submit(_run_batch, b, cfg.seed, cfg.robot, cfg.duration, tuple(cfg.faulty), pure=False)
+            for b in batches
+        ]
+        done = already
+        for future in as_completed(futures):
+            for row in future.result():
+                writer.writerow({k: row[k] for k in COLUMNS})
+                done += 1
+            f.flush()
+            if progress is not None:
+                progress(done, cfg.episodes)
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def _rows(path: str) -> list[dict]:
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    for r in rows:
+        for k in COLUMNS:
+            if k == "what":
+                continue
+            if k == "violated":
+                r[k] = r[k] == "True"
+            else:
+                r[k] = float(r[k])
+    return rows
+
+
+def replay_command(cfg: CampaignConfig, episode: int) -> str:
+    return f"seaic campaign --replay {episode} --seed {cfg.seed} --robot {cfg.robot} --duration {cfg.duration:g}" + (
+        f" --inject-fault {episode}" if episode in cfg.faulty else ""
+    )
+
+
+def summarize(path: str, cfg: CampaignConfig, wall: float, ran: int) -> dict:
+    """The invariant maxima over every episode in episodes.csv, the worst ones, and the violations."""
+    rows = [r for r in _rows(path) if int(r["episode"]) < cfg.episodes]
+    steps = sum(r["steps"] for r in rows)
+
+    def worst(key: str, lowest: bool = False) -> dict:
+        r = (min if lowest else max)(rows, key=lambda x: x[key])
+        return {"value": r[key], "episode": int(r["episode"]), "replay": replay_command(cfg, int(r["episode"]))}
+
+    violations = [r for r in rows if r["violated"]]
+    return {
+        "episodes": len(rows),
+        "seed": cfg.seed,
+        "robot": cfg.robot,
+        "duration_s": cfg.duration,
+        "steps": int(steps),
+        "ran_now": ran,
+        "wall_time_s": wall,
+        "episodes_per_min": 60.0 * ran / wall if wall > 0 else None,
+        "steps_per_s": (steps * ran / max(1, len(rows))) / wall if wall > 0 else None,
+        "max_energy_over": worst("energy_over"),
+        "max_power_over": worst("power_over"),
+        "max_injected_above_W": worst("injected_above_W"),
+        "lowest_tank_J": worst("lowest_tank_J", lowest=True),
+        "max_balance_error_J": worst("balance_error_J"),
+        "max_deficit_J": worst("deficit_J"),
+        "faults": int(sum(r["faults"] for r in rows)),
+        "contact_steps": int(sum(r["contact_steps"] for r in rows)),
+        "violations": len(violations),
+        "violated_episodes": [
+            {
+                "episode": int(r["episode"]),
+                "what": r["what"],
+                "at_s": r["first_violation_s"],
+                "replay": replay_command(cfg, int(r["episode"])),
+            }
+            for r in violations[:20]
+        ],
+    }
+
+
+def report(summary: dict) -> str:
+    """summary.json as text."""
+    s = summary
+    lines = [
+        f"{s['episodes']} episodes x {s['duration_s']:g} s on {s['robot']} (seed {s['seed']}), {s['steps']:.3g} steps",
+        f"  max (E_tot - E_max)/E_max   {s['max_energy_over']['value']:.3g}"
+        f"   (episode {s['max_energy_over']['episode']})",
+        f"  max (P - P_max)/P_max       {s['max_power_over']['value']:.3g}"
+        f"   (episode {s['max_power_over']['episode']})",
+        f"  max power while T >= E_max  {s['max_injected_above_W']['value']:.3g} W",
+        f"  lowest tank                 {s['lowest_tank_J']['value']:.3g} J (episode {s['lowest_tank_J']['episode']})",
+        f"  max tank balance error      {s['max_balance_error_J']['value']:.3g} J",
+        f"  max tank deficit            {s['max_deficit_J']['value']:.3g} J",
+        f"  fault steps {s['faults']}, steps in contact {s['contact_steps']}",
+    ]
+    if s["ran_now"]:
+        lines.append(
+            f"  ran {s['ran_now']} episodes in {s['wall_time_s']:.1f} s ({s['episodes_per_min']:.0f} episodes/min, "
+            f"{s['steps_per_s']:.3g} steps/s)"
+        )
+    if s["violations"]:
+        lines.append(f"VIOLATIONS: {s['violations']} episodes, e.g.")
+        for v in s["violated_episodes"][:5]:
+            lines.append(f"  episode {v['episode']}: {v['what']} at {v['at_s']:.3f} s; replay: {v['replay']}")
+    else:
+        lines.append(f"no violation; the worst episode replays with: {s['max_energy_over']['replay']}")
+    return "\n".join(lines)
+
+
+def ids(text: Iterable[str]) -> tuple[int, ...]:
+    return tuple(int(v) for v in text)

@@ -1,0 +1,72 @@
+// The closed-loop episode runner (seaic::run_episode): a clean episode keeps every invariant with exact books; a
+// broken drive is found; a bad spec is refused by name.
+#include <gtest/gtest.h>
+
+#include "seaic/algorithms.hpp"
+#include "seaic/campaign.hpp"
+#include "test_util.hpp"
+
+namespace {
+seaic::EpisodeSpec paper_episode(const seaic::RobotModel& m) {
+  seaic::EpisodeSpec s;
+  s.params = seaic::ControllerParams::paper(7);
+  s.q0 = seaic_test::elbow_low();
+  s.duration = 4.0;
+  s.sway_amplitude = Eigen::Vector3d(0, 0.3, 0);
+  s.pushes.push_back({1.0, 1.5, Eigen::Vector3d(0, 0, -20.0)});
+  seaic::RobotData d(m);
+  Eigen::Matrix4d H = seaic::forward_kinematics(m, d, s.q0);
+  H(2, 3) += 0.1;
+  s.reference_times.push_back(2.0);
+  s.reference_poses.push_back(H);
+  return s;
+}
+}  // namespace
+
+TEST(Campaign, CleanEpisodeKeepsEveryInvariant) {
+  const seaic::RobotModel m = seaic_test::lwr4().with_armature(seaic_test::lwr4_drive_inertia());
+  seaic::EpisodeSpec s = paper_episode(m);
+  s.noise_q = 1e-4;
+  s.drop_probability = 0.01;
+  s.jitter = 0.1;
+  const seaic::EpisodeResult r = seaic::run_episode(m, s);
+  EXPECT_FALSE(r.violated) << r.what;
+  EXPECT_EQ(r.steps, 4000);
+  EXPECT_LE(r.energy_over, 1e-9);
+  EXPECT_LE(r.power_over, 1e-9);
+  EXPECT_LE(r.balance_error, 1e-9);
+  EXPECT_EQ(r.monitor_violations, 0);
+  std::cout << "[campaign] paper episode with noise, drops, jitter, a push and a step: max (E-E_max)/E_max "
+            << r.energy_over << ", balance " << r.balance_error << " J, deficit " << r.deficit << " J\n";
+}
+
+TEST(Campaign, ABrokenDriveIsFound) {
+  const seaic::RobotModel m = seaic_test::lwr4().with_armature(seaic_test::lwr4_drive_inertia());
+  seaic::EpisodeSpec s = paper_episode(m);
+  s.fault_power = 3.0 * s.params.P_max;
+  const seaic::EpisodeResult r = seaic::run_episode(m, s);
+  EXPECT_TRUE(r.violated);
+  EXPECT_GT(r.power_over, 1.0);
+  EXPECT_FALSE(r.what.empty());
+}
+
+TEST(Campaign, BadSpecsAreRefusedByName) {
+  const seaic::RobotModel m = seaic_test::lwr4();
+  auto refused = [&m](void (*spoil)(seaic::EpisodeSpec&), const std::string& field) {
+    seaic::EpisodeSpec s = paper_episode(m);
+    spoil(s);
+    try {
+      seaic::run_episode(m, s);
+      ADD_FAILURE() << "accepted a bad " << field;
+    } catch (const seaic::InvalidParameter& e) {
+      EXPECT_EQ(e.parameter(), field) << e.what();
+    }
+  };
+  refused([](seaic::EpisodeSpec& s) { s.q0.resize(6); }, "q0");
+  refused([](seaic::EpisodeSpec& s) { s.duration = 0; }, "duration");
+  refused([](seaic::EpisodeSpec& s) { s.substeps = 0; }, "substeps");
+  refused([](seaic::EpisodeSpec& s) { s.reference_times.push_back(1.0); }, "reference_times");
+  refused([](seaic::EpisodeSpec& s) { s.drop_probability = 1.0; }, "drop_probability");
+  refused([](seaic::EpisodeSpec& s) { s.pushes[0].end = 0.5; }, "pushes");
+  refused([](seaic::EpisodeSpec& s) { s.params.E_max = -1; }, "E_max");
+}

@@ -1,0 +1,151 @@
+"""Safety evidence at scale (seaic.campaign): the C++ episode runner against the MuJoCo harness on the same
+episode, its bookkeeping, campaigns on a real Dask LocalCluster and on a scheduler started here, resuming, and
+a planted violation that must be found with its replay command and a non-zero exit code."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+import seaic
+from seaic import campaign
+
+pytest.importorskip("distributed")
+
+CLI = [sys.executable, "-m", "seaic", "campaign"]
+
+
+def test_draw_spec_is_seeded_plain_data_and_replays_exactly():
+    a, b = campaign.draw_spec(3, seed=5, duration=2.0), campaign.draw_spec(3, seed=5, duration=2.0)
+    assert a == b and a != campaign.draw_spec(4, seed=5, duration=2.0)
+    assert json.loads(json.dumps(a)) == a  # plain data: a JSON round trip changes nothing
+    r1, r2 = campaign.run_episode(a), campaign.run_episode(json.loads(json.dumps(a)))
+    assert r1 == r2
+    with pytest.raises(seaic.InvalidParameter, match="not a field"):
+        seaic._core.run_episode(seaic.lwr4(), seaic.ControllerParams.paper(7), {"q00": [0.0] * 7})
+    with pytest.raises(ValueError, match="robot"):
+        campaign.draw_spec(0, robot="ur5")
+
+
+def test_random_episodes_keep_every_invariant_and_the_books_exact():
+    rows = [campaign.run_episode(campaign.draw_spec(i, seed=1, duration=3.0)) for i in range(12)]
+    for r in rows:
+        assert not r["violated"], r
+        assert r["balance_error_J"] <= 1e-9 and r["deficit_J"] == 0.0
+        assert r["energy_over"] <= 1e-9 and r["power_over"] <= 1e-9
+    assert sum(r["contact_steps"] for r in rows) > 0  # the draws exercise contact awareness
+
+
+def test_runner_agrees_with_the_mujoco_harness_on_the_same_episode():
+    """The paper's reference (a 0.3 m, 4 s sway along base y) with the limits on, 8 s: the runner's plant (the
+    model's dynamics, 4 semi-implicit Euler substeps per period) against MuJoCo's (armature exact, 1 ms steps).
+    Both integrators are first order: the tracking error and the tanks agree to 2 %."""
+    from seaic import robots
+    from seaic.experiments import lwr4_paper_setup
+    from seaic.sim import Simulation, SimulationConfig
+
+    r = robots.get("lwr4")
+    model, params, drives = lwr4_paper_setup()
+    params.kinetic_energy_includes_armature = True
+    duration = 8.0
+    runner = seaic._core.run_episode(
+        model, params, {"q0": r.q0, "duration": duration, "substeps": 4, "sway_amplitude": [0, 0.3, 0]}
+    )
+    ctrl = seaic.Controller(model, params)
+    H0 = model.forward_kinematics(r.q0)
+    errors, tanks = [], []
+    cfg = SimulationConfig.for_model(model, r.urdf_path, drive_inertia=drives, tip_link=r.tip_link, backend="mujoco")
+    with Simulation(cfg) as sim:
+        sim.reset(r.q0)
+        ctrl.set_reference(H0)
+        ctrl.reset(r.q0)
+        for k in range(int(duration / 1e-3)):
+            H = H0.copy()
+            H[1, 3] += 0.3 * np.sin(2 * np.pi * k * 1e-3 / 4.0)
+            ctrl.set_reference(H)
+            q, qd = sim.joint_state()
+            tau = ctrl.step(q, qd)
+            t = ctrl.telemetry
+            errors.append(t.position_error)
+            tanks.append(np.min(t.tank_energy))
+            sim.step(tau)
+    mean_mj, lowest_mj = float(np.mean(errors)), float(np.min(tanks))
+    print(
+        f"\nrunner vs MuJoCo: mean |e_t| {runner['mean_position_error_m']:.5f} / {mean_mj:.5f} m, "
+        f"max {runner['max_position_error_m']:.5f} / {max(errors):.5f} m, lowest tank {runner['lowest_tank_J']:.4f} / "
+        f"{lowest_mj:.4f} J"
+    )
+    assert runner["mean_position_error_m"] == pytest.approx(mean_mj, rel=0.02)
+    assert runner["max_position_error_m"] == pytest.approx(max(errors), rel=0.02)
+    assert runner["lowest_tank_J"] == pytest.approx(lowest_mj, rel=0.02)
+    assert not runner["violated"] and runner["balance_error_J"] <= 1e-9
+
+
+def test_campaign_on_a_local_cluster_resumes_and_finds_a_planted_violation(tmp_path):
+    out = tmp_path / "c"
+    base = CLI + ["--duration", "2", "--workers", "2", "--out", str(out)]
+    r = subprocess.run(base + ["--episodes", "8"], capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stdout + r.stderr
+    s = json.loads((out / "summary.json").read_text())
+    assert s["episodes"] == 8 and s["violations"] == 0 and s["max_balance_error_J"]["value"] <= 1e-9
+    assert "seaic campaign --replay" in s["max_energy_over"]["replay"]
+    # Resume: the 8 done are skipped; 4 more run, one of them with a broken drive.
+    r = subprocess.run(base + ["--episodes", "12", "--inject-fault", "10"], capture_output=True, text=True, timeout=600)
+    assert r.returncode == 1, r.stdout + r.stderr
+    assert "VIOLATIONS: 1 episodes" in r.stdout and "--replay 10" in r.stdout
+    s = json.loads((out / "summary.json").read_text())
+    assert s["episodes"] == 12 and s["ran_now"] == 4 and s["violated_episodes"][0]["episode"] == 10
+    replay = s["violated_episodes"][0]["replay"].split()[2:]  # seaic campaign ... → the arguments
+    r = subprocess.run(CLI + replay, capture_output=True, text=True, timeout=120)
+    assert r.returncode == 1 and '"violated": true' in r.stdout
+
+
+def test_campaign_against_a_scheduler_started_here(tmp_path):
+    """`dask scheduler` and `dask worker` on 127.0.0.1, the campaign as their client."""
+    env = dict(os.environ)
+    sched_file = tmp_path / "scheduler.json"
+    scheduler = subprocess.Popen(
+        [sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1", "--port", "0",
+         "--no-dashboard", "--scheduler-file", str(sched_file)],
+        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env,
+    )  # fmt: skip
+    worker = None
+    try:
+        for _ in range(300):
+            if sched_file.exists() and sched_file.stat().st_size > 0:
+                break
+            time.sleep(0.1)
+        address = json.loads(sched_file.read_text())["address"]
+        assert address.startswith("tcp://127.0.0.1:")
+        worker = subprocess.Popen(
+            [sys.executable, "-m", "distributed.cli.dask_worker", address, "--nthreads", "1", "--no-dashboard"],
+            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env,
+        )  # fmt: skip
+        out = tmp_path / "c"
+        r = subprocess.run(
+            CLI + ["--episodes", "4", "--duration", "1", "--scheduler", address, "--out", str(out)],
+            capture_output=True, text=True, timeout=600,
+        )  # fmt: skip
+        assert r.returncode == 0, r.stdout + r.stderr
+        assert json.loads((out / "summary.json").read_text())["episodes"] == 4
+    finally:
+        for p in (worker, scheduler):
+            if p is not None:
+                p.terminate()
+                p.wait(timeout=30)
+
+
+def test_cli_refuses_bad_arguments(tmp_path):
+    for extra, message in (
+        ([], "--episodes N"),
+        (["--episodes", "0"], "must be >= 1"),
+        (["--episodes", "2", "--tls-cert", "x.pem"], "go with --scheduler"),
+    ):
+        r = subprocess.run(CLI + extra + ["--out", str(tmp_path / "o")], capture_output=True, text=True, timeout=60)
+        assert r.returncode == 2 and message in r.stderr, (extra, r.stderr)
