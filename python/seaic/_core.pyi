@@ -8,7 +8,7 @@ import numpy
 import numpy.typing
 import os
 import typing
-__all__: list[str] = ['BodyRegion', 'ContactParams', 'ContactParamsSnapshot', 'ContactReaction', 'Controller', 'ControllerParams', 'ControllerParamsSnapshot', 'EnergyMonitor', 'Error', 'Fault', 'FileNotFoundError', 'InvalidParameter', 'InvalidParameterError', 'Iso15066Limits', 'LWR4_BASE_LINK', 'LWR4_TIP_LINK', 'ModelError', 'MonitorConfig', 'MonitorConfigSnapshot', 'MonitorReport', 'OneDofController', 'OneDofParams', 'OneDofParamsSnapshot', 'OneDofTelemetry', 'Payload', 'RobotModel', 'SpatialSpring', 'StepStatus', 'TankPolicy', 'Telemetry', 'ViolationRecord', 'iso15066_contact_force', 'iso15066_limits_for', 'iso15066_max_relative_speed', 'iso15066_permissible_force', 'iso15066_reduced_mass', 'iso15066_region', 'iso15066_table', 'iso15066_transferred_energy_limit', 'lwr4_drive_inertia', 'lwr4_elbow_low', 'lwr4_paper_reference']
+__all__: list[str] = ['BodyRegion', 'ContactParams', 'ContactParamsSnapshot', 'ContactReaction', 'Controller', 'ControllerParams', 'ControllerParamsSnapshot', 'EnergyMonitor', 'Error', 'Fault', 'FileNotFoundError', 'InvalidParameter', 'InvalidParameterError', 'Iso15066Limits', 'LWR4_BASE_LINK', 'LWR4_TIP_LINK', 'ModelError', 'MonitorConfig', 'MonitorConfigSnapshot', 'MonitorReport', 'OneDofController', 'OneDofParams', 'OneDofParamsSnapshot', 'OneDofTelemetry', 'Payload', 'RobotModel', 'SpatialSpring', 'StepStatus', 'TankPolicy', 'Telemetry', 'ViolationRecord', 'iso15066_contact_force', 'iso15066_limits_for', 'iso15066_max_relative_speed', 'iso15066_permissible_force', 'iso15066_reduced_mass', 'iso15066_region', 'iso15066_table', 'iso15066_transferred_energy_limit', 'lwr4_drive_inertia', 'lwr4_elbow_low', 'lwr4_paper_reference', 'run_episode']
 class Error(RuntimeError):
     """
     Base of every error seaic raises.
@@ -2099,6 +2099,10 @@ def lwr4_elbow_low() -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[
 def lwr4_paper_reference(t: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
     """
     H_v^0(t) of the paper's eq. (30), 4x4: p = [-0.6, 0.3 sin(2 pi t / 4), 0.6] m, R = R_y(-90 deg).
+    """
+def run_episode(model: RobotModel, params: typing.Any, spec: dict) -> dict:
+    """
+    Runs one closed-loop episode in C++ (the exact-model plant, the controller, the independent monitor) and returns its maxima as a dict (seaic.campaign.run_episode builds the spec).
     """
 LWR4_BASE_LINK: str = 'lwr_base_link'
 LWR4_TIP_LINK: str = 'lwr_7_link'
