@@ -118,7 +118,9 @@ struct PinocchioStep {
     const double Ps = tau_c.dot(qd), D = qd.dot(damping);
     const double beta = (Ps - D > params.P_max && D > 0) ? (Ps - params.P_max) / D : 1.0;
     tau_c.noalias() -= beta * damping;
-    tanks.gate(tau_c, qd, params.tank_epsilon, params.period, seaic::DepletedLaw::fade, tau_o, depleted);
+    // The tank guard's effective inertia per joint, 1/(M⁻¹)_nn (seaic's step takes it from its Cholesky factor).
+    inertia = data.M.llt().solve(Eigen::MatrixXd::Identity(n, n)).diagonal().cwiseInverse();
+    tanks.gate(tau_c, qd, inertia, params.tank_epsilon, params.period, seaic::DepletedLaw::fade, tau_o, depleted);
     tau = tau_o + data.g;
     held = tau_o;
     q_prev = q;
@@ -132,7 +134,7 @@ struct PinocchioStep {
   Eigen::Matrix<double, 6, Eigen::Dynamic> J;
   int n;
   Eigen::Matrix4d reference_inverse;
-  Eigen::VectorXd tau, tau_c, tau_o, damping, momentum, q_prev, held, dq;
+  Eigen::VectorXd tau, tau_c, tau_o, damping, momentum, q_prev, held, dq, inertia;
   Eigen::Array<bool, Eigen::Dynamic, 1> depleted;
   bool first = true;
 };
