@@ -189,6 +189,7 @@ void Controller::reset(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept {
   observer_.reset();
   delivered_energy_ = budget_spent_ = refill_ = 0.0;
   contact_ = reaction_latched_ = false;
+  latch_armed_ = true;
   contact_time_ = kNaN;
   steps_since_reset_ = 0;
   latched_ = Fault::none;
@@ -328,7 +329,8 @@ void Controller::detect_contact(const ContactParams& c, const Telemetry& out) no
 void Controller::react(const ContactParams& c, const Eigen::Ref<const Eigen::VectorXd>& qd, StepState& s,
                        const Telemetry& out) noexcept {
   const bool latching = c.reaction == ContactReaction::retract || c.reaction == ContactReaction::stop;
-  if (latching && contact_ && !reaction_latched_) {
+  if (!contact_) latch_armed_ = true;  // the contact ended: the next one may latch again
+  if (latching && contact_ && !reaction_latched_ && latch_armed_) {
     Eigen::Matrix4d H = data_.tip_pose;
     if (c.reaction == ContactReaction::retract) {  // back off along the force the contact exerts on the robot
       const Eigen::Vector3d f = data_.tip_pose.topLeftCorner<3, 3>() * out.external_wrench.tail<3>();
@@ -355,6 +357,7 @@ void Controller::react(const ContactParams& c, const Eigen::Ref<const Eigen::Vec
 
 void Controller::release_contact() noexcept {
   reaction_latched_ = false;
+  latch_armed_ = !contact_;  // a contact still detected does not latch again until the hysteresis releases it
 }
 
 // 2. Kinematics, dynamics, the spring at the initial stiffnesses, the kinetic energy; Ĝ(q) into the record.

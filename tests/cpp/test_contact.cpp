@@ -172,9 +172,11 @@ TEST(Contact, DetectionAndEachReaction) {
       d.compute_all(plant.q);
       EXPECT_GT(d.tip_pose(1, 3) - H0(1, 3), 0.02);
       EXPECT_TRUE(c.telemetry().status.contact_reaction_active);
+      ASSERT_TRUE(c.telemetry().status.contact);  // the force still acts
       c.release_contact();
       c.step(plant.q, plant.qd);
-      EXPECT_FALSE(c.telemetry().status.contact_reaction_active && !c.telemetry().status.contact);
+      EXPECT_TRUE(c.telemetry().status.contact);
+      EXPECT_FALSE(c.telemetry().status.contact_reaction_active);  // released: no re-latch while it lasts
     }
     std::cout << "[contact] " << seaic::to_string(reaction) << ": detected " << (detected - 0.2) * 1e3
               << " ms after the onset\n";

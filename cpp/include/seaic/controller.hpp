@@ -211,6 +211,7 @@ class Controller {
   double refill_ = 0.0;            // this step's refill, J
   bool contact_ = false;           // a contact is detected (with hysteresis)
   bool reaction_latched_ = false;  // retract/stop hold their own reference until release_contact() or reset()
+  bool latch_armed_ = true;        // false after release_contact() until the contact in force has ended
   double contact_time_ = std::numeric_limits<double>::quiet_NaN();  // s since reset, at the detection in force
   std::int64_t steps_since_reset_ = 0;
   Eigen::Matrix4d reaction_reference_inverse_ = Eigen::Matrix4d::Identity();
