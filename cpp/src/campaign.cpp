@@ -22,6 +22,9 @@ void EpisodeSpec::validate(int dof) const {
   if (qd0.size() != 0 && (qd0.size() != dof || !qd0.allFinite()))
     throw InvalidParameter("qd0", "expected " + std::to_string(dof) + " finite values (or none)");
   checks::positive(duration, "duration", "s");
+  if (duration / params.period > 1e9)
+    throw InvalidParameter("duration", "must be at most 1e9 control periods (" + std::to_string(1e9 * params.period) +
+                                           " s at this period)");
   if (substeps < 1 || substeps > 1000) throw InvalidParameter("substeps", "must be in 1..1000");
   if (reference_times.size() != reference_poses.size())
     throw InvalidParameter("reference_times", "needs one pose per time (reference_poses)");

@@ -64,6 +64,7 @@ TEST(Campaign, BadSpecsAreRefusedByName) {
   };
   refused([](seaic::EpisodeSpec& s) { s.q0.resize(6); }, "q0");
   refused([](seaic::EpisodeSpec& s) { s.duration = 0; }, "duration");
+  refused([](seaic::EpisodeSpec& s) { s.duration = 1e300; }, "duration");  // would never end
   refused([](seaic::EpisodeSpec& s) { s.substeps = 0; }, "substeps");
   refused([](seaic::EpisodeSpec& s) { s.reference_times.push_back(1.0); }, "reference_times");
   refused([](seaic::EpisodeSpec& s) { s.drop_probability = 1.0; }, "drop_probability");
