@@ -73,10 +73,7 @@ MomentumObserver::MomentumObserver(const RobotModel& model)
       residual_(Eigen::VectorXd::Zero(model.dof())),
       bias_previous_(Eigen::VectorXd::Zero(model.dof())),
       bias_(Eigen::VectorXd::Zero(model.dof())),
-      coriolis_transpose_(Eigen::VectorXd::Zero(model.dof())),
-      q_shift_(Eigen::VectorXd::Zero(model.dof())),
-      momentum_(Eigen::VectorXd::Zero(model.dof())),
-      mass_difference_(Eigen::MatrixXd::Zero(model.dof(), model.dof())) {}
+      momentum_(Eigen::VectorXd::Zero(model.dof())) {}
 
 void MomentumObserver::reset() noexcept {
   started_ = false;
@@ -90,23 +87,9 @@ bool MomentumObserver::update(const RobotData& data, const Eigen::Ref<const Eige
                               double gain) noexcept {
   const Eigen::Index n = residual_.size();
   if (q.size() != n || qd.size() != n || torque_held.size() != n) return reset(), false;
-  // Cᵀq̇ = Ṁq̇ − Cq̇; Ṁ = dM/ds along q + s q̇, by a central difference of step 1e-6 rad.
-  const double speed = qd.cwiseAbs().maxCoeff();
-  coriolis_transpose_.setZero();
-  if (speed > 1e-12) {
-    const double s = 1e-6 / speed;
-    q_shift_ = q + s * qd;
-    if (!probe_.compute_all(q_shift_)) return reset(), false;
-    mass_difference_ = probe_.mass_matrix;
-    q_shift_ = q - s * qd;
-    if (!probe_.compute_all(q_shift_)) return reset(), false;
-    mass_difference_ -= probe_.mass_matrix;
-    coriolis_transpose_.noalias() = mass_difference_ * qd;
-    coriolis_transpose_ /= 2.0 * s;
-    if (!probe_.compute_coriolis_torques(q, qd)) return reset(), false;
-    coriolis_transpose_ -= probe_.coriolis_torques;
-  }
-  bias_ = -coriolis_transpose_;
+  // Cᵀq̇ = Ṁq̇ − Cq̇, exactly (RobotData::compute_coriolis_transpose_torques).
+  if (!probe_.compute_coriolis_transpose_torques(q, qd)) return reset(), false;
+  bias_ = -probe_.coriolis_transpose_torques;
   if (gravity) bias_ += data.gravity_torques;
   momentum_.noalias() = data.mass_matrix * qd;
   if (!started_) {

@@ -63,7 +63,6 @@ EnergyMonitor::EnergyMonitor(std::shared_ptr<const RobotModel> model, const Moni
       q_previous_(Eigen::VectorXd::Zero(model_->dof())),
       output_previous_(Eigen::VectorXd::Zero(model_->dof())),
       output_(Eigen::VectorXd::Zero(model_->dof())),
-      momentum_(Eigen::VectorXd::Zero(model_->dof())),
       initial_(Eigen::VectorXd::Zero(model_->dof())) {
   if (config_.tank_initial_energy.size() == 1)
     initial_.setConstant(config_.tank_initial_energy(0));
@@ -120,7 +119,7 @@ bool EnergyMonitor::update(double t, const Eigen::Ref<const Eigen::VectorXd>& q,
   const std::int64_t before = report_.energy.count + report_.power.count + report_.tank.count;
   const bool sizes = q.size() == n && qd.size() == n && torque.size() == n;
   if (!sizes || !q.allFinite() || !qd.allFinite() || !torque.allFinite() || !std::isfinite(spring_energy) ||
-      !kdl_.compute_mass_matrix(q) || (c.gravity_compensation && !kdl_.compute_gravity_torques(q))) {
+      !kdl_.compute_energy_terms(q, qd)) {
     constexpr double nan = std::numeric_limits<double>::quiet_NaN();
     if (c.energy_limit) count(report_.energy, t, nan);
     if (c.power_limit) count(report_.power, t, nan);
@@ -153,9 +152,8 @@ bool EnergyMonitor::update(double t, const Eigen::Ref<const Eigen::VectorXd>& q,
     if (c.tanks && shortfall > c.tank_tolerance) count(report_.tank, t, shortfall);
   }
 
-  // The arm's energy, from the monitor's own M(q).
-  momentum_.noalias() = kdl_.mass_matrix * qd;
-  kinetic_energy_ = 0.5 * qd.dot(momentum_);
+  // The arm's energy, link by link (KdlDynamics::compute_energy_terms: ½ q̇ᵀ M q̇ without forming M).
+  kinetic_energy_ = kdl_.kinetic_energy;
   if (!c.kinetic_energy_includes_armature) kinetic_energy_ -= 0.5 * qd.cwiseAbs2().dot(model_->armature());
   total_energy_ = kinetic_energy_ + spring_energy;
   report_.max_kinetic_energy = std::max(report_.max_kinetic_energy, kinetic_energy_);

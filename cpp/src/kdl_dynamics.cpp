@@ -8,6 +8,9 @@
 #include <kdl/jntarray.hpp>
 #include <kdl/jntspaceinertiamatrix.hpp>
 
+#include <cmath>
+#include <vector>
+
 namespace seaic {
 
 struct KdlDynamics::Solvers {
@@ -20,6 +23,11 @@ struct KdlDynamics::Solvers {
   KDL::Jacobian J;
   KDL::JntSpaceInertiaMatrix M;
   KDL::Frame frame;
+  // compute_energy_terms(): each segment's inertia (the tip's with the payload), and per call its weight as a
+  // wrench about the base origin and (movable joints) its joint's unit twist about the base origin.
+  std::vector<KDL::RigidBodyInertia> inertias;
+  std::vector<KDL::Wrench> weights;
+  std::vector<KDL::Twist> axes;
 };
 
 KdlDynamics::KdlDynamics(const RobotModel& model)
@@ -35,11 +43,18 @@ KdlDynamics::KdlDynamics(const RobotModel& model)
   Jc_.setZero(3, dof_);
   Jw_.setZero(3, dof_);
   JwI_.setZero(dof_, 3);
+  for (const KDL::Segment& seg : chain_->segments) solvers_->inertias.push_back(seg.getInertia());
+  solvers_->weights.resize(chain_->segments.size());
+  solvers_->axes.resize(chain_->segments.size());
 }
 
 void KdlDynamics::set_payload(const Payload& payload) noexcept {
   payload_ = payload;
   has_payload_ = payload.mass > 0.0 || !payload.inertia.isZero(0.0);
+  const Eigen::Matrix3d& I = payload.inertia;
+  const KDL::RotationalInertia Ic(I(0, 0), I(1, 1), I(2, 2), I(0, 1), I(0, 2), I(1, 2));
+  const KDL::RigidBodyInertia carried(payload.mass, KDL::Vector(payload.com.x(), payload.com.y(), payload.com.z()), Ic);
+  solvers_->inertias.back() = chain_->segments.back().getInertia() + carried;
 }
 
 bool KdlDynamics::payload_jacobians(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept {
@@ -99,6 +114,45 @@ bool KdlDynamics::compute_gravity_torques(const Eigen::Ref<const Eigen::VectorXd
     gravity_torques.noalias() -= payload_.mass * Jc_.transpose() * gravity_;
   }
   return true;
+}
+
+bool KdlDynamics::compute_energy_terms(const Eigen::Ref<const Eigen::VectorXd>& q,
+                                       const Eigen::Ref<const Eigen::VectorXd>& qd) noexcept {
+  if (!load_q(q) || qd.size() != dof_) return false;
+  const KDL::Vector g(gravity_.x(), gravity_.y(), gravity_.z());
+  KDL::Frame F = KDL::Frame::Identity();  // base -> the current segment's tip frame
+  KDL::Twist v = KDL::Twist::Zero();      // its twist: base axes, reference point at the base origin
+  double T = 0.0;
+  const std::size_t ns = chain_->segments.size();
+  // Forward: frames and twists, each segment's kinetic energy in its own frame, its weight about the base origin.
+  for (std::size_t s = 0, j = 0; s < ns; ++s) {
+    const KDL::Segment& seg = chain_->segments[s];
+    const bool moves = seg.getJoint().getType() != KDL::Joint::Fixed;
+    const double qj = moves ? q(static_cast<Eigen::Index>(j)) : 0.0;
+    const KDL::Rotation R_parent = F.M;
+    F = F * seg.pose(qj);
+    if (moves) {
+      // Segment::twist: the tip's twist relative to the parent, parent axes, reference point at the tip.
+      solvers_->axes[s] = (R_parent * seg.twist(qj, 1.0)).RefPoint(-F.p);
+      v += solvers_->axes[s] * qd(static_cast<Eigen::Index>(j));
+      ++j;
+    }
+    const KDL::RigidBodyInertia& I = solvers_->inertias[s];
+    const KDL::Twist v_local = F.Inverse(v);
+    T += 0.5 * KDL::dot(v_local, I * v_local);
+    const KDL::Vector c = F * (I.getMass() > 0.0 ? I.getCOG() : KDL::Vector::Zero());
+    const KDL::Vector weight = I.getMass() * g;
+    solvers_->weights[s] = KDL::Wrench(weight, c * weight);
+  }
+  // Backward: the weight beyond each joint, projected on its axis.
+  KDL::Wrench W = KDL::Wrench::Zero();
+  for (std::size_t s = ns, j = static_cast<std::size_t>(dof_); s-- > 0;) {
+    W += solvers_->weights[s];
+    if (chain_->segments[s].getJoint().getType() != KDL::Joint::Fixed)
+      gravity_torques(static_cast<Eigen::Index>(--j)) = -KDL::dot(solvers_->axes[s], W);
+  }
+  kinetic_energy = T + 0.5 * qd.cwiseAbs2().dot(armature_);
+  return std::isfinite(kinetic_energy) && gravity_torques.allFinite();
 }
 
 bool KdlDynamics::compute_coriolis_torques(const Eigen::Ref<const Eigen::VectorXd>& q,

@@ -25,6 +25,8 @@ struct RobotData::Link {
   Eigen::Vector3d h = Eigen::Vector3d::Zero();
   Eigen::Matrix3d J = Eigen::Matrix3d::Zero();
   Eigen::Vector3d f = Eigen::Vector3d::Zero(), n = Eigen::Vector3d::Zero();
+  // compute_coriolis_transpose_torques: the rate of the joint's axis [ω; v at the base origin].
+  Eigen::Vector3d axis_rate_w = Eigen::Vector3d::Zero(), axis_rate_v = Eigen::Vector3d::Zero();
 };
 
 namespace {
@@ -49,6 +51,7 @@ RobotData::RobotData(const RobotModel& model)
   mass_matrix.setZero(dof_, dof_);
   gravity_torques.setZero(dof_);
   coriolis_torques.setZero(dof_);
+  coriolis_transpose_torques.setZero(dof_);
   int joint = 0;
   for (const KDL::Segment& seg : chain_->segments) {
     Link l;
@@ -222,6 +225,39 @@ bool RobotData::compute_coriolis_torques(const Eigen::Ref<const Eigen::VectorXd>
       coriolis_torques(l.joint) = l.z.dot(N - l.o.cross(F));
     else if (l.type == Link::prismatic)
       coriolis_torques(l.joint) = l.z.dot(F);
+  }
+  return true;
+}
+
+bool RobotData::compute_coriolis_transpose_torques(const Eigen::Ref<const Eigen::VectorXd>& q,
+                                                   const Eigen::Ref<const Eigen::VectorXd>& qd) noexcept {
+  if (qd.size() != dof_ || !forward_pass(q)) return false;
+  // Forward: the spatial velocity [ω; v0] (v0: the velocity of the point at the base origin), each joint's axis
+  // rate Ṡ = [ω; v0] × S before the joint adds its own motion, each link's momentum [n; f] = I [ω; v0].
+  Eigen::Vector3d w = Eigen::Vector3d::Zero(), v0 = Eigen::Vector3d::Zero();
+  for (Link& l : links_) {
+    if (l.type != Link::fixed) {
+      const Eigen::Vector3d Sw = l.type == Link::revolute ? l.z : Eigen::Vector3d::Zero();
+      const Eigen::Vector3d Sv = l.type == Link::revolute ? l.o.cross(l.z) : l.z;
+      l.axis_rate_w = w.cross(Sw);
+      l.axis_rate_v = w.cross(Sv) + v0.cross(Sw);
+      w += Sw * qd(l.joint);
+      v0 += Sv * qd(l.joint);
+    }
+    const Eigen::Vector3d c = l.p + l.R * l.com;
+    const Eigen::Vector3d mc = l.mass * c;
+    const Eigen::Vector3d wc = w.cross(c);
+    // About the base origin: n = R I_c Rᵀ ω + m c × (v0 + ω × c), f = m (v0 + ω × c).
+    l.f = l.mass * (v0 + wc);
+    l.n = l.R * (l.inertia_com * (l.R.transpose() * w)) + mc.cross(v0 + wc);
+  }
+  // Backward: the momentum beyond each joint against its axis rate.
+  Eigen::Vector3d F = Eigen::Vector3d::Zero(), N = Eigen::Vector3d::Zero();
+  for (int s = static_cast<int>(links_.size()) - 1; s >= 0; --s) {
+    const Link& l = links_[s];
+    F += l.f;
+    N += l.n;
+    if (l.type != Link::fixed) coriolis_transpose_torques(l.joint) = l.axis_rate_w.dot(N) + l.axis_rate_v.dot(F);
   }
   return true;
 }

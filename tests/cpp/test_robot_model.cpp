@@ -4,6 +4,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "alloc_counter.hpp"
@@ -173,6 +174,7 @@ TEST(RobotModel, ComputeCallsAllocateNothing) {
     ok &= d.compute_all(q);
     ok &= kdl.compute_jacobian(q) && kdl.compute_mass_matrix(q) && kdl.compute_gravity_torques(q);
     ok &= kdl.compute_coriolis_torques(q, qd);
+    ok &= d.compute_coriolis_transpose_torques(q, qd) && kdl.compute_energy_terms(q, qd);
   }
   EXPECT_EQ(counter.count(), 0u);
   EXPECT_TRUE(ok);
@@ -231,6 +233,20 @@ TEST(RobotModel, OnePassMatchesKdlSolvers) {
   EXPECT_LT(worst, 1e-12);
 }
 
+// ∂T/∂q_j at fixed q̇, T = ½ q̇ᵀ M(q) q̇ from KDL's M, by a central difference of 1e-6 (NaN if KDL fails).
+static double kinetic_energy_gradient(seaic::KdlDynamics& kdl, const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
+                                      int j) {
+  const double h = 1e-6;
+  double T[2];
+  for (int side = 0; side < 2; ++side) {
+    Eigen::VectorXd qs = q;
+    qs(j) += side == 0 ? h : -h;
+    if (!kdl.compute_mass_matrix(qs)) return NAN;
+    T[side] = 0.5 * qd.dot(kdl.mass_matrix * qd);
+  }
+  return (T[0] - T[1]) / (2 * h);
+}
+
 TEST(RobotModel, OnePassHandlesFixedAndPrismaticJoints) {
   // A chain with a prismatic joint and fixed segments (a tool): the one pass against KDL's solvers.
   const std::string xml = R"(<robot name="r">
@@ -269,5 +285,51 @@ TEST(RobotModel, OnePassHandlesFixedAndPrismaticJoints) {
     Eigen::Vector3d qd(2 * u(rng), 0.5 * u(rng), 2 * u(rng));
     ASSERT_TRUE(fused.compute_coriolis_torques(q, qd) && kdl.compute_coriolis_torques(q, qd));
     EXPECT_LT((fused.coriolis_torques - kdl.coriolis_torques).cwiseAbs().maxCoeff(), 1e-12);
+    // The monitor's link-by-link energy terms and the O(n) Cᵀq̇ on fixed and prismatic joints too.
+    ASSERT_TRUE(kdl.compute_energy_terms(q, qd));
+    EXPECT_NEAR(kdl.kinetic_energy, 0.5 * qd.dot(kdl.mass_matrix * qd), 1e-12);
+    EXPECT_LT((kdl.gravity_torques - fused.gravity_torques).cwiseAbs().maxCoeff(), 1e-12);
+    ASSERT_TRUE(fused.compute_coriolis_transpose_torques(q, qd));
+    for (int j = 0; j < 3; ++j)
+      EXPECT_NEAR(fused.coriolis_transpose_torques(j), kinetic_energy_gradient(kdl, q, qd, j), 1e-7) << "joint " << j;
   }
+}
+
+// Cᵀq̇ = ∂T/∂q at fixed q̇ (T = ½ q̇ᵀ M(q) q̇; Lagrange: Cq̇ = Ṁq̇ − ∂T/∂q), by central differences of KDL's M, on
+// the LWR 4+ with a payload; and the monitor's energy terms against KDL's M and G with the same payload.
+TEST(RobotModel, CoriolisTransposeAndEnergyTermsMatchKdl) {
+  const RobotModel m = lwr4();
+  RobotData fused(m);
+  seaic::KdlDynamics kdl(m);
+  seaic::Payload load;
+  load.mass = 1.3;
+  load.com = Eigen::Vector3d(0.02, -0.01, 0.08);
+  load.inertia = Eigen::Vector3d(0.004, 0.005, 0.003).asDiagonal();
+  load.inertia(0, 1) = load.inertia(1, 0) = 0.0005;
+  fused.set_payload(load);
+  kdl.set_payload(load);
+  std::mt19937 rng(33);
+  std::uniform_real_distribution<double> u(-2, 2);
+  double worst_ct = 0, worst_T = 0, worst_G = 0;
+  for (int trial = 0; trial < 50; ++trial) {
+    const Eigen::VectorXd q = random_q(m, rng);
+    Eigen::VectorXd qd(7);
+    for (int i = 0; i < 7; ++i) qd(i) = u(rng);
+    ASSERT_TRUE(fused.compute_coriolis_transpose_torques(q, qd));
+    ASSERT_TRUE(kdl.compute_mass_matrix(q) && kdl.compute_gravity_torques(q) && kdl.compute_energy_terms(q, qd));
+    const double T = 0.5 * qd.dot(kdl.mass_matrix * qd);
+    worst_T = std::max(worst_T, std::abs(kdl.kinetic_energy - T) / T);
+    ASSERT_TRUE(kdl.compute_gravity_torques(q));
+    Eigen::VectorXd G = kdl.gravity_torques;
+    ASSERT_TRUE(kdl.compute_energy_terms(q, qd));
+    worst_G = std::max(worst_G, (kdl.gravity_torques - G).cwiseAbs().maxCoeff());
+    for (int j = 0; j < 7; ++j)
+      worst_ct =
+          std::max(worst_ct, std::abs(fused.coriolis_transpose_torques(j) - kinetic_energy_gradient(kdl, q, qd, j)));
+  }
+  std::printf("[energy terms] |T - q̇ᵀMq̇/2|/T %.2g, |G - G_kdl| %.2g N·m, |Cᵀq̇ - ∂T/∂q| %.2g N·m\n", worst_T, worst_G,
+              worst_ct);
+  EXPECT_LT(worst_T, 1e-12);
+  EXPECT_LT(worst_G, 1e-11);
+  EXPECT_LT(worst_ct, 1e-6);
 }

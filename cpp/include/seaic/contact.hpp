@@ -57,8 +57,8 @@ struct ContactParams {
 /// ṗ = τ + τ_ext − β with β = G − Cᵀq̇. Each step k:
 ///   I(k) = I(k−1) + period · (τ(k−1) − ½ (β(k−1) + β(k)) + r(k−1))     (τ held over the period: exact)
 ///   r(k) = K_O · (p(k) − p(0) − I(k))
-/// so r follows τ_ext as ṙ = K_O (τ_ext − r). Cᵀq̇ = Ṁq̇ − Cq̇, with Ṁq̇ by a central difference of M along q̇
-/// (step 1e-6 rad) and Cq̇ by Newton-Euler, on a workspace of its own. G enters only when the controller adds
+/// so r follows τ_ext as ṙ = K_O (τ_ext − r). Cᵀq̇ = Ṁq̇ − Cq̇ exactly, in O(n)
+/// (RobotData::compute_coriolis_transpose_torques), on a workspace of its own. G enters only when the controller adds
 /// gravity compensation (otherwise the host compensates gravity, and the torque it sends is the net one).
 /// update() is noexcept and allocation-free.
 class MomentumObserver {
@@ -78,12 +78,11 @@ class MomentumObserver {
   /// r ≈ τ_ext, N·m (n).
   const Eigen::VectorXd& external_torque() const noexcept { return residual_; }
   /// Cᵀ(q, q̇)q̇ of the last update, N·m (n).
-  const Eigen::VectorXd& coriolis_transpose_torques() const noexcept { return coriolis_transpose_; }
+  const Eigen::VectorXd& coriolis_transpose_torques() const noexcept { return probe_.coriolis_transpose_torques; }
 
  private:
   RobotData probe_;
-  Eigen::VectorXd p0_, integral_, residual_, bias_previous_, bias_, coriolis_transpose_, q_shift_, momentum_;
-  Eigen::MatrixXd mass_difference_;
+  Eigen::VectorXd p0_, integral_, residual_, bias_previous_, bias_, momentum_;
   bool started_ = false;
 };
 

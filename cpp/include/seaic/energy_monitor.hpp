@@ -64,9 +64,9 @@ struct MonitorReport {
 /// An independent energy monitor: it sees only what a safety PLC would see — the measured q, q̇, the torque
 /// actually sent, the model, E_max, P_max and the tanks' initial energy — and none of the controller's
 /// internals except the spring energy it reports (the monitor cannot know the reference). It computes with
-/// its own code path (KDL's solvers through KdlDynamics, not RobotData's one pass) and counts each
-/// violation with its time:
-///   - energy: T_arm + V ≥ E_max (1 + energy_tolerance), T_arm = ½ q̇ᵀ M q̇ from the monitor's own M(q);
+/// its own code path (KDL's segment poses, twists and inertias through KdlDynamics::compute_energy_terms, not
+/// RobotData's one pass) and counts each violation with its time:
+///   - energy: T_arm + V ≥ E_max (1 + energy_tolerance), T_arm = ½ q̇ᵀ M q̇ summed link by link;
 ///   - power: τ_oᵀ q̇ > P_max (1 + power_tolerance), τ_o = τ − Ĝ(q) with the monitor's own Ĝ;
 ///   - tank: per joint, the ledger L_n = H_n(0) − Σ τ_o,n(k−1)·Δq_n (capped at tank_max_energy like a tank)
 ///     below −tank_tolerance: energy delivered beyond the initial energy plus what was returned. Under
@@ -111,7 +111,7 @@ class EnergyMonitor {
   MonitorConfig config_;
   KdlDynamics kdl_;
   MonitorReport report_;
-  Eigen::VectorXd ledger_, q_previous_, output_previous_, output_, momentum_, initial_;
+  Eigen::VectorXd ledger_, q_previous_, output_previous_, output_, initial_;
   bool has_previous_ = false;
   double kinetic_energy_ = 0, total_energy_ = 0, delivered_power_ = 0;
 };

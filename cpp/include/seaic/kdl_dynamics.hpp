@@ -34,6 +34,14 @@ class KdlDynamics {
   /// M(q) + diag(armature).
   bool compute_mass_matrix(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept;
   bool compute_gravity_torques(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept;
+  /// The energy terms an energy monitor needs, in one pass over the chain with KDL's own types: `kinetic_energy`
+  /// = ½ Σ_segments ⟨v_s, I_s v_s⟩ + ½ Σ armature_j q̇_j² (each segment's twist v_s in its own frame from
+  /// KDL::Segment::twist, its KDL::RigidBodyInertia I_s, the payload on the tip segment), which equals ½ q̇ᵀ M(q) q̇;
+  /// and `gravity_torques` G(q) = −Σ_j ⟨S_j, Σ_{s beyond j} w_s⟩ (S_j the joint's unit twist, w_s the segment's
+  /// weight as a wrench about the base origin). No mass matrix, no Jacobian: O(n), about 8× faster than
+  /// compute_mass_matrix() + compute_gravity_torques(), which the tests check it against.
+  bool compute_energy_terms(const Eigen::Ref<const Eigen::VectorXd>& q,
+                            const Eigen::Ref<const Eigen::VectorXd>& qd) noexcept;
   /// C(q, q̇)q̇ (KDL's JntToCoriolis returns the vector, not the matrix).
   bool compute_coriolis_torques(const Eigen::Ref<const Eigen::VectorXd>& q,
                                 const Eigen::Ref<const Eigen::VectorXd>& qd) noexcept;
@@ -43,6 +51,7 @@ class KdlDynamics {
   Eigen::MatrixXd mass_matrix;
   Eigen::VectorXd gravity_torques;
   Eigen::VectorXd coriolis_torques;
+  double kinetic_energy = 0.0;  ///< of compute_energy_terms(), J
 
  private:
   struct Solvers;

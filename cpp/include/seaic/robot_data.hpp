@@ -46,11 +46,19 @@ class RobotData {
   bool compute_coriolis_torques(const Eigen::Ref<const Eigen::VectorXd>& q,
                                 const Eigen::Ref<const Eigen::VectorXd>& qd) noexcept;
 
+  /// C(q, q̇)ᵀq̇ = Ṁ(q, q̇)q̇ − C(q, q̇)q̇ into `coriolis_transpose_torques` (what a momentum observer needs; it does not
+  /// depend on how C is factored), exactly and in O(n): component j is ⟨Ṡ_j, h_j⟩, with Ṡ_j = v_λ(j) × S_j the rate
+  /// of joint j's axis (moved by its parent's spatial velocity) and h_j the spatial momentum of the links beyond
+  /// it, all in frame 0 about its origin. Also updates `tip_pose`.
+  bool compute_coriolis_transpose_torques(const Eigen::Ref<const Eigen::VectorXd>& q,
+                                          const Eigen::Ref<const Eigen::VectorXd>& qd) noexcept;
+
   Eigen::Matrix4d tip_pose = Eigen::Matrix4d::Identity();  ///< H_t^0
   Matrix6Xd jacobian;                                      ///< rows [v; ω], frame 0, reference point at the tip origin
   Eigen::MatrixXd mass_matrix;                             ///< M(q) + diag(armature), kg·m² / kg
   Eigen::VectorXd gravity_torques;                         ///< G(q), the torque that holds the arm, N·m / N
   Eigen::VectorXd coriolis_torques;                        ///< C(q, q̇)q̇, N·m / N
+  Eigen::VectorXd coriolis_transpose_torques;              ///< C(q, q̇)ᵀq̇, N·m / N
 
  private:
   struct Link;  // one chain segment, prepared for the passes
