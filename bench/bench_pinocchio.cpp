@@ -15,6 +15,7 @@
 
 #include "bench_common.hpp"
 #include "seaic/controller.hpp"
+#include "seaic/lwr4.hpp"
 
 namespace {
 
@@ -55,13 +56,32 @@ pinocchio::Model pinocchio_model(const seaic::RobotModel& m) {
     const Eigen::Matrix3d Ic = Io - I.getMass() * (c.squaredNorm() * Eigen::Matrix3d::Identity() - c * c.transpose());
     model.appendBodyToJoint(parent, pinocchio::Inertia(I.getMass(), c, Ic), pinocchio::SE3::Identity());
   }
+  model.armature = m.armature();  // Pinocchio's crba adds it to M's diagonal, as seaic's one pass does
   return model;
 }
 
-// seaic's control law (docs/controller.md) with Pinocchio supplying H_t^0, J, M and G.
+// H_t^0 (data.oMi of the last joint), J (rows [v; ω], base frame, tip origin), M (symmetric) and G from
+// Pinocchio. `fast`: crba with the WORLD convention, which fills oMi and every joint's Jacobian on its way, the
+// tip's Jacobian read from that, and the gravity pass (two passes over the chain). Otherwise the usage of the
+// first baseline: computeJointJacobians + crba + computeGeneralizedGravity (three passes).
+void pinocchio_dynamics(const pinocchio::Model& model, pinocchio::Data& data, const Eigen::VectorXd& q, bool fast,
+                        Eigen::Matrix<double, 6, Eigen::Dynamic>& J) {
+  const pinocchio::JointIndex tip = model.njoints - 1;
+  if (!fast) pinocchio::computeJointJacobians(model, data, q);
+  pinocchio::crba(model, data, q, pinocchio::Convention::WORLD);
+  pinocchio::getJointJacobian(model, data, tip, pinocchio::LOCAL_WORLD_ALIGNED, J);
+  data.M.triangularView<Eigen::StrictlyLower>() = data.M.transpose().triangularView<Eigen::StrictlyLower>();
+  pinocchio::computeGeneralizedGravity(model, data, q);
+}
+
+// seaic's control law (docs/controller.md) with Pinocchio supplying H_t^0, J, M and G. It leaves out what seaic's
+// step adds when it does not act on these inputs (the sampled-data damping bound's eigen-decomposition, the
+// delivered-power guard, the contact stage, the collision estimate and the telemetry record): it does less work
+// than the step it is timed against, and agrees with its torque to 1e-9 (checked before timing).
 struct PinocchioStep {
-  PinocchioStep(const seaic::RobotModel& m, const seaic::ControllerParams& p)
-      : model(pinocchio_model(m)),
+  PinocchioStep(const seaic::RobotModel& m, const seaic::ControllerParams& p, bool fast_dynamics)
+      : fast(fast_dynamics),
+        model(pinocchio_model(m)),
         data(model),
         params(p),
         spring(p.K_o, p.K_t, p.K_c),
@@ -95,11 +115,7 @@ struct PinocchioStep {
     }
     first = false;
     const pinocchio::JointIndex tip = model.njoints - 1;
-    pinocchio::computeJointJacobians(model, data, q);  // forward kinematics and every joint's Jacobian
-    pinocchio::getJointJacobian(model, data, tip, pinocchio::LOCAL_WORLD_ALIGNED, J);
-    pinocchio::crba(model, data, q, pinocchio::Convention::WORLD);
-    data.M.triangularView<Eigen::StrictlyLower>() = data.M.transpose().triangularView<Eigen::StrictlyLower>();
-    pinocchio::computeGeneralizedGravity(model, data, q);
+    pinocchio_dynamics(model, data, q, fast, J);
     Eigen::Matrix4d H = data.oMi[tip].toHomogeneousMatrix();
     const Eigen::Matrix4d H_tv = reference_inverse * H;
     seaic::Vector6d W;
@@ -126,6 +142,7 @@ struct PinocchioStep {
     q_prev = q;
     return tau;
   }
+  bool fast;
   pinocchio::Model model;
   pinocchio::Data data;
   seaic::ControllerParams params;
@@ -139,73 +156,98 @@ struct PinocchioStep {
   bool first = true;
 };
 
+// The paper's parameters with tanks too large to be overdrawn by the ring's jumps between configurations (each
+// jump is billed to the tanks: 12 J would be gone within a few hundred steps, and seaic's step would then time
+// its fault path), as in seaic_bench's BM_ControllerStep.
+seaic::ControllerParams bench_params() {
+  seaic::ControllerParams p = seaic::ControllerParams::paper(7);
+  p.tank_initial_energy = Eigen::VectorXd::Constant(1, 1e9);
+  return p;
+}
+
 // The check that must pass before anything is timed.
 double check_agreement() {
   static double checked = -1;  // Google Benchmark calls a benchmark function several times
   if (checked >= 0) return checked;
   seaic_bench::Fixture f;
-  const seaic::ControllerParams p = seaic::ControllerParams::paper(7);
-  seaic::Controller c(f.model, p);
-  PinocchioStep pin(f.model, p);
-  c.set_reference(f.reference);
-  c.reset(f.q0);
-  pin.reset(f.q0, f.reference);
+  const seaic::ControllerParams p = bench_params();
+  const seaic::RobotModel driven = f.model.with_armature(seaic::lwr4::drive_inertia());
   double worst = 0;
-  for (int k = 0; k < 2000; ++k) {
-    const Eigen::VectorXd& q = f.next_q();
-    const Eigen::VectorXd a = c.step(q, f.qd);
-    const Eigen::VectorXd& b = pin.step(q, f.qd);
-    worst = std::max(worst, (a - b).cwiseAbs().maxCoeff() / std::max(1.0, a.cwiseAbs().maxCoeff()));
+  for (bool fast : {false, true}) {
+    seaic::Controller c(driven, p);
+    PinocchioStep pin(driven, p, fast);
+    c.set_reference(f.reference);
+    c.reset(f.q0);
+    pin.reset(f.q0, f.reference);
+    for (int k = 0; k < 2000; ++k) {
+      const Eigen::VectorXd& q = f.next_q();
+      const Eigen::VectorXd a = c.step(q, f.qd);
+      const Eigen::VectorXd& b = pin.step(q, f.qd);
+      worst = std::max(worst, (a - b).cwiseAbs().maxCoeff() / std::max(1.0, a.cwiseAbs().maxCoeff()));
+    }
+    if (c.telemetry().status.fault) worst = INFINITY;
   }
   if (!(worst < 1e-9)) {
-    std::fprintf(stderr, "bench_pinocchio: disagreement above 1e-9: not timing\n");
+    std::fprintf(stderr, "bench_pinocchio: disagreement %.3g above 1e-9: not timing\n", worst);
     std::exit(1);
   }
   checked = worst;
   return worst;
 }
 
-void BM_PinocchioDynamics(benchmark::State& s) {  // H_t^0, J, M, G: the work of seaic's one pass
+void pinocchio_dynamics_bench(benchmark::State& s, bool fast) {  // H_t^0, J, M, G: the work of seaic's one pass
   seaic_bench::Fixture f;
-  pinocchio::Model model = pinocchio_model(f.model);
+  const pinocchio::Model model = pinocchio_model(f.model.with_armature(seaic::lwr4::drive_inertia()));
   pinocchio::Data data(model);
   Eigen::Matrix<double, 6, Eigen::Dynamic> J(6, 7);
   J.setZero();
   for (auto _ : s) {
-    const Eigen::VectorXd& q = f.next_q();
-    pinocchio::computeJointJacobians(model, data, q);
-    pinocchio::getJointJacobian(model, data, model.njoints - 1, pinocchio::LOCAL_WORLD_ALIGNED, J);
-    pinocchio::crba(model, data, q, pinocchio::Convention::WORLD);
-    pinocchio::computeGeneralizedGravity(model, data, q);
+    pinocchio_dynamics(model, data, f.next_q(), fast, J);
     benchmark::DoNotOptimize(data.g.data());
     benchmark::DoNotOptimize(J.data());
   }
 }
+void BM_PinocchioDynamics(benchmark::State& s) {
+  pinocchio_dynamics_bench(s, false);
+}
+void BM_PinocchioDynamicsFast(benchmark::State& s) {
+  pinocchio_dynamics_bench(s, true);
+}
 
-void BM_PinocchioStep(benchmark::State& s) {
+void pinocchio_step_bench(benchmark::State& s, bool fast) {
   s.counters["agreement"] = check_agreement();
   seaic_bench::Fixture f;
-  PinocchioStep pin(f.model, seaic::ControllerParams::paper(7));
+  PinocchioStep pin(f.model.with_armature(seaic::lwr4::drive_inertia()), bench_params(), fast);
   pin.reset(f.q0, f.reference);
   for (auto _ : s) benchmark::DoNotOptimize(pin.step(f.next_q(), f.qd).data());
+}
+void BM_PinocchioStep(benchmark::State& s) {
+  pinocchio_step_bench(s, false);
+}
+void BM_PinocchioStepFast(benchmark::State& s) {
+  pinocchio_step_bench(s, true);
 }
 
 void BM_SeaicStep(benchmark::State& s) {  // the same, in the same binary and run
   seaic_bench::Fixture f;
-  seaic::Controller c(f.model, seaic::ControllerParams::paper(7));
+  seaic::Controller c(f.model.with_armature(seaic::lwr4::drive_inertia()), bench_params());
   c.set_reference(f.reference);
   c.reset(f.q0);
   for (auto _ : s) benchmark::DoNotOptimize(c.step(f.next_q(), f.qd).data());
+  s.counters["fault"] = c.telemetry().status.fault;
 }
 
 void BM_SeaicOnePass(benchmark::State& s) {
   seaic_bench::Fixture f;
-  for (auto _ : s) benchmark::DoNotOptimize(f.data.compute_all(f.next_q()));
+  seaic::RobotData data(f.model.with_armature(seaic::lwr4::drive_inertia()));
+  for (auto _ : s) benchmark::DoNotOptimize(data.compute_all(f.next_q()));
 }
 
 }  // namespace
 
 BENCHMARK(BM_PinocchioDynamics);
+BENCHMARK(BM_PinocchioDynamicsFast);
 BENCHMARK(BM_SeaicOnePass);
 BENCHMARK(BM_PinocchioStep);
+BENCHMARK(BM_PinocchioStepFast);
 BENCHMARK(BM_SeaicStep);

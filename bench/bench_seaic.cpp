@@ -1,11 +1,12 @@
 // Google Benchmark: each model call, the one-pass dynamics, the spatial spring, the full controller
-// step (limits and tanks on and off) and the 1-DOF step, on the LWR 4+.
+// step (limits and tanks on and off), the 1-DOF step and the closed-loop runner, on the LWR 4+.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
 #include <random>
 
 #include "bench_common.hpp"
+#include "seaic/campaign.hpp"
 #include "seaic/controller.hpp"
 #include "seaic/one_dof_controller.hpp"
 
@@ -32,6 +33,11 @@ void BM_KdlGravity(benchmark::State& s) {
 void BM_KdlCoriolis(benchmark::State& s) {
   Fixture f;
   for (auto _ : s) benchmark::DoNotOptimize(f.kdl.compute_coriolis_torques(f.next_q(), f.qd));
+}
+// The EnergyMonitor's terms: ½ q̇ᵀMq̇ link by link and G from the segments' weights, with KDL's types.
+void BM_KdlEnergyTerms(benchmark::State& s) {
+  Fixture f;
+  for (auto _ : s) benchmark::DoNotOptimize(f.kdl.compute_energy_terms(f.next_q(), f.qd));
 }
 // Pose, Jacobian, M and G with KDL's separate solvers (each redoes the forward kinematics).
 void BM_KdlSeparateAll(benchmark::State& s) {
@@ -96,6 +102,44 @@ void BM_ControllerStepBareLinks(benchmark::State& s) {
   controller_step(s, true, true, true);
 }
 
+// The closed-loop runner (seaic.campaign): 2 s episodes on the LWR 4+ with its drives, the paper's limits and
+// tanks, the independent monitor, a sway of the reference and a 15 N push; `contact` adds the momentum observer
+// with a reaction. steps/s is the rate of control periods (controller + monitor + plant + checks).
+void runner_episode(benchmark::State& s, bool contact, bool monitor) {
+  Fixture f;
+  const seaic::RobotModel model = f.model.with_armature(seaic::lwr4::drive_inertia());
+  seaic::EpisodeSpec spec;
+  spec.params = seaic::ControllerParams::paper(7);
+  if (contact) {
+    spec.params.contact.observer_gain = 50.0;
+    spec.params.contact.force_threshold = 8.0;
+    spec.params.contact.reaction = seaic::ContactReaction::lower_limits;
+  }
+  spec.monitor = monitor;
+  spec.q0 = f.q0;
+  spec.duration = 2.0;
+  spec.substeps = 1;
+  spec.sway_amplitude = Eigen::Vector3d(0.0, 0.1, 0.05);
+  spec.sway_period = 2.0;
+  spec.pushes.push_back({0.8, 1.2, Eigen::Vector3d(0.0, 15.0, 0.0)});
+  std::int64_t steps = 0;
+  for (auto _ : s) {
+    const seaic::EpisodeResult r = seaic::run_episode(model, spec);
+    steps += r.steps;
+    if (r.violated) s.SkipWithError(r.what.c_str());
+  }
+  s.counters["steps_per_s"] = benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
+}
+void BM_RunnerEpisode(benchmark::State& s) {
+  runner_episode(s, false, true);
+}
+void BM_RunnerEpisodeContact(benchmark::State& s) {
+  runner_episode(s, true, true);
+}
+void BM_RunnerEpisodeNoMonitor(benchmark::State& s) {
+  runner_episode(s, false, false);
+}
+
 void BM_OneDofStep(benchmark::State& s) {
   seaic::OneDofController c{seaic::OneDofParams{}};
   c.set_reference(0.2);
@@ -115,6 +159,7 @@ BENCHMARK(BM_KdlJacobian);
 BENCHMARK(BM_KdlMassMatrix);
 BENCHMARK(BM_KdlGravity);
 BENCHMARK(BM_KdlCoriolis);
+BENCHMARK(BM_KdlEnergyTerms);
 BENCHMARK(BM_KdlSeparateAll);
 BENCHMARK(BM_OnePass);
 BENCHMARK(BM_Coriolis);
@@ -125,3 +170,6 @@ BENCHMARK(BM_ControllerStepTanksOff);
 BENCHMARK(BM_ControllerStepPlain);
 BENCHMARK(BM_ControllerStepBareLinks);
 BENCHMARK(BM_OneDofStep);
+BENCHMARK(BM_RunnerEpisode)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RunnerEpisodeContact)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RunnerEpisodeNoMonitor)->Unit(benchmark::kMillisecond);

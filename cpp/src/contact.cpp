@@ -67,13 +67,13 @@ void ContactParams::validate(int dof, double E_max, double P_max, double period)
 }
 
 MomentumObserver::MomentumObserver(const RobotModel& model)
-    : probe_(model),
-      p0_(Eigen::VectorXd::Zero(model.dof())),
+    : p0_(Eigen::VectorXd::Zero(model.dof())),
       integral_(Eigen::VectorXd::Zero(model.dof())),
       residual_(Eigen::VectorXd::Zero(model.dof())),
       bias_previous_(Eigen::VectorXd::Zero(model.dof())),
       bias_(Eigen::VectorXd::Zero(model.dof())),
-      momentum_(Eigen::VectorXd::Zero(model.dof())) {}
+      momentum_(Eigen::VectorXd::Zero(model.dof())),
+      coriolis_transpose_(Eigen::VectorXd::Zero(model.dof())) {}
 
 void MomentumObserver::reset() noexcept {
   started_ = false;
@@ -81,15 +81,16 @@ void MomentumObserver::reset() noexcept {
   integral_.setZero();
 }
 
-bool MomentumObserver::update(const RobotData& data, const Eigen::Ref<const Eigen::VectorXd>& q,
+bool MomentumObserver::update(RobotData& data, const Eigen::Ref<const Eigen::VectorXd>& q,
                               const Eigen::Ref<const Eigen::VectorXd>& qd,
                               const Eigen::Ref<const Eigen::VectorXd>& torque_held, bool gravity, double period,
                               double gain) noexcept {
   const Eigen::Index n = residual_.size();
   if (q.size() != n || qd.size() != n || torque_held.size() != n) return reset(), false;
   // Cᵀq̇ = Ṁq̇ − Cq̇, exactly (RobotData::compute_coriolis_transpose_torques).
-  if (!probe_.compute_coriolis_transpose_torques(q, qd)) return reset(), false;
-  bias_ = -probe_.coriolis_transpose_torques;
+  if (!data.compute_coriolis_transpose_torques(q, qd)) return reset(), false;
+  coriolis_transpose_ = data.coriolis_transpose_torques;
+  bias_ = -coriolis_transpose_;
   if (gravity) bias_ += data.gravity_torques;
   momentum_.noalias() = data.mass_matrix * qd;
   if (!started_) {

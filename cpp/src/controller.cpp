@@ -104,7 +104,6 @@ void Controller::apply_params() noexcept {
   if (tanks_.policy() != p.tank_policy) tanks_.set_policy(p.tank_policy, initial_tank_energy_);  // energy kept
   tanks_.cap(max_energy_of(p));  // a lowered upper bound applies at once
   data_.set_payload(p.payload);
-  observer_.set_payload(p.payload);
   if (p.contact.reaction != ContactReaction::retract && p.contact.reaction != ContactReaction::stop)
     reaction_latched_ = false;  // a reaction that is no longer configured lets go
   if (p.q_rest.size() == n_) q_rest_ = p.q_rest;
@@ -436,9 +435,13 @@ void Controller::estimate_collision(const ControllerParams& p, const Eigen::Ref<
     u = force.normalized();
   else
     return;
-  energy_mass_ = data_.mass_matrix;
-  if (!p.kinetic_energy_includes_armature) energy_mass_.diagonal() -= model_->armature();
-  out.reflected_mass = reflected_mass_.along(energy_mass_, data_.jacobian.topRows<3>(), u);
+  if (p.kinetic_energy_includes_armature) {  // the damping stage's factor of this M
+    out.reflected_mass = reflected_mass_.along_factored(damping_.inverse_factor(), data_.jacobian.topRows<3>(), u);
+  } else {
+    energy_mass_ = data_.mass_matrix;
+    energy_mass_.diagonal() -= model_->armature();
+    out.reflected_mass = reflected_mass_.along(energy_mass_, data_.jacobian.topRows<3>(), u);
+  }
   const double mu =
       p.body_region.empty() ? out.reflected_mass : iso15066::reduced_mass(p.body_region, out.reflected_mass);
   out.collision_energy = 0.5 * mu * out.tip_speed * out.tip_speed;

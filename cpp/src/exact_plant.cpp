@@ -43,8 +43,9 @@ bool ExactPlant::advance(const Eigen::Ref<const Eigen::VectorXd>& tau, double dt
   const double h = dt / substeps;
   for (int s = 0; s < substeps; ++s) {
     data_.compute_all(q);
-    data_.compute_coriolis_torques(q, qd);
-    for (Eigen::Index i = 0; i < n; ++i) friction_(i) = coulomb_(i) * std::tanh(qd(i) / 0.01) + viscous_(i) * qd(i);
+    data_.compute_coriolis_torques(q, qd);  // on the link poses of compute_all
+    for (Eigen::Index i = 0; i < n; ++i)
+      friction_(i) = (coulomb_(i) != 0.0 ? coulomb_(i) * std::tanh(qd(i) / 0.01) : 0.0) + viscous_(i) * qd(i);
     rhs_ = tau + tau_ext - data_.coriolis_torques - friction_;
     if (gravity_) rhs_ -= data_.gravity_torques;
     llt_.compute(data_.mass_matrix);

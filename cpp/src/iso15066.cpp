@@ -174,7 +174,7 @@ Limits limits_for(const BodyRegion& r, double robot_effective_mass, const Eigen:
   return l;
 }
 
-ReflectedMass::ReflectedMass(int dof) : llt_(dof), x_(Eigen::VectorXd::Zero(dof)) {}
+ReflectedMass::ReflectedMass(int dof) : llt_(dof), x_(Eigen::VectorXd::Zero(dof)), y_(Eigen::VectorXd::Zero(dof)) {}
 
 double ReflectedMass::along(const Eigen::Ref<const Eigen::MatrixXd>& M, const Eigen::Ref<const Eigen::MatrixXd>& J_v,
                             const Eigen::Vector3d& u) noexcept {
@@ -182,8 +182,14 @@ double ReflectedMass::along(const Eigen::Ref<const Eigen::MatrixXd>& M, const Ei
   if (llt_.info() != Eigen::Success) return 0.0;
   x_.noalias() = J_v.transpose() * u;
   llt_.matrixL().solveInPlace(x_);  // L⁻¹ J_vᵀ u: its squared norm is uᵀ J_v M⁻¹ J_vᵀ u
-  const double inverse = x_.squaredNorm();
-  return inverse > 0.0 && std::isfinite(inverse) ? 1.0 / inverse : 0.0;
+  return from_inverse(x_.squaredNorm());
+}
+
+double ReflectedMass::along_factored(const Eigen::Ref<const Eigen::MatrixXd>& lower_inverse,
+                                     const Eigen::Ref<const Eigen::MatrixXd>& J_v, const Eigen::Vector3d& u) noexcept {
+  y_.noalias() = J_v.transpose() * u;
+  x_.noalias() = lower_inverse.triangularView<Eigen::Lower>() * y_;
+  return from_inverse(x_.squaredNorm());
 }
 
 }  // namespace iso15066

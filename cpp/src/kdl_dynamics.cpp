@@ -129,14 +129,18 @@ bool KdlDynamics::compute_energy_terms(const Eigen::Ref<const Eigen::VectorXd>& 
     const KDL::Segment& seg = chain_->segments[s];
     const bool moves = seg.getJoint().getType() != KDL::Joint::Fixed;
     const double qj = moves ? q(static_cast<Eigen::Index>(j)) : 0.0;
-    const KDL::Rotation R_parent = F.M;
-    F = F * seg.pose(qj);
     if (moves) {
-      // Segment::twist: the tip's twist relative to the parent, parent axes, reference point at the tip.
-      solvers_->axes[s] = (R_parent * seg.twist(qj, 1.0)).RefPoint(-F.p);
+      // The joint's unit twist about the base origin, from its axis and origin in the parent's frame (RobotModel's
+      // joints have KDL's scale 1 and offset 0): rotational [o × z; z], translational [z; 0].
+      const KDL::Joint& joint = seg.getJoint();
+      const KDL::Vector z = F.M * joint.JointAxis();
+      const bool rotational = joint.getType() <= KDL::Joint::RotZ;
+      solvers_->axes[s] =
+          rotational ? KDL::Twist((F * joint.JointOrigin()) * z, z) : KDL::Twist(z, KDL::Vector::Zero());
       v += solvers_->axes[s] * qd(static_cast<Eigen::Index>(j));
       ++j;
     }
+    F = F * seg.pose(qj);
     const KDL::RigidBodyInertia& I = solvers_->inertias[s];
     const KDL::Twist v_local = F.Inverse(v);
     T += 0.5 * KDL::dot(v_local, I * v_local);

@@ -52,6 +52,7 @@ RobotData::RobotData(const RobotModel& model)
   gravity_torques.setZero(dof_);
   coriolis_torques.setZero(dof_);
   coriolis_transpose_torques.setZero(dof_);
+  posed_q_.setZero(dof_);
   int joint = 0;
   for (const KDL::Segment& seg : chain_->segments) {
     Link l;
@@ -101,6 +102,14 @@ RobotData::~RobotData() = default;
 
 bool RobotData::forward_pass(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept {
   if (q.size() != dof_) return false;
+  // The link poses depend on q only: a second call at the same q (compute_all, then the velocity terms) reuses
+  // them. NaN never compares equal, so a non-finite q is always recomputed.
+  if (poses_valid_ && (q.array() == posed_q_.array()).all()) {
+    tip_pose.setIdentity();
+    tip_pose.topLeftCorner<3, 3>() = links_.back().R;
+    tip_pose.topRightCorner<3, 1>() = links_.back().p;
+    return true;
+  }
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
   Eigen::Vector3d p = Eigen::Vector3d::Zero();
   for (Link& l : links_) {
@@ -125,6 +134,8 @@ bool RobotData::forward_pass(const Eigen::Ref<const Eigen::VectorXd>& q) noexcep
   tip_pose.setIdentity();
   tip_pose.topLeftCorner<3, 3>() = R;
   tip_pose.topRightCorner<3, 1>() = p;
+  posed_q_ = q;
+  poses_valid_ = true;
   return true;
 }
 

@@ -608,3 +608,28 @@ TEST(Controller, ConcurrentWritersOfParametersAndReferencesNeverTearAndNeverBloc
   EXPECT_GT(params_published.load(), 0);
   EXPECT_GT(references_published.load(), 0);
 }
+
+// Stage 9 reuses the damping stage's factor of M: its reflected mass is the one computed from scratch
+// (seaic::reflected_mass, a fresh LLT) along the tip's velocity, with and without the drives' armature counted.
+TEST(Controller, CollisionEstimateUsesTheReflectedMassAlongTheTipVelocity) {
+  const RobotModel m = lwr4().with_armature(Eigen::VectorXd::Constant(7, 0.5));
+  RobotData d(m);
+  std::mt19937 rng(12);
+  for (bool armature : {true, false}) {
+    ControllerParams p = ControllerParams::paper(7);
+    p.kinetic_energy_includes_armature = armature;
+    Controller c(m, p);
+    const Eigen::VectorXd q = random_q(m, rng);
+    const Eigen::VectorXd qd = Eigen::VectorXd::LinSpaced(7, -0.3, 0.4);
+    c.set_reference(seaic::forward_kinematics(m, d, q));
+    c.reset(q);
+    c.step(q, qd);
+    ASSERT_FALSE(c.telemetry().status.fault);
+    ASSERT_TRUE(d.compute_all(q));
+    const Eigen::Vector3d v = d.jacobian.topRows<3>() * qd;
+    const RobotModel energy_model = armature ? m : lwr4();
+    RobotData e(energy_model);
+    const double expected = seaic::reflected_mass(energy_model, e, q, v);
+    EXPECT_NEAR(c.telemetry().reflected_mass, expected, 1e-12 * expected) << "armature counted: " << armature;
+  }
+}

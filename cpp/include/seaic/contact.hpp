@@ -58,31 +58,29 @@ struct ContactParams {
 ///   I(k) = I(k−1) + period · (τ(k−1) − ½ (β(k−1) + β(k)) + r(k−1))     (τ held over the period: exact)
 ///   r(k) = K_O · (p(k) − p(0) − I(k))
 /// so r follows τ_ext as ṙ = K_O (τ_ext − r). Cᵀq̇ = Ṁq̇ − Cq̇ exactly, in O(n)
-/// (RobotData::compute_coriolis_transpose_torques), on a workspace of its own. G enters only when the controller adds
+/// (RobotData::compute_coriolis_transpose_torques on the controller's workspace, which reuses the link poses of its
+/// compute_all). G enters only when the controller adds
 /// gravity compensation (otherwise the host compensates gravity, and the torque it sends is the net one).
 /// update() is noexcept and allocation-free.
 class MomentumObserver {
  public:
   /// @throws std::bad_alloc only.
   explicit MomentumObserver(const RobotModel& model);
-  /// The payload the controller's model carries (RobotData::set_payload). noexcept.
-  void set_payload(const Payload& payload) noexcept { probe_.set_payload(payload); }
   /// The next update() starts the observer (p(0) there, r = 0).
   void reset() noexcept;
-  /// One step. `data` is the controller's workspace after compute_all(q) (its M, G); `torque_held` the whole
+  /// One step. `data` is the controller's workspace after compute_all(q) (its M, G; its Cᵀq̇ is computed here, so
+  /// it carries the controller's payload); `torque_held` the whole
   /// torque sent over the period just ended (gravity compensation included), `gravity` whether G counts.
   /// @return false on a wrong size or a failed model pass (the estimate is then reset to zero).
-  bool update(const RobotData& data, const Eigen::Ref<const Eigen::VectorXd>& q,
-              const Eigen::Ref<const Eigen::VectorXd>& qd, const Eigen::Ref<const Eigen::VectorXd>& torque_held,
-              bool gravity, double period, double gain) noexcept;
+  bool update(RobotData& data, const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& qd,
+              const Eigen::Ref<const Eigen::VectorXd>& torque_held, bool gravity, double period, double gain) noexcept;
   /// r ≈ τ_ext, N·m (n).
   const Eigen::VectorXd& external_torque() const noexcept { return residual_; }
   /// Cᵀ(q, q̇)q̇ of the last update, N·m (n).
-  const Eigen::VectorXd& coriolis_transpose_torques() const noexcept { return probe_.coriolis_transpose_torques; }
+  const Eigen::VectorXd& coriolis_transpose_torques() const noexcept { return coriolis_transpose_; }
 
  private:
-  RobotData probe_;
-  Eigen::VectorXd p0_, integral_, residual_, bias_previous_, bias_, momentum_;
+  Eigen::VectorXd p0_, integral_, residual_, bias_previous_, bias_, momentum_, coriolis_transpose_;
   bool started_ = false;
 };
 

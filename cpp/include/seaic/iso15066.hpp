@@ -17,6 +17,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <array>
+#include <cmath>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -104,10 +105,16 @@ class ReflectedMass {
   /// kg; 0 when M is not positive definite or J_vᵀu = 0 (the arm cannot move along u: no mass to report).
   double along(const Eigen::Ref<const Eigen::MatrixXd>& M, const Eigen::Ref<const Eigen::MatrixXd>& J_v,
                const Eigen::Vector3d& u) noexcept;
+  /// The same from L⁻¹ of M = L Lᵀ (SampledDamping::inverse_factor(): no second factorization), kg.
+  double along_factored(const Eigen::Ref<const Eigen::MatrixXd>& lower_inverse,
+                        const Eigen::Ref<const Eigen::MatrixXd>& J_v, const Eigen::Vector3d& u) noexcept;
 
  private:
+  double from_inverse(double inverse) const noexcept {
+    return inverse > 0.0 && std::isfinite(inverse) ? 1.0 / inverse : 0.0;
+  }
   Eigen::LLT<Eigen::MatrixXd> llt_;
-  Eigen::VectorXd x_;
+  Eigen::VectorXd x_, y_;
 };
 
 }  // namespace iso15066

@@ -18,6 +18,9 @@ namespace seaic {
 /// recursive Newton-Euler algorithm with q̈ = 0 and no gravity. Both are checked against KDL's solvers
 /// (KdlDynamics) to 1e-12 in the tests.
 ///
+/// The link poses are kept from one call to the next: a call at the same q (bit for bit) as the last reuses them
+/// instead of redoing the forward pass (compute_all, then compute_coriolis_torques at that q: one pass).
+///
 /// Everything is allocated in the constructor; the compute functions allocate nothing, take no lock and
 /// never throw. Each writes its results into the public fields below and returns false (leaving them
 /// unspecified) if an input has the wrong size. A workspace is not thread-safe: use one per thread. It
@@ -68,6 +71,8 @@ class RobotData {
   const void* model_identity_;
   std::shared_ptr<const KDL::Chain> chain_;  // keeps the chain alive for the model's other workspaces
   std::vector<Link> links_;
+  Eigen::VectorXd posed_q_;  // the q of the link poses in links_ (valid once a forward pass ran)
+  bool poses_valid_ = false;
   Eigen::Vector3d gravity_;
   Eigen::VectorXd armature_;
   double tip_mass_ = 0;  // the model's own tip body, before any payload

@@ -67,6 +67,8 @@ class SampledDamping {
   bool capped(double beta) noexcept;
   /// Each joint's effective inertia 1/(M⁻¹)_nn (the inertia it moves with the other joints free), into `out`.
   void effective_inertia(Eigen::Ref<Eigen::VectorXd> out) noexcept;
+  /// L⁻¹ for M = L Lᵀ (lower triangular), as prepare() left it: M⁻¹ = L⁻ᵀ L⁻¹.
+  const Eigen::MatrixXd& inverse_factor() const noexcept { return Linv_; }
 
  private:
   bool may_cap(double beta) noexcept;
