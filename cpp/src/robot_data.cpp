@@ -25,6 +25,8 @@ struct RobotData::Link {
   Eigen::Vector3d h = Eigen::Vector3d::Zero();
   Eigen::Matrix3d J = Eigen::Matrix3d::Zero();
   Eigen::Vector3d f = Eigen::Vector3d::Zero(), n = Eigen::Vector3d::Zero();
+  // compute_all: o × z of a revolute joint (its axis' linear part at the base origin).
+  Eigen::Vector3d oz = Eigen::Vector3d::Zero();
   // compute_coriolis_transpose_torques: the rate of the joint's axis [ω; v at the base origin].
   Eigen::Vector3d axis_rate_w = Eigen::Vector3d::Zero(), axis_rate_v = Eigen::Vector3d::Zero();
 };
@@ -166,13 +168,14 @@ bool RobotData::compute_all(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept
 
   // Jacobian, gravity and the mass matrix from the composites of each joint's subtree.
   for (int s = 0; s < ns; ++s) {
-    const Link& k = links_[s];
+    Link& k = links_[s];
     if (k.type == Link::fixed) continue;
     const int col = k.joint;
     Eigen::Vector3d w, v;  // spatial motion axis S_k = [w; v], v the velocity of the point at the base origin
     if (k.type == Link::revolute) {
       w = k.z;
       v = k.o.cross(k.z);
+      k.oz = v;  // for the rows of M below
       jacobian.col(col).head<3>() = k.z.cross(p - k.o);
       jacobian.col(col).tail<3>() = k.z;
       gravity_torques(col) = -gravity_.dot(k.z.cross(k.h - k.M * k.o));
@@ -189,7 +192,7 @@ bool RobotData::compute_all(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept
     for (int r = 0; r <= s; ++r) {
       const Link& j = links_[r];
       if (j.type == Link::fixed) continue;
-      const double m_jk = j.type == Link::revolute ? j.z.dot(Fw) + j.o.cross(j.z).dot(Fv) : j.z.dot(Fv);
+      const double m_jk = j.type == Link::revolute ? j.z.dot(Fw) + j.oz.dot(Fv) : j.z.dot(Fv);
       mass_matrix(j.joint, col) = m_jk;
       mass_matrix(col, j.joint) = m_jk;
     }

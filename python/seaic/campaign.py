@@ -262,6 +262,9 @@ def _client(cfg: CampaignConfig):
             processes=True,
             host="127.0.0.1",
             dashboard_address=None,
+            # One thread of numpy's BLAS per worker: an episode is single-threaded C++, and idle BLAS threads
+            # spinning after the draws would take the other workers' cores.
+            env={"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"},
         )
         return Client(cluster), cluster
     security = None
