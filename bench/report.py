@@ -25,6 +25,8 @@ def _medians(path):
             out[name] = b["real_time"] * scale  # µs
             if "agreement" in b:
                 out[name + ".agreement"] = b["agreement"]
+            if "steps_per_s" in b:
+                out[name + ".steps_per_s"] = b["steps_per_s"]
     return out
 
 
@@ -59,18 +61,23 @@ def table(results_dir):
     rows.append("| work (7-DOF LWR 4+, medians) | seaic | Pinocchio | NumPy | ratio | target | status |")
     rows.append("|---|---|---|---|---|---|---|")
     if p:
-        r = p["BM_SeaicStep"] / p["BM_PinocchioStep"]
+        # The faster of Pinocchio's two usages (three passes, or crba WORLD with its Jacobians + gravity).
+        pin_step = min(p["BM_PinocchioStep"], p.get("BM_PinocchioStepFast", float("inf")))
+        pin_dyn = min(p["BM_PinocchioDynamics"], p.get("BM_PinocchioDynamicsFast", float("inf")))
+        r = p["BM_SeaicStep"] / pin_step
         rows.append(
             f"| controller step, C++ (pose, J, M, G, spring, λ, β, 7 tanks) | {p['BM_SeaicStep']:.2f} µs | "
-            f"{p['BM_PinocchioStep']:.2f} µs | | {r:.2f} | ≤ 1.0 | {met(r <= 1.0)} |"
+            f"{pin_step:.2f} µs (3 passes {p['BM_PinocchioStep']:.2f}, "
+            f"crba WORLD {p.get('BM_PinocchioStepFast', float('nan')):.2f}) | | {r:.2f} | ≤ 0.5 | {met(r <= 0.5)} |"
         )
-        r2 = p["BM_SeaicOnePass"] / p["BM_PinocchioDynamics"]
+        r2 = p["BM_SeaicOnePass"] / pin_dyn
         rows.append(
-            f"| pose + J + M + G | {p['BM_SeaicOnePass']:.2f} µs (one pass) | {p['BM_PinocchioDynamics']:.2f} µs | "
-            f"| {r2:.2f} | | |"
+            f"| pose + J + M + G | {p['BM_SeaicOnePass']:.2f} µs (one pass) | {pin_dyn:.2f} µs "
+            f"(3 passes {p['BM_PinocchioDynamics']:.2f}, crba WORLD {p.get('BM_PinocchioDynamicsFast', float('nan')):.2f}) "
+            f"| | {r2:.2f} | | |"
         )
     else:
-        rows.append(f"| controller step, C++ | {step:.2f} µs | not run (no `pin`) | | | ≤ 1.0 | not measured |")
+        rows.append(f"| controller step, C++ | {step:.2f} µs | not run (no `pin`) | | | ≤ 0.5 | not measured |")
     rows.append(
         f"| pose + J + M + G, KDL's separate solvers | {s['BM_KdlSeparateAll']:.2f} µs | | | "
         f"{s['BM_OnePass'] / s['BM_KdlSeparateAll']:.2f} (one pass / KDL) | | |"
@@ -81,8 +88,29 @@ def table(results_dir):
         f"{py['python_step_us'] - py['python_loop_overhead_us']:.2f} µs "
         f"(C++ {step:.2f} µs: overhead {overhead:.2f} µs) | | {py['numpy_step_us']:.1f} µs | "
         f"{(py['python_step_us'] - py['python_loop_overhead_us']) / py['numpy_step_us']:.3f} (seaic / NumPy) | "
-        f"overhead ≤ 1 µs | {met(overhead <= 1.0)} |"
+        f"overhead ≤ 0.5 µs | {met(overhead <= 0.5)} |"
     )
+    for name, what in [
+        ("BM_RunnerEpisode", "closed-loop runner, C++ (controller + monitor + exact plant, limits and tanks on)"),
+        ("BM_RunnerEpisodeContact", "the same with the momentum observer and a reaction"),
+        ("BM_RunnerEpisodeNoMonitor", "the same without the independent monitor"),
+    ]:
+        if name + ".steps_per_s" in s:
+            rate = s[name + ".steps_per_s"]
+            target = "≥ 250,000 steps/s" if name == "BM_RunnerEpisode" else ""
+            status = met(rate >= 250000) if target else ""
+            rows.append(f"| {what} | {rate:,.0f} steps/s | | | | {target} | {status} |")
+    camp_path = os.path.join(results_dir, "campaign", "summary.json")
+    if os.path.exists(camp_path):
+        with open(camp_path) as f:
+            camp = json.load(f)
+        per_min = camp["episodes_per_min"]
+        rows.append(
+            f"| campaign, {camp['episodes']} random episodes × {camp['duration_s']:g} s on a LocalCluster of "
+            f"{os.cpu_count()} workers (`seaic campaign`) | {per_min:,.0f} episodes/min "
+            f"({camp['steps_per_s']:,.0f} steps/s; 10⁴ episodes in {1e4 / per_min:.1f} min) | | | | "
+            f"10⁴ in ≤ 5 min | {met(1e4 / per_min <= 5.0)} |"
+        )
     rows.append(
         f"| closed loop with PyBullet at 1 kHz (Python) | {py['closed_loop_steps_per_s']:,.0f} steps/s | | | | "
         f"≥ 30,000 steps/s | {met(py['closed_loop_steps_per_s'] >= 30000)} |"
@@ -104,13 +132,15 @@ def table(results_dir):
         "BM_ControllerStepLimitsOff",
         "BM_ControllerStepTanksOff",
         "BM_ControllerStepPlain",
+        "BM_KdlEnergyTerms",
+        "BM_Coriolis",
         "BM_OneDofStep",
     ]:
         if name in s:
             rows.append(f"| `{name[3:]}` | {s[name] * 1000:.0f} ns |")
     rows.append(f"| PyBullet `stepSimulation` (DIRECT, 1 ms) | {py['pybullet_step_us'] * 1000:.0f} ns |")
     rows.append("")
-    pin_agree = f"{p['BM_PinocchioStep.agreement']:.1e}" if "BM_PinocchioStep.agreement" in p else "(not run)"
+    pin_agree = f"{p['BM_PinocchioStep.agreement']:.1e} (both usages)" if "BM_PinocchioStep.agreement" in p else "(not run)"
     rows.append(
         f"Baselines agree with seaic before timing (largest relative torque difference; neither is timed "
         f"above 1e-9): NumPy {py['numpy_agreement_rel']:.1e}, Pinocchio {pin_agree}."
