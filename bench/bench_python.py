@@ -15,7 +15,7 @@ import numpy as np
 import pybullet as pb
 
 import seaic
-from seaic.robots import ELBOW_LOW
+from seaic.robots import ELBOW_LOW, LWR4_DRIVE_INERTIA
 from seaic.sim import Simulation
 
 
@@ -51,11 +51,15 @@ def _axis_rotation(a, t):
 
 class NumpyStep:
     """The controller step as a Python user would write it: forward kinematics in NumPy from the URDF's
-    joints, the Jacobian, M(q) and G(q) from PyBullet (double precision), the spatial spring, λ, β and
-    the tanks in NumPy."""
+    joints, the Jacobian, M(q) and G(q) from PyBullet (double precision; M plus the drives' ``armature``, which
+    PyBullet's links do not carry), the spatial spring, λ, β and the tanks in NumPy. It leaves out what seaic's
+    step adds when it does not act on these inputs (the sampled-data damping bound, the delivered-power guard,
+    the contact stage, the collision estimate, the telemetry) and guards the tanks with the first law (half the
+    tank over one period), which the benchmark's 1e9 J tanks never reach."""
 
-    def __init__(self, urdf, params, client, body):
+    def __init__(self, urdf, params, client, body, armature):
         self.p, self.client, self.body = params, client, body
+        self.armature = np.asarray(armature, dtype=float)
         root = ET.parse(urdf).getroot()
         self.joints = []
         for j in root.findall("joint"):
@@ -92,6 +96,8 @@ class NumpyStep:
         lin, ang = pb.calculateJacobian(self.body, 6, [0.0, 0.0, 0.0], ql, zeros, zeros, physicsClientId=self.client)
         J = np.vstack([np.array(lin), np.array(ang)])
         M = np.array(pb.calculateMassMatrix(self.body, ql, physicsClientId=self.client))
+        if p.kinetic_energy_includes_armature:
+            M += np.diag(self.armature)
         G = np.array(pb.calculateInverseDynamics(self.body, ql, zeros, zeros, physicsClientId=self.client))
         H = self.forward_kinematics(q)
         Htv = self.Hinv @ H
@@ -126,14 +132,17 @@ class NumpyStep:
 
 def main(out_path="bench-python.json"):
     results = {}
-    model = seaic.lwr4()
+    # The LWR 4+ with its drives and tanks the ring's jumps cannot overdraw (as the C++ BM_ControllerStep).
+    model = seaic.lwr4().with_armature(LWR4_DRIVE_INERTIA)
+    bench_params = seaic.ControllerParams.paper(7)
+    bench_params.tank_initial_energy = 1e9
     ring = _ring()
     qd = np.full(7, 0.2)
     H = model.forward_kinematics(ELBOW_LOW)
     H[1, 3] += 0.1
 
     # 1. seaic's step through the bindings (the same fixture as the C++ BM_ControllerStep).
-    ctrl = seaic.Controller(model, seaic.ControllerParams.paper(7))
+    ctrl = seaic.Controller(model, bench_params)
     ctrl.set_reference(H)
     ctrl.reset(ELBOW_LOW)
     results["python_step_us"] = _time(lambda k: ctrl.step(ring[k & 63], qd), 100000)
@@ -143,11 +152,11 @@ def main(out_path="bench-python.json"):
     client = pb.connect(pb.DIRECT)
     body = pb.loadURDF(seaic.LWR4_URDF, useFixedBase=True, flags=pb.URDF_USE_INERTIA_FROM_FILE, physicsClientId=client)
     pb.setGravity(0, 0, -9.81, physicsClientId=client)  # calculateInverseDynamics(q, 0, 0) is then G(q)
-    params = seaic.ControllerParams.paper(7)
+    params = bench_params
     ref_ctrl = seaic.Controller(model, params)
     ref_ctrl.set_reference(H)
     ref_ctrl.reset(ELBOW_LOW)
-    npstep = NumpyStep(seaic.LWR4_URDF, params, client, body)
+    npstep = NumpyStep(seaic.LWR4_URDF, params, client, body, LWR4_DRIVE_INERTIA)
     npstep.set_reference(H)
     worst = 0.0
     for k in range(500):

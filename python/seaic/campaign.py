@@ -335,6 +335,13 @@ def _stream(cfg, batches, writer, f, progress, already: int) -> None:
             if progress is not None:
                 progress(done, cfg.episodes)
     finally:
+        if cluster is not None:
+            # The local workers leave before the scheduler closes (otherwise a worker's heartbeat can meet a
+            # closed scheduler and log a traceback at the end of a successful campaign).
+            try:
+                client.retire_workers(close_workers=True)
+            except Exception:  # noqa: BLE001 - best effort at shutdown: the results are already written
+                pass
         client.close()
         if cluster is not None:
             cluster.close()
