@@ -151,6 +151,9 @@ initial energy plus what was returned to them. See docs/safety.md.)doc")
             e.arm(as_bool(energy.obj, "energy_limit"), as_bool(power.obj, "power_limit"));
           },
           py::arg("energy_limit"), py::arg("power_limit"))
+      .def("mark_held", &E::mark_held,
+           "The next update()'s torque is the drive's held command (a dropped cycle): its tau_o is the one computed "
+           "when it was sent.")
       .def(
           "update",
           [](E& e, Real t, ArrayLike q, ArrayLike qd, ArrayLike torque, Real spring_energy) {

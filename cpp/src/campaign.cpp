@@ -99,6 +99,7 @@ class Episode {
       // encoders); a dropped period is not a step of the controller: its energy and power are not checked.
       if (spec_.monitor) {
         monitor_.arm(spec_.params.energy_limit && !dropped, spec_.params.power_limit && !dropped);
+        if (dropped) monitor_.mark_held();
         monitor_.update(time, q_meas_, qd_meas_, tau_, controller_.telemetry().potential_energy);
       }
       if (!dropped) check(time);
@@ -161,6 +162,10 @@ class Episode {
     r_.max_kinetic_energy = std::max(r_.max_kinetic_energy, T);
     r_.max_position_error = std::max(r_.max_position_error, std::isfinite(tel.position_error) ? tel.position_error : 0);
     if (tel.status.fault) ++r_.faults;
+    // An overdraft beyond overdraft_tolerance latches energy_overdraft: the tank invariant broke (the balance
+    // checks below pause at the first fault, so it is caught here).
+    if (tel.status.fault && tel.status.fault_code == Fault::energy_overdraft)
+      violate(t, "tank deficit beyond overdraft_tolerance (energy_overdraft)");
     if (tel.status.contact) ++r_.contact_steps;
     if (p.energy_limit) {
       if (T < p.E_max) {

@@ -418,7 +418,7 @@ bool Controller::gate_tanks(const ControllerParams& p, const Eigen::Ref<const Ei
   }
   damping_.effective_inertia(inertia_);
   return tanks_.gate(out.torque_before_tanks, qd, inertia_, p.tank_epsilon, p.period, DepletedLaw::fade, out.torque,
-                     out.status.tank_depleted);
+                     out.status.tank_depleted, p.position_noise);
 }
 
 // 9. The collision estimate along the tip's motion (or, at rest, the spring's push), for the body region.

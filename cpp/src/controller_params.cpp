@@ -163,6 +163,7 @@ void validate_tanks(const ControllerParams& p, int dof) {
     }
   }
   checks::non_negative(p.overdraft_tolerance, "overdraft_tolerance", "J");
+  checks::non_negative(p.position_noise, "position_noise", "rad");
   validate_budget(p);
 }
 

@@ -90,6 +90,7 @@ void EnergyMonitor::reset(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept {
   reset_ledger();
   report_.min_tank_ledger = ledger_.minCoeff();
   output_previous_.setZero();
+  held_ = false;
   has_previous_ = q.size() == ledger_.size() && q.allFinite();
   if (has_previous_) q_previous_ = q;
 }
@@ -125,6 +126,7 @@ bool EnergyMonitor::update(double t, const Eigen::Ref<const Eigen::VectorXd>& q,
     if (c.power_limit) count(report_.power, t, nan);
     if (c.tanks) count(report_.tank, t, nan);
     has_previous_ = false;
+    held_ = false;
     ++report_.steps;
     return false;
   }
@@ -162,8 +164,13 @@ bool EnergyMonitor::update(double t, const Eigen::Ref<const Eigen::VectorXd>& q,
     count(report_.energy, t, total_energy_ - c.E_max);
 
   // The power delivered by what was sent less the monitor's own gravity compensation.
-  output_ = torque;
-  if (c.gravity_compensation) output_ -= kdl_.gravity_torques;
+  if (held_ && has_previous_) {
+    output_ = output_previous_;  // the held command: its τ_o as computed when it was sent
+  } else {
+    output_ = torque;
+    if (c.gravity_compensation) output_ -= kdl_.gravity_torques;
+  }
+  held_ = false;
   delivered_power_ = output_.dot(qd);
   report_.max_delivered_power =
       report_.steps == 0 ? delivered_power_ : std::max(report_.max_delivered_power, delivered_power_);

@@ -38,7 +38,7 @@ TankCharge charge_tank(double energy, double torque_held, double dq, double max_
 }
 
 TankGate gate_tank(double energy, double torque, double qd, double inertia, double epsilon, double period,
-                   DepletedLaw law) noexcept {
+                   DepletedLaw law, double position_noise) noexcept {
   TankGate g;
   g.depleted = !(energy > epsilon);
   g.torque = torque;
@@ -49,9 +49,10 @@ TankGate gate_tank(double energy, double torque, double qd, double inertia, doub
       g.torque = 0.0;  // (26): decoupled unless the power flows back into the tank
     }
   }
-  // The draw foreseen for the torque s·τ: s a + s² b with a = τ q̇ h, b = ½ τ² h² / m (≥ 0).
+  // The draw foreseen for the torque s·τ: s a + s² b with a = τ q̇ h + |τ| 2δ, b = ½ τ² h² / m (≥ 0).
   const double h = tank_guard_horizon * period;
-  const double a = g.torque * qd * h, b = 0.5 * g.torque * g.torque * h * h / inertia;
+  const double a = g.torque * qd * h + std::abs(g.torque) * 2.0 * position_noise;
+  const double b = 0.5 * g.torque * g.torque * h * h / inertia;
   const double allowed = tank_guard_fraction * energy;
   if (a + b > allowed) {
     g.torque *= guard_scale(a, b, allowed);
@@ -141,11 +142,13 @@ double EnergyTanks::refill(const Eigen::Ref<const Eigen::VectorXd>& target, doub
 
 bool EnergyTanks::gate(const Eigen::Ref<const Eigen::VectorXd>& torque, const Eigen::Ref<const Eigen::VectorXd>& qd,
                        const Eigen::Ref<const Eigen::VectorXd>& inertia, double epsilon, double period, DepletedLaw law,
-                       Eigen::Ref<Eigen::VectorXd> out, Eigen::Ref<VectorXb> depleted) const noexcept {
-  if (policy_ == TankPolicy::shared) return gate_shared(torque, qd, inertia, epsilon, period, law, out, depleted);
+                       Eigen::Ref<Eigen::VectorXd> out, Eigen::Ref<VectorXb> depleted,
+                       double position_noise) const noexcept {
+  if (policy_ == TankPolicy::shared)
+    return gate_shared(torque, qd, inertia, epsilon, period, law, out, depleted, position_noise);
   bool guarded = false;
   for (Eigen::Index n = 0; n < energy_.size(); ++n) {
-    const TankGate g = gate_tank(energy_(n), torque(n), qd(n), inertia(n), epsilon, period, law);
+    const TankGate g = gate_tank(energy_(n), torque(n), qd(n), inertia(n), epsilon, period, law, position_noise);
     out(n) = g.torque;
     depleted(n) = g.depleted;
     guarded |= g.guarded;
@@ -159,8 +162,8 @@ bool EnergyTanks::gate(const Eigen::Ref<const Eigen::VectorXd>& torque, const Ei
 bool EnergyTanks::gate_shared(const Eigen::Ref<const Eigen::VectorXd>& torque,
                               const Eigen::Ref<const Eigen::VectorXd>& qd,
                               const Eigen::Ref<const Eigen::VectorXd>& inertia, double epsilon, double period,
-                              DepletedLaw law, Eigen::Ref<Eigen::VectorXd> out,
-                              Eigen::Ref<VectorXb> depleted) const noexcept {
+                              DepletedLaw law, Eigen::Ref<Eigen::VectorXd> out, Eigen::Ref<VectorXb> depleted,
+                              double position_noise) const noexcept {
   const double energy = energy_(0);
   const bool empty = !(energy > epsilon);
   double fade = 1.0;
@@ -169,7 +172,7 @@ bool EnergyTanks::gate_shared(const Eigen::Ref<const Eigen::VectorXd>& torque,
   double a = 0.0, b = 0.0;
   for (Eigen::Index n = 0; n < energy_.size(); ++n) {
     const double tau = fade * torque(n);
-    a += tau * qd(n) * h;
+    a += tau * qd(n) * h + std::abs(tau) * 2.0 * position_noise;
     b += 0.5 * tau * tau * h * h / inertia(n);
   }
   const double allowed = tank_guard_fraction * energy;

@@ -1,6 +1,7 @@
 #include "seaic/robot_data.hpp"
 
 #include <Eigen/Geometry>
+#include <cmath>
 #include <kdl/chain.hpp>
 
 namespace seaic {
@@ -13,6 +14,11 @@ struct RobotData::Link {
   Eigen::Vector3d origin = Eigen::Vector3d::Zero(), axis = Eigen::Vector3d::UnitZ();
   Eigen::Matrix3d R0 = Eigen::Matrix3d::Identity();
   Eigen::Vector3d p0 = Eigen::Vector3d::Zero();
+  // Revolute: the arm p0 − origin about the joint's origin, and [a]× and a aᵀ (a the unit axis) applied to R0
+  // and to the arm.
+  Eigen::Vector3d arm = Eigen::Vector3d::Zero(), cross_arm = Eigen::Vector3d::Zero(),
+                  outer_arm = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d cross_R0 = Eigen::Matrix3d::Zero(), outer_R0 = Eigen::Matrix3d::Zero();
   double mass = 0;
   Eigen::Vector3d com = Eigen::Vector3d::Zero();          // in the segment's (tip) frame
   Eigen::Matrix3d inertia_com = Eigen::Matrix3d::Zero();  // about the CoM, in the segment's frame
@@ -68,6 +74,11 @@ RobotData::RobotData(const RobotModel& model)
     const KDL::Frame F0 = seg.pose(0.0);
     l.R0 = to_eigen(F0.M);
     l.p0 = to_eigen(F0.p);
+    l.arm = l.p0 - l.origin;
+    l.cross_arm = l.axis.cross(l.arm);
+    l.outer_arm = l.axis * l.axis.dot(l.arm);
+    l.cross_R0 = skew(l.axis) * l.R0;
+    l.outer_R0 = l.axis * (l.axis.transpose() * l.R0);
     const KDL::RigidBodyInertia& I = seg.getInertia();
     l.mass = I.getMass();
     l.com = to_eigen(I.getCOG());
@@ -118,9 +129,13 @@ bool RobotData::forward_pass(const Eigen::Ref<const Eigen::VectorXd>& q) noexcep
     if (l.type == Link::revolute) {
       l.z = R * l.axis;
       l.o = p + R * l.origin;
-      const Eigen::Matrix3d Rq = Eigen::AngleAxisd(q(l.joint), l.axis).toRotationMatrix();
-      p = p + R * (l.origin + Rq * (l.p0 - l.origin));
-      R = R * (Rq * l.R0);
+      // Rodrigues, R(a, q) = cos q I + sin q [a]× + (1 − cos q) a aᵀ, applied to R0 and to the arm with the
+      // products by [a]× and a aᵀ kept per link.
+      const double c = std::cos(q(l.joint)), sn = std::sin(q(l.joint)), vc = 1.0 - c;
+      const Eigen::Matrix3d RqR0 = c * l.R0 + sn * l.cross_R0 + vc * l.outer_R0;
+      const Eigen::Vector3d Rq_arm = c * l.arm + sn * l.cross_arm + vc * l.outer_arm;
+      p = p + R * (l.origin + Rq_arm);
+      R = R * RqR0;
     } else if (l.type == Link::prismatic) {
       l.z = R * l.axis;
       l.o = p + R * l.origin;
@@ -157,10 +172,13 @@ bool RobotData::compute_all(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept
   for (int s = ns - 1; s >= 0; --s) {
     Link& l = links_[s];
     const Eigen::Vector3d c = l.p + l.R * l.com;
-    const Eigen::Matrix3d C = skew(c);
     M += l.mass;
     h += l.mass * c;
-    J += l.R * l.inertia_com * l.R.transpose() - l.mass * C * C;
+    // R I_c Rᵀ + m (|c|² I − c cᵀ) (= − m c̃ c̃): the link's inertia about the base origin.
+    const Eigen::Matrix3d RI = l.R * l.inertia_com;
+    J.noalias() += RI * l.R.transpose();
+    J.noalias() -= (l.mass * c) * c.transpose();
+    J.diagonal().array() += l.mass * c.squaredNorm();
     l.M = M;
     l.h = h;
     l.J = J;

@@ -593,7 +593,7 @@ class ControllerParams:
     seaic.InvalidParameter (a ValueError; .parameter names the field) in validate() and when a Controller is built or
     given them; a wrong type (a bool for a number, a complex array) raises TypeError at once.
     """
-    _field_types: typing.ClassVar[dict] = {'K_t': 'numpy.typing.ArrayLike', 'K_o': 'numpy.typing.ArrayLike', 'K_c': 'numpy.typing.ArrayLike', 'B': 'numpy.typing.ArrayLike', 'E_max': 'float', 'P_max': 'float', 'energy_limit': 'bool', 'power_limit': 'bool', 'tanks': 'bool', 'gravity_compensation': 'bool', 'tank_initial_energy': 'numpy.typing.ArrayLike', 'tank_epsilon': 'float', 'tank_max_energy': 'float | None', 'tank_policy': 'TankPolicy', 'tank_budget': 'float', 'tank_refill_power': 'float', 'task_energy_window': 'float', 'period': 'float', 'torque_limit': 'numpy.typing.ArrayLike | None', 'torque_rate_limit': 'float | None', 'damping_bound': 'float', 'overdraft_tolerance': 'float', 'kinetic_energy_includes_armature': 'bool', 'K_q': 'numpy.typing.ArrayLike | None', 'q_rest': 'numpy.typing.ArrayLike | None', 'payload': 'Payload', 'body_region': 'BodyRegion | None', 'contact': 'ContactParams | ContactParamsSnapshot', 'wrench_feedforward': 'numpy.typing.ArrayLike'}
+    _field_types: typing.ClassVar[dict] = {'K_t': 'numpy.typing.ArrayLike', 'K_o': 'numpy.typing.ArrayLike', 'K_c': 'numpy.typing.ArrayLike', 'B': 'numpy.typing.ArrayLike', 'E_max': 'float', 'P_max': 'float', 'energy_limit': 'bool', 'power_limit': 'bool', 'tanks': 'bool', 'gravity_compensation': 'bool', 'tank_initial_energy': 'numpy.typing.ArrayLike', 'tank_epsilon': 'float', 'tank_max_energy': 'float | None', 'tank_policy': 'TankPolicy', 'tank_budget': 'float', 'tank_refill_power': 'float', 'task_energy_window': 'float', 'period': 'float', 'torque_limit': 'numpy.typing.ArrayLike | None', 'torque_rate_limit': 'float | None', 'damping_bound': 'float', 'overdraft_tolerance': 'float', 'position_noise': 'float', 'kinetic_energy_includes_armature': 'bool', 'K_q': 'numpy.typing.ArrayLike | None', 'q_rest': 'numpy.typing.ArrayLike | None', 'payload': 'Payload', 'body_region': 'BodyRegion | None', 'contact': 'ContactParams | ContactParamsSnapshot', 'wrench_feedforward': 'numpy.typing.ArrayLike'}
     @staticmethod
     def paper(dof: typing.SupportsInt | typing.SupportsIndex) -> ControllerParams:
         """
@@ -605,7 +605,7 @@ class ControllerParams:
         ...
     def __getstate__(self) -> dict:
         ...
-    def __init__(self, *, K_t: numpy.typing.ArrayLike | None = None, K_o: numpy.typing.ArrayLike | None = None, K_c: numpy.typing.ArrayLike | None = None, B: numpy.typing.ArrayLike | None = None, E_max: float | None = None, P_max: float | None = None, energy_limit: bool | None = None, power_limit: bool | None = None, tanks: bool | None = None, gravity_compensation: bool | None = None, tank_initial_energy: numpy.typing.ArrayLike | None = None, tank_epsilon: float | None = None, tank_max_energy: float | None = None, tank_policy: TankPolicy | None = None, tank_budget: float | None = None, tank_refill_power: float | None = None, task_energy_window: float | None = None, period: float | None = None, torque_limit: numpy.typing.ArrayLike | None = None, torque_rate_limit: float | None = None, damping_bound: float | None = None, overdraft_tolerance: float | None = None, kinetic_energy_includes_armature: bool | None = None, K_q: numpy.typing.ArrayLike | None = None, q_rest: numpy.typing.ArrayLike | None = None, payload: Payload | None = None, body_region: BodyRegion | None = None, contact: ContactParams | ContactParamsSnapshot | None = None, wrench_feedforward: numpy.typing.ArrayLike | None = None) -> None:
+    def __init__(self, *, K_t: numpy.typing.ArrayLike | None = None, K_o: numpy.typing.ArrayLike | None = None, K_c: numpy.typing.ArrayLike | None = None, B: numpy.typing.ArrayLike | None = None, E_max: float | None = None, P_max: float | None = None, energy_limit: bool | None = None, power_limit: bool | None = None, tanks: bool | None = None, gravity_compensation: bool | None = None, tank_initial_energy: numpy.typing.ArrayLike | None = None, tank_epsilon: float | None = None, tank_max_energy: float | None = None, tank_policy: TankPolicy | None = None, tank_budget: float | None = None, tank_refill_power: float | None = None, task_energy_window: float | None = None, period: float | None = None, torque_limit: numpy.typing.ArrayLike | None = None, torque_rate_limit: float | None = None, damping_bound: float | None = None, overdraft_tolerance: float | None = None, position_noise: float | None = None, kinetic_energy_includes_armature: bool | None = None, K_q: numpy.typing.ArrayLike | None = None, q_rest: numpy.typing.ArrayLike | None = None, payload: Payload | None = None, body_region: BodyRegion | None = None, contact: ContactParams | ContactParamsSnapshot | None = None, wrench_feedforward: numpy.typing.ArrayLike | None = None) -> None:
         """
         Defaults, then each given field (None keeps the default).
         """
@@ -752,6 +752,14 @@ class ControllerParams:
     def period(self, arg1: float) -> None:
         ...
     @property
+    def position_noise(self) -> float:
+        """
+        Largest error of a measured joint position, rad (>= 0): the tank guard's margin for noise.
+        """
+    @position_noise.setter
+    def position_noise(self, arg1: float) -> None:
+        ...
+    @property
     def power_limit(self) -> bool:
         """
         Scale the damping with beta.
@@ -859,7 +867,7 @@ class ControllerParamsSnapshot:
     """
     A read-only snapshot of ControllerParams (Controller.params): copy() gives an editable ControllerParams to pass to set_params().
     """
-    _field_types: typing.ClassVar[dict] = {'K_t': 'numpy.typing.ArrayLike', 'K_o': 'numpy.typing.ArrayLike', 'K_c': 'numpy.typing.ArrayLike', 'B': 'numpy.typing.ArrayLike', 'E_max': 'float', 'P_max': 'float', 'energy_limit': 'bool', 'power_limit': 'bool', 'tanks': 'bool', 'gravity_compensation': 'bool', 'tank_initial_energy': 'numpy.typing.ArrayLike', 'tank_epsilon': 'float', 'tank_max_energy': 'float | None', 'tank_policy': 'TankPolicy', 'tank_budget': 'float', 'tank_refill_power': 'float', 'task_energy_window': 'float', 'period': 'float', 'torque_limit': 'numpy.typing.ArrayLike | None', 'torque_rate_limit': 'float | None', 'damping_bound': 'float', 'overdraft_tolerance': 'float', 'kinetic_energy_includes_armature': 'bool', 'K_q': 'numpy.typing.ArrayLike | None', 'q_rest': 'numpy.typing.ArrayLike | None', 'payload': 'Payload', 'body_region': 'BodyRegion | None', 'contact': 'ContactParams | ContactParamsSnapshot', 'wrench_feedforward': 'numpy.typing.ArrayLike'}
+    _field_types: typing.ClassVar[dict] = {'K_t': 'numpy.typing.ArrayLike', 'K_o': 'numpy.typing.ArrayLike', 'K_c': 'numpy.typing.ArrayLike', 'B': 'numpy.typing.ArrayLike', 'E_max': 'float', 'P_max': 'float', 'energy_limit': 'bool', 'power_limit': 'bool', 'tanks': 'bool', 'gravity_compensation': 'bool', 'tank_initial_energy': 'numpy.typing.ArrayLike', 'tank_epsilon': 'float', 'tank_max_energy': 'float | None', 'tank_policy': 'TankPolicy', 'tank_budget': 'float', 'tank_refill_power': 'float', 'task_energy_window': 'float', 'period': 'float', 'torque_limit': 'numpy.typing.ArrayLike | None', 'torque_rate_limit': 'float | None', 'damping_bound': 'float', 'overdraft_tolerance': 'float', 'position_noise': 'float', 'kinetic_energy_includes_armature': 'bool', 'K_q': 'numpy.typing.ArrayLike | None', 'q_rest': 'numpy.typing.ArrayLike | None', 'payload': 'Payload', 'body_region': 'BodyRegion | None', 'contact': 'ContactParams | ContactParamsSnapshot', 'wrench_feedforward': 'numpy.typing.ArrayLike'}
     def __getstate__(self) -> dict:
         ...
     def __setstate__(self, arg0: dict) -> None:
@@ -951,6 +959,11 @@ class ControllerParamsSnapshot:
     def period(self) -> float:
         """
         Nominal control period, s (> 0): tank guard, rate limit, sampled-data damping bound.
+        """
+    @property
+    def position_noise(self) -> float:
+        """
+        Largest error of a measured joint position, rad (>= 0): the tank guard's margin for noise.
         """
     @property
     def power_limit(self) -> bool:
@@ -2022,6 +2035,10 @@ class EnergyMonitor:
         ...
     def arm(self, energy_limit: bool, power_limit: bool) -> None:
         ...
+    def mark_held(self) -> None:
+        """
+        The next update()'s torque is the drive's held command (a dropped cycle): its tau_o is the one computed when it was sent.
+        """
     def report_dict(self) -> dict:
         ...
     def reset(self, q: numpy.typing.ArrayLike) -> None:

@@ -19,7 +19,8 @@ so an episode id replays exactly):
 - reference: 0-3 steps at random times of up to 0.5 m and 90°, plus a sway of up to 0.3 m along a random
   direction with a period of 2-8 s;
 - disturbances: 0-3 pushes at the tip of 0.2-1 s and up to 40 N; in 30 % each: measurement noise (up to 1 mrad,
-  0.01 rad/s), dropped cycles (up to 2 %), period jitter (up to ±20 %), Coulomb friction (up to 1 N·m).
+  0.01 rad/s), dropped cycles (up to 2 %), period jitter (up to ±20 %), Coulomb friction (up to 1 N·m);
+- the controller's ``position_noise`` (the tank guard's noise margin) is 5 σ of the drawn position noise.
 
 A campaign (``run_campaign``; ``seaic campaign``) draws N episodes, runs them on a ``dask.distributed``
 cluster (a ``LocalCluster`` of worker processes on 127.0.0.1 by default, or a running scheduler, TLS
@@ -132,7 +133,7 @@ def draw_spec(episode: int, seed: int = 0, robot: str = "lwr4", duration: float 
         start = rng.uniform(0.0, duration)
         f = rng.normal(size=3)
         pushes.append([start, start + rng.uniform(0.2, 1.0)] + (rng.uniform(0, 40) * f / np.linalg.norm(f)).tolist())
-    return {
+    spec = {
         "robot": robot,
         "episode": int(episode),
         "seed": int(seed),
@@ -155,6 +156,10 @@ def draw_spec(episode: int, seed: int = 0, robot: str = "lwr4", duration: float 
         "noise_seed": int(rng.integers(1, 2**62)),
         "fault_power": 0.0,
     }
+    # The tank guard's noise margin: 5 σ of the position noise (a controller configured for its encoders' noise;
+    # drawn after everything else, so that an episode id draws what it drew before this field existed).
+    p["position_noise"] = 5.0 * spec["noise_q"]
+    return spec
 
 
 def _start_speed(r: robots.Robot, q0: np.ndarray, qd0: np.ndarray, most: float) -> np.ndarray:

@@ -296,3 +296,33 @@ TEST(OneDofController, TankPaysExactlyAndDecouplesWhenEmpty) {
   EXPECT_TRUE(c.telemetry().fault);
   EXPECT_EQ(c.telemetry().force, 0.0);
 }
+
+// The guard's noise margin: the bill is τ·Δq on measured positions, and Δq may carry up to 2δ of noise. With δ
+// the guard keeps |τ_o|·2δ + τ_o q̇ h + ½ τ_o² h²/m within tank_guard_fraction·H (so any noise within δ leaves the
+// tank above zero); without it, a still joint (q̇ = 0) passes the faded torque, which noise can then bill beyond H.
+TEST(EnergyTanks, TheGuardsNoiseMarginKeepsAnEmptyTankFromBeingOverdrawnByNoise) {
+  const double H = 1e-6, eps = 0.1, period = 1e-3, delta = 1e-3, m = 0.5;
+  for (const double tau : {50.0, -50.0}) {
+    const seaic::TankGate free = seaic::gate_tank(H, tau, 0.0, m, eps, period, seaic::DepletedLaw::fade);
+    const double faded = tau * H / eps;
+    EXPECT_NEAR(free.torque, faded, 1e-15);                                 // b alone does not bind here
+    EXPECT_GT(std::abs(free.torque) * 2 * delta, seaic::tank_guard_fraction * H);  // noise can overdraw it
+    const seaic::TankGate g = seaic::gate_tank(H, tau, 0.0, m, eps, period, seaic::DepletedLaw::fade, delta);
+    EXPECT_TRUE(g.guarded);
+    const double h = seaic::tank_guard_horizon * period;
+    const double draw = std::abs(g.torque) * 2 * delta + 0.5 * g.torque * g.torque * h * h / m;
+    EXPECT_NEAR(draw, seaic::tank_guard_fraction * H, 1e-12 * H);  // the largest torque the margin allows
+    // The worst noise within δ bills at most 2δ|τ_o|: the tank keeps at least half of what it held.
+    const seaic::TankCharge c = seaic::charge_tank(H, g.torque, std::copysign(2 * delta, g.torque), INFINITY);
+    EXPECT_EQ(c.deficit, 0.0);
+    EXPECT_GE(c.energy, (1.0 - seaic::tank_guard_fraction) * H - 1e-18);
+  }
+  // Shared: the margin is added over the joints.
+  seaic::EnergyTanks tanks(2);
+  tanks.reset(Eigen::Vector2d::Constant(H / 2), seaic::TankPolicy::shared);
+  Eigen::Vector2d out;
+  seaic::VectorXb depleted(2);
+  const Eigen::Vector2d tau(30.0, -20.0), still = Eigen::Vector2d::Zero(), heavy = Eigen::Vector2d::Constant(1e9);
+  EXPECT_TRUE(tanks.gate(tau, still, heavy, eps, period, seaic::DepletedLaw::fade, out, depleted, delta));
+  EXPECT_NEAR(out.cwiseAbs().sum() * 2 * delta, seaic::tank_guard_fraction * H, 1e-9 * H);
+}

@@ -42,6 +42,22 @@ def test_random_episodes_keep_every_invariant_and_the_books_exact():
     assert sum(r["contact_steps"] for r in rows) > 0  # the draws exercise contact awareness
 
 
+@pytest.mark.parametrize("episode", [5247, 9562])
+def test_the_noise_margin_fixes_what_the_ten_thousand_episode_campaign_found(episode):
+    # Campaign seed 1 (docs/safety.md, "What 10⁴ episodes found"): ~0.7-0.9 mrad of position noise emptied the
+    # tanks, the noise-free guard let a torque through that the noise then billed beyond the tank, and the
+    # controller stopped in energy_overdraft with the monitor counting tank violations. The drawn spec carries
+    # the guard's margin (position_noise = 5 σ); without it the episode breaks the invariant again.
+    spec = campaign.draw_spec(episode, seed=1, duration=10.0)
+    assert spec["params"]["position_noise"] == 5.0 * spec["noise_q"] > 3e-3
+    fixed = campaign.run_episode(spec)
+    assert not fixed["violated"] and fixed["faults"] == 0 and fixed["monitor_violations"] == 0, fixed
+    assert fixed["deficit_J"] <= 1e-9 and fixed["balance_error_J"] <= 1e-9
+    spec["params"]["position_noise"] = 0.0
+    bare = campaign.run_episode(spec)
+    assert bare["violated"] and bare["faults"] > 0 and bare["monitor_violations"] > 0, bare
+
+
 def test_runner_agrees_with_the_mujoco_harness_on_the_same_episode():
     """The paper's reference (a 0.3 m, 4 s sway along base y) with the limits on, 8 s: the runner's plant (the
     model's dynamics, 4 semi-implicit Euler substeps per period) against MuJoCo's (armature exact, 1 ms steps).

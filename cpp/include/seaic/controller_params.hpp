@@ -75,6 +75,12 @@ struct ControllerParams {
   /// Largest total tank deficit tolerated, J (≥ 0): a tank overdrawn by more (the energy one period actually
   /// drew exceeded what it held) latches the `energy_overdraft` fault.
   double overdraft_tolerance = 1e-9;
+  /// The largest error of a measured joint position, rad (≥ 0): the tank guard's margin for measurement noise. The
+  /// tanks are billed τ_o·Δq on measured positions, and a Δq that is mostly noise overdraws an emptied tank that
+  /// the noise-free guard would let pass a torque (a 10⁴-episode campaign found it at σ ≈ 1 mrad). With δ > 0 the
+  /// guard foresees |τ_o|·2δ more per joint (gate_tank), so an empty tank passes no torque whatever the noise
+  /// within δ. 0 (the default): the paper's guard. For Gaussian noise of SD σ, 5σ leaves about 1e-12 per step.
+  double position_noise = 0.0;
   /// Posture (joint-space) stiffness K_q, N·m/rad (n×n, symmetric positive semidefinite), or empty for none: a
   /// spring V_q = ½ (q − q_rest)ᵀ K_q (q − q_rest) that is part of V_pi and scaled by λ with the spatial spring,
   /// so that E_tot ≤ E_max stays exact; its torque −λ K_q (q − q_rest) is part of τ_c and paid from the tanks.
@@ -108,8 +114,8 @@ struct ControllerParams {
   /// @throws InvalidParameter naming the field (K_t, K_o, K_c, B, E_max, P_max, tank_initial_energy,
   ///         tank_epsilon, tank_max_energy, tank_budget,
   ///         tank_refill_power, task_energy_window, period, torque_limit, torque_rate_limit, damping_bound,
-  ///         overdraft_tolerance, K_q, q_rest, payload, and the body region's field) and what is wrong; "dof"
-  ///         if dof < 1.
+  ///         overdraft_tolerance, position_noise, K_q, q_rest, payload, and the body region's field) and what is wrong;
+  ///         "dof" if dof < 1.
   void validate(int dof) const;
 
   /// Initial tank energies for `dof` joints (the single value repeated, or the vector as given), written

@@ -87,6 +87,10 @@ class EnergyMonitor {
   void set_payload(const Payload& payload);
   /// Arms or disarms the energy and power checks (the controller's limits switched). noexcept.
   void arm(bool energy_limit, bool power_limit) noexcept;
+  /// The next update()'s torque is the drive's held command (no new setpoint arrived: a dropped cycle). The drive
+  /// holds what it was sent, gravity compensation included, so the monitor keeps billing the τ_o it computed
+  /// when that torque was sent, instead of the torque less its Ĝ at the new q. noexcept.
+  void mark_held() noexcept { held_ = true; }
   /// One sample at time t (s): the measured q, q̇, the torque sent at this sample (held until the next) and
   /// the spring energy the controller reports (Telemetry::potential_energy).
   /// @return true if this sample violates nothing. Non-finite or wrong-size input counts as a violation of
@@ -113,6 +117,7 @@ class EnergyMonitor {
   MonitorReport report_;
   Eigen::VectorXd ledger_, q_previous_, output_previous_, output_, initial_;
   bool has_previous_ = false;
+  bool held_ = false;
   double kinetic_energy_ = 0, total_energy_ = 0, delivered_power_ = 0;
 };
 

@@ -66,8 +66,12 @@ struct TankGate {
 /// if draw(1) exceeds tank_guard_fraction·H, τ is scaled by the largest s ∈ [0, 1) that meets it. On a light
 /// link the acceleration term dominates: a held torque's own motion can empty a tank in one period. The charge
 /// reports any shortfall the guard did not foresee as deficit.
+/// `position_noise` δ (rad or m, ≥ 0): the largest error of a measured position. The tank is billed τ·Δq on
+/// measured positions, whose Δq carries up to 2δ of noise that no q̇ foresees; the guard then adds |τ|·2δ to the
+/// draw's linear term (s τ q̇ h + s |τ| 2δ), so that an empty tank passes no torque whatever the noise within δ.
+/// 0 (the default): the paper's noise-free prediction.
 TankGate gate_tank(double energy, double torque, double qd, double inertia, double epsilon, double period,
-                   DepletedLaw law) noexcept;
+                   DepletedLaw law, double position_noise = 0.0) noexcept;
 
 /// The arm's energy tanks over charge_tank() and gate_tank(), organised by a TankPolicy: n tanks (per_joint,
 /// budgeted) or one reservoir (shared). The energy balance
@@ -110,10 +114,11 @@ class EnergyTanks {
   /// Gates the torque τ_c into τ_o (written into `out`, size n); `depleted` per joint: its tank H_n ≤ ε (under
   /// shared, every joint: the reservoir's H ≤ ε).
   /// @param inertia each joint's effective inertia for the guard, 1/(M⁻¹)_nn, kg·m².
+  /// @param position_noise δ of gate_tank(), rad (every joint; under shared, added over the joints).
   /// @return true if the guard reduced any torque.
   bool gate(const Eigen::Ref<const Eigen::VectorXd>& torque, const Eigen::Ref<const Eigen::VectorXd>& qd,
             const Eigen::Ref<const Eigen::VectorXd>& inertia, double epsilon, double period, DepletedLaw law,
-            Eigen::Ref<Eigen::VectorXd> out, Eigen::Ref<VectorXb> depleted) const noexcept;
+            Eigen::Ref<Eigen::VectorXd> out, Eigen::Ref<VectorXb> depleted, double position_noise = 0.0) const noexcept;
 
   /// Energy in each tank, J (≥ 0); under shared, the reservoir's in every entry.
   const Eigen::VectorXd& energy() const noexcept { return energy_; }
@@ -131,7 +136,8 @@ class EnergyTanks {
  private:
   bool gate_shared(const Eigen::Ref<const Eigen::VectorXd>& torque, const Eigen::Ref<const Eigen::VectorXd>& qd,
                    const Eigen::Ref<const Eigen::VectorXd>& inertia, double epsilon, double period, DepletedLaw law,
-                   Eigen::Ref<Eigen::VectorXd> out, Eigen::Ref<VectorXb> depleted) const noexcept;
+                   Eigen::Ref<Eigen::VectorXd> out, Eigen::Ref<VectorXb> depleted,
+                   double position_noise) const noexcept;
 
   TankPolicy policy_ = TankPolicy::per_joint;
   Eigen::VectorXd energy_, discarded_, deficit_, refilled_;
