@@ -391,3 +391,29 @@ TEST(Posture, TheTorqueIsMinusTheGradientAndTheEnergyIsInsideTheBudget) {
   EXPECT_NEAR(c.telemetry().total_energy, 0.3, 1e-12);
   EXPECT_LT(c.telemetry().energy_scale, 1.0);
 }
+
+// A dropped cycle: the drive holds the command it was sent (gravity compensation at the q it was computed for).
+// mark_held() makes the monitor bill that command's τ_o = τ − Ĝ(q_sent) over the held period, not τ − Ĝ(q_now).
+TEST(Monitor, BillsAHeldCommandWithTheTauItWasSentWith) {
+  const RobotModel m = seaic_test::lwr4();
+  seaic::MonitorConfig cfg;
+  cfg.tank_initial_energy = Eigen::VectorXd::Constant(1, 5.0);
+  seaic::KdlDynamics kdl(m);
+  const Eigen::VectorXd q0 = elbow_low(), qd = Eigen::VectorXd::Constant(7, 0.1);
+  const Eigen::VectorXd q1 = q0 + 0.01 * qd, q2 = q1 + 0.01 * qd;
+  ASSERT_TRUE(kdl.compute_gravity_torques(q0));
+  const Eigen::VectorXd tau_o = Eigen::VectorXd::LinSpaced(7, -2.0, 3.0), tau = tau_o + kdl.gravity_torques;
+  for (bool held : {true, false}) {
+    seaic::EnergyMonitor monitor(m, cfg);
+    monitor.reset(q0);
+    monitor.update(0.0, q0, qd, tau, 0.0);
+    if (held) monitor.mark_held();
+    monitor.update(0.01, q1, qd, tau, 0.0);  // the same torque: the command held (or sent again at q1)
+    monitor.update(0.02, q2, qd, tau, 0.0);
+    ASSERT_TRUE(kdl.compute_gravity_torques(q1));
+    const Eigen::VectorXd second = held ? tau_o : (tau - kdl.gravity_torques).eval();
+    const Eigen::VectorXd expected =
+        Eigen::VectorXd::Constant(7, 5.0) - tau_o.cwiseProduct(q1 - q0) - second.cwiseProduct(q2 - q1);
+    EXPECT_LT((monitor.tank_ledger() - expected).cwiseAbs().maxCoeff(), 1e-12) << "held " << held;
+  }
+}
