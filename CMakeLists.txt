@@ -52,6 +52,8 @@ target_include_directories(seaic PUBLIC
 target_link_libraries(seaic PUBLIC Eigen3::Eigen seaic::orocos_kdl
                             PRIVATE urdfdom::urdfdom_model console_bridge::console_bridge seaic::tinyxml)
 target_compile_options(seaic PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)
+# seaic never reads errno: the square roots of the step compile to one instruction instead of a call path.
+target_compile_options(seaic PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errno>)
 
 # ---------------------------------------------------------------- install + find_package(seaic)
 if(NOT SKBUILD AND SEAIC_TOP_LEVEL)

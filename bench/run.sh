@@ -28,7 +28,7 @@ if [ -x build/bench/bench/seaic_bench_pinocchio ]; then
   build/bench/bench/seaic_bench_pinocchio "${flags[@]}" --benchmark_out="$out/pinocchio.json"
 fi
 "$venv/bin/python" bench/bench_python.py "$out/python.json" > /dev/null
-# A campaign of 400 random 10 s episodes on a LocalCluster of one worker per core (episodes/min in the table).
+# A campaign of 1000 random 10 s episodes on a LocalCluster of one worker per core (episodes/min in the table).
 rm -rf "$out/campaign"
-"$venv/bin/seaic" campaign --episodes 400 --seed 0 --duration 10 --workers "$(nproc)" --out "$out/campaign" > /dev/null
+"$venv/bin/seaic" campaign --episodes 1000 --seed 0 --duration 10 --workers "$(nproc)" --out "$out/campaign" > /dev/null
 "$venv/bin/python" bench/report.py "$out" "$@"
