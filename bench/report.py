@@ -73,7 +73,8 @@ def table(results_dir):
         r2 = p["BM_SeaicOnePass"] / pin_dyn
         rows.append(
             f"| pose + J + M + G | {p['BM_SeaicOnePass']:.2f} µs (one pass) | {pin_dyn:.2f} µs "
-            f"(3 passes {p['BM_PinocchioDynamics']:.2f}, crba WORLD {p.get('BM_PinocchioDynamicsFast', float('nan')):.2f}) "
+            f"(3 passes {p['BM_PinocchioDynamics']:.2f}, "
+            f"crba WORLD {p.get('BM_PinocchioDynamicsFast', float('nan')):.2f}) "
             f"| | {r2:.2f} | | |"
         )
     else:
@@ -140,7 +141,9 @@ def table(results_dir):
             rows.append(f"| `{name[3:]}` | {s[name] * 1000:.0f} ns |")
     rows.append(f"| PyBullet `stepSimulation` (DIRECT, 1 ms) | {py['pybullet_step_us'] * 1000:.0f} ns |")
     rows.append("")
-    pin_agree = f"{p['BM_PinocchioStep.agreement']:.1e} (both usages)" if "BM_PinocchioStep.agreement" in p else "(not run)"
+    pin_agree = (
+        f"{p['BM_PinocchioStep.agreement']:.1e} (both usages)" if "BM_PinocchioStep.agreement" in p else "(not run)"
+    )
     rows.append(
         f"Baselines agree with seaic before timing (largest relative torque difference; neither is timed "
         f"above 1e-9): NumPy {py['numpy_agreement_rel']:.1e}, Pinocchio {pin_agree}."

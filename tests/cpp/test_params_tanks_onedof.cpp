@@ -305,7 +305,7 @@ TEST(EnergyTanks, TheGuardsNoiseMarginKeepsAnEmptyTankFromBeingOverdrawnByNoise)
   for (const double tau : {50.0, -50.0}) {
     const seaic::TankGate free = seaic::gate_tank(H, tau, 0.0, m, eps, period, seaic::DepletedLaw::fade);
     const double faded = tau * H / eps;
-    EXPECT_NEAR(free.torque, faded, 1e-15);                                 // b alone does not bind here
+    EXPECT_NEAR(free.torque, faded, 1e-15);                                        // b alone does not bind here
     EXPECT_GT(std::abs(free.torque) * 2 * delta, seaic::tank_guard_fraction * H);  // noise can overdraw it
     const seaic::TankGate g = seaic::gate_tank(H, tau, 0.0, m, eps, period, seaic::DepletedLaw::fade, delta);
     EXPECT_TRUE(g.guarded);
