@@ -275,5 +275,7 @@ def _add_phantom(mj, spec, ph: Phantom) -> None:
         contype=0,
         conaffinity=1,
         solref=list(CONTACT_SOLREF),
-        solmix=1e6,
+        # The plate's contact parameters decide every contact with it (MuJoCo's geom priority: the higher one's
+        # solref, solimp, friction and condim are used). MuJoCo 4 removed the solmix weight used before.
+        priority=1,
     )
