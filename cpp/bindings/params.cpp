@@ -119,7 +119,7 @@ std::vector<Field<CP>> controller_fields() {
       SEAIC_REAL(CP, damping_bound, "Sampled-data damping bound, (0, 2]: no damping mode beyond bound/period on M(q)."),
       SEAIC_REAL(CP, overdraft_tolerance, "Largest total tank deficit tolerated before the energy_overdraft fault, J."),
       SEAIC_REAL(CP, position_noise,
-                 "Largest error of a measured joint position, rad (>= 0): the tank guard's margin for noise."),
+                 "Largest error of a measured joint position, rad (0..1): the tank guard's margin for noise."),
       SEAIC_FLAG(CP, kinetic_energy_includes_armature,
                  "T_k with the model's armature (True) or the links only (False)."),
       Field<CP>{"K_q", "numpy.typing.ArrayLike | None", [](const CP& p) { return optional_matrix_get(p.K_q); },

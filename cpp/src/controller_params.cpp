@@ -164,6 +164,9 @@ void validate_tanks(const ControllerParams& p, int dof) {
   }
   checks::non_negative(p.overdraft_tolerance, "overdraft_tolerance", "J");
   checks::non_negative(p.position_noise, "position_noise", "rad");
+  // A margin this large would only stop the arm (and |τ|·2δ could overflow): a measurement error is far smaller.
+  if (p.position_noise > 1.0)
+    throw InvalidParameter("position_noise", "must be at most 1 rad (got " + std::to_string(p.position_noise) + ")");
   validate_budget(p);
 }
 

@@ -57,24 +57,18 @@ bool cholesky(const Eigen::Ref<const Eigen::MatrixXd>& M, Eigen::MatrixXd& L) no
   return true;
 }
 // X = L⁻¹ for a lower-triangular L with a positive diagonal (forward substitution, column by column).
-constexpr Eigen::Index kMaxInlineDof = 32;  // arms up to this many joints keep 1/L_ii on the stack
 void lower_inverse(const Eigen::MatrixXd& L, Eigen::MatrixXd& X) noexcept {
   const Eigen::Index n = L.rows();
   const double* l = L.data();
   double* x = X.data();
-  // The reciprocals of the diagonal first: n divisions instead of n(n+1)/2 (on the stack up to kMaxInlineDof).
-  double inverse_diagonal[kMaxInlineDof];
-  const bool inline_ok = n <= kMaxInlineDof;
-  for (Eigen::Index i = 0; inline_ok && i < n; ++i) inverse_diagonal[i] = 1.0 / l[i + i * n];
-  auto inv = [&](Eigen::Index i) { return inline_ok ? inverse_diagonal[i] : 1.0 / l[i + i * n]; };
   for (Eigen::Index j = 0; j < n; ++j) {
     double* xj = x + j * n;
     for (Eigen::Index i = 0; i < j; ++i) xj[i] = 0.0;
-    xj[j] = inv(j);
+    xj[j] = 1.0 / l[j + j * n];
     for (Eigen::Index i = j + 1; i < n; ++i) {
       double v = 0.0;
       for (Eigen::Index k = j; k < i; ++k) v -= l[i + k * n] * xj[k];
-      xj[i] = v * inv(i);
+      xj[i] = v / l[i + i * n];
     }
   }
 }

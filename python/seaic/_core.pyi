@@ -754,7 +754,7 @@ class ControllerParams:
     @property
     def position_noise(self) -> float:
         """
-        Largest error of a measured joint position, rad (>= 0): the tank guard's margin for noise.
+        Largest error of a measured joint position, rad (0..1): the tank guard's margin for noise.
         """
     @position_noise.setter
     def position_noise(self, arg1: float) -> None:
@@ -963,7 +963,7 @@ class ControllerParamsSnapshot:
     @property
     def position_noise(self) -> float:
         """
-        Largest error of a measured joint position, rad (>= 0): the tank guard's margin for noise.
+        Largest error of a measured joint position, rad (0..1): the tank guard's margin for noise.
         """
     @property
     def power_limit(self) -> bool:

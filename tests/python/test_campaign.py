@@ -53,6 +53,11 @@ def test_the_noise_margin_fixes_what_the_ten_thousand_episode_campaign_found(epi
     fixed = campaign.run_episode(spec)
     assert not fixed["violated"] and fixed["faults"] == 0 and fixed["monitor_violations"] == 0, fixed
     assert fixed["deficit_J"] <= 1e-9 and fixed["balance_error_J"] <= 1e-9
+    for bad in (float("nan"), -1e-3, 2.0):
+        with pytest.raises(seaic.InvalidParameter, match="position_noise"):
+            params = seaic.ControllerParams.paper(7)
+            params.position_noise = bad
+            params.validate(7)
     spec["params"]["position_noise"] = 0.0
     bare = campaign.run_episode(spec)
     assert bare["violated"] and bare["faults"] > 0 and bare["monitor_violations"] > 0, bare
