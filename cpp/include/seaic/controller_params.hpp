@@ -75,8 +75,8 @@ struct ControllerParams {
   /// Largest total tank deficit tolerated, J (≥ 0): a tank overdrawn by more (the energy one period actually
   /// drew exceeded what it held) latches the `energy_overdraft` fault.
   double overdraft_tolerance = 1e-9;
-  /// The largest error of a measured joint position, rad (0 ≤ δ ≤ 1): the tank guard's margin for measurement noise. The
-  /// tanks are billed τ_o·Δq on measured positions, and a Δq that is mostly noise overdraws an emptied tank that
+  /// The largest error of a measured joint position, rad (0 ≤ δ ≤ 1): the tank guard's margin for measurement noise.
+  /// The tanks are billed τ_o·Δq on measured positions, and a Δq that is mostly noise overdraws an emptied tank that
   /// the noise-free guard would let pass a torque (a 10⁴-episode campaign found it at σ ≈ 1 mrad). With δ > 0 the
   /// guard foresees |τ_o|·2δ more per joint (gate_tank), so an empty tank passes no torque whatever the noise
   /// within δ. 0 (the default): the paper's guard. For Gaussian noise of SD σ, 5σ leaves about 1e-12 per step.
