@@ -1,5 +1,7 @@
 #include "seaic/controller.hpp"
 
+#include "small_dense.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -83,7 +85,6 @@ Controller::Controller(std::shared_ptr<const RobotModel> model, const Controller
       dq_(Eigen::VectorXd::Zero(n_)),
       sent_previous_(Eigen::VectorXd::Zero(n_)),
       port_energy_(Eigen::VectorXd::Zero(n_)),
-      momentum_(Eigen::VectorXd::Zero(n_)),
       inertia_(Eigen::VectorXd::Zero(n_)),
       lower_(Eigen::VectorXd::Zero(n_)),
       upper_(Eigen::VectorXd::Zero(n_)),
@@ -248,8 +249,10 @@ void Controller::refill_budget(const ControllerParams& p) noexcept {
 }
 
 double Controller::kinetic_energy(const Eigen::Ref<const Eigen::VectorXd>& qd) noexcept {
-  momentum_.noalias() = data_.mass_matrix * qd;  // into the workspace: a product temporary would allocate
-  double T = 0.5 * qd.dot(momentum_);
+  const auto& M = data_.mass_matrix;
+  double T = 0.5 * dense::with_dof(n_, [&](auto size) {
+               return dense::quadratic_form<decltype(size)::value>(M.data(), M.outerStride(), n_, qd.data());
+             });
   if (!params().kinetic_energy_includes_armature) T -= 0.5 * qd.cwiseAbs2().dot(model_->armature());
   return T;
 }

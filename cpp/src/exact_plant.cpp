@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "seaic/errors.hpp"
+#include "small_dense.hpp"
 
 namespace seaic {
 
@@ -11,7 +12,8 @@ ExactPlant::ExactPlant(const RobotModel& model, bool gravity)
       qd(Eigen::VectorXd::Zero(model.dof())),
       data_(model),
       gravity_(gravity),
-      llt_(model.dof()),
+      factor_(Eigen::MatrixXd::Zero(model.dof(), model.dof())),
+      inverse_diagonal_(Eigen::VectorXd::Zero(model.dof())),
       coulomb_(Eigen::VectorXd::Zero(model.dof())),
       viscous_(Eigen::VectorXd::Zero(model.dof())),
       rhs_(Eigen::VectorXd::Zero(model.dof())),
@@ -41,6 +43,7 @@ bool ExactPlant::advance(const Eigen::Ref<const Eigen::VectorXd>& tau, double dt
   q_saved_ = q;
   qd_saved_ = qd;
   const double h = dt / substeps;
+  bool factored = true;
   for (int s = 0; s < substeps; ++s) {
     data_.compute_all(q);
     data_.compute_coriolis_torques(q, qd);  // on the link poses of compute_all
@@ -48,14 +51,12 @@ bool ExactPlant::advance(const Eigen::Ref<const Eigen::VectorXd>& tau, double dt
       friction_(i) = (coulomb_(i) != 0.0 ? coulomb_(i) * std::tanh(qd(i) / 0.01) : 0.0) + viscous_(i) * qd(i);
     rhs_ = tau + tau_ext - data_.coriolis_torques - friction_;
     if (gravity_) rhs_ -= data_.gravity_torques;
-    llt_.compute(data_.mass_matrix);
-    if (llt_.info() != Eigen::Success) break;
-    qdd_ = llt_.solve(rhs_);
+    if (!(factored = solve_mass_matrix())) break;
     qd += h * qdd_;
     friction_work_ += h * friction_.dot(qd);
     q += h * qd;
   }
-  if (llt_.info() != Eigen::Success || !q.allFinite() || !qd.allFinite()) {
+  if (!factored || !q.allFinite() || !qd.allFinite()) {
     q = q_saved_;
     qd = qd_saved_;
     return false;
@@ -63,9 +64,23 @@ bool ExactPlant::advance(const Eigen::Ref<const Eigen::VectorXd>& tau, double dt
   return true;
 }
 
+bool ExactPlant::solve_mass_matrix() noexcept {
+  const auto& M = data_.mass_matrix;
+  const Eigen::Index n = q.size();
+  return dense::with_dof(n, [&](auto size) {
+    constexpr int N = decltype(size)::value;
+    if (!dense::cholesky<N>(M.data(), M.outerStride(), n, factor_.data(), inverse_diagonal_.data())) return false;
+    dense::cholesky_solve<N>(factor_.data(), inverse_diagonal_.data(), n, rhs_.data(), qdd_.data());
+    return true;
+  });
+}
+
 double ExactPlant::kinetic_energy() noexcept {
   data_.compute_all(q);
-  return 0.5 * qd.dot(data_.mass_matrix * qd);
+  const auto& M = data_.mass_matrix;
+  return 0.5 * dense::with_dof(q.size(), [&](auto size) {
+           return dense::quadratic_form<decltype(size)::value>(M.data(), M.outerStride(), q.size(), qd.data());
+         });
 }
 
 }  // namespace seaic

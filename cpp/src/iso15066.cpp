@@ -1,6 +1,8 @@
 // seaic: ISO/TS 15066 body regions and the limits derived from them (see iso15066.hpp for the sources).
 #include "seaic/iso15066.hpp"
 
+#include "small_dense.hpp"
+
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
@@ -187,8 +189,13 @@ double ReflectedMass::along(const Eigen::Ref<const Eigen::MatrixXd>& M, const Ei
 
 double ReflectedMass::along_factored(const Eigen::Ref<const Eigen::MatrixXd>& lower_inverse,
                                      const Eigen::Ref<const Eigen::MatrixXd>& J_v, const Eigen::Vector3d& u) noexcept {
+  const Eigen::Index n = y_.size();
+  if (lower_inverse.rows() != n || lower_inverse.cols() != n || J_v.cols() != n) return 0.0;
   y_.noalias() = J_v.transpose() * u;
-  x_.noalias() = lower_inverse.triangularView<Eigen::Lower>() * y_;
+  dense::with_dof(n, [&](auto size) {
+    dense::lower_product<decltype(size)::value>(lower_inverse.data(), lower_inverse.outerStride(), n, y_.data(),
+                                                x_.data());
+  });
   return from_inverse(x_.squaredNorm());
 }
 

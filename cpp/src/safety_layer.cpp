@@ -1,5 +1,7 @@
 #include "seaic/safety_layer.hpp"
 
+#include "small_dense.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -34,63 +36,65 @@ SampledDamping::SampledDamping(int n)
       w_(Eigen::VectorXd::Zero(n)),
       phi_(Eigen::VectorXd::Zero(n)),
       tmp_(Eigen::VectorXd::Zero(n)),
+      inverse_diagonal_(Eigen::VectorXd::Zero(n)),
       saturated_(VectorXb::Constant(n, false)) {}
 
 namespace {
-// M = L Lᵀ (lower; column-major raw storage, n small). @return false unless M is positive definite and finite.
-bool cholesky(const Eigen::Ref<const Eigen::MatrixXd>& M, Eigen::MatrixXd& L) noexcept {
-  const Eigen::Index n = M.rows();
-  double* l = L.data();
+// The per-step scalars of prepare() and the copies it keeps: B̄ into b_copy, B̄ q̇, Lᵀ q̇; the Gershgorin bound of
+// B̄ (largest absolute row sum), ‖L⁻¹‖²_F, q̇ᵀ B̄ q̇ and ‖Lᵀ q̇‖².
+struct PrepareSums {
+  double gershgorin = 0.0, inverse_trace = 0.0, requested_power = 0.0, momentum_norm = 0.0;
+};
+template <int N>
+PrepareSums prepare_products(const double* b, Eigen::Index ldb, const double* qd, const double* l, const double* x,
+                             Eigen::Index n_runtime, double* b_copy, double* bqd, double* ltqd) noexcept {
+  const Eigen::Index n = N > 0 ? N : n_runtime;
+  PrepareSums s;
+  for (Eigen::Index i = 0; i < n; ++i) bqd[i] = 0.0;
   for (Eigen::Index j = 0; j < n; ++j) {
-    double d = M(j, j);
-    for (Eigen::Index k = 0; k < j; ++k) d -= l[j + k * n] * l[j + k * n];
-    if (!(d > 0.0) || !std::isfinite(d)) return false;
-    const double Ljj = std::sqrt(d), inv = 1.0 / Ljj;
-    l[j + j * n] = Ljj;
-    for (Eigen::Index i = j + 1; i < n; ++i) {
-      double v = M(i, j);
-      for (Eigen::Index k = 0; k < j; ++k) v -= l[i + k * n] * l[j + k * n];
-      l[i + j * n] = v * inv;
+    double lt = 0.0;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const double bij = b[i + j * ldb];
+      b_copy[i + j * n] = bij;
+      bqd[i] += bij * qd[j];
+      s.inverse_trace += x[i + j * n] * x[i + j * n];
+      lt += l[i + j * n] * qd[i];  // (Lᵀ q̇)_j
     }
-    for (Eigen::Index i = 0; i < j; ++i) l[i + j * n] = 0.0;
+    ltqd[j] = lt;
+    s.momentum_norm += lt * lt;
   }
-  return true;
-}
-// X = L⁻¹ for a lower-triangular L with a positive diagonal (forward substitution, column by column).
-void lower_inverse(const Eigen::MatrixXd& L, Eigen::MatrixXd& X) noexcept {
-  const Eigen::Index n = L.rows();
-  const double* l = L.data();
-  double* x = X.data();
-  for (Eigen::Index j = 0; j < n; ++j) {
-    double* xj = x + j * n;
-    for (Eigen::Index i = 0; i < j; ++i) xj[i] = 0.0;
-    xj[j] = 1.0 / l[j + j * n];
-    for (Eigen::Index i = j + 1; i < n; ++i) {
-      double v = 0.0;
-      for (Eigen::Index k = j; k < i; ++k) v -= l[i + k * n] * xj[k];
-      xj[i] = v / l[i + i * n];
-    }
+  for (Eigen::Index i = 0; i < n; ++i) {
+    double row = 0.0;
+    for (Eigen::Index j = 0; j < n; ++j) row += std::abs(b[i + j * ldb]);
+    s.gershgorin = std::max(s.gershgorin, row);
+    s.requested_power += qd[i] * bqd[i];
   }
+  return s;
 }
 }  // namespace
 
 bool SampledDamping::prepare(const Eigen::Ref<const Eigen::MatrixXd>& M, const Eigen::Ref<const Eigen::MatrixXd>& B,
                              const Eigen::Ref<const Eigen::VectorXd>& qd, double period, double bound) noexcept {
   modes_valid_ = false;
+  s_valid_ = false;
   period_ = period;
   bound_ = bound;
   if (M.rows() != n_ || M.cols() != n_ || B.rows() != n_ || B.cols() != n_ || qd.size() != n_) return false;
-  if (!cholesky(M, L_)) return false;
-  lower_inverse(L_, Linv_);
-  B_ = B;
-  s_valid_ = false;
+  PrepareSums sums;
+  const bool factored = dense::with_dof(n_, [&](auto size) {
+    constexpr int N = decltype(size)::value;
+    if (!dense::cholesky<N>(M.data(), M.outerStride(), n_, L_.data(), inverse_diagonal_.data())) return false;
+    dense::lower_inverse<N>(L_.data(), inverse_diagonal_.data(), n_, Linv_.data());
+    sums = prepare_products<N>(B.data(), B.outerStride(), qd.data(), L_.data(), Linv_.data(), n_, B_.data(),
+                               Bqd_.data(), Ltqd_.data());
+    return true;
+  });
+  if (!factored) return false;
   // A cheap bound on every modal rate first: λ_max(M⁻¹B̄) ≤ λ_max(B̄) λ_max(M⁻¹) ≤ gersh(B̄) tr(M⁻¹), with
   // tr(M⁻¹) = ‖L⁻¹‖²_F. S is formed only if that bound may reach the cap (compute_s()).
-  rate_bound_ = B.cwiseAbs().rowwise().sum().maxCoeff() * Linv_.squaredNorm();
-  Bqd_.noalias() = B.lazyProduct(qd);
-  requested_power_ = qd.dot(Bqd_);
-  Ltqd_.noalias() = L_.transpose().lazyProduct(qd);
-  momentum_norm_ = Ltqd_.squaredNorm();  // q̇ᵀ M q̇
+  rate_bound_ = sums.gershgorin * sums.inverse_trace;
+  requested_power_ = sums.requested_power;
+  momentum_norm_ = sums.momentum_norm;  // q̇ᵀ M q̇
   return std::isfinite(rate_bound_) && std::isfinite(requested_power_) && std::isfinite(momentum_norm_);
 }
 

@@ -2,10 +2,13 @@
 // guard. Checked against closed forms, eigenvalues computed here, and a discrete-time simulation.
 #include <gtest/gtest.h>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <limits>
 #include <random>
 
+#include "../../cpp/src/small_dense.hpp"
 #include "alloc_counter.hpp"
 #include "seaic/safety_layer.hpp"
 
@@ -192,4 +195,66 @@ TEST(SafetyLayer, AllocatesNothing) {
     seaic::limit_delivered_power(out, qd, lo, hi, 2.0);
   }
   EXPECT_EQ(counter.count(), 0u);
+}
+
+// The small dense kernels (cpp/src/small_dense.hpp) against Eigen's own factorization and products, at the
+// compile-time size 7 and at run-time sizes 1-9 (7 included), on matrices stored with a leading dimension larger
+// than n (a block of a bigger matrix, as an Eigen::Ref may hand them over).
+template <int N>
+void check_dense_kernels(int n, std::mt19937& rng) {
+  namespace dense = seaic::dense;
+  const Eigen::MatrixXd M = random_spd(rng, n, 1e-3, 1e2);
+  Eigen::MatrixXd big = Eigen::MatrixXd::Constant(n + 3, n + 2, std::nan(""));  // padding that must not be read
+  big.topLeftCorner(n, n) = M;
+  big.topLeftCorner(n, n).triangularView<Eigen::StrictlyUpper>().setConstant(std::nan(""));  // lower read only
+  const Eigen::Index ld = big.outerStride();
+  Eigen::MatrixXd L = Eigen::MatrixXd::Constant(n, n, 7.0), X(n, n);
+  Eigen::VectorXd inv(n), b = Eigen::VectorXd::LinSpaced(n, -1.0, 2.0), x(n), y(n);
+  ASSERT_TRUE(dense::cholesky<N>(big.data(), ld, n, L.data(), inv.data()));
+  const Eigen::LLT<Eigen::MatrixXd> llt(M);
+  const Eigen::MatrixXd L_eigen = llt.matrixL();
+  // The eigenvalues span five decades: two correct factorizations agree to about κ·ε, L Lᵀ = M to rounding.
+  EXPECT_LT((L * L.transpose() - M).cwiseAbs().maxCoeff(), 1e-13 * M.cwiseAbs().maxCoeff()) << "n = " << n;
+  EXPECT_LT((L - L_eigen).cwiseAbs().maxCoeff(), 1e-9 * L_eigen.cwiseAbs().maxCoeff()) << "n = " << n;
+  EXPECT_LT((inv.cwiseProduct(L.diagonal()).array() - 1.0).abs().maxCoeff(), 1e-15);
+  dense::lower_inverse<N>(L.data(), inv.data(), n, X.data());
+  EXPECT_LT((X * L_eigen - Eigen::MatrixXd::Identity(n, n)).cwiseAbs().maxCoeff(), 1e-9) << "n = " << n;
+  EXPECT_EQ(X.triangularView<Eigen::StrictlyUpper>().toDenseMatrix().cwiseAbs().maxCoeff(), 0.0);
+  dense::cholesky_solve<N>(L.data(), inv.data(), n, b.data(), x.data());
+  const Eigen::VectorXd x_eigen = llt.solve(b);
+  EXPECT_LT((x - x_eigen).norm(), 1e-9 * x_eigen.norm()) << "n = " << n;
+  y = b;
+  dense::cholesky_solve<N>(L.data(), inv.data(), n, y.data(), y.data());  // in place
+  EXPECT_LT((y - x_eigen).norm(), 1e-9 * x_eigen.norm());
+  big.topLeftCorner(n, n) = M;
+  dense::square_product<N>(big.data(), ld, n, b.data(), y.data());
+  EXPECT_LT((y - M * b).norm(), 1e-13 * (M * b).norm() + 1e-300) << "n = " << n;
+  EXPECT_NEAR(dense::quadratic_form<N>(big.data(), ld, n, b.data()), b.dot(M * b), 1e-12 * std::abs(b.dot(M * b)));
+  big.topLeftCorner(n, n).triangularView<Eigen::StrictlyUpper>().setConstant(std::nan(""));
+  dense::lower_product<N>(big.data(), ld, n, b.data(), y.data());
+  const Eigen::VectorXd lower_b = M.triangularView<Eigen::Lower>() * b;
+  EXPECT_LT((y - lower_b).norm(), 1e-13 * lower_b.norm() + 1e-300) << "n = " << n;
+  // Not positive definite, or not finite: refused.
+  Eigen::MatrixXd bad = M;
+  bad(n - 1, n - 1) = -1.0;
+  EXPECT_FALSE(dense::cholesky<N>(bad.data(), n, n, L.data(), inv.data()));
+  bad = M;
+  bad(n - 1, 0) = bad(0, n - 1) = n > 1 ? std::nan("") : bad(0, 0);
+  if (n > 1) EXPECT_FALSE(dense::cholesky<N>(bad.data(), n, n, L.data(), inv.data()));
+  bad = M;
+  bad(0, 0) = std::numeric_limits<double>::infinity();
+  EXPECT_FALSE(dense::cholesky<N>(bad.data(), n, n, L.data(), inv.data()));
+}
+
+TEST(SmallDense, KernelsAgreeWithEigenAtFixedAndRunTimeSizes) {
+  std::mt19937 rng(17);
+  for (int trial = 0; trial < 20; ++trial) {
+    check_dense_kernels<7>(7, rng);
+    for (int n = 1; n <= 9; ++n) check_dense_kernels<0>(n, rng);
+  }
+  int picked = -1;
+  seaic::dense::with_dof(7, [&](auto size) { picked = decltype(size)::value; });
+  EXPECT_EQ(picked, 7);
+  seaic::dense::with_dof(6, [&](auto size) { picked = decltype(size)::value; });
+  EXPECT_EQ(picked, 0);
 }

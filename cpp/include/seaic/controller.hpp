@@ -215,8 +215,8 @@ class Controller {
   double contact_time_ = std::numeric_limits<double>::quiet_NaN();  // s since reset, at the detection in force
   std::int64_t steps_since_reset_ = 0;
   Eigen::Matrix4d reaction_reference_inverse_ = Eigen::Matrix4d::Identity();
-  Eigen::VectorXd initial_tank_energy_, q_previous_, output_previous_, dq_, sent_previous_, port_energy_, momentum_,
-      inertia_, lower_, upper_;
+  Eigen::VectorXd initial_tank_energy_, q_previous_, output_previous_, dq_, sent_previous_, port_energy_, inertia_,
+      lower_, upper_;
   Eigen::VectorXd q_rest_, posture_torque_;  // the posture's rest configuration, −K_q (q − q_rest)
   Eigen::MatrixXd energy_mass_;              // the M that T_k uses (without the armature when it leaves it out)
 };

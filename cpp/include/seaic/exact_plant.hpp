@@ -1,7 +1,6 @@
 // seaic: a simulated arm on the model's own dynamics, for hosts, tests and the closed-loop runner.
 #pragma once
 
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
 
 #include "seaic/robot_data.hpp"
@@ -39,9 +38,12 @@ class ExactPlant {
   Eigen::VectorXd q, qd;  ///< the state, rad and rad/s (set them directly)
 
  private:
+  bool solve_mass_matrix() noexcept;  // q̈ = M⁻¹ rhs into qdd_; false unless M is positive definite
+
   RobotData data_;
   bool gravity_;
-  Eigen::LLT<Eigen::MatrixXd> llt_;
+  Eigen::MatrixXd factor_;            // M = L Lᵀ of the substep
+  Eigen::VectorXd inverse_diagonal_;  // 1/L_ii
   Eigen::VectorXd coulomb_, viscous_, rhs_, qdd_, q_saved_, qd_saved_, friction_;
   double friction_work_ = 0.0;
 };

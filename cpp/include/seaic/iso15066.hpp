@@ -105,7 +105,8 @@ class ReflectedMass {
   /// kg; 0 when M is not positive definite or J_vᵀu = 0 (the arm cannot move along u: no mass to report).
   double along(const Eigen::Ref<const Eigen::MatrixXd>& M, const Eigen::Ref<const Eigen::MatrixXd>& J_v,
                const Eigen::Vector3d& u) noexcept;
-  /// The same from L⁻¹ of M = L Lᵀ (SampledDamping::inverse_factor(): no second factorization), kg.
+  /// The same from L⁻¹ of M = L Lᵀ (SampledDamping::inverse_factor(): no second factorization; its strict upper
+  /// triangle is not read), kg; 0 also when L⁻¹ is not n×n or J_v not 3×n.
   double along_factored(const Eigen::Ref<const Eigen::MatrixXd>& lower_inverse,
                         const Eigen::Ref<const Eigen::MatrixXd>& J_v, const Eigen::Vector3d& u) noexcept;
 

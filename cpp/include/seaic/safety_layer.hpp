@@ -89,7 +89,7 @@ class SampledDamping {
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig_;
   Eigen::MatrixXd Q_, V_;
   Eigen::VectorXd diagonal_, subdiagonal_, workspace_;
-  Eigen::VectorXd Bqd_, Ltqd_, y_, w_, phi_, tmp_;
+  Eigen::VectorXd Bqd_, Ltqd_, y_, w_, phi_, tmp_, inverse_diagonal_;  // inverse_diagonal_: 1/L_ii
   VectorXb saturated_;
 };
 

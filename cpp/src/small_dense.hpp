@@ -1,0 +1,114 @@
+// seaic (internal): the small dense kernels of a step, over raw column-major storage.
+//
+// An arm's matrices are n×n with n ≈ 6-7: Eigen's dynamic-size paths (blocked, with run-time size checks) cost
+// several times the arithmetic there. Each kernel takes its size as a template argument N: N > 0 fixes it at
+// compile time (the loops unroll and vectorize), N = 0 reads it at run time. with_dof() picks the fixed path for
+// the 7-joint arms the project is measured on (LWR 4+, iiwa, Panda) and the run-time one otherwise; both give the
+// same results up to rounding.
+#pragma once
+
+#include <Eigen/Core>
+#include <cmath>
+#include <type_traits>
+
+namespace seaic::dense {
+
+/// The joint count that gets a compile-time-sized path.
+constexpr int kFixedDof = 7;
+
+/// Calls f(std::integral_constant<int, N>{}) with N = kFixedDof when n == kFixedDof, else N = 0.
+template <typename F>
+decltype(auto) with_dof(Eigen::Index n, F&& f) {
+  if (n == kFixedDof) return f(std::integral_constant<int, kFixedDof>{});
+  return f(std::integral_constant<int, 0>{});
+}
+
+/// M = L Lᵀ for a symmetric M (its lower triangle is read, leading dimension ldm): L (n×n, lower, the strict upper
+/// triangle zeroed) and inv_diag[i] = 1/L_ii. @return false unless M is positive definite with finite pivots (L is
+/// then partly written).
+template <int N>
+bool cholesky(const double* m, Eigen::Index ldm, Eigen::Index n_runtime, double* l, double* inv_diag) noexcept {
+  const Eigen::Index n = N > 0 ? N : n_runtime;
+  for (Eigen::Index j = 0; j < n; ++j) {
+    double d = m[j + j * ldm];
+    for (Eigen::Index k = 0; k < j; ++k) d -= l[j + k * n] * l[j + k * n];
+    if (!(d > 0.0) || !std::isfinite(d)) return false;
+    const double Ljj = std::sqrt(d), inv = 1.0 / Ljj;
+    l[j + j * n] = Ljj;
+    inv_diag[j] = inv;
+    for (Eigen::Index i = j + 1; i < n; ++i) {
+      double v = m[i + j * ldm];
+      for (Eigen::Index k = 0; k < j; ++k) v -= l[i + k * n] * l[j + k * n];
+      l[i + j * n] = v * inv;
+    }
+    for (Eigen::Index i = 0; i < j; ++i) l[i + j * n] = 0.0;
+  }
+  return true;
+}
+
+/// X = L⁻¹ (lower) by forward substitution, column by column, from cholesky()'s L and 1/L_ii (no division).
+template <int N>
+void lower_inverse(const double* l, const double* inv_diag, Eigen::Index n_runtime, double* x) noexcept {
+  const Eigen::Index n = N > 0 ? N : n_runtime;
+  for (Eigen::Index j = 0; j < n; ++j) {
+    double* xj = x + j * n;
+    for (Eigen::Index i = 0; i < j; ++i) xj[i] = 0.0;
+    xj[j] = inv_diag[j];
+    for (Eigen::Index i = j + 1; i < n; ++i) {
+      double v = 0.0;
+      for (Eigen::Index k = j; k < i; ++k) v -= l[i + k * n] * xj[k];
+      xj[i] = v * inv_diag[i];
+    }
+  }
+}
+
+/// x = (L Lᵀ)⁻¹ b from cholesky()'s L and 1/L_ii (x may alias b).
+template <int N>
+void cholesky_solve(const double* l, const double* inv_diag, Eigen::Index n_runtime, const double* b,
+                    double* x) noexcept {
+  const Eigen::Index n = N > 0 ? N : n_runtime;
+  for (Eigen::Index i = 0; i < n; ++i) {  // L y = b
+    double v = b[i];
+    for (Eigen::Index k = 0; k < i; ++k) v -= l[i + k * n] * x[k];
+    x[i] = v * inv_diag[i];
+  }
+  for (Eigen::Index i = n - 1; i >= 0; --i) {  // Lᵀ x = y
+    double v = x[i];
+    for (Eigen::Index k = i + 1; k < n; ++k) v -= l[k + i * n] * x[k];
+    x[i] = v * inv_diag[i];
+  }
+}
+
+/// y = A x for a square A (n×n, leading dimension lda); y must not alias x.
+template <int N>
+void square_product(const double* a, Eigen::Index lda, Eigen::Index n_runtime, const double* x, double* y) noexcept {
+  const Eigen::Index n = N > 0 ? N : n_runtime;
+  for (Eigen::Index i = 0; i < n; ++i) y[i] = 0.0;
+  for (Eigen::Index j = 0; j < n; ++j)
+    for (Eigen::Index i = 0; i < n; ++i) y[i] += a[i + j * lda] * x[j];
+}
+
+/// y = A x for a lower-triangular A (n×n, leading dimension lda; its strict upper triangle is not read); y must not
+/// alias x.
+template <int N>
+void lower_product(const double* a, Eigen::Index lda, Eigen::Index n_runtime, const double* x, double* y) noexcept {
+  const Eigen::Index n = N > 0 ? N : n_runtime;
+  for (Eigen::Index i = 0; i < n; ++i) y[i] = 0.0;
+  for (Eigen::Index j = 0; j < n; ++j)
+    for (Eigen::Index i = j; i < n; ++i) y[i] += a[i + j * lda] * x[j];
+}
+
+/// xᵀ A x for a square A (n×n, leading dimension lda).
+template <int N>
+double quadratic_form(const double* a, Eigen::Index lda, Eigen::Index n_runtime, const double* x) noexcept {
+  const Eigen::Index n = N > 0 ? N : n_runtime;
+  double s = 0.0;
+  for (Eigen::Index j = 0; j < n; ++j) {
+    double col = 0.0;
+    for (Eigen::Index i = 0; i < n; ++i) col += a[i + j * lda] * x[i];
+    s += col * x[j];
+  }
+  return s;
+}
+
+}  // namespace seaic::dense
