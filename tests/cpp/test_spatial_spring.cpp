@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <cstdio>
 #include <random>
 #include <unsupported/Eigen/MatrixFunctions>
 
@@ -46,13 +47,16 @@ TEST(SpatialSpring, WrenchIsMinusTheEnergyGradientAlongBodyTwists) {
     const Vector6d W = spring.wrench(H);
     for (int k = 0; k < 3; ++k) {
       const Vector6d xi = random_twist(rng, 1.0);
-      const double h = 1e-6;
-      const double dV = (spring.energy(H * hat(h * xi).exp()) - spring.energy(H * hat(-h * xi).exp())) / (2 * h);
+      // The fourth-order central difference: truncation ~h⁴ V⁽⁵⁾/30, rounding ~ε|V|/h, both far below the bound.
+      const double h = 3e-4;
+      auto V_at = [&](double e) { return spring.energy(H * hat(e * xi).exp()); };
+      const double dV = (-V_at(2 * h) + 8 * V_at(h) - 8 * V_at(-h) + V_at(-2 * h)) / (12 * h);
       const double err = std::abs(W.dot(xi) + dV) / std::max(1.0, std::abs(dV));
       worst = std::max(worst, err);
     }
   }
-  EXPECT_LT(worst, 1e-7);
+  EXPECT_LT(worst, 1e-8);
+  std::printf("worst |W·ξ + dV/dε| / max(1, |dV/dε|) = %.2e\n", worst);
 }
 
 TEST(SpatialSpring, ZeroAtTheSetPointAndPositiveAway) {

@@ -45,7 +45,7 @@ class SpatialSpring {
   static Eigen::Matrix3d co_stiffness(const Eigen::Matrix3d& K) noexcept;
 
  private:
-  Eigen::Matrix3d G_o_, G_t_, G_c_;
+  Eigen::Matrix3d G_o_, G_t_, G_c_, K_t_;
 };
 
 }  // namespace seaic
