@@ -88,12 +88,21 @@ py::array read_only(const Eigen::DenseBase<Derived>& m) {
   return a;
 }
 
-/// Holds a numpy array and exposes it as an Eigen vector of the expected size.
+/// Holds a numpy array and exposes it as an Eigen vector of the expected size. A float64, aligned, C-contiguous,
+/// native-order 1-D array of that size (what a control loop passes) is read in place, checked field by field on
+/// the array object (no conversion call); anything else goes through as_float_array().
+/// @throws TypeError, InvalidParameter as as_float_array() and for a wrong size or shape.
 struct Vector {
   Vector(py::handle obj, Eigen::Index n, const char* name);
-  Eigen::Map<const Eigen::VectorXd> map() const { return {arr.data(), static_cast<Eigen::Index>(arr.shape(0))}; }
-  FloatArray arr;
+  Eigen::Map<const Eigen::VectorXd> map() const { return {data, size}; }
+  py::object holder;  // the array read (the argument itself or its converted copy)
+  const double* data = nullptr;
+  Eigen::Index size = 0;
 };
+
+/// A new float64 1-D array holding a copy of v[0..n), made with one NumPy call (no shape or stride vectors).
+/// @throws std::bad_alloc (as MemoryError) if NumPy cannot allocate.
+py::array_t<double> new_vector(const double* v, Eigen::Index n);
 
 /// Holds a numpy array and exposes it as an Eigen matrix of the expected shape (row-major view).
 struct Matrix {

@@ -222,9 +222,7 @@ void bind_controller_step(py::class_<seaic::Controller>& cls) {
          [](C& c, ArrayLike q, ArrayLike qd) {
            const Vector qv(q.obj, c.dof(), "q"), qdv(qd.obj, c.dof(), "qd");
            const Eigen::VectorXd& tau = c.step(qv.map(), qdv.map());
-           py::array_t<double> out(tau.size());  // one plain numpy allocation, no Eigen temporary
-           std::copy(tau.data(), tau.data() + tau.size(), out.mutable_data());
-           return out;
+           return new_vector(tau.data(), tau.size());  // one NumPy allocation, no Eigen temporary
          },
          py::arg("q"), py::arg("qd"),
          "One control step at the measured q (rad), qd (rad/s); returns the torque to send (n,), N m, gravity "

@@ -1,6 +1,9 @@
 // Strict conversions from Python objects, and the exception mapping.
 #include <pybind11/stl.h>
 
+#include <algorithm>
+#include <cstdint>
+
 #include "bindings.hpp"
 
 namespace seaic_py {
@@ -52,13 +55,51 @@ bool as_bool(py::handle obj, const char* name) {
   throw py::type_error(std::string(name) + ": expected True or False, got " + type_name(obj));
 }
 
-Vector::Vector(py::handle obj, Eigen::Index n, const char* name) : arr(as_float_array(obj, name)) {
+namespace {
+// The data of `obj` if it is a float64, aligned, C-contiguous, native-order 1-D NumPy array of size n; else null.
+const double* exact_vector(py::handle obj, Eigen::Index n) noexcept {
+  const auto& api = py::detail::npy_api::get();
+  if (!api.PyArray_Check_(obj.ptr())) return nullptr;
+  const auto* a = py::detail::array_proxy(obj.ptr());
+  const auto* d = py::detail::array_descriptor_proxy(a->descr);
+  constexpr int layout = py::detail::npy_api::NPY_ARRAY_C_CONTIGUOUS_ | py::detail::npy_api::NPY_ARRAY_ALIGNED_;
+  const std::uint16_t probe = 1;
+  const char native = *reinterpret_cast<const unsigned char*>(&probe) == 1 ? '<' : '>';
+  if (a->nd != 1 || a->dimensions[0] != n || (a->flags & layout) != layout ||
+      d->type_num != py::detail::npy_api::NPY_DOUBLE_ || !(d->byteorder == '=' || d->byteorder == native))
+    return nullptr;
+  return reinterpret_cast<const double*>(a->data);
+}
+}  // namespace
+
+Vector::Vector(py::handle obj, Eigen::Index n, const char* name) {
+  if ((data = exact_vector(obj, n)) != nullptr) {
+    holder = py::reinterpret_borrow<py::object>(obj);
+    size = n;
+    return;
+  }
+  FloatArray arr = as_float_array(obj, name);
   if (arr.ndim() != 1 || arr.shape(0) != n) {
     std::ostringstream os;
     os << "expected size " << n << ", got "
        << (arr.ndim() == 1 ? "size " + std::to_string(arr.shape(0)) : "shape " + shape_of(arr));
     throw seaic::InvalidParameter(name, os.str());
   }
+  data = arr.data();
+  size = n;
+  holder = std::move(arr);
+}
+
+py::array_t<double> new_vector(const double* v, Eigen::Index n) {
+  const auto& api = py::detail::npy_api::get();
+  static PyObject* const float64 = api.PyArray_DescrFromType_(py::detail::npy_api::NPY_DOUBLE_);  // kept for life
+  if (!float64) throw py::error_already_set();
+  Py_INCREF(float64);  // PyArray_NewFromDescr steals a reference
+  Py_intptr_t shape[1] = {static_cast<Py_intptr_t>(n)};
+  PyObject* a = api.PyArray_NewFromDescr_(api.PyArray_Type_, float64, 1, shape, nullptr, nullptr, 0, nullptr);
+  if (!a) throw py::error_already_set();
+  std::copy(v, v + n, reinterpret_cast<double*>(py::detail::array_proxy(a)->data));
+  return py::reinterpret_steal<py::array_t<double>>(a);
 }
 
 Matrix::Matrix(py::handle obj, Eigen::Index rows, Eigen::Index cols, const char* name)
