@@ -105,8 +105,7 @@ class Episode {
       if (!dropped) check(time);
       error_sum += controller_.telemetry().position_error;
       const double h = dt * (1.0 + (spec_.jitter > 0.0 ? spec_.jitter * (2.0 * u01(rng_) - 1.0) : 0.0));
-      external_torque(time);
-      if (!plant_.advance(tau_, h, spec_.substeps, tau_ext_)) {
+      if (!plant_.advance(tau_, h, spec_.substeps, tau_ext_, tip_force(time))) {
         violate(time, "the plant failed (singular M or a non-finite state)");
         break;
       }
@@ -143,13 +142,12 @@ class Episode {
     }
   }
 
-  void external_torque(double t) {
-    tau_ext_.setZero();
-    for (const Push& p : spec_.pushes) {
-      if (t < p.start || t >= p.end) continue;
-      data_.compute_all(plant_.q);
-      tau_ext_.noalias() += data_.jacobian.topRows<3>().transpose() * p.force;
-    }
+  // The pushes active at t: their sum, at the tip (the plant applies it through its own J_v at each substep).
+  Eigen::Vector3d tip_force(double t) const {
+    Eigen::Vector3d f = Eigen::Vector3d::Zero();
+    for (const Push& p : spec_.pushes)
+      if (t >= p.start && t < p.end) f += p.force;
+    return f;
   }
 
   void check(double t) {

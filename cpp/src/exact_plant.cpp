@@ -37,9 +37,10 @@ void ExactPlant::set_friction(const Eigen::VectorXd& coulomb, const Eigen::Vecto
 }
 
 bool ExactPlant::advance(const Eigen::Ref<const Eigen::VectorXd>& tau, double dt, int substeps,
-                         const Eigen::Ref<const Eigen::VectorXd>& tau_ext) noexcept {
+                         const Eigen::Ref<const Eigen::VectorXd>& tau_ext, const Eigen::Vector3d& tip_force) noexcept {
   const Eigen::Index n = q.size();
-  if (tau.size() != n || tau_ext.size() != n || substeps < 1 || !(dt > 0.0)) return false;
+  if (tau.size() != n || tau_ext.size() != n || substeps < 1 || !(dt > 0.0) || !tip_force.allFinite()) return false;
+  const bool pushed = !tip_force.isZero(0.0);
   q_saved_ = q;
   qd_saved_ = qd;
   const double h = dt / substeps;
@@ -51,6 +52,7 @@ bool ExactPlant::advance(const Eigen::Ref<const Eigen::VectorXd>& tau, double dt
       friction_(i) = (coulomb_(i) != 0.0 ? coulomb_(i) * std::tanh(qd(i) / 0.01) : 0.0) + viscous_(i) * qd(i);
     rhs_ = tau + tau_ext - data_.coriolis_torques - friction_;
     if (gravity_) rhs_ -= data_.gravity_torques;
+    if (pushed) rhs_.noalias() += data_.jacobian.topRows<3>().transpose() * tip_force;
     if (!(factored = solve_mass_matrix())) break;
     qd += h * qdd_;
     friction_work_ += h * friction_.dot(qd);

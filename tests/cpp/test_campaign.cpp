@@ -2,8 +2,14 @@
 // broken drive is found; a bad spec is refused by name.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <iostream>
+
+#include "alloc_counter.hpp"
 #include "seaic/algorithms.hpp"
 #include "seaic/campaign.hpp"
+#include "seaic/exact_plant.hpp"
+#include "seaic/kdl_dynamics.hpp"
 #include "test_util.hpp"
 
 namespace {
@@ -70,4 +76,47 @@ TEST(Campaign, BadSpecsAreRefusedByName) {
   refused([](seaic::EpisodeSpec& s) { s.drop_probability = 1.0; }, "drop_probability");
   refused([](seaic::EpisodeSpec& s) { s.pushes[0].end = 0.5; }, "pushes");
   refused([](seaic::EpisodeSpec& s) { s.params.E_max = -1; }, "E_max");
+}
+
+// The plant's tip force: on one substep it is exactly τ_ext = J_vᵀ f with KDL's Jacobian at q; held over 0.3 s on a
+// free arm (no gravity, no friction, from rest) its work f·Δp (constant force: path independent, Δp from KDL's
+// forward kinematics) becomes the kinetic energy (KDL's, link by link) within the integrator's error; no allocation.
+TEST(ExactPlant, TipForceIsJacobianTransposeAndDoesItsWork) {
+  const seaic::RobotModel m = seaic_test::lwr4().with_armature(seaic_test::lwr4_drive_inertia());
+  seaic::KdlDynamics kdl(m);
+  const Eigen::Vector3d f(4.0, -6.0, 10.0);
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(7);
+
+  seaic::ExactPlant a(m, false), b(m, false);
+  a.q = b.q = seaic_test::elbow_low();
+  a.qd = b.qd = Eigen::VectorXd::LinSpaced(7, -0.3, 0.4);
+  ASSERT_TRUE(kdl.compute_jacobian(a.q));
+  const Eigen::VectorXd tau_ext = kdl.jacobian.topRows<3>().transpose() * f;
+  ASSERT_TRUE(a.advance(zero, 1e-3, 1, zero, f));
+  ASSERT_TRUE(b.advance(zero, 1e-3, 1, tau_ext));
+  EXPECT_LT((a.q - b.q).cwiseAbs().maxCoeff(), 1e-15);
+  EXPECT_LT((a.qd - b.qd).cwiseAbs().maxCoeff(), 1e-12);
+
+  seaic::ExactPlant plant(m, false);
+  plant.q = seaic_test::elbow_low();
+  ASSERT_TRUE(kdl.compute_jacobian(plant.q));
+  const Eigen::Vector3d p0 = kdl.tip_pose.topRightCorner<3, 1>();
+  std::size_t allocations = 0;
+  for (int k = 0; k < 300; ++k) {
+    const seaic_test::AllocationCounter counter;
+    ASSERT_TRUE(plant.advance(zero, 1e-3, 10, zero, f));
+    allocations += counter.count_this_thread();
+  }
+  EXPECT_EQ(allocations, 0u);
+  ASSERT_TRUE(kdl.compute_jacobian(plant.q));
+  const double work = f.dot(kdl.tip_pose.topRightCorner<3, 1>() - p0);
+  ASSERT_TRUE(kdl.compute_energy_terms(plant.q, plant.qd));
+  EXPECT_GT(work, 0.1);
+  EXPECT_NEAR(kdl.kinetic_energy, work, 1e-3 * work);
+  std::cout << "[plant] tip force work " << work << " J, kinetic energy " << kdl.kinetic_energy << " J (rel "
+            << std::abs(kdl.kinetic_energy - work) / work << ")\n";
+  const Eigen::Vector3d nan(std::nan(""), 0.0, 0.0);
+  const Eigen::VectorXd q_before = plant.q;
+  EXPECT_FALSE(plant.advance(zero, 1e-3, 1, zero, nan));  // refused, the state left as it was
+  EXPECT_EQ(plant.q, q_before);
 }

@@ -29,7 +29,14 @@ class ExactPlant {
   /// Advances by dt with τ and τ_ext held, in `substeps` steps. @return false on a wrong size, a singular M or a
   /// non-finite state (the state is then left as it was).
   bool advance(const Eigen::Ref<const Eigen::VectorXd>& tau, double dt, int substeps,
-               const Eigen::Ref<const Eigen::VectorXd>& tau_ext) noexcept;
+               const Eigen::Ref<const Eigen::VectorXd>& tau_ext) noexcept {
+    return advance(tau, dt, substeps, tau_ext, Eigen::Vector3d::Zero());
+  }
+  /// The same with a force at the tip as well: `tip_force` (N, base coordinates) acts at the tip frame's origin,
+  /// held over the call, and enters each substep as J_v(q)ᵀ f at that substep's q (J_v from the substep's own
+  /// pass: no extra kinematics).
+  bool advance(const Eigen::Ref<const Eigen::VectorXd>& tau, double dt, int substeps,
+               const Eigen::Ref<const Eigen::VectorXd>& tau_ext, const Eigen::Vector3d& tip_force) noexcept;
   /// ½ q̇ᵀ M(q) q̇ (M with armature), J.
   double kinetic_energy() noexcept;
   /// Energy the friction took out since construction, J (≥ 0).
