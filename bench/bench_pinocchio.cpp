@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <kdl/chain.hpp>
+#include <pinocchio/algorithm/cholesky.hpp>
 #include <pinocchio/algorithm/crba.hpp>
 #include <pinocchio/algorithm/jacobian.hpp>
 #include <pinocchio/algorithm/kinematics.hpp>
@@ -94,6 +95,7 @@ struct PinocchioStep {
     tau_o.setZero(n);
     damping.setZero(n);
     momentum.setZero(n);
+    inertia.setZero(n);
     q_prev.setZero(n);
     held.setZero(n);
     dq.setZero(n);
@@ -134,8 +136,12 @@ struct PinocchioStep {
     const double Ps = tau_c.dot(qd), D = qd.dot(damping);
     const double beta = (Ps - D > params.P_max && D > 0) ? (Ps - params.P_max) / D : 1.0;
     tau_c.noalias() -= beta * damping;
-    // The tank guard's effective inertia per joint, 1/(M⁻¹)_nn (seaic's step takes it from its Cholesky factor).
-    inertia = data.M.llt().solve(Eigen::MatrixXd::Identity(n, n)).diagonal().cwiseInverse();
+    // The tank guard's effective inertia per joint, 1/(M⁻¹)_nn (seaic's step takes it from its Cholesky factor),
+    // from Pinocchio's own sparse Cholesky of M and M⁻¹ (into data.Minv: no allocation; it was a temporary LLT and
+    // an identity solve, which allocated and ran Eigen's blocked paths).
+    pinocchio::cholesky::decompose(model, data);
+    pinocchio::cholesky::computeMinv(model, data);
+    inertia = data.Minv.diagonal().cwiseInverse();
     tanks.gate(tau_c, qd, inertia, params.tank_epsilon, params.period, seaic::DepletedLaw::fade, tau_o, depleted);
     tau = tau_o + data.g;
     held = tau_o;
