@@ -684,13 +684,16 @@ class PyBulletSimulation(SimulationBackend):
 
     def _advance(self, torque: np.ndarray, force: np.ndarray) -> None:
         pb = self.pb
-        if np.any(force != 0.0):
+        # Plain lists for PyBullet (it takes sequences of floats); the zero test on the list, not through NumPy
+        # (np.any on a 3-vector cost 4 µs of a 40 µs closed-loop period).
+        f = force.tolist()
+        if f[0] != 0.0 or f[1] != 0.0 or f[2] != 0.0:
             p, _ = self.tip_state()
             pb.applyExternalForce(
                 self.body,
                 self.tip,
-                [float(v) for v in force],
-                [float(v) for v in p],
+                f,
+                p.tolist(),
                 pb.WORLD_FRAME,
                 physicsClientId=self.client,
             )
@@ -701,7 +704,7 @@ class PyBulletSimulation(SimulationBackend):
             f = -ph.stiffness * x - ph.damping * v - self._phantom_gravity
             pb.setJointMotorControl2(self.phantom_body, 0, pb.TORQUE_CONTROL, force=f, physicsClientId=self.client)
         pb.setJointMotorControlArray(
-            self.body, self.joints, pb.TORQUE_CONTROL, forces=[float(t) for t in torque], physicsClientId=self.client
+            self.body, self.joints, pb.TORQUE_CONTROL, forces=torque.tolist(), physicsClientId=self.client
         )
         pb.stepSimulation(physicsClientId=self.client)
 
