@@ -6,23 +6,31 @@
 
 namespace seaic {
 
-// A chain segment as the passes use it: its pose at q is T(o) R(a, q) T(−o) F0 (revolute) or T(a q) F0
-// (prismatic), with o, a, F0 in the parent's frame (KDL's Segment::pose semantics).
+// A chain segment as the passes use it. Its pose at q is T(o) R(a, q) T(−o) F0 (revolute) or T(a q) F0
+// (prismatic), with o, a, F0 = (R0, p0) in the parent's frame (KDL's Segment::pose semantics).
+//
+// The passes carry each segment in a frame of their own, rotated from the segment's (tip) frame by a constant Q
+// whose z axis is the joint's axis there (a' = R0ᵀ a = Q e_z; Q = I for fixed and prismatic joints, and when a'
+// already is z, as URDF axes usually are). Since R(a, q) R0 = R0 Q Rz(q) Qᵀ, the carried rotation R̃ = R Q obeys
+//   R̃ = (R̃_parent A) Rz(q),  A = Q_parentᵀ R0 Q,
+// so a revolute joint costs one constant 3×3 product and a plane rotation of two columns (Rodrigues' form cost
+// four products); its axis in the base frame is the third column of R̃_parent A, its origin p_parent +
+// R̃_parent (Q_parentᵀ o), and the segment's origin that plus (R̃_parent A) Rz(q) (Qᵀ R0ᵀ (p0 − o)). The CoM
+// and inertia are kept in the carried frame too (Qᵀ c, Qᵀ I Q), so R̃ c and R̃ I R̃ᵀ are the base-frame values.
 struct RobotData::Link {
   enum Type { fixed, revolute, prismatic } type = fixed;
-  int joint = -1;  // index in q of the movable joint, -1 for fixed
-  Eigen::Vector3d origin = Eigen::Vector3d::Zero(), axis = Eigen::Vector3d::UnitZ();
-  Eigen::Matrix3d R0 = Eigen::Matrix3d::Identity();
-  Eigen::Vector3d p0 = Eigen::Vector3d::Zero();
-  // Revolute: the arm p0 − origin about the joint's origin, and [a]× and a aᵀ (a the unit axis) applied to R0
-  // and to the arm.
-  Eigen::Vector3d arm = Eigen::Vector3d::Zero(), cross_arm = Eigen::Vector3d::Zero(),
-                  outer_arm = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d cross_R0 = Eigen::Matrix3d::Zero(), outer_R0 = Eigen::Matrix3d::Zero();
+  int joint = -1;                                    // index in q of the movable joint, -1 for fixed
+  Eigen::Matrix3d Q = Eigen::Matrix3d::Identity();   // segment frame -> carried frame
+  bool rotated = false;                              // Q ≠ I
+  Eigen::Matrix3d A = Eigen::Matrix3d::Identity();   // Q_parentᵀ R0 Q
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();  // Q_parentᵀ o
+  Eigen::Vector3d arm = Eigen::Vector3d::Zero();     // revolute: Qᵀ R0ᵀ (p0 − o); otherwise Q_parentᵀ p0
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();   // prismatic: Q_parentᵀ a
   double mass = 0;
-  Eigen::Vector3d com = Eigen::Vector3d::Zero();          // in the segment's (tip) frame
-  Eigen::Matrix3d inertia_com = Eigen::Matrix3d::Zero();  // about the CoM, in the segment's frame
-  // Per call: the segment's pose in the base frame, its joint's axis and origin in the base frame;
+  Eigen::Vector3d com = Eigen::Vector3d::Zero();          // in the carried frame
+  Eigen::Matrix3d inertia_com = Eigen::Matrix3d::Zero();  // about the CoM, in the carried frame
+  // Per call: the carried frame's rotation R̃ and the segment's origin in the base frame, its joint's axis and
+  // origin in the base frame;
   // compute_all: the composite (this link and all beyond it) mass, first moment and inertia about the base
   // origin; Newton-Euler: the link's force and its moment about the base origin.
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
@@ -62,23 +70,34 @@ RobotData::RobotData(const RobotModel& model)
   coriolis_transpose_torques.setZero(dof_);
   posed_q_.setZero(dof_);
   int joint = 0;
+  Eigen::Matrix3d Q_parent = Eigen::Matrix3d::Identity();
   for (const KDL::Segment& seg : chain_->segments) {
     Link l;
     const KDL::Joint& j = seg.getJoint();
+    Eigen::Vector3d origin = Eigen::Vector3d::Zero(), axis = Eigen::Vector3d::UnitZ();
     if (j.getType() == KDL::Joint::RotAxis || j.getType() == KDL::Joint::TransAxis) {
       l.type = j.getType() == KDL::Joint::RotAxis ? Link::revolute : Link::prismatic;
       l.joint = joint++;
-      l.origin = to_eigen(j.JointOrigin());
-      l.axis = to_eigen(j.JointAxis()).normalized();
+      origin = to_eigen(j.JointOrigin());
+      axis = to_eigen(j.JointAxis()).normalized();
     }
     const KDL::Frame F0 = seg.pose(0.0);
-    l.R0 = to_eigen(F0.M);
-    l.p0 = to_eigen(F0.p);
-    l.arm = l.p0 - l.origin;
-    l.cross_arm = l.axis.cross(l.arm);
-    l.outer_arm = l.axis * l.axis.dot(l.arm);
-    l.cross_R0 = skew(l.axis) * l.R0;
-    l.outer_R0 = l.axis * (l.axis.transpose() * l.R0);
+    const Eigen::Matrix3d R0 = to_eigen(F0.M);
+    const Eigen::Vector3d p0 = to_eigen(F0.p);
+    if (l.type == Link::revolute) {
+      const Eigen::Vector3d a = R0.transpose() * axis;  // the axis in the segment's frame
+      if ((a - Eigen::Vector3d::UnitZ()).norm() > 1e-14) {
+        l.Q = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), a).toRotationMatrix();
+        l.rotated = true;
+      }
+      l.arm = l.Q.transpose() * (R0.transpose() * (p0 - origin));
+    } else {
+      l.arm = Q_parent.transpose() * p0;
+      l.axis = Q_parent.transpose() * axis;
+    }
+    l.A = Q_parent.transpose() * R0 * l.Q;
+    l.origin = Q_parent.transpose() * origin;
+    Q_parent = l.Q;
     const KDL::RigidBodyInertia& I = seg.getInertia();
     l.mass = I.getMass();
     l.com = to_eigen(I.getCOG());
@@ -91,11 +110,13 @@ RobotData::RobotData(const RobotModel& model)
       I_origin.col(c) = to_eigen(Io * e);
     }
     l.inertia_com = I_origin - l.mass * (l.com.squaredNorm() * Eigen::Matrix3d::Identity() - l.com * l.com.transpose());
+    tip_mass_ = l.mass;  // the last segment's, in its own frame (set_payload starts from them)
+    tip_com_ = l.com;
+    tip_inertia_ = l.inertia_com;
+    l.com = l.Q.transpose() * l.com;
+    l.inertia_com = l.Q.transpose() * l.inertia_com * l.Q;
     links_.push_back(l);
   }
-  tip_mass_ = links_.back().mass;
-  tip_com_ = links_.back().com;
-  tip_inertia_ = links_.back().inertia_com;
 }
 
 void RobotData::set_payload(const Payload& payload) noexcept {
@@ -107,8 +128,10 @@ void RobotData::set_payload(const Payload& payload) noexcept {
     return I + mass * (d.squaredNorm() * Eigen::Matrix3d::Identity() - d * d.transpose());
   };
   tip.mass = m;
-  tip.com = c;
-  tip.inertia_com = shifted(tip_mass_, tip_com_, tip_inertia_) + shifted(payload.mass, payload.com, payload.inertia);
+  tip.com = tip.Q.transpose() * c;  // into the carried frame
+  tip.inertia_com = tip.Q.transpose() *
+                    (shifted(tip_mass_, tip_com_, tip_inertia_) + shifted(payload.mass, payload.com, payload.inertia)) *
+                    tip.Q;
 }
 
 RobotData::~RobotData() = default;
@@ -118,42 +141,49 @@ bool RobotData::forward_pass(const Eigen::Ref<const Eigen::VectorXd>& q) noexcep
   // The link poses depend on q only: a second call at the same q (compute_all, then the velocity terms) reuses
   // them. NaN never compares equal, so a non-finite q is always recomputed.
   if (poses_valid_ && (q.array() == posed_q_.array()).all()) {
-    tip_pose.setIdentity();
-    tip_pose.topLeftCorner<3, 3>() = links_.back().R;
-    tip_pose.topRightCorner<3, 1>() = links_.back().p;
+    set_tip_pose();
     return true;
   }
-  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();  // the parent's carried frame
   Eigen::Vector3d p = Eigen::Vector3d::Zero();
   for (Link& l : links_) {
+    const Eigen::Matrix3d B = R * l.A;  // the segment's carried frame at q = 0
     if (l.type == Link::revolute) {
-      l.z = R * l.axis;
+      l.z = B.col(2);
       l.o = p + R * l.origin;
-      // Rodrigues, R(a, q) = cos q I + sin q [a]× + (1 − cos q) a aᵀ, applied to R0 and to the arm with the
-      // products by [a]× and a aᵀ kept per link.
-      const double c = std::cos(q(l.joint)), sn = std::sin(q(l.joint)), vc = 1.0 - c;
-      const Eigen::Matrix3d RqR0 = c * l.R0 + sn * l.cross_R0 + vc * l.outer_R0;
-      const Eigen::Vector3d Rq_arm = c * l.arm + sn * l.cross_arm + vc * l.outer_arm;
-      p = p + R * (l.origin + Rq_arm);
-      R = R * RqR0;
+      const double c = std::cos(q(l.joint)), sn = std::sin(q(l.joint));
+      // B Rz(q): the first two columns turn in their plane, the third (the axis) stays.
+      l.R.col(0) = c * B.col(0) + sn * B.col(1);
+      l.R.col(1) = c * B.col(1) - sn * B.col(0);
+      l.R.col(2) = B.col(2);
+      const Eigen::Vector3d arm(c * l.arm.x() - sn * l.arm.y(), sn * l.arm.x() + c * l.arm.y(), l.arm.z());
+      p = l.o + B * arm;
     } else if (l.type == Link::prismatic) {
       l.z = R * l.axis;
       l.o = p + R * l.origin;
-      p = p + R * (l.p0 + l.axis * q(l.joint));
-      R = R * l.R0;
+      p = p + R * (l.arm + l.axis * q(l.joint));
+      l.R = B;
     } else {
-      p = p + R * l.p0;
-      R = R * l.R0;
+      p = p + R * l.arm;
+      l.R = B;
     }
-    l.R = R;
     l.p = p;
+    R = l.R;
   }
-  tip_pose.setIdentity();
-  tip_pose.topLeftCorner<3, 3>() = R;
-  tip_pose.topRightCorner<3, 1>() = p;
+  set_tip_pose();
   posed_q_ = q;
   poses_valid_ = true;
   return true;
+}
+
+void RobotData::set_tip_pose() noexcept {
+  const Link& tip = links_.back();
+  tip_pose.setIdentity();
+  if (tip.rotated)
+    tip_pose.topLeftCorner<3, 3>().noalias() = tip.R * tip.Q.transpose();
+  else
+    tip_pose.topLeftCorner<3, 3>() = tip.R;
+  tip_pose.topRightCorner<3, 1>() = tip.p;
 }
 
 bool RobotData::compute_forward_kinematics(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept {

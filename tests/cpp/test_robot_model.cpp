@@ -248,8 +248,10 @@ static double kinetic_energy_gradient(seaic::KdlDynamics& kdl, const Eigen::Vect
 }
 
 TEST(RobotModel, OnePassHandlesFixedAndPrismaticJoints) {
-  // A chain with a prismatic joint and fixed segments (a tool): the one pass against KDL's solvers.
-  const std::string xml = R"(<robot name="r">
+  // A chain with a prismatic joint and fixed segments (a tool): the one pass against KDL's solvers, with the
+  // revolute axes along z, against it, along x and oblique (the pass carries each segment in a frame whose z is
+  // its joint's axis), with and without a payload at the tip.
+  const std::string urdf = R"(<robot name="r">
     <link name="base"/>
     <link name="a"><inertial><origin xyz="0.1 0 0.2" rpy="0.1 0.2 0.3"/><mass value="2"/>
       <inertia ixx="0.02" ixy="0.001" ixz="0" iyy="0.03" iyz="0.002" izz="0.04"/></inertial></link>
@@ -260,38 +262,58 @@ TEST(RobotModel, OnePassHandlesFixedAndPrismaticJoints) {
     <link name="tool"><inertial><origin xyz="0 0 0.05" rpy="0 0 0"/><mass value="0.3"/>
       <inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial></link>
     <joint name="j1" type="revolute"><parent link="base"/><child link="a"/><origin xyz="0 0 0.3" rpy="0.2 0 0"/>
-      <axis xyz="0 0 1"/><limit lower="-3" upper="3" velocity="1" effort="10"/></joint>
+      <axis xyz="AXIS1"/><limit lower="-3" upper="3" velocity="1" effort="10"/></joint>
     <joint name="j2" type="prismatic"><parent link="a"/><child link="b"/><origin xyz="0.2 0 0.1" rpy="0 0.3 0"/>
       <axis xyz="1 1 0"/><limit lower="-0.5" upper="0.5" velocity="1" effort="10"/></joint>
     <joint name="f" type="fixed"><parent link="b"/><child link="c"/><origin xyz="0 0.1 0" rpy="0 0 0.4"/></joint>
     <joint name="j3" type="continuous"><parent link="c"/><child link="tool"/><origin xyz="0.05 0 0.02" rpy="0 0 0"/>
-      <axis xyz="0 1 0"/></joint>
+      <axis xyz="AXIS3"/></joint>
   </robot>)";
-  const RobotModel m = RobotModel::from_urdf_string(xml, "base", "tool");
-  ASSERT_EQ(m.dof(), 3);
-  RobotData fused(m);
-  seaic::KdlDynamics kdl(m);
-  std::mt19937 rng(4);
-  std::uniform_real_distribution<double> u(-1, 1);
-  for (int trial = 0; trial < 50; ++trial) {
-    Eigen::VectorXd q(3);
-    q << 3 * u(rng), 0.5 * u(rng), 3 * u(rng);
-    ASSERT_TRUE(fused.compute_all(q));
-    ASSERT_TRUE(kdl.compute_jacobian(q) && kdl.compute_mass_matrix(q) && kdl.compute_gravity_torques(q));
-    EXPECT_LT((fused.tip_pose - kdl.tip_pose).cwiseAbs().maxCoeff(), 1e-12);
-    EXPECT_LT((fused.jacobian - kdl.jacobian).cwiseAbs().maxCoeff(), 1e-12);
-    EXPECT_LT((fused.mass_matrix - kdl.mass_matrix).cwiseAbs().maxCoeff(), 1e-12);
-    EXPECT_LT((fused.gravity_torques - kdl.gravity_torques).cwiseAbs().maxCoeff(), 1e-12);
-    Eigen::Vector3d qd(2 * u(rng), 0.5 * u(rng), 2 * u(rng));
-    ASSERT_TRUE(fused.compute_coriolis_torques(q, qd) && kdl.compute_coriolis_torques(q, qd));
-    EXPECT_LT((fused.coriolis_torques - kdl.coriolis_torques).cwiseAbs().maxCoeff(), 1e-12);
-    // The monitor's link-by-link energy terms and the O(n) Cᵀq̇ on fixed and prismatic joints too.
-    ASSERT_TRUE(kdl.compute_energy_terms(q, qd));
-    EXPECT_NEAR(kdl.kinetic_energy, 0.5 * qd.dot(kdl.mass_matrix * qd), 1e-12);
-    EXPECT_LT((kdl.gravity_torques - fused.gravity_torques).cwiseAbs().maxCoeff(), 1e-12);
-    ASSERT_TRUE(fused.compute_coriolis_transpose_torques(q, qd));
-    for (int j = 0; j < 3; ++j)
-      EXPECT_NEAR(fused.coriolis_transpose_torques(j), kinetic_energy_gradient(kdl, q, qd, j), 1e-7) << "joint " << j;
+  const std::pair<const char*, const char*> axes[] = {
+      {"0 0 1", "0 1 0"}, {"0 0 -1", "-1 0 0"}, {"1 0 0", "0.3 -0.5 0.8"}, {"0 0 1", "0 0 -1"}};
+  for (int variant = 0; variant < 8; ++variant) {
+    std::string xml = urdf;
+    xml.replace(xml.find("AXIS1"), 5, axes[variant % 4].first);
+    xml.replace(xml.find("AXIS3"), 5, axes[variant % 4].second);
+    SCOPED_TRACE(std::string("axes ") + axes[variant % 4].first + " / " + axes[variant % 4].second +
+                 (variant >= 4 ? ", payload" : ""));
+    const RobotModel m = RobotModel::from_urdf_string(xml, "base", "tool");
+    ASSERT_EQ(m.dof(), 3);
+    RobotData fused(m);
+    seaic::KdlDynamics kdl(m);
+    const bool payload = variant >= 4;
+    if (payload) {
+      seaic::Payload load;
+      load.mass = 0.8;
+      load.com = Eigen::Vector3d(0.03, -0.02, 0.07);
+      load.inertia << 0.004, 0.0005, 0.0, 0.0005, 0.003, -0.0004, 0.0, -0.0004, 0.002;
+      fused.set_payload(load);
+      kdl.set_payload(load);
+    }
+    std::mt19937 rng(4);
+    std::uniform_real_distribution<double> u(-1, 1);
+    for (int trial = 0; trial < 50; ++trial) {
+      Eigen::VectorXd q(3);
+      q << 3 * u(rng), 0.5 * u(rng), 3 * u(rng);
+      ASSERT_TRUE(fused.compute_all(q));
+      ASSERT_TRUE(kdl.compute_jacobian(q) && kdl.compute_mass_matrix(q) && kdl.compute_gravity_torques(q));
+      EXPECT_LT((fused.tip_pose - kdl.tip_pose).cwiseAbs().maxCoeff(), 1e-12);
+      EXPECT_LT((fused.jacobian - kdl.jacobian).cwiseAbs().maxCoeff(), 1e-12);
+      EXPECT_LT((fused.mass_matrix - kdl.mass_matrix).cwiseAbs().maxCoeff(), 1e-12);
+      EXPECT_LT((fused.gravity_torques - kdl.gravity_torques).cwiseAbs().maxCoeff(), 1e-12);
+      Eigen::Vector3d qd(2 * u(rng), 0.5 * u(rng), 2 * u(rng));
+      ASSERT_TRUE(fused.compute_coriolis_torques(q, qd) && kdl.compute_coriolis_torques(q, qd));
+      if (!payload)  // KdlDynamics adds a payload to M and G only
+        EXPECT_LT((fused.coriolis_torques - kdl.coriolis_torques).cwiseAbs().maxCoeff(), 1e-12);
+      // The monitor's link-by-link energy terms and the O(n) Cᵀq̇ on fixed and prismatic joints too.
+      ASSERT_TRUE(kdl.compute_energy_terms(q, qd));
+      EXPECT_NEAR(kdl.kinetic_energy, 0.5 * qd.dot(kdl.mass_matrix * qd), 1e-12);
+      EXPECT_NEAR(kdl.kinetic_energy, 0.5 * qd.dot(fused.mass_matrix * qd), 1e-12);
+      EXPECT_LT((kdl.gravity_torques - fused.gravity_torques).cwiseAbs().maxCoeff(), 1e-12);
+      ASSERT_TRUE(fused.compute_coriolis_transpose_torques(q, qd));
+      for (int j = 0; j < 3; ++j)
+        EXPECT_NEAR(fused.coriolis_transpose_torques(j), kinetic_energy_gradient(kdl, q, qd, j), 1e-7) << "joint " << j;
+    }
   }
 }
 

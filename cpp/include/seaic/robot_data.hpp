@@ -64,7 +64,8 @@ class RobotData {
   Eigen::VectorXd coriolis_transpose_torques;              ///< C(q, q̇)ᵀq̇, N·m / N
 
  private:
-  struct Link;  // one chain segment, prepared for the passes
+  struct Link;                   // one chain segment, prepared for the passes
+  void set_tip_pose() noexcept;  // tip_pose from the last segment's carried frame
   bool forward_pass(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept;
 
   int dof_;
