@@ -282,8 +282,8 @@ TEST(RobotModel, OnePassHandlesFixedAndPrismaticJoints) {
     RobotData fused(m);
     seaic::KdlDynamics kdl(m);
     const bool payload = variant >= 4;
+    seaic::Payload load;
     if (payload) {
-      seaic::Payload load;
       load.mass = 0.8;
       load.com = Eigen::Vector3d(0.03, -0.02, 0.07);
       load.inertia << 0.004, 0.0005, 0.0, 0.0005, 0.003, -0.0004, 0.0, -0.0004, 0.002;
@@ -313,6 +313,12 @@ TEST(RobotModel, OnePassHandlesFixedAndPrismaticJoints) {
       ASSERT_TRUE(fused.compute_coriolis_transpose_torques(q, qd));
       for (int j = 0; j < 3; ++j)
         EXPECT_NEAR(fused.coriolis_transpose_torques(j), kinetic_energy_gradient(kdl, q, qd, j), 1e-7) << "joint " << j;
+      // The velocity passes on compute_all's cached link poses and on a forward pass of their own agree.
+      RobotData alone(m);
+      alone.set_payload(load);
+      ASSERT_TRUE(alone.compute_coriolis_torques(q, qd) && alone.compute_coriolis_transpose_torques(q, qd));
+      EXPECT_LT((alone.coriolis_torques - fused.coriolis_torques).cwiseAbs().maxCoeff(), 1e-12);
+      EXPECT_LT((alone.coriolis_transpose_torques - fused.coriolis_transpose_torques).cwiseAbs().maxCoeff(), 1e-12);
     }
   }
 }
