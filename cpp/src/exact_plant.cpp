@@ -1,6 +1,7 @@
 #include "seaic/exact_plant.hpp"
 
 #include <cmath>
+#include <limits>
 
 #include "seaic/errors.hpp"
 #include "small_dense.hpp"
@@ -38,16 +39,18 @@ void ExactPlant::set_friction(const Eigen::VectorXd& coulomb, const Eigen::Vecto
 
 bool ExactPlant::advance(const Eigen::Ref<const Eigen::VectorXd>& tau, double dt, int substeps,
                          const Eigen::Ref<const Eigen::VectorXd>& tau_ext, const Eigen::Vector3d& tip_force) noexcept {
-  const Eigen::Index n = q.size();
-  if (tau.size() != n || tau_ext.size() != n || substeps < 1 || !(dt > 0.0) || !tip_force.allFinite()) return false;
+  const Eigen::Index n = factor_.rows();  // the model's joint count (q and qd are public: checked too)
+  if (q.size() != n || qd.size() != n || tau.size() != n || tau_ext.size() != n || substeps < 1 || !(dt > 0.0) ||
+      !tip_force.allFinite())
+    return false;
   const bool pushed = !tip_force.isZero(0.0);
   q_saved_ = q;
   qd_saved_ = qd;
   const double h = dt / substeps;
   bool factored = true;
   for (int s = 0; s < substeps; ++s) {
-    data_.compute_all(q);
-    data_.compute_coriolis_torques(q, qd);  // on the link poses of compute_all
+    // compute_coriolis_torques runs on compute_all's link poses; both fail only on a wrong size (checked above).
+    if (!(factored = data_.compute_all(q) && data_.compute_coriolis_torques(q, qd))) break;
     for (Eigen::Index i = 0; i < n; ++i)
       friction_(i) = (coulomb_(i) != 0.0 ? coulomb_(i) * std::tanh(qd(i) / 0.01) : 0.0) + viscous_(i) * qd(i);
     rhs_ = tau + tau_ext - data_.coriolis_torques - friction_;
@@ -78,7 +81,7 @@ bool ExactPlant::solve_mass_matrix() noexcept {
 }
 
 double ExactPlant::kinetic_energy() noexcept {
-  data_.compute_all(q);
+  if (qd.size() != factor_.rows() || !data_.compute_all(q)) return std::numeric_limits<double>::quiet_NaN();
   const auto& M = data_.mass_matrix;
   return 0.5 * dense::with_dof(q.size(), [&](auto size) {
            return dense::quadratic_form<decltype(size)::value>(M.data(), M.outerStride(), q.size(), qd.data());

@@ -407,7 +407,7 @@ class SimulationBackend:
     def step(self, torque, external_force=None) -> None:
         """Applies the joint torque (n,), N m (less the configured Coulomb friction), and the external force at
         the TCP for one time step."""
-        f = self.external_force() if external_force is None else np.asarray(external_force, dtype=float)
+        f = self.external_force() if external_force is None else np.asarray(external_force, dtype=float).reshape(3)
         torque = np.asarray(torque, dtype=float)
         if self.config.joint_friction > 0.0:
             _, qd = self.joint_state()

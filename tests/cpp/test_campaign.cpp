@@ -119,4 +119,12 @@ TEST(ExactPlant, TipForceIsJacobianTransposeAndDoesItsWork) {
   const Eigen::VectorXd q_before = plant.q;
   EXPECT_FALSE(plant.advance(zero, 1e-3, 1, zero, nan));  // refused, the state left as it was
   EXPECT_EQ(plant.q, q_before);
+  // q and qd are public: a wrong size after a direct assignment is refused, not read past.
+  plant.qd = Eigen::VectorXd::Zero(9);
+  EXPECT_FALSE(plant.advance(zero, 1e-3, 1, zero, f));
+  EXPECT_TRUE(std::isnan(plant.kinetic_energy()));
+  plant.qd = Eigen::VectorXd::Zero(7);
+  plant.q = Eigen::VectorXd::Zero(5);
+  EXPECT_FALSE(plant.advance(Eigen::VectorXd::Zero(5), 1e-3, 1, Eigen::VectorXd::Zero(5), f));
+  EXPECT_TRUE(std::isnan(plant.kinetic_energy()));
 }

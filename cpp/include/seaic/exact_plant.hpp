@@ -26,8 +26,8 @@ class ExactPlant {
   /// Carries `payload` at the tip (as RobotData::set_payload). Precondition: payload.validate() passed.
   void set_payload(const Payload& payload) noexcept { data_.set_payload(payload); }
 
-  /// Advances by dt with τ and τ_ext held, in `substeps` steps. @return false on a wrong size, a singular M or a
-  /// non-finite state (the state is then left as it was).
+  /// Advances by dt with τ and τ_ext held, in `substeps` steps. @return false on a wrong size (of τ, τ_ext, or of
+  /// q or q̇ after a direct assignment), a singular M or a non-finite state (the state is then left as it was).
   bool advance(const Eigen::Ref<const Eigen::VectorXd>& tau, double dt, int substeps,
                const Eigen::Ref<const Eigen::VectorXd>& tau_ext) noexcept {
     return advance(tau, dt, substeps, tau_ext, Eigen::Vector3d::Zero());
@@ -37,7 +37,7 @@ class ExactPlant {
   /// pass: no extra kinematics).
   bool advance(const Eigen::Ref<const Eigen::VectorXd>& tau, double dt, int substeps,
                const Eigen::Ref<const Eigen::VectorXd>& tau_ext, const Eigen::Vector3d& tip_force) noexcept;
-  /// ½ q̇ᵀ M(q) q̇ (M with armature), J.
+  /// ½ q̇ᵀ M(q) q̇ (M with armature), J; NaN if q or q̇ does not have the model's size.
   double kinetic_energy() noexcept;
   /// Energy the friction took out since construction, J (≥ 0).
   double friction_work() const noexcept { return friction_work_; }
