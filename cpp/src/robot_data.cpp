@@ -39,13 +39,46 @@ struct RobotData::Link {
   Eigen::Vector3d h = Eigen::Vector3d::Zero();
   Eigen::Matrix3d J = Eigen::Matrix3d::Zero();
   Eigen::Vector3d f = Eigen::Vector3d::Zero(), n = Eigen::Vector3d::Zero();
-  // compute_all: o × z of a revolute joint (its axis' linear part at the base origin).
-  Eigen::Vector3d oz = Eigen::Vector3d::Zero();
   // compute_coriolis_transpose_torques: the rate of the joint's axis [ω; v at the base origin].
   Eigen::Vector3d axis_rate_w = Eigen::Vector3d::Zero(), axis_rate_v = Eigen::Vector3d::Zero();
 };
 
 namespace {
+// A 3-vector in three scalars for the velocity passes: Eigen's Vector3d temporaries here were written as scalars and
+// read back as packets, and the stalled store forwarding cost a large part of each pass.
+struct V3 {
+  double x = 0, y = 0, z = 0;
+};
+inline V3 operator+(V3 a, V3 b) {
+  return {a.x + b.x, a.y + b.y, a.z + b.z};
+}
+inline V3 operator-(V3 a, V3 b) {
+  return {a.x - b.x, a.y - b.y, a.z - b.z};
+}
+inline V3 operator*(double k, V3 a) {
+  return {k * a.x, k * a.y, k * a.z};
+}
+inline V3 cross(V3 a, V3 b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+inline double dot(V3 a, V3 b) {
+  return a.x * b.x + a.y * b.y + a.z * b.z;
+}
+inline V3 v3(const Eigen::Vector3d& e) {
+  return {e(0), e(1), e(2)};
+}
+inline void store(V3 a, Eigen::Vector3d& e) {
+  e(0) = a.x, e(1) = a.y, e(2) = a.z;
+}
+inline V3 times(const Eigen::Matrix3d& R, V3 a) {  // R a
+  return {R(0, 0) * a.x + R(0, 1) * a.y + R(0, 2) * a.z, R(1, 0) * a.x + R(1, 1) * a.y + R(1, 2) * a.z,
+          R(2, 0) * a.x + R(2, 1) * a.y + R(2, 2) * a.z};
+}
+inline V3 transpose_times(const Eigen::Matrix3d& R, V3 a) {  // Rᵀ a
+  return {R(0, 0) * a.x + R(1, 0) * a.y + R(2, 0) * a.z, R(0, 1) * a.x + R(1, 1) * a.y + R(2, 1) * a.z,
+          R(0, 2) * a.x + R(1, 2) * a.y + R(2, 2) * a.z};
+}
+
 Eigen::Vector3d to_eigen(const KDL::Vector& v) {
   return {v.x(), v.y(), v.z()};
 }
@@ -68,6 +101,7 @@ RobotData::RobotData(const RobotModel& model)
   gravity_torques.setZero(dof_);
   coriolis_torques.setZero(dof_);
   coriolis_transpose_torques.setZero(dof_);
+  motion_axes_.setZero(6, dof_);
   posed_q_.setZero(dof_);
   int joint = 0;
   Eigen::Matrix3d Q_parent = Eigen::Matrix3d::Identity();
@@ -144,31 +178,41 @@ bool RobotData::forward_pass(const Eigen::Ref<const Eigen::VectorXd>& q) noexcep
     set_tip_pose();
     return true;
   }
-  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();  // the parent's carried frame
-  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  // In scalars, the parent's carried frame R and origin p in locals (as in compute_all: Eigen's 3-vector
+  // temporaries stalled on store forwarding here).
+  double R[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, p[3] = {0, 0, 0};
+  auto rotate = [&R](const Eigen::Vector3d& x, int r) { return R[r][0] * x(0) + R[r][1] * x(1) + R[r][2] * x(2); };
   for (Link& l : links_) {
-    const Eigen::Matrix3d B = R * l.A;  // the segment's carried frame at q = 0
+    double B[3][3];  // R A: the segment's carried frame at q = 0
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) B[r][c] = R[r][0] * l.A(0, c) + R[r][1] * l.A(1, c) + R[r][2] * l.A(2, c);
+    double next[3];
     if (l.type == Link::revolute) {
-      l.z = B.col(2);
-      l.o = p + R * l.origin;
       const double c = std::cos(q(l.joint)), sn = std::sin(q(l.joint));
       // B Rz(q): the first two columns turn in their plane, the third (the axis) stays.
-      l.R.col(0) = c * B.col(0) + sn * B.col(1);
-      l.R.col(1) = c * B.col(1) - sn * B.col(0);
-      l.R.col(2) = B.col(2);
-      const Eigen::Vector3d arm(c * l.arm.x() - sn * l.arm.y(), sn * l.arm.x() + c * l.arm.y(), l.arm.z());
-      p = l.o + B * arm;
+      const double ax = c * l.arm.x() - sn * l.arm.y(), ay = sn * l.arm.x() + c * l.arm.y(), az = l.arm.z();
+      for (int r = 0; r < 3; ++r) {
+        l.z(r) = B[r][2];
+        l.o(r) = p[r] + rotate(l.origin, r);
+        next[r] = l.o(r) + B[r][0] * ax + B[r][1] * ay + B[r][2] * az;
+        const double b0 = B[r][0], b1 = B[r][1];
+        B[r][0] = c * b0 + sn * b1;
+        B[r][1] = c * b1 - sn * b0;
+      }
     } else if (l.type == Link::prismatic) {
-      l.z = R * l.axis;
-      l.o = p + R * l.origin;
-      p = p + R * (l.arm + l.axis * q(l.joint));
-      l.R = B;
+      const Eigen::Vector3d shift = l.arm + l.axis * q(l.joint);
+      for (int r = 0; r < 3; ++r) {
+        l.z(r) = rotate(l.axis, r);
+        l.o(r) = p[r] + rotate(l.origin, r);
+        next[r] = p[r] + rotate(shift, r);
+      }
     } else {
-      p = p + R * l.arm;
-      l.R = B;
+      for (int r = 0; r < 3; ++r) next[r] = p[r] + rotate(l.arm, r);
     }
-    l.p = p;
-    R = l.R;
+    for (int r = 0; r < 3; ++r) {
+      p[r] = l.p(r) = next[r];
+      for (int c = 0; c < 3; ++c) R[r][c] = l.R(r, c) = B[r][c];
+    }
   }
   set_tip_pose();
   posed_q_ = q;
@@ -193,56 +237,87 @@ bool RobotData::compute_forward_kinematics(const Eigen::Ref<const Eigen::VectorX
 bool RobotData::compute_all(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept {
   if (!forward_pass(q)) return false;
   const int ns = static_cast<int>(links_.size());
-  const Eigen::Vector3d p = tip_pose.topRightCorner<3, 1>();
+  const double px = tip_pose(0, 3), py = tip_pose(1, 3), pz = tip_pose(2, 3);
 
-  // Backward pass: composite mass M, first moment h = Σ m c and inertia J about the base origin.
-  double M = 0;
-  Eigen::Vector3d h = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d J = Eigen::Matrix3d::Zero();
+  // Backward pass: composite mass M, first moment h = Σ m c and inertia J about the base origin. Written out in
+  // scalars (J symmetric: six sums): Eigen's 3-vector temporaries mixed scalar stores with packet loads of the
+  // same words here, and the stalled store forwarding cost about a third of the pass.
+  double M = 0, hx = 0, hy = 0, hz = 0, J00 = 0, J01 = 0, J02 = 0, J11 = 0, J12 = 0, J22 = 0;
   for (int s = ns - 1; s >= 0; --s) {
     Link& l = links_[s];
-    const Eigen::Vector3d c = l.p + l.R * l.com;
-    M += l.mass;
-    h += l.mass * c;
-    // R I_c Rᵀ + m (|c|² I − c cᵀ) (= − m c̃ c̃): the link's inertia about the base origin.
-    const Eigen::Matrix3d RI = l.R * l.inertia_com;
-    J.noalias() += RI * l.R.transpose();
-    J.noalias() -= (l.mass * c) * c.transpose();
-    J.diagonal().array() += l.mass * c.squaredNorm();
+    const Eigen::Matrix3d& R = l.R;
+    const Eigen::Matrix3d& I = l.inertia_com;
+    const double m = l.mass;
+    double c[3];
+    for (int r = 0; r < 3; ++r) c[r] = l.p(r) + R(r, 0) * l.com(0) + R(r, 1) * l.com(1) + R(r, 2) * l.com(2);
+    double RI[3][3];  // R I_c
+    for (int r = 0; r < 3; ++r)
+      for (int k = 0; k < 3; ++k) RI[r][k] = R(r, 0) * I(0, k) + R(r, 1) * I(1, k) + R(r, 2) * I(2, k);
+    // R I_c Rᵀ + m (|c|² I − c cᵀ): the link's inertia about the base origin.
+    auto entry = [&](int a, int b) {
+      return RI[a][0] * R(b, 0) + RI[a][1] * R(b, 1) + RI[a][2] * R(b, 2) - m * c[a] * c[b];
+    };
+    const double mcc = m * (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
+    M += m;
+    hx += m * c[0];
+    hy += m * c[1];
+    hz += m * c[2];
+    J00 += entry(0, 0) + mcc;
+    J11 += entry(1, 1) + mcc;
+    J22 += entry(2, 2) + mcc;
+    J01 += entry(0, 1);
+    J02 += entry(0, 2);
+    J12 += entry(1, 2);
     l.M = M;
-    l.h = h;
-    l.J = J;
+    l.h = Eigen::Vector3d(hx, hy, hz);
+    l.J << J00, J01, J02, J01, J11, J12, J02, J12, J22;
   }
 
-  // Jacobian, gravity and the mass matrix from the composites of each joint's subtree.
+  // Jacobian, gravity and the mass matrix from the composites of each joint's subtree. Every joint's motion axis
+  // S = [w; v] (v: the velocity of the point at the base origin) is [z; o × z] (revolute) or [0; z] (prismatic);
+  // with the composite's spatial inertia [[J, h×], [h×ᵀ, M]] and momentum F = I_c S_k,
+  //   J_k = [v + w × p; w],  G_k = −(w·(h × g) + M v·g),  M_jk = S_j · F (j ≤ k).
+  double* axes = motion_axes_.data();  // column j: S_j
+  const double gx = gravity_(0), gy = gravity_(1), gz = gravity_(2);
   for (int s = 0; s < ns; ++s) {
     Link& k = links_[s];
     if (k.type == Link::fixed) continue;
     const int col = k.joint;
-    Eigen::Vector3d w, v;  // spatial motion axis S_k = [w; v], v the velocity of the point at the base origin
+    double w[3], v[3];
     if (k.type == Link::revolute) {
-      w = k.z;
-      v = k.o.cross(k.z);
-      k.oz = v;  // for the rows of M below
-      jacobian.col(col).head<3>() = k.z.cross(p - k.o);
-      jacobian.col(col).tail<3>() = k.z;
-      gravity_torques(col) = -gravity_.dot(k.z.cross(k.h - k.M * k.o));
+      for (int r = 0; r < 3; ++r) w[r] = k.z(r);
+      v[0] = k.o(1) * w[2] - k.o(2) * w[1];
+      v[1] = k.o(2) * w[0] - k.o(0) * w[2];
+      v[2] = k.o(0) * w[1] - k.o(1) * w[0];
     } else {
-      w.setZero();
-      v = k.z;
-      jacobian.col(col).head<3>() = k.z;
-      jacobian.col(col).tail<3>().setZero();
-      gravity_torques(col) = -k.M * gravity_.dot(k.z);
+      for (int r = 0; r < 3; ++r) w[r] = 0.0, v[r] = k.z(r);
     }
-    // F = I_c S_k with I_c = [[J, h×], [h×ᵀ, M]]: the composite's momentum when only joint k moves.
-    const Eigen::Vector3d Fw = k.J * w + k.h.cross(v);
-    const Eigen::Vector3d Fv = k.M * v - k.h.cross(w);
-    for (int r = 0; r <= s; ++r) {
-      const Link& j = links_[r];
-      if (j.type == Link::fixed) continue;
-      const double m_jk = j.type == Link::revolute ? j.z.dot(Fw) + j.oz.dot(Fv) : j.z.dot(Fv);
-      mass_matrix(j.joint, col) = m_jk;
-      mass_matrix(col, j.joint) = m_jk;
+    double* S = axes + 6 * col;
+    for (int r = 0; r < 3; ++r) S[r] = w[r], S[3 + r] = v[r];
+    double* Jc = jacobian.data() + 6 * col;
+    Jc[0] = v[0] + w[1] * pz - w[2] * py;
+    Jc[1] = v[1] + w[2] * px - w[0] * pz;
+    Jc[2] = v[2] + w[0] * py - w[1] * px;
+    Jc[3] = w[0];
+    Jc[4] = w[1];
+    Jc[5] = w[2];
+    const double h0 = k.h(0), h1 = k.h(1), h2 = k.h(2), Mk = k.M;
+    const double hg0 = h1 * gz - h2 * gy, hg1 = h2 * gx - h0 * gz, hg2 = h0 * gy - h1 * gx;
+    gravity_torques(col) = -(w[0] * hg0 + w[1] * hg1 + w[2] * hg2 + Mk * (v[0] * gx + v[1] * gy + v[2] * gz));
+    const Eigen::Matrix3d& Jk = k.J;
+    double F[6];
+    F[0] = Jk(0, 0) * w[0] + Jk(0, 1) * w[1] + Jk(0, 2) * w[2] + h1 * v[2] - h2 * v[1];
+    F[1] = Jk(1, 0) * w[0] + Jk(1, 1) * w[1] + Jk(1, 2) * w[2] + h2 * v[0] - h0 * v[2];
+    F[2] = Jk(2, 0) * w[0] + Jk(2, 1) * w[1] + Jk(2, 2) * w[2] + h0 * v[1] - h1 * v[0];
+    F[3] = Mk * v[0] - (h1 * w[2] - h2 * w[1]);
+    F[4] = Mk * v[1] - (h2 * w[0] - h0 * w[2]);
+    F[5] = Mk * v[2] - (h0 * w[1] - h1 * w[0]);
+    double* Mcol = mass_matrix.data() + static_cast<Eigen::Index>(col) * dof_;
+    for (int j = 0; j <= col; ++j) {
+      const double* Sj = axes + 6 * j;
+      const double m_jk = Sj[0] * F[0] + Sj[1] * F[1] + Sj[2] * F[2] + Sj[3] * F[3] + Sj[4] * F[4] + Sj[5] * F[5];
+      Mcol[j] = m_jk;
+      mass_matrix(col, j) = m_jk;
     }
   }
   mass_matrix.diagonal() += armature_;
@@ -254,39 +329,42 @@ bool RobotData::compute_coriolis_torques(const Eigen::Ref<const Eigen::VectorXd>
   if (qd.size() != dof_ || !forward_pass(q)) return false;
   // Forward: angular velocity ω and acceleration α of each link, and the acceleration a of its frame origin,
   // with q̈ = 0 and no gravity; then each link's Newton-Euler force and moment (about the base origin).
-  Eigen::Vector3d w = Eigen::Vector3d::Zero(), alpha = Eigen::Vector3d::Zero(), a = Eigen::Vector3d::Zero();
-  Eigen::Vector3d p_prev = Eigen::Vector3d::Zero();
-  auto carried = [&](const Eigen::Vector3d& r) -> Eigen::Vector3d { return a + alpha.cross(r) + w.cross(w.cross(r)); };
+  V3 w{}, alpha{}, a{}, p_prev{};
+  auto carried = [&](V3 r) { return a + cross(alpha, r) + cross(w, cross(w, r)); };
   for (Link& l : links_) {
+    const V3 p = v3(l.p), z = v3(l.z), o = v3(l.o);
     if (l.type == Link::revolute) {
-      const Eigen::Vector3d a_o = carried(l.o - p_prev);  // the joint origin moves with the parent
-      const Eigen::Vector3d wz = l.z * qd(l.joint);
-      alpha = alpha + w.cross(wz);
+      const V3 a_o = carried(o - p_prev);  // the joint origin moves with the parent
+      const V3 wz = qd(l.joint) * z;
+      alpha = alpha + cross(w, wz);
       w = w + wz;
-      const Eigen::Vector3d r = l.p - l.o;
-      a = a_o + alpha.cross(r) + w.cross(w.cross(r));
+      const V3 r = p - o;
+      a = a_o + cross(alpha, r) + cross(w, cross(w, r));
     } else if (l.type == Link::prismatic) {
-      a = carried(l.p - p_prev) + 2.0 * w.cross(l.z * qd(l.joint));
+      a = carried(p - p_prev) + 2.0 * cross(w, qd(l.joint) * z);
     } else {
-      a = carried(l.p - p_prev);
+      a = carried(p - p_prev);
     }
-    p_prev = l.p;
-    const Eigen::Vector3d rc = l.R * l.com;
-    const Eigen::Vector3d a_c = a + alpha.cross(rc) + w.cross(w.cross(rc));
-    const Eigen::Matrix3d I = l.R * l.inertia_com * l.R.transpose();
-    l.f = l.mass * a_c;
-    l.n = I * alpha + w.cross(I * w) + (l.p + rc).cross(l.f);
+    p_prev = p;
+    const V3 rc = times(l.R, v3(l.com));
+    const V3 a_c = a + cross(alpha, rc) + cross(w, cross(w, rc));
+    // R I_c Rᵀ x without forming it.
+    auto inertia = [&l](V3 x) { return times(l.R, times(l.inertia_com, transpose_times(l.R, x))); };
+    const V3 f = l.mass * a_c;
+    const V3 n = inertia(alpha) + cross(w, inertia(w)) + cross(p + rc, f);
+    store(f, l.f);
+    store(n, l.n);
   }
   // Backward: the force and moment each joint transmits to the links beyond it.
-  Eigen::Vector3d F = Eigen::Vector3d::Zero(), N = Eigen::Vector3d::Zero();
+  V3 F{}, N{};
   for (int s = static_cast<int>(links_.size()) - 1; s >= 0; --s) {
     const Link& l = links_[s];
-    F += l.f;
-    N += l.n;
+    F = F + v3(l.f);
+    N = N + v3(l.n);
     if (l.type == Link::revolute)
-      coriolis_torques(l.joint) = l.z.dot(N - l.o.cross(F));
+      coriolis_torques(l.joint) = dot(v3(l.z), N - cross(v3(l.o), F));
     else if (l.type == Link::prismatic)
-      coriolis_torques(l.joint) = l.z.dot(F);
+      coriolis_torques(l.joint) = dot(v3(l.z), F);
   }
   return true;
 }
@@ -296,30 +374,32 @@ bool RobotData::compute_coriolis_transpose_torques(const Eigen::Ref<const Eigen:
   if (qd.size() != dof_ || !forward_pass(q)) return false;
   // Forward: the spatial velocity [ω; v0] (v0: the velocity of the point at the base origin), each joint's axis
   // rate Ṡ = [ω; v0] × S before the joint adds its own motion, each link's momentum [n; f] = I [ω; v0].
-  Eigen::Vector3d w = Eigen::Vector3d::Zero(), v0 = Eigen::Vector3d::Zero();
+  V3 w{}, v0{};
   for (Link& l : links_) {
     if (l.type != Link::fixed) {
-      const Eigen::Vector3d Sw = l.type == Link::revolute ? l.z : Eigen::Vector3d::Zero();
-      const Eigen::Vector3d Sv = l.type == Link::revolute ? l.o.cross(l.z) : l.z;
-      l.axis_rate_w = w.cross(Sw);
-      l.axis_rate_v = w.cross(Sv) + v0.cross(Sw);
-      w += Sw * qd(l.joint);
-      v0 += Sv * qd(l.joint);
+      const V3 z = v3(l.z);
+      const V3 Sw = l.type == Link::revolute ? z : V3{};
+      const V3 Sv = l.type == Link::revolute ? cross(v3(l.o), z) : z;
+      store(cross(w, Sw), l.axis_rate_w);
+      store(cross(w, Sv) + cross(v0, Sw), l.axis_rate_v);
+      w = w + qd(l.joint) * Sw;
+      v0 = v0 + qd(l.joint) * Sv;
     }
-    const Eigen::Vector3d c = l.p + l.R * l.com;
-    const Eigen::Vector3d mc = l.mass * c;
-    const Eigen::Vector3d wc = w.cross(c);
+    const V3 c = v3(l.p) + times(l.R, v3(l.com));
+    const V3 u = v0 + cross(w, c);  // the velocity of the CoM
     // About the base origin: n = R I_c Rᵀ ω + m c × (v0 + ω × c), f = m (v0 + ω × c).
-    l.f = l.mass * (v0 + wc);
-    l.n = l.R * (l.inertia_com * (l.R.transpose() * w)) + mc.cross(v0 + wc);
+    const V3 f = l.mass * u;
+    store(f, l.f);
+    store(times(l.R, times(l.inertia_com, transpose_times(l.R, w))) + cross(c, f), l.n);
   }
   // Backward: the momentum beyond each joint against its axis rate.
-  Eigen::Vector3d F = Eigen::Vector3d::Zero(), N = Eigen::Vector3d::Zero();
+  V3 F{}, N{};
   for (int s = static_cast<int>(links_.size()) - 1; s >= 0; --s) {
     const Link& l = links_[s];
-    F += l.f;
-    N += l.n;
-    if (l.type != Link::fixed) coriolis_transpose_torques(l.joint) = l.axis_rate_w.dot(N) + l.axis_rate_v.dot(F);
+    F = F + v3(l.f);
+    N = N + v3(l.n);
+    if (l.type != Link::fixed)
+      coriolis_transpose_torques(l.joint) = dot(v3(l.axis_rate_w), N) + dot(v3(l.axis_rate_v), F);
   }
   return true;
 }

@@ -46,18 +46,20 @@ bool cholesky(const double* m, Eigen::Index ldm, Eigen::Index n_runtime, double*
   return true;
 }
 
-/// X = L⁻¹ (lower) by forward substitution, column by column, from cholesky()'s L and 1/L_ii (no division).
+/// X = L⁻¹ (lower) by forward substitution, row by row, from cholesky()'s L and 1/L_ii (no division): row i is
+/// X_ij = −(Σ_{j≤k<i} L_ik X_kj) / L_ii, whose entries are independent of one another (a column-by-column order
+/// chains every entry of a column on the one above it).
 template <int N>
 void lower_inverse(const double* l, const double* inv_diag, Eigen::Index n_runtime, double* x) noexcept {
   const Eigen::Index n = N > 0 ? N : n_runtime;
-  for (Eigen::Index j = 0; j < n; ++j) {
-    double* xj = x + j * n;
-    for (Eigen::Index i = 0; i < j; ++i) xj[i] = 0.0;
-    xj[j] = inv_diag[j];
-    for (Eigen::Index i = j + 1; i < n; ++i) {
+  for (Eigen::Index j = 0; j < n; ++j)
+    for (Eigen::Index i = 0; i < j; ++i) x[i + j * n] = 0.0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    x[i + i * n] = inv_diag[i];
+    for (Eigen::Index j = 0; j < i; ++j) {
       double v = 0.0;
-      for (Eigen::Index k = j; k < i; ++k) v -= l[i + k * n] * xj[k];
-      xj[i] = v * inv_diag[i];
+      for (Eigen::Index k = j; k < i; ++k) v += l[i + k * n] * x[k + j * n];
+      x[i + j * n] = -v * inv_diag[i];
     }
   }
 }

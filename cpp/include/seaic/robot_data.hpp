@@ -72,6 +72,7 @@ class RobotData {
   const void* model_identity_;
   std::shared_ptr<const KDL::Chain> chain_;  // keeps the chain alive for the model's other workspaces
   std::vector<Link> links_;
+  Matrix6Xd motion_axes_;    // compute_all: each joint's motion axis [w; v] (v at the base origin), by joint
   Eigen::VectorXd posed_q_;  // the q of the link poses in links_ (valid once a forward pass ran)
   bool poses_valid_ = false;
   Eigen::Vector3d gravity_;
