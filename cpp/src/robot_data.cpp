@@ -4,6 +4,8 @@
 #include <cmath>
 #include <kdl/chain.hpp>
 
+#include "sin_cos.hpp"
+
 namespace seaic {
 
 // A chain segment as the passes use it. Its pose at q is T(o) R(a, q) T(−o) F0 (revolute) or T(a q) F0
@@ -102,6 +104,8 @@ RobotData::RobotData(const RobotModel& model)
   coriolis_torques.setZero(dof_);
   coriolis_transpose_torques.setZero(dof_);
   motion_axes_.setZero(6, dof_);
+  sin_q_.setZero(dof_);
+  cos_q_.setZero(dof_);
   posed_q_.setZero(dof_);
   int joint = 0;
   Eigen::Matrix3d Q_parent = Eigen::Matrix3d::Identity();
@@ -180,6 +184,7 @@ bool RobotData::forward_pass(const Eigen::Ref<const Eigen::VectorXd>& q) noexcep
   }
   // In scalars, the parent's carried frame R and origin p in locals (as in compute_all: Eigen's 3-vector
   // temporaries stalled on store forwarding here).
+  fast::sin_cos(q.data(), dof_, sin_q_.data(), cos_q_.data());
   double R[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, p[3] = {0, 0, 0};
   auto rotate = [&R](const Eigen::Vector3d& x, int r) { return R[r][0] * x(0) + R[r][1] * x(1) + R[r][2] * x(2); };
   for (Link& l : links_) {
@@ -188,7 +193,7 @@ bool RobotData::forward_pass(const Eigen::Ref<const Eigen::VectorXd>& q) noexcep
       for (int c = 0; c < 3; ++c) B[r][c] = R[r][0] * l.A(0, c) + R[r][1] * l.A(1, c) + R[r][2] * l.A(2, c);
     double next[3];
     if (l.type == Link::revolute) {
-      const double c = std::cos(q(l.joint)), sn = std::sin(q(l.joint));
+      const double c = cos_q_(l.joint), sn = sin_q_(l.joint);
       // B Rz(q): the first two columns turn in their plane, the third (the axis) stays.
       const double ax = c * l.arm.x() - sn * l.arm.y(), ay = sn * l.arm.x() + c * l.arm.y(), az = l.arm.z();
       for (int r = 0; r < 3; ++r) {

@@ -18,7 +18,11 @@ Eigen::Matrix3d SpatialSpring::co_stiffness(const Eigen::Matrix3d& K) noexcept {
 
 SpatialSpring::SpatialSpring(const Eigen::Matrix3d& K_o, const Eigen::Matrix3d& K_t,
                              const Eigen::Matrix3d& K_c) noexcept
-    : G_o_(co_stiffness(K_o)), G_t_(co_stiffness(K_t)), G_c_(co_stiffness(K_c)), K_t_(K_t) {}
+    : G_o_(co_stiffness(K_o)),
+      G_t_(co_stiffness(K_t)),
+      G_c_(co_stiffness(K_c)),
+      K_t_(K_t),
+      coupled_(!K_c.isZero(0.0)) {}
 
 // The translational terms in closed form. For a symmetric G with K = tr(G) I − G (eq. 8 inverted):
 //   2 as(G p̃) = G p̃ + p̃ G = (K p)~,   Rᵀ p̃ R = r̃ with r = Rᵀ p,   r̃ r̃ = r rᵀ − |r|² I,   2 as(a bᵀ) = (b × a)~,
@@ -29,18 +33,22 @@ void SpatialSpring::evaluate(const Eigen::Matrix4d& H_tv, Vector6d& W, double& V
   const Eigen::Matrix3d R = H_tv.topLeftCorner<3, 3>();
   const Eigen::Vector3d p = H_tv.topRightCorner<3, 1>();
   const Eigen::Vector3d r = R.transpose() * p;
-  const Eigen::Matrix3d GoR = G_o_ * R, GcR = G_c_ * R;
-  const Eigen::Matrix3d GcPR = G_c_ * skew(p) * R;
+  const Eigen::Matrix3d GoR = G_o_ * R;
 
   // (10): m̃ = −2as(G_o R) − as(G_t Rᵀ p̃ p̃ R) − 2as(G_c p̃ R)
-  W.head<3>() = -vee_twice_as(GoR) - 0.5 * r.cross(G_t_ * r) - vee_twice_as(GcPR);
+  W.head<3>() = -vee_twice_as(GoR) - 0.5 * r.cross(G_t_ * r);
   // (11): f̃ = −Rᵀ as(G_t p̃) R − as(G_t Rᵀ p̃ R) − 2as(G_c R)
-  W.tail<3>() = -0.5 * (R.transpose() * (K_t_ * p)) - 0.5 * (K_t_ * r) - vee_twice_as(GcR);
+  W.tail<3>() = -0.5 * (R.transpose() * (K_t_ * p)) - 0.5 * (K_t_ * r);
 
   // (17) corrected: V_t = −¼tr(p̃ G_t p̃) − ¼tr(p̃ R G_t Rᵀ p̃); V_o = tr(G_o) − tr(G_o R); V_c = tr(G_c Rᵀ p̃).
   const double V_t = 0.25 * p.dot(K_t_ * p) + 0.25 * r.dot(K_t_ * r);
   const double V_o = G_o_.trace() - GoR.trace();
-  const double V_c = (G_c_ * R.transpose() * skew(p)).trace();
+  double V_c = 0.0;
+  if (coupled_) {  // the coupling terms (K_c = 0, the usual case: all three vanish)
+    W.head<3>() -= vee_twice_as(G_c_ * skew(p) * R);
+    W.tail<3>() -= vee_twice_as(G_c_ * R);
+    V_c = (G_c_ * R.transpose() * skew(p)).trace();
+  }
   V = V_t + V_o + V_c;
 }
 

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <random>
 
+#include "../../cpp/src/sin_cos.hpp"
 #include "alloc_counter.hpp"
 #include "seaic/algorithms.hpp"
 #include "seaic/errors.hpp"
@@ -360,4 +361,35 @@ TEST(RobotModel, CoriolisTransposeAndEnergyTermsMatchKdl) {
   EXPECT_LT(worst_T, 1e-12);
   EXPECT_LT(worst_G, 1e-11);
   EXPECT_LT(worst_ct, 1e-6);
+}
+
+// The passes' sin/cos (cpp/src/sin_cos.hpp) against libm's, which is within an ulp: on random angles over three
+// ranges, next to the multiples of π/4 where the quadrant changes, and on the inputs it hands to libm.
+TEST(SinCos, AgreesWithLibmToAFewUlp) {
+  std::mt19937_64 rng(7);
+  double worst = 0.0;
+  for (double range : {4.0, 100.0, seaic::fast::kSinCosRange}) {
+    std::uniform_real_distribution<double> u(-range, range);
+    for (int t = 0; t < 200000; ++t) {
+      double x[7], s[7], c[7];
+      for (double& v : x) v = u(rng);
+      x[0] = std::nextafter(0.25 * M_PI * (t % 41 - 20), t % 2 ? 1e9 : -1e9);
+      seaic::fast::sin_cos(x, 7, s, c);
+      for (int i = 0; i < 7; ++i)
+        worst = std::max({worst, std::abs(s[i] - std::sin(x[i])), std::abs(c[i] - std::cos(x[i]))});
+    }
+  }
+  std::printf("sin_cos: worst |error| vs libm %.3g\n", worst);
+  EXPECT_LE(worst, 4.5e-16);  // measured 1.9e-16 against long double (2.4 ulp at 1e5 rad, 1.5 ulp within 100 rad)
+  EXPECT_GT(worst, 0.0);      // the series path ran (libm's own values would agree exactly)
+  // Out of range, NaN and ±∞: every angle of the call goes to libm.
+  double x[4] = {0.5, 1e300, std::nan(""), INFINITY}, s[4], c[4];
+  seaic::fast::sin_cos(x, 4, s, c);
+  EXPECT_EQ(s[0], std::sin(0.5));
+  EXPECT_EQ(c[1], std::cos(1e300));
+  EXPECT_TRUE(std::isnan(s[2]) && std::isnan(c[2]) && std::isnan(s[3]) && std::isnan(c[3]));
+  double zero[1] = {0.0};
+  seaic::fast::sin_cos(zero, 1, s, c);
+  EXPECT_EQ(s[0], 0.0);
+  EXPECT_EQ(c[0], 1.0);
 }

@@ -72,8 +72,9 @@ class RobotData {
   const void* model_identity_;
   std::shared_ptr<const KDL::Chain> chain_;  // keeps the chain alive for the model's other workspaces
   std::vector<Link> links_;
-  Matrix6Xd motion_axes_;    // compute_all: each joint's motion axis [w; v] (v at the base origin), by joint
-  Eigen::VectorXd posed_q_;  // the q of the link poses in links_ (valid once a forward pass ran)
+  Matrix6Xd motion_axes_;          // compute_all: each joint's motion axis [w; v] (v at the base origin), by joint
+  Eigen::VectorXd sin_q_, cos_q_;  // forward_pass: sin and cos of each joint's angle
+  Eigen::VectorXd posed_q_;        // the q of the link poses in links_ (valid once a forward pass ran)
   bool poses_valid_ = false;
   Eigen::Vector3d gravity_;
   Eigen::VectorXd armature_;

@@ -46,6 +46,7 @@ class SpatialSpring {
 
  private:
   Eigen::Matrix3d G_o_, G_t_, G_c_, K_t_;
+  bool coupled_;  // K_c ≠ 0: the coupling terms are evaluated
 };
 
 }  // namespace seaic
