@@ -37,29 +37,36 @@ SampledDamping::SampledDamping(int n)
       phi_(Eigen::VectorXd::Zero(n)),
       tmp_(Eigen::VectorXd::Zero(n)),
       inverse_diagonal_(Eigen::VectorXd::Zero(n)),
+      inverse_mass_diagonal_(Eigen::VectorXd::Zero(n)),
       saturated_(VectorXb::Constant(n, false)) {}
 
 namespace {
-// The per-step scalars of prepare() and the copies it keeps: B̄ into b_copy, B̄ q̇, Lᵀ q̇; the Gershgorin bound of
-// B̄ (largest absolute row sum), ‖L⁻¹‖²_F, q̇ᵀ B̄ q̇ and ‖Lᵀ q̇‖².
+// The per-step scalars of prepare() and the copies it keeps: B̄ into b_copy, B̄ q̇, Lᵀ q̇, the squared column norms
+// of L⁻¹ ((M⁻¹)_jj); the Gershgorin bound of B̄ (largest absolute row sum), ‖L⁻¹‖²_F = tr(M⁻¹), q̇ᵀ B̄ q̇ and
+// ‖Lᵀ q̇‖². L and L⁻¹ are lower triangular: only i ≥ j is read.
 struct PrepareSums {
   double gershgorin = 0.0, inverse_trace = 0.0, requested_power = 0.0, momentum_norm = 0.0;
 };
 template <int N>
 PrepareSums prepare_products(const double* b, Eigen::Index ldb, const double* qd, const double* l, const double* x,
-                             Eigen::Index n_runtime, double* b_copy, double* bqd, double* ltqd) noexcept {
+                             Eigen::Index n_runtime, double* b_copy, double* bqd, double* ltqd,
+                             double* inverse_mass_diagonal) noexcept {
   const Eigen::Index n = N > 0 ? N : n_runtime;
   PrepareSums s;
   for (Eigen::Index i = 0; i < n; ++i) bqd[i] = 0.0;
   for (Eigen::Index j = 0; j < n; ++j) {
-    double lt = 0.0;
     for (Eigen::Index i = 0; i < n; ++i) {
       const double bij = b[i + j * ldb];
       b_copy[i + j * n] = bij;
       bqd[i] += bij * qd[j];
-      s.inverse_trace += x[i + j * n] * x[i + j * n];
+    }
+    double lt = 0.0, norm = 0.0;
+    for (Eigen::Index i = j; i < n; ++i) {
+      norm += x[i + j * n] * x[i + j * n];
       lt += l[i + j * n] * qd[i];  // (Lᵀ q̇)_j
     }
+    inverse_mass_diagonal[j] = norm;
+    s.inverse_trace += norm;
     ltqd[j] = lt;
     s.momentum_norm += lt * lt;
   }
@@ -86,7 +93,7 @@ bool SampledDamping::prepare(const Eigen::Ref<const Eigen::MatrixXd>& M, const E
     if (!dense::cholesky<N>(M.data(), M.outerStride(), n_, L_.data(), inverse_diagonal_.data())) return false;
     dense::lower_inverse<N>(L_.data(), inverse_diagonal_.data(), n_, Linv_.data());
     sums = prepare_products<N>(B.data(), B.outerStride(), qd.data(), L_.data(), Linv_.data(), n_, B_.data(),
-                               Bqd_.data(), Ltqd_.data());
+                               Bqd_.data(), Ltqd_.data(), inverse_mass_diagonal_.data());
     return true;
   });
   if (!factored) return false;
@@ -206,8 +213,8 @@ bool SampledDamping::capped(double beta) noexcept {
 }
 
 void SampledDamping::effective_inertia(Eigen::Ref<Eigen::VectorXd> out) noexcept {
-  // (M⁻¹)_nn = Σ_k (L⁻¹)_kn², since M⁻¹ = L⁻ᵀ L⁻¹.
-  for (int j = 0; j < n_; ++j) out(j) = 1.0 / Linv_.col(j).squaredNorm();
+  // (M⁻¹)_nn = Σ_k (L⁻¹)_kn², since M⁻¹ = L⁻ᵀ L⁻¹ (summed by prepare()).
+  for (int j = 0; j < n_; ++j) out(j) = 1.0 / inverse_mass_diagonal_(j);
 }
 
 // ---------------------------------------------------------------- power limits

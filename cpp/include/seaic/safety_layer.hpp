@@ -90,6 +90,7 @@ class SampledDamping {
   Eigen::MatrixXd Q_, V_;
   Eigen::VectorXd diagonal_, subdiagonal_, workspace_;
   Eigen::VectorXd Bqd_, Ltqd_, y_, w_, phi_, tmp_, inverse_diagonal_;  // inverse_diagonal_: 1/L_ii
+  Eigen::VectorXd inverse_mass_diagonal_;                              // (M⁻¹)_jj
   VectorXb saturated_;
 };
 
