@@ -9,6 +9,8 @@
 #pragma once
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 namespace seaic::fast {
 
@@ -27,7 +29,8 @@ inline void sin_cos(const double* x, int n, double* s, double* c) noexcept {
   constexpr double P1 = 0x1.921fb544p+0, P2 = 0x1.0b4611a6p-34, P3 = 0x1.3198a2e037073p-69;  // π/2 = P1 + P2 + P3
   constexpr double round_shift = 0x1.8p52;  // adding and subtracting it rounds to the nearest integer
   for (int i = 0; i < n; ++i) {
-    const double k = (x[i] * two_over_pi + round_shift) - round_shift;
+    const double shifted = x[i] * two_over_pi + round_shift;  // its low mantissa bits: k in two's complement
+    const double k = shifted - round_shift;
     const double r = ((x[i] - k * P1) - k * P2) - k * P3;
     const double z = r * r;
     // Horner's form of the series, the coefficients ±1/n!.
@@ -47,12 +50,18 @@ inline void sin_cos(const double* x, int n, double* s, double* c) noexcept {
                                                                         z * (-1.0 / 87178291200 +
                                                                              z * (1.0 / 20922789888000 +
                                                                                   z * (-1.0 / 6402373705728000)))))))));
-    // The quadrant k mod 4: (sin, cos) of r, r + π/2, r + π, r + 3π/2.
-    const long long quadrant = static_cast<long long>(k) & 3;
-    const bool swap = quadrant & 1;
-    const double sin_sign = quadrant >= 2 ? -1.0 : 1.0, cos_sign = (quadrant == 1 || quadrant == 2) ? -1.0 : 1.0;
-    s[i] = sin_sign * (swap ? cos_r : sin_r);
-    c[i] = cos_sign * (swap ? sin_r : cos_r);
+    // The quadrant k mod 4: (sin, cos) of r + kπ/2 are (s, c), (c, −s), (−s, −c), (−c, s). Selected and signed on
+    // the bits, without branches (so the loop vectorizes).
+    std::uint64_t k_bits, sin_bits, cos_bits;
+    std::memcpy(&k_bits, &shifted, sizeof k_bits);
+    std::memcpy(&sin_bits, &sin_r, sizeof sin_bits);
+    std::memcpy(&cos_bits, &cos_r, sizeof cos_bits);
+    const std::uint64_t swap = 0 - (k_bits & 1);  // all ones for odd quadrants
+    const std::uint64_t sign_of_sin = (k_bits & 2) << 62, sign_of_cos = ((k_bits ^ (k_bits >> 1)) & 1) << 63;
+    const std::uint64_t s_bits = ((cos_bits & swap) | (sin_bits & ~swap)) ^ sign_of_sin;
+    const std::uint64_t c_bits = ((sin_bits & swap) | (cos_bits & ~swap)) ^ sign_of_cos;
+    std::memcpy(&s[i], &s_bits, sizeof s_bits);
+    std::memcpy(&c[i], &c_bits, sizeof c_bits);
   }
 }
 
