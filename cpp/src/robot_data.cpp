@@ -46,7 +46,7 @@ struct RobotData::Link {
 };
 
 namespace {
-// A 3-vector in three scalars for the velocity passes: Eigen's Vector3d temporaries here were written as scalars and
+// A 3-vector in three scalars for the passes: Eigen's Vector3d temporaries there were written as scalars and
 // read back as packets, and the stalled store forwarding cost a large part of each pass.
 struct V3 {
   double x = 0, y = 0, z = 0;
@@ -242,7 +242,7 @@ bool RobotData::compute_forward_kinematics(const Eigen::Ref<const Eigen::VectorX
 bool RobotData::compute_all(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept {
   if (!forward_pass(q)) return false;
   const int ns = static_cast<int>(links_.size());
-  const double px = tip_pose(0, 3), py = tip_pose(1, 3), pz = tip_pose(2, 3);
+  const V3 p{tip_pose(0, 3), tip_pose(1, 3), tip_pose(2, 3)};
 
   // Backward pass: composite mass M, first moment h = Σ m c and inertia J about the base origin. Written out in
   // scalars (J symmetric: six sums): Eigen's 3-vector temporaries mixed scalar stores with packet loads of the
@@ -253,8 +253,8 @@ bool RobotData::compute_all(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept
     const Eigen::Matrix3d& R = l.R;
     const Eigen::Matrix3d& I = l.inertia_com;
     const double m = l.mass;
-    double c[3];
-    for (int r = 0; r < 3; ++r) c[r] = l.p(r) + R(r, 0) * l.com(0) + R(r, 1) * l.com(1) + R(r, 2) * l.com(2);
+    const V3 com = v3(l.p) + times(R, v3(l.com));
+    const double c[3] = {com.x, com.y, com.z};
     double RI[3][3];  // R I_c
     for (int r = 0; r < 3; ++r)
       for (int k = 0; k < 3; ++k) RI[r][k] = R(r, 0) * I(0, k) + R(r, 1) * I(1, k) + R(r, 2) * I(2, k);
@@ -283,40 +283,23 @@ bool RobotData::compute_all(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept
   // with the composite's spatial inertia [[J, h×], [h×ᵀ, M]] and momentum F = I_c S_k,
   //   J_k = [v + w × p; w],  G_k = −(w·(h × g) + M v·g),  M_jk = S_j · F (j ≤ k).
   double* axes = motion_axes_.data();  // column j: S_j
-  const double gx = gravity_(0), gy = gravity_(1), gz = gravity_(2);
+  const V3 g = v3(gravity_);
   for (int s = 0; s < ns; ++s) {
     Link& k = links_[s];
     if (k.type == Link::fixed) continue;
     const int col = k.joint;
-    double w[3], v[3];
-    if (k.type == Link::revolute) {
-      for (int r = 0; r < 3; ++r) w[r] = k.z(r);
-      v[0] = k.o(1) * w[2] - k.o(2) * w[1];
-      v[1] = k.o(2) * w[0] - k.o(0) * w[2];
-      v[2] = k.o(0) * w[1] - k.o(1) * w[0];
-    } else {
-      for (int r = 0; r < 3; ++r) w[r] = 0.0, v[r] = k.z(r);
-    }
+    const V3 z = v3(k.z);
+    const V3 w = k.type == Link::revolute ? z : V3{};
+    const V3 v = k.type == Link::revolute ? cross(v3(k.o), z) : z;
     double* S = axes + 6 * col;
-    for (int r = 0; r < 3; ++r) S[r] = w[r], S[3 + r] = v[r];
+    S[0] = w.x, S[1] = w.y, S[2] = w.z, S[3] = v.x, S[4] = v.y, S[5] = v.z;
+    const V3 v_tip = v + cross(w, p);
     double* Jc = jacobian.data() + 6 * col;
-    Jc[0] = v[0] + w[1] * pz - w[2] * py;
-    Jc[1] = v[1] + w[2] * px - w[0] * pz;
-    Jc[2] = v[2] + w[0] * py - w[1] * px;
-    Jc[3] = w[0];
-    Jc[4] = w[1];
-    Jc[5] = w[2];
-    const double h0 = k.h(0), h1 = k.h(1), h2 = k.h(2), Mk = k.M;
-    const double hg0 = h1 * gz - h2 * gy, hg1 = h2 * gx - h0 * gz, hg2 = h0 * gy - h1 * gx;
-    gravity_torques(col) = -(w[0] * hg0 + w[1] * hg1 + w[2] * hg2 + Mk * (v[0] * gx + v[1] * gy + v[2] * gz));
-    const Eigen::Matrix3d& Jk = k.J;
-    double F[6];
-    F[0] = Jk(0, 0) * w[0] + Jk(0, 1) * w[1] + Jk(0, 2) * w[2] + h1 * v[2] - h2 * v[1];
-    F[1] = Jk(1, 0) * w[0] + Jk(1, 1) * w[1] + Jk(1, 2) * w[2] + h2 * v[0] - h0 * v[2];
-    F[2] = Jk(2, 0) * w[0] + Jk(2, 1) * w[1] + Jk(2, 2) * w[2] + h0 * v[1] - h1 * v[0];
-    F[3] = Mk * v[0] - (h1 * w[2] - h2 * w[1]);
-    F[4] = Mk * v[1] - (h2 * w[0] - h0 * w[2]);
-    F[5] = Mk * v[2] - (h0 * w[1] - h1 * w[0]);
+    Jc[0] = v_tip.x, Jc[1] = v_tip.y, Jc[2] = v_tip.z, Jc[3] = w.x, Jc[4] = w.y, Jc[5] = w.z;
+    const V3 h = v3(k.h);
+    gravity_torques(col) = -(dot(w, cross(h, g)) + k.M * dot(v, g));
+    const V3 Fw = times(k.J, w) + cross(h, v), Fv = k.M * v - cross(h, w);
+    const double F[6] = {Fw.x, Fw.y, Fw.z, Fv.x, Fv.y, Fv.z};
     double* Mcol = mass_matrix.data() + static_cast<Eigen::Index>(col) * dof_;
     for (int j = 0; j <= col; ++j) {
       const double* Sj = axes + 6 * j;
