@@ -21,10 +21,15 @@ namespace seaic {
 // and inertia are kept in the carried frame too (Qᵀ c, Qᵀ I Q), so R̃ c and R̃ I R̃ᵀ are the base-frame values.
 struct RobotData::Link {
   enum Type { fixed, revolute, prismatic } type = fixed;
-  int joint = -1;                                    // index in q of the movable joint, -1 for fixed
-  Eigen::Matrix3d Q = Eigen::Matrix3d::Identity();   // segment frame -> carried frame
-  bool rotated = false;                              // Q ≠ I
-  Eigen::Matrix3d A = Eigen::Matrix3d::Identity();   // Q_parentᵀ R0 Q
+  int joint = -1;                                   // index in q of the movable joint, -1 for fixed
+  Eigen::Matrix3d Q = Eigen::Matrix3d::Identity();  // segment frame -> carried frame
+  bool rotated = false;                             // Q ≠ I
+  Eigen::Matrix3d A = Eigen::Matrix3d::Identity();  // Q_parentᵀ R0 Q
+  // A as a signed permutation, when it is one (see signed_permutation()): column c of R A is sign[c] times
+  // column[c] of R.
+  bool permutes = false;
+  int column[3] = {0, 1, 2};
+  double sign[3] = {1, 1, 1};
   Eigen::Vector3d origin = Eigen::Vector3d::Zero();  // Q_parentᵀ o
   Eigen::Vector3d arm = Eigen::Vector3d::Zero();     // revolute: Qᵀ R0ᵀ (p0 − o); otherwise Q_parentᵀ p0
   Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();   // prismatic: Q_parentᵀ a
@@ -81,6 +86,34 @@ inline V3 transpose_times(const Eigen::Matrix3d& R, V3 a) {  // Rᵀ a
           R(0, 2) * a.x + R(1, 2) * a.y + R(2, 2) * a.z};
 }
 
+// URDF frames are mostly turned by multiples of 90° and joint axes laid along ±x, ±y or ±z, so A is usually a signed
+// permutation up to rounding (cos(π/2) ≈ 6e-17, the carried frames' Q): then R A reorders and flips R's columns
+// instead of taking 27 products, on the chain's critical path. Entries within 1e-12 of 0 or ±1 count as exact,
+// and A is set to the exact matrix (a change of at most 1e-12 in a pose: the rounding of the URDF's own angles).
+bool signed_permutation(Eigen::Matrix3d& A, int column[3], double sign[3]) {
+  constexpr double tol = 1e-12;
+  Eigen::Matrix3d exact = Eigen::Matrix3d::Zero();
+  bool used[3] = {false, false, false};
+  for (int c = 0; c < 3; ++c) {
+    int row = -1;
+    for (int r = 0; r < 3; ++r) {
+      if (std::abs(std::abs(A(r, c)) - 1.0) <= tol) {
+        if (row >= 0) return false;
+        row = r;
+      } else if (std::abs(A(r, c)) > tol) {
+        return false;
+      }
+    }
+    if (row < 0 || used[row]) return false;
+    used[row] = true;
+    column[c] = row;
+    sign[c] = A(row, c) > 0 ? 1.0 : -1.0;
+    exact(row, c) = sign[c];
+  }
+  A = exact;
+  return true;
+}
+
 Eigen::Vector3d to_eigen(const KDL::Vector& v) {
   return {v.x(), v.y(), v.z()};
 }
@@ -134,6 +167,7 @@ RobotData::RobotData(const RobotModel& model)
       l.axis = Q_parent.transpose() * axis;
     }
     l.A = Q_parent.transpose() * R0 * l.Q;
+    l.permutes = signed_permutation(l.A, l.column, l.sign);
     l.origin = Q_parent.transpose() * origin;
     Q_parent = l.Q;
     const KDL::RigidBodyInertia& I = seg.getInertia();
@@ -189,8 +223,13 @@ bool RobotData::forward_pass(const Eigen::Ref<const Eigen::VectorXd>& q) noexcep
   auto rotate = [&R](const Eigen::Vector3d& x, int r) { return R[r][0] * x(0) + R[r][1] * x(1) + R[r][2] * x(2); };
   for (Link& l : links_) {
     double B[3][3];  // R A: the segment's carried frame at q = 0
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) B[r][c] = R[r][0] * l.A(0, c) + R[r][1] * l.A(1, c) + R[r][2] * l.A(2, c);
+    if (l.permutes) {
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) B[r][c] = l.sign[c] * R[r][l.column[c]];
+    } else {
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) B[r][c] = R[r][0] * l.A(0, c) + R[r][1] * l.A(1, c) + R[r][2] * l.A(2, c);
+    }
     double next[3];
     if (l.type == Link::revolute) {
       const double c = cos_q_(l.joint), sn = sin_q_(l.joint);
