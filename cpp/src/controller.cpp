@@ -105,6 +105,7 @@ void Controller::apply_params() noexcept {
   if (tanks_.policy() != p.tank_policy) tanks_.set_policy(p.tank_policy, initial_tank_energy_);  // energy kept
   tanks_.cap(max_energy_of(p));  // a lowered upper bound applies at once
   data_.set_payload(p.payload);
+  damping_.set_damping(p.B);  // validated: n×n
   if (p.contact.reaction != ContactReaction::retract && p.contact.reaction != ContactReaction::stop)
     reaction_latched_ = false;  // a reaction that is no longer configured lets go
   if (p.q_rest.size() == n_) q_rest_ = p.q_rest;
@@ -228,9 +229,13 @@ Fault Controller::check_inputs(const Eigen::Ref<const Eigen::VectorXd>& q,
 bool Controller::charge_tanks(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept {
   if (!has_previous_) return true;
   const ControllerParams& p = params();
-  dq_ = q - q_previous_;
-  port_energy_ = output_previous_.cwiseProduct(dq_);
-  delivered_energy_ += port_energy_.sum();
+  double delivered = 0.0;
+  for (int i = 0; i < n_; ++i) {
+    dq_(i) = q(i) - q_previous_(i);
+    port_energy_(i) = output_previous_(i) * dq_(i);
+    delivered += port_energy_(i);
+  }
+  delivered_energy_ += delivered;
   task_rate_.add(port_energy_, p.period, p.task_energy_window);
   if (bill_previous_) tanks_.absorb(output_previous_, dq_, max_energy_of(p));
   if (!(tanks_.total_deficit() > p.overdraft_tolerance)) {
@@ -251,7 +256,7 @@ void Controller::refill_budget(const ControllerParams& p) noexcept {
 double Controller::kinetic_energy(const Eigen::Ref<const Eigen::VectorXd>& qd) noexcept {
   const auto& M = data_.mass_matrix;
   double T = 0.5 * dense::with_dof(n_, [&](auto size) {
-               return dense::quadratic_form<decltype(size)::value>(M.data(), M.outerStride(), n_, qd.data());
+               return dense::symmetric_quadratic_form<decltype(size)::value>(M.data(), M.outerStride(), n_, qd.data());
              });
   if (!params().kinetic_energy_includes_armature) T -= 0.5 * qd.cwiseAbs2().dot(model_->armature());
   return T;
@@ -389,25 +394,33 @@ void Controller::scale_spring(const ControllerParams& p, const Eigen::Ref<const 
   Vector6d W_base;  // [f; m] in base coordinates, KDL's row order
   W_base.head<3>() = s.lambda * (R_t0 * s.W_initial.tail<3>());
   W_base.tail<3>() = s.lambda * (R_t0 * s.W_initial.head<3>());
-  out.torque_before_tanks.noalias() = data_.jacobian.transpose() * W_base;
-  if (p.K_q.size() != 0) out.torque_before_tanks += s.lambda * posture_torque_;
   if (!s.spring_released && !p.wrench_feedforward.isZero(0.0)) {  // W_ff: not a potential, not scaled by λ
-    W_base.head<3>() = R_t0 * p.wrench_feedforward.tail<3>();
-    W_base.tail<3>() = R_t0 * p.wrench_feedforward.head<3>();
-    out.torque_before_tanks.noalias() += data_.jacobian.transpose() * W_base;
+    W_base.head<3>() += R_t0 * p.wrench_feedforward.tail<3>();
+    W_base.tail<3>() += R_t0 * p.wrench_feedforward.head<3>();
   }
+  jacobian_transpose_times(W_base, out.torque_before_tanks);
+  if (p.K_q.size() != 0) out.torque_before_tanks += s.lambda * posture_torque_;
   s.spring_power = out.torque_before_tanks.dot(qd);
+}
+
+// Jᵀ W (W = [f; m] in base coordinates) into tau.
+void Controller::jacobian_transpose_times(const Vector6d& W, Eigen::Ref<Eigen::VectorXd> tau) const noexcept {
+  dense::with_dof(n_, [&](auto size) {
+    dense::transpose_product<6, decltype(size)::value>(data_.jacobian.data(), 6, n_, W.data(), tau.data());
+  });
 }
 
 // 5-6. The damping the sampled loop can absorb, β for the power limit (21-23), τ_c = α τ_s − B_a(β) q̇.
 bool Controller::damp(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd, StepState& s,
                       Telemetry& out) noexcept {
-  if (!damping_.prepare(data_.mass_matrix, p.B, qd, p.period, p.damping_bound)) return false;
+  if (!damping_.prepare(data_.mass_matrix, qd, p.period, p.damping_bound)) return false;
   s.scaling = limit_power(s.spring_power, damping_, s.P_max, p.power_limit);
   damping_.torque(s.scaling.damping_scale, out.damping_torque);
-  out.damping_torque = -out.damping_torque;
-  out.torque_before_tanks *= s.scaling.spring_scale;
-  out.torque_before_tanks += out.damping_torque;
+  const double alpha = s.scaling.spring_scale;
+  for (int i = 0; i < n_; ++i) {
+    out.damping_torque(i) = -out.damping_torque(i);
+    out.torque_before_tanks(i) = alpha * out.torque_before_tanks(i) + out.damping_torque(i);
+  }
   return true;
 }
 
@@ -427,7 +440,10 @@ bool Controller::gate_tanks(const ControllerParams& p, const Eigen::Ref<const Ei
 // 9. The collision estimate along the tip's motion (or, at rest, the spring's push), for the body region.
 void Controller::estimate_collision(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd,
                                     Telemetry& out) noexcept {
-  const Eigen::Vector3d v = data_.jacobian.topRows<3>() * qd;
+  Eigen::Vector3d v;  // the tip's linear velocity J_v q̇
+  dense::with_dof(n_, [&](auto size) {
+    dense::rows_product<3, decltype(size)::value>(data_.jacobian.data(), 6, n_, qd.data(), v.data());
+  });
   const Eigen::Vector3d force = data_.tip_pose.topLeftCorner<3, 3>() * out.spring_wrench.tail<3>();
   out.tip_speed = v.norm();
   out.reflected_mass = out.collision_energy = out.collision_force = 0.0;
@@ -573,7 +589,7 @@ void Controller::fault_step(const Eigen::Ref<const Eigen::VectorXd>& q, const Ei
     }
     if (p.gravity_compensation && data_.gravity_torques.allFinite()) out.gravity_torque = data_.gravity_torques;
     // The safe stop's damping: B̄ bounded for the sampled loop at β = 1, which removes energy by construction.
-    if (qd_ok && damping_.prepare(data_.mass_matrix, p.B, qd, p.period, p.damping_bound)) {
+    if (qd_ok && damping_.prepare(data_.mass_matrix, qd, p.period, p.damping_bound)) {
       out.kinetic_energy = kinetic_energy(qd);
       damping_.torque(1.0, out.damping_torque);
       out.damping_torque = -out.damping_torque;

@@ -21,9 +21,10 @@ double guard_scale(double a, double b, double allowed) noexcept {
   const double root = a + std::sqrt(a * a + 4.0 * b * allowed);
   return allowed > 0.0 && root > 0.0 ? std::min(1.0, 2.0 * allowed / root) : 0.0;
 }
-}  // namespace
 
-TankCharge charge_tank(double energy, double torque_held, double dq, double max_energy) noexcept {
+// charge_tank() and gate_tank() as inline functions, so that EnergyTanks' per-joint loops inline them (called, they
+// cost about 30 instructions a joint more).
+inline TankCharge charge_one(double energy, double torque_held, double dq, double max_energy) noexcept {
   TankCharge c;
   c.energy = energy - torque_held * dq;
   if (c.energy < 0.0) {
@@ -37,8 +38,8 @@ TankCharge charge_tank(double energy, double torque_held, double dq, double max_
   return c;
 }
 
-TankGate gate_tank(double energy, double torque, double qd, double inertia, double epsilon, double period,
-                   DepletedLaw law, double position_noise) noexcept {
+inline TankGate gate_one(double energy, double torque, double qd, double inertia, double epsilon, double period,
+                         DepletedLaw law, double position_noise) noexcept {
   TankGate g;
   g.depleted = !(energy > epsilon);
   g.torque = torque;
@@ -59,6 +60,16 @@ TankGate gate_tank(double energy, double torque, double qd, double inertia, doub
     g.guarded = true;
   }
   return g;
+}
+}  // namespace
+
+TankCharge charge_tank(double energy, double torque_held, double dq, double max_energy) noexcept {
+  return charge_one(energy, torque_held, dq, max_energy);
+}
+
+TankGate gate_tank(double energy, double torque, double qd, double inertia, double epsilon, double period,
+                   DepletedLaw law, double position_noise) noexcept {
+  return gate_one(energy, torque, qd, inertia, epsilon, period, law, position_noise);
 }
 
 EnergyTanks::EnergyTanks(int n)
@@ -95,14 +106,14 @@ void EnergyTanks::set_policy(TankPolicy policy, const Eigen::Ref<const Eigen::Ve
 void EnergyTanks::absorb(const Eigen::Ref<const Eigen::VectorXd>& torque_held,
                          const Eigen::Ref<const Eigen::VectorXd>& dq, double max_energy) noexcept {
   if (policy_ == TankPolicy::shared) {
-    const TankCharge c = charge_tank(energy_(0), 1.0, torque_held.dot(dq), max_energy * energy_.size());
+    const TankCharge c = charge_one(energy_(0), 1.0, torque_held.dot(dq), max_energy * energy_.size());
     energy_.setConstant(c.energy);
     deficit_(0) += c.deficit;
     discarded_(0) += c.discarded;
     return;
   }
   for (Eigen::Index n = 0; n < energy_.size(); ++n) {
-    const TankCharge c = charge_tank(energy_(n), torque_held(n), dq(n), max_energy);
+    const TankCharge c = charge_one(energy_(n), torque_held(n), dq(n), max_energy);
     energy_(n) = c.energy;
     deficit_(n) += c.deficit;
     discarded_(n) += c.discarded;
@@ -111,13 +122,13 @@ void EnergyTanks::absorb(const Eigen::Ref<const Eigen::VectorXd>& torque_held,
 
 void EnergyTanks::cap(double max_energy) noexcept {
   if (policy_ == TankPolicy::shared) {
-    const TankCharge c = charge_tank(energy_(0), 0.0, 0.0, max_energy * energy_.size());
+    const TankCharge c = charge_one(energy_(0), 0.0, 0.0, max_energy * energy_.size());
     energy_.setConstant(c.energy);
     discarded_(0) += c.discarded;
     return;
   }
   for (Eigen::Index n = 0; n < energy_.size(); ++n) {
-    const TankCharge c = charge_tank(energy_(n), 0.0, 0.0, max_energy);
+    const TankCharge c = charge_one(energy_(n), 0.0, 0.0, max_energy);
     energy_(n) = c.energy;
     discarded_(n) += c.discarded;
   }
@@ -148,7 +159,7 @@ bool EnergyTanks::gate(const Eigen::Ref<const Eigen::VectorXd>& torque, const Ei
     return gate_shared(torque, qd, inertia, epsilon, period, law, out, depleted, position_noise);
   bool guarded = false;
   for (Eigen::Index n = 0; n < energy_.size(); ++n) {
-    const TankGate g = gate_tank(energy_(n), torque(n), qd(n), inertia(n), epsilon, period, law, position_noise);
+    const TankGate g = gate_one(energy_(n), torque(n), qd(n), inertia(n), epsilon, period, law, position_noise);
     out(n) = g.torque;
     depleted(n) = g.depleted;
     guarded |= g.guarded;

@@ -84,7 +84,8 @@ double ExactPlant::kinetic_energy() noexcept {
   if (qd.size() != factor_.rows() || !data_.compute_all(q)) return std::numeric_limits<double>::quiet_NaN();
   const auto& M = data_.mass_matrix;
   return 0.5 * dense::with_dof(q.size(), [&](auto size) {
-           return dense::quadratic_form<decltype(size)::value>(M.data(), M.outerStride(), q.size(), qd.data());
+           return dense::symmetric_quadratic_form<decltype(size)::value>(M.data(), M.outerStride(), q.size(),
+                                                                         qd.data());
          });
 }
 

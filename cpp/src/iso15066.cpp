@@ -190,11 +190,11 @@ double ReflectedMass::along(const Eigen::Ref<const Eigen::MatrixXd>& M, const Ei
 double ReflectedMass::along_factored(const Eigen::Ref<const Eigen::MatrixXd>& lower_inverse,
                                      const Eigen::Ref<const Eigen::MatrixXd>& J_v, const Eigen::Vector3d& u) noexcept {
   const Eigen::Index n = y_.size();
-  if (lower_inverse.rows() != n || lower_inverse.cols() != n || J_v.cols() != n) return 0.0;
-  y_.noalias() = J_v.transpose() * u;
+  if (lower_inverse.rows() != n || lower_inverse.cols() != n || J_v.rows() != 3 || J_v.cols() != n) return 0.0;
   dense::with_dof(n, [&](auto size) {
-    dense::lower_product<decltype(size)::value>(lower_inverse.data(), lower_inverse.outerStride(), n, y_.data(),
-                                                x_.data());
+    constexpr int N = decltype(size)::value;
+    dense::transpose_product<3, N>(J_v.data(), J_v.outerStride(), n, u.data(), y_.data());
+    dense::lower_product<N>(lower_inverse.data(), lower_inverse.outerStride(), n, y_.data(), x_.data());
   });
   return from_inverse(x_.squaredNorm());
 }

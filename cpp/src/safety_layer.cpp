@@ -41,26 +41,25 @@ SampledDamping::SampledDamping(int n)
       saturated_(VectorXb::Constant(n, false)) {}
 
 namespace {
-// The per-step scalars of prepare() and the copies it keeps: B̄ into b_copy, B̄ q̇, Lᵀ q̇, the squared column norms
-// of L⁻¹ ((M⁻¹)_jj); the Gershgorin bound of B̄ (largest absolute row sum), ‖L⁻¹‖²_F = tr(M⁻¹), q̇ᵀ B̄ q̇ and
-// ‖Lᵀ q̇‖². L and L⁻¹ are lower triangular: only i ≥ j is read.
+// The per-step scalars of prepare(): B̄ q̇, Lᵀ q̇ and the squared column norms of L⁻¹ ((M⁻¹)_jj) into their
+// vectors; ‖L⁻¹‖²_F = tr(M⁻¹), q̇ᵀ B̄ q̇ and ‖Lᵀ q̇‖². L and L⁻¹ are lower triangular: only i ≥ j is read.
 struct PrepareSums {
-  double gershgorin = 0.0, inverse_trace = 0.0, requested_power = 0.0, momentum_norm = 0.0;
+  double inverse_trace = 0.0, requested_power = 0.0, momentum_norm = 0.0;
 };
 template <int N>
-PrepareSums prepare_products(const double* b, Eigen::Index ldb, const double* qd, const double* l, const double* x,
-                             Eigen::Index n_runtime, double* b_copy, double* bqd, double* ltqd,
+PrepareSums prepare_products(const double* b, const double* qd, const double* l, const double* x,
+                             Eigen::Index n_runtime, double* bqd, double* ltqd,
                              double* inverse_mass_diagonal) noexcept {
   const Eigen::Index n = N > 0 ? N : n_runtime;
   PrepareSums s;
+#pragma GCC unroll 8
   for (Eigen::Index i = 0; i < n; ++i) bqd[i] = 0.0;
+#pragma GCC unroll 8
   for (Eigen::Index j = 0; j < n; ++j) {
-    for (Eigen::Index i = 0; i < n; ++i) {
-      const double bij = b[i + j * ldb];
-      b_copy[i + j * n] = bij;
-      bqd[i] += bij * qd[j];
-    }
+#pragma GCC unroll 8
+    for (Eigen::Index i = 0; i < n; ++i) bqd[i] += b[i + j * n] * qd[j];
     double lt = 0.0, norm = 0.0;
+#pragma GCC unroll 8
     for (Eigen::Index i = j; i < n; ++i) {
       norm += x[i + j * n] * x[i + j * n];
       lt += l[i + j * n] * qd[i];  // (Lᵀ q̇)_j
@@ -70,36 +69,48 @@ PrepareSums prepare_products(const double* b, Eigen::Index ldb, const double* qd
     ltqd[j] = lt;
     s.momentum_norm += lt * lt;
   }
-  for (Eigen::Index i = 0; i < n; ++i) {
-    double row = 0.0;
-    for (Eigen::Index j = 0; j < n; ++j) row += std::abs(b[i + j * ldb]);
-    s.gershgorin = std::max(s.gershgorin, row);
-    s.requested_power += qd[i] * bqd[i];
-  }
+#pragma GCC unroll 8
+  for (Eigen::Index i = 0; i < n; ++i) s.requested_power += qd[i] * bqd[i];
   return s;
 }
 }  // namespace
+
+bool SampledDamping::set_damping(const Eigen::Ref<const Eigen::MatrixXd>& B) noexcept {
+  if (B.rows() != n_ || B.cols() != n_) return false;
+  B_ = B;
+  // The Gershgorin bound of B̄ (its largest absolute row sum): λ_max(B̄) ≤ it.
+  damping_gershgorin_ = 0.0;
+  for (int i = 0; i < n_; ++i) damping_gershgorin_ = std::max(damping_gershgorin_, B_.row(i).cwiseAbs().sum());
+  return true;
+}
 
 bool SampledDamping::prepare(const Eigen::Ref<const Eigen::MatrixXd>& M, const Eigen::Ref<const Eigen::MatrixXd>& B,
                              const Eigen::Ref<const Eigen::VectorXd>& qd, double period, double bound) noexcept {
   modes_valid_ = false;
   s_valid_ = false;
+  return set_damping(B) && prepare(M, qd, period, bound);
+}
+
+bool SampledDamping::prepare(const Eigen::Ref<const Eigen::MatrixXd>& M, const Eigen::Ref<const Eigen::VectorXd>& qd,
+                             double period, double bound) noexcept {
+  modes_valid_ = false;
+  s_valid_ = false;
   period_ = period;
   bound_ = bound;
-  if (M.rows() != n_ || M.cols() != n_ || B.rows() != n_ || B.cols() != n_ || qd.size() != n_) return false;
+  if (M.rows() != n_ || M.cols() != n_ || qd.size() != n_) return false;
   PrepareSums sums;
   const bool factored = dense::with_dof(n_, [&](auto size) {
     constexpr int N = decltype(size)::value;
     if (!dense::cholesky<N>(M.data(), M.outerStride(), n_, L_.data(), inverse_diagonal_.data())) return false;
     dense::lower_inverse<N>(L_.data(), inverse_diagonal_.data(), n_, Linv_.data());
-    sums = prepare_products<N>(B.data(), B.outerStride(), qd.data(), L_.data(), Linv_.data(), n_, B_.data(),
-                               Bqd_.data(), Ltqd_.data(), inverse_mass_diagonal_.data());
+    sums = prepare_products<N>(B_.data(), qd.data(), L_.data(), Linv_.data(), n_, Bqd_.data(), Ltqd_.data(),
+                               inverse_mass_diagonal_.data());
     return true;
   });
   if (!factored) return false;
   // A cheap bound on every modal rate first: λ_max(M⁻¹B̄) ≤ λ_max(B̄) λ_max(M⁻¹) ≤ gersh(B̄) tr(M⁻¹), with
   // tr(M⁻¹) = ‖L⁻¹‖²_F. S is formed only if that bound may reach the cap (compute_s()).
-  rate_bound_ = sums.gershgorin * sums.inverse_trace;
+  rate_bound_ = damping_gershgorin_ * sums.inverse_trace;
   requested_power_ = sums.requested_power;
   momentum_norm_ = sums.momentum_norm;  // q̇ᵀ M q̇
   return std::isfinite(rate_bound_) && std::isfinite(requested_power_) && std::isfinite(momentum_norm_);

@@ -5,6 +5,10 @@
 // compile time (the loops unroll and vectorize), N = 0 reads it at run time. with_dof() picks the fixed path for
 // the 7-joint arms the project is measured on (LWR 4+, iiwa, Panda) and the run-time one otherwise; both give the
 // same results up to rounding.
+//
+// `#pragma GCC unroll 8` (GCC and Clang) before the loops: with N fixed, GCC still leaves the triangles' loops
+// (trip counts that depend on an outer index) rolled, with their run-time bounds checks; unrolled, prepare() of the
+// damping bound runs 1 460 instructions a step instead of 2 790 (callgrind, BM_ControllerStep).
 #pragma once
 
 #include <Eigen/Core>
@@ -29,18 +33,23 @@ decltype(auto) with_dof(Eigen::Index n, F&& f) {
 template <int N>
 bool cholesky(const double* m, Eigen::Index ldm, Eigen::Index n_runtime, double* l, double* inv_diag) noexcept {
   const Eigen::Index n = N > 0 ? N : n_runtime;
+#pragma GCC unroll 8
   for (Eigen::Index j = 0; j < n; ++j) {
     double d = m[j + j * ldm];
+#pragma GCC unroll 8
     for (Eigen::Index k = 0; k < j; ++k) d -= l[j + k * n] * l[j + k * n];
     if (!(d > 0.0) || !std::isfinite(d)) return false;
     const double Ljj = std::sqrt(d), inv = 1.0 / Ljj;
     l[j + j * n] = Ljj;
     inv_diag[j] = inv;
+#pragma GCC unroll 8
     for (Eigen::Index i = j + 1; i < n; ++i) {
       double v = m[i + j * ldm];
+#pragma GCC unroll 8
       for (Eigen::Index k = 0; k < j; ++k) v -= l[i + k * n] * l[j + k * n];
       l[i + j * n] = v * inv;
     }
+#pragma GCC unroll 8
     for (Eigen::Index i = 0; i < j; ++i) l[i + j * n] = 0.0;
   }
   return true;
@@ -52,12 +61,17 @@ bool cholesky(const double* m, Eigen::Index ldm, Eigen::Index n_runtime, double*
 template <int N>
 void lower_inverse(const double* l, const double* inv_diag, Eigen::Index n_runtime, double* x) noexcept {
   const Eigen::Index n = N > 0 ? N : n_runtime;
+#pragma GCC unroll 8
   for (Eigen::Index j = 0; j < n; ++j)
+#pragma GCC unroll 8
     for (Eigen::Index i = 0; i < j; ++i) x[i + j * n] = 0.0;
+#pragma GCC unroll 8
   for (Eigen::Index i = 0; i < n; ++i) {
     x[i + i * n] = inv_diag[i];
+#pragma GCC unroll 8
     for (Eigen::Index j = 0; j < i; ++j) {
       double v = 0.0;
+#pragma GCC unroll 8
       for (Eigen::Index k = j; k < i; ++k) v += l[i + k * n] * x[k + j * n];
       x[i + j * n] = -v * inv_diag[i];
     }
@@ -69,13 +83,17 @@ template <int N>
 void cholesky_solve(const double* l, const double* inv_diag, Eigen::Index n_runtime, const double* b,
                     double* x) noexcept {
   const Eigen::Index n = N > 0 ? N : n_runtime;
+#pragma GCC unroll 8
   for (Eigen::Index i = 0; i < n; ++i) {  // L y = b
     double v = b[i];
+#pragma GCC unroll 8
     for (Eigen::Index k = 0; k < i; ++k) v -= l[i + k * n] * x[k];
     x[i] = v * inv_diag[i];
   }
+#pragma GCC unroll 8
   for (Eigen::Index i = n - 1; i >= 0; --i) {  // Lᵀ x = y
     double v = x[i];
+#pragma GCC unroll 8
     for (Eigen::Index k = i + 1; k < n; ++k) v -= l[k + i * n] * x[k];
     x[i] = v * inv_diag[i];
   }
@@ -85,8 +103,11 @@ void cholesky_solve(const double* l, const double* inv_diag, Eigen::Index n_runt
 template <int N>
 void square_product(const double* a, Eigen::Index lda, Eigen::Index n_runtime, const double* x, double* y) noexcept {
   const Eigen::Index n = N > 0 ? N : n_runtime;
+#pragma GCC unroll 8
   for (Eigen::Index i = 0; i < n; ++i) y[i] = 0.0;
+#pragma GCC unroll 8
   for (Eigen::Index j = 0; j < n; ++j)
+#pragma GCC unroll 8
     for (Eigen::Index i = 0; i < n; ++i) y[i] += a[i + j * lda] * x[j];
 }
 
@@ -95,20 +116,50 @@ void square_product(const double* a, Eigen::Index lda, Eigen::Index n_runtime, c
 template <int N>
 void lower_product(const double* a, Eigen::Index lda, Eigen::Index n_runtime, const double* x, double* y) noexcept {
   const Eigen::Index n = N > 0 ? N : n_runtime;
+#pragma GCC unroll 8
   for (Eigen::Index i = 0; i < n; ++i) y[i] = 0.0;
+#pragma GCC unroll 8
   for (Eigen::Index j = 0; j < n; ++j)
+#pragma GCC unroll 8
     for (Eigen::Index i = j; i < n; ++i) y[i] += a[i + j * lda] * x[j];
 }
 
-/// xᵀ A x for a square A (n×n, leading dimension lda).
+/// y = Aᵀ x for an R×n A (leading dimension lda; R fixed: a Jacobian's rows), x of R, y of n.
+template <int R, int N>
+void transpose_product(const double* a, Eigen::Index lda, Eigen::Index n_runtime, const double* x, double* y) noexcept {
+  const Eigen::Index n = N > 0 ? N : n_runtime;
+#pragma GCC unroll 8
+  for (Eigen::Index j = 0; j < n; ++j) {
+    double v = 0.0;
+#pragma GCC unroll 8
+    for (int r = 0; r < R; ++r) v += a[r + j * lda] * x[r];
+    y[j] = v;
+  }
+}
+
+/// y = A x for an R×n A (leading dimension lda; R fixed), x of n, y of R.
+template <int R, int N>
+void rows_product(const double* a, Eigen::Index lda, Eigen::Index n_runtime, const double* x, double* y) noexcept {
+  const Eigen::Index n = N > 0 ? N : n_runtime;
+#pragma GCC unroll 8
+  for (int r = 0; r < R; ++r) y[r] = 0.0;
+#pragma GCC unroll 8
+  for (Eigen::Index j = 0; j < n; ++j)
+#pragma GCC unroll 8
+    for (int r = 0; r < R; ++r) y[r] += a[r + j * lda] * x[j];
+}
+
+/// xᵀ A x for a symmetric A (n×n, leading dimension lda): only its lower triangle is read.
 template <int N>
-double quadratic_form(const double* a, Eigen::Index lda, Eigen::Index n_runtime, const double* x) noexcept {
+double symmetric_quadratic_form(const double* a, Eigen::Index lda, Eigen::Index n_runtime, const double* x) noexcept {
   const Eigen::Index n = N > 0 ? N : n_runtime;
   double s = 0.0;
+#pragma GCC unroll 8
   for (Eigen::Index j = 0; j < n; ++j) {
-    double col = 0.0;
-    for (Eigen::Index i = 0; i < n; ++i) col += a[i + j * lda] * x[i];
-    s += col * x[j];
+    double below = 0.0;  // Σ_{i>j} A_ij x_i
+#pragma GCC unroll 8
+    for (Eigen::Index i = j + 1; i < n; ++i) below += a[i + j * lda] * x[i];
+    s += x[j] * (a[j + j * lda] * x[j] + 2.0 * below);
   }
   return s;
 }

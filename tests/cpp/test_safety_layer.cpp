@@ -130,6 +130,37 @@ TEST(SafetyLayer, HeldDampingRemovesEnergyInDiscreteTime) {
   }
 }
 
+TEST(SafetyLayer, DampingSetOnceServesEveryStep) {
+  // set_damping(B̄) once, then prepare(M, q̇) per step: the same powers, torques and caps as prepare(M, B̄, q̇)
+  // each step (the 7-joint and the run-time paths); a B̄ of the wrong size is refused and the last one kept.
+  std::mt19937 rng(12);
+  for (int n : {7, 4}) {
+    SampledDamping once(n), each(n);
+    const Eigen::MatrixXd B = random_spd(rng, n, 5.0, 500.0);
+    ASSERT_TRUE(once.set_damping(B));
+    EXPECT_FALSE(once.set_damping(Eigen::MatrixXd::Identity(n + 1, n + 1)));
+    Eigen::VectorXd a(n), b(n);
+    for (int k = 0; k < 20; ++k) {
+      const Eigen::MatrixXd M = random_spd(rng, n, 1e-4, 3.0);
+      const Eigen::VectorXd qd = Eigen::VectorXd::Random(n);
+      ASSERT_TRUE(once.prepare(M, qd, 1e-3, 1.0));
+      ASSERT_TRUE(each.prepare(M, B, qd, 1e-3, 1.0));
+      for (double beta : {1.0, 3.0, 50.0}) {
+        EXPECT_EQ(once.power(beta), each.power(beta));
+        EXPECT_EQ(once.capped(beta), each.capped(beta));
+        once.torque(beta, a);
+        each.torque(beta, b);
+        EXPECT_EQ((a - b).cwiseAbs().maxCoeff(), 0.0);
+      }
+      EXPECT_EQ(once.requested_power(), each.requested_power());
+      EXPECT_NEAR(once.requested_power(), qd.dot(B * qd), 1e-12 * qd.dot(B * qd));
+    }
+  }
+  SampledDamping unset(3);  // no B̄ yet: zero damping
+  ASSERT_TRUE(unset.prepare(Eigen::MatrixXd::Identity(3, 3), Eigen::Vector3d(1, 2, 3), 1e-3, 1.0));
+  EXPECT_EQ(unset.requested_power(), 0.0);
+}
+
 TEST(SafetyLayer, PowerLimitIsExactOnTheAppliedDamping) {
   std::mt19937 rng(5);
   const double dt = 1e-3, P_max = 2.0;
@@ -229,11 +260,25 @@ void check_dense_kernels(int n, std::mt19937& rng) {
   big.topLeftCorner(n, n) = M;
   dense::square_product<N>(big.data(), ld, n, b.data(), y.data());
   EXPECT_LT((y - M * b).norm(), 1e-13 * (M * b).norm() + 1e-300) << "n = " << n;
-  EXPECT_NEAR(dense::quadratic_form<N>(big.data(), ld, n, b.data()), b.dot(M * b), 1e-12 * std::abs(b.dot(M * b)));
   big.topLeftCorner(n, n).triangularView<Eigen::StrictlyUpper>().setConstant(std::nan(""));
+  EXPECT_NEAR(dense::symmetric_quadratic_form<N>(big.data(), ld, n, b.data()), b.dot(M * b),
+              1e-12 * std::abs(b.dot(M * b)))
+      << "n = " << n;
   dense::lower_product<N>(big.data(), ld, n, b.data(), y.data());
   const Eigen::VectorXd lower_b = M.triangularView<Eigen::Lower>() * b;
   EXPECT_LT((y - lower_b).norm(), 1e-13 * lower_b.norm() + 1e-300) << "n = " << n;
+  // A Jacobian's products, on the first R rows of a padded block: Jᵀ w (R = 6, 3) and J x (R = 3).
+  Eigen::MatrixXd J = Eigen::MatrixXd::Constant(8, n, std::nan(""));
+  J.topRows<6>() = Eigen::MatrixXd::Random(6, n);
+  Eigen::Matrix<double, 6, 1> w;
+  w << 0.3, -1.2, 2.0, 0.7, -0.1, 1.5;
+  dense::transpose_product<6, N>(J.data(), J.outerStride(), n, w.data(), y.data());
+  EXPECT_LT((y - J.topRows<6>().transpose() * w).norm(), 1e-14 * (1.0 + y.norm())) << "n = " << n;
+  dense::transpose_product<3, N>(J.data(), J.outerStride(), n, w.data(), y.data());
+  EXPECT_LT((y - J.topRows<3>().transpose() * w.head<3>()).norm(), 1e-14 * (1.0 + y.norm())) << "n = " << n;
+  Eigen::Vector3d v;
+  dense::rows_product<3, N>(J.data(), J.outerStride(), n, b.data(), v.data());
+  EXPECT_LT((v - J.topRows<3>() * b).norm(), 1e-14 * (1.0 + v.norm())) << "n = " << n;
   // Not positive definite, or not finite: refused.
   Eigen::MatrixXd bad = M;
   bad(n - 1, n - 1) = -1.0;

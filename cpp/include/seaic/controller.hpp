@@ -161,6 +161,7 @@ class Controller {
                        const Eigen::Ref<const Eigen::VectorXd>& qd, StepState& s, Telemetry& out) noexcept;
   void scale_spring(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd, StepState& s,
                     Telemetry& out) noexcept;
+  void jacobian_transpose_times(const Vector6d& W, Eigen::Ref<Eigen::VectorXd> tau) const noexcept;
   bool damp(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd, StepState& s,
             Telemetry& out) noexcept;
   bool gate_tanks(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd, Telemetry& out) noexcept;

@@ -42,11 +42,18 @@ class SampledDamping {
   /// @throws std::bad_alloc only.
   explicit SampledDamping(int n);
 
-  /// Prepares one step.
-  /// @param M joint inertia (n×n, symmetric positive definite), kg·m²; @param B requested damping B̄ (n×n, SPD),
-  /// N·m·s/rad; @param qd joint velocities, rad/s; @param period Δt, s (> 0); @param bound largest Δt·eig(M⁻¹B_a) (>
-  /// 0).
-  /// @return false if M is not positive definite (nothing else is then valid).
+  /// Sets the requested damping B̄ (n×n, SPD), N·m·s/rad, kept for the steps that follow (with its Gershgorin
+  /// bound: B̄ changes with the parameters, not from step to step). Zero until the first call.
+  /// @return false if B is not n×n (B̄ is then left as it was).
+  bool set_damping(const Eigen::Ref<const Eigen::MatrixXd>& B) noexcept;
+
+  /// Prepares one step with the B̄ of set_damping().
+  /// @param M joint inertia (n×n, symmetric positive definite; its lower triangle is read), kg·m²; @param qd joint
+  /// velocities, rad/s; @param period Δt, s (> 0); @param bound largest Δt·eig(M⁻¹B_a) (> 0).
+  /// @return false if M is not positive definite or a size is wrong (nothing else is then valid).
+  bool prepare(const Eigen::Ref<const Eigen::MatrixXd>& M, const Eigen::Ref<const Eigen::VectorXd>& qd, double period,
+               double bound) noexcept;
+  /// set_damping(B), then prepare(M, qd, period, bound).
   bool prepare(const Eigen::Ref<const Eigen::MatrixXd>& M, const Eigen::Ref<const Eigen::MatrixXd>& B,
                const Eigen::Ref<const Eigen::VectorXd>& qd, double period, double bound) noexcept;
 
@@ -78,10 +85,10 @@ class SampledDamping {
 
   int n_;
   double period_ = 1e-3, bound_ = 1.0;
-  double requested_power_ = 0.0, momentum_norm_ = 0.0, rate_bound_ = 0.0;
+  double requested_power_ = 0.0, momentum_norm_ = 0.0, rate_bound_ = 0.0, damping_gershgorin_ = 0.0;
   bool modes_valid_ = false, s_valid_ = false;
   // Small dense kernels written out (a 7×7 through Eigen's blocked paths costs several times more).
-  Eigen::MatrixXd B_, L_, Linv_, T_;  // B̄ of this step, M = L Lᵀ, L⁻¹, L⁻¹ B̄
+  Eigen::MatrixXd B_, L_, Linv_, T_;  // B̄ of set_damping(), M = L Lᵀ, L⁻¹, L⁻¹ B̄
   Eigen::MatrixXd S_;                 // L⁻¹ B̄ L⁻ᵀ
   // The eigen-decomposition of S in steps that allocate nothing (SelfAdjointEigenSolver::compute allocates a
   // workspace when it forms Q): tridiagonalize, form Q into our storage, solve the tridiagonal problem.
