@@ -23,7 +23,7 @@ double guard_scale(double a, double b, double allowed) noexcept {
 }
 
 // charge_tank() and gate_tank() as inline functions, so that EnergyTanks' per-joint loops inline them (called, they
-// cost about 30 instructions a joint more).
+// cost about 20 instructions a joint more).
 inline TankCharge charge_one(double energy, double torque_held, double dq, double max_energy) noexcept {
   TankCharge c;
   c.energy = energy - torque_held * dq;

@@ -30,6 +30,10 @@ decltype(auto) with_dof(Eigen::Index n, F&& f) {
 /// M = L Lᵀ for a symmetric M (its lower triangle is read, leading dimension ldm): L (n×n, lower, the strict upper
 /// triangle zeroed) and inv_diag[i] = 1/L_ii. @return false unless M is positive definite with finite pivots (L is
 /// then partly written).
+///
+/// By way of M = L̃ D L̃ᵀ (L̃ unit lower, the pivots D_j), which keeps square roots off the chain from one column
+/// to the next (a division and two products, where L's own recursion waits on a root and a division): W = L̃ D
+/// in l's lower triangle, L̃ᵀ in its upper one, 1/D_j in inv_diag; then L = W D^(-1/2), 1/L_jj = √(1/D_j).
 template <int N>
 bool cholesky(const double* m, Eigen::Index ldm, Eigen::Index n_runtime, double* l, double* inv_diag) noexcept {
   const Eigen::Index n = N > 0 ? N : n_runtime;
@@ -37,18 +41,26 @@ bool cholesky(const double* m, Eigen::Index ldm, Eigen::Index n_runtime, double*
   for (Eigen::Index j = 0; j < n; ++j) {
     double d = m[j + j * ldm];
 #pragma GCC unroll 8
-    for (Eigen::Index k = 0; k < j; ++k) d -= l[j + k * n] * l[j + k * n];
+    for (Eigen::Index k = 0; k < j; ++k) d -= l[k + j * n] * l[j + k * n];  // L̃_jk W_jk
     if (!(d > 0.0) || !std::isfinite(d)) return false;
-    const double Ljj = std::sqrt(d), inv = 1.0 / Ljj;
-    l[j + j * n] = Ljj;
-    inv_diag[j] = inv;
+    const double r = 1.0 / d;
+    inv_diag[j] = r;
 #pragma GCC unroll 8
     for (Eigen::Index i = j + 1; i < n; ++i) {
-      double v = m[i + j * ldm];
+      double w = m[i + j * ldm];
 #pragma GCC unroll 8
-      for (Eigen::Index k = 0; k < j; ++k) v -= l[i + k * n] * l[j + k * n];
-      l[i + j * n] = v * inv;
+      for (Eigen::Index k = 0; k < j; ++k) w -= l[k + i * n] * l[j + k * n];  // L̃_ik W_jk
+      l[i + j * n] = w;                                                       // W_ij
+      l[j + i * n] = w * r;                                                   // L̃_ij, in the upper triangle
     }
+  }
+#pragma GCC unroll 8
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const double s = std::sqrt(inv_diag[j]);  // 1/√D_j
+    inv_diag[j] = s;
+    l[j + j * n] = 1.0 / s;
+#pragma GCC unroll 8
+    for (Eigen::Index i = j + 1; i < n; ++i) l[i + j * n] *= s;
 #pragma GCC unroll 8
     for (Eigen::Index i = 0; i < j; ++i) l[i + j * n] = 0.0;
   }
