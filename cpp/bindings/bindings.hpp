@@ -104,6 +104,13 @@ struct Vector {
 /// @throws std::bad_alloc (as MemoryError) if NumPy cannot allocate.
 py::array_t<double> new_vector(const double* v, Eigen::Index n);
 
+/// new_vector(), but reusing one of the two arrays it last returned when nothing else references it any more (its
+/// only reference is the pool's: the caller dropped it, and no view of it is alive), so that a control loop does
+/// not allocate a result array per step. Only the object's identity (or a weak reference) can tell: a returned
+/// array is never changed while anything holds it. Call with the GIL held.
+/// @throws std::bad_alloc (as MemoryError) if NumPy cannot allocate.
+py::array_t<double> recycled_vector(const double* v, Eigen::Index n);
+
 /// Holds a numpy array and exposes it as an Eigen matrix of the expected shape (row-major view).
 struct Matrix {
   Matrix(py::handle obj, Eigen::Index rows, Eigen::Index cols, const char* name);

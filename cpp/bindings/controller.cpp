@@ -222,11 +222,13 @@ void bind_controller_step(py::class_<seaic::Controller>& cls) {
          [](C& c, ArrayLike q, ArrayLike qd) {
            const Vector qv(q.obj, c.dof(), "q"), qdv(qd.obj, c.dof(), "qd");
            const Eigen::VectorXd& tau = c.step(qv.map(), qdv.map());
-           return new_vector(tau.data(), tau.size());  // one NumPy allocation, no Eigen temporary
+           return recycled_vector(tau.data(), tau.size());  // no Eigen temporary, no NumPy allocation in a loop
          },
          py::arg("q"), py::arg("qd"),
          "One control step at the measured q (rad), qd (rad/s); returns the torque to send (n,), N m, gravity "
-         "compensation included when on. Never raises for NaN/Inf: the fault is in telemetry.status.")
+         "compensation included when on. Never raises for NaN/Inf: the fault is in telemetry.status. The array is "
+         "new or one this controller's module returned before and nothing references any more (no allocation in a "
+         "loop); a weak reference to a dropped result may therefore see it change.")
       .def_property_readonly(
           "telemetry", [](const C& c) { return seaic::Telemetry(c.telemetry()); }, "A snapshot of the last step.")
       .def(
@@ -256,7 +258,9 @@ void bind_controller_step(py::class_<seaic::Controller>& cls) {
 }  // namespace
 
 void bind_controller(py::module_& m) {
-  py::class_<seaic::Controller> cls(m, "Controller", R"doc(
+  // module_local: a call finds the class in this module's own registry, without the global lookup pybind11 makes
+  // for every `self` otherwise (about 50 ns of a step called from Python).
+  py::class_<seaic::Controller> cls(m, "Controller", py::module_local(), R"doc(
 The Safety- and Energy-Aware Impedance Controller (docs/controller.md has the control law).
 
 Controller(model, params); set_reference(H_v0); reset(q); step(q, qd) -> torque. step never raises for NaN/Inf

@@ -102,6 +102,28 @@ py::array_t<double> new_vector(const double* v, Eigen::Index n) {
   return py::reinterpret_steal<py::array_t<double>>(a);
 }
 
+py::array_t<double> recycled_vector(const double* v, Eigen::Index n) {
+  // Two slots, so that a loop keeping the last result (tau = step(...)) still finds the one before free. Never
+  // freed: the arrays must not be released after the interpreter is gone. The GIL serializes every use.
+  static PyObject** const pool = new PyObject* [2] { nullptr, nullptr };
+  static int next = 0;
+  constexpr int usable = py::detail::npy_api::NPY_ARRAY_C_CONTIGUOUS_ | py::detail::npy_api::NPY_ARRAY_OWNDATA_ |
+                         py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+  for (int i = 0; i < 2; ++i) {
+    PyObject* a = pool[i];
+    if (a == nullptr || Py_REFCNT(a) != 1) continue;  // the caller (or a view of it) still holds it
+    const auto* p = py::detail::array_proxy(a);
+    if (p->nd != 1 || p->dimensions[0] != n || (p->flags & usable) != usable || p->base != nullptr) continue;
+    std::copy(v, v + n, reinterpret_cast<double*>(p->data));
+    return py::reinterpret_borrow<py::array_t<double>>(a);
+  }
+  py::array_t<double> fresh = new_vector(v, n);
+  Py_XDECREF(pool[next]);
+  pool[next] = fresh.inc_ref().ptr();
+  next ^= 1;
+  return fresh;
+}
+
 Matrix::Matrix(py::handle obj, Eigen::Index rows, Eigen::Index cols, const char* name)
     : arr(as_float_array(obj, name)) {
   if (arr.ndim() != 2 || arr.shape(0) != rows || arr.shape(1) != cols) {

@@ -1562,7 +1562,7 @@ class Controller:
         """
     def step(self, q: numpy.typing.ArrayLike, qd: numpy.typing.ArrayLike) -> numpy.typing.NDArray[numpy.float64]:
         """
-        One control step at the measured q (rad), qd (rad/s); returns the torque to send (n,), N m, gravity compensation included when on. Never raises for NaN/Inf: the fault is in telemetry.status.
+        One control step at the measured q (rad), qd (rad/s); returns the torque to send (n,), N m, gravity compensation included when on. Never raises for NaN/Inf: the fault is in telemetry.status. The array is new or one this controller's module returned before and nothing references any more (no allocation in a loop); a weak reference to a dropped result may therefore see it change.
         """
     def telemetry_dict(self) -> dict:
         """

@@ -205,6 +205,39 @@ def test_the_last_change_wins_whichever_entry_point():
     assert np.array_equal(ctrl.reference, H)
 
 
+def test_step_results_are_never_changed_while_anything_sees_them():
+    # step() reuses a result array only once nothing references it (the bindings' recycled_vector): every
+    # array a caller, a view or a second controller still holds keeps its values; a dropped one may come back.
+    model = seaic.lwr4()
+    H = model.forward_kinematics(ELBOW_LOW)
+    H[1, 3] += 0.05
+    ctrls = [seaic.Controller(model, seaic.ControllerParams.paper(7)) for _ in range(2)]
+    for c in ctrls:
+        c.set_reference(H)
+        c.reset(ELBOW_LOW)
+    rng = np.random.default_rng(3)
+    kept, views = [], []
+    for k in range(40):
+        q = ELBOW_LOW + rng.normal(0, 0.02, 7)
+        c = ctrls[k % 2]
+        tau = c.step(q, np.zeros(7))
+        assert np.array_equal(tau, c.telemetry.torque) and tau.flags.writeable and tau.flags.owndata
+        if k % 5 == 0:
+            kept.append((tau, tau.copy()))
+        elif k % 5 == 1:
+            views.append((tau[2:5], tau[2:5].copy()))
+        elif k % 5 == 2:
+            tau.flags.writeable = False  # a read-only result is not written into either
+            kept.append((tau, tau.copy()))
+        del tau
+        for a, b in kept + views:
+            assert np.array_equal(a, b)
+    a = ctrls[0].step(ELBOW_LOW, np.zeros(7))
+    b = ctrls[0].step(ELBOW_LOW + 0.01, np.zeros(7))  # `a` still held: a different array
+    assert a is not b and not np.array_equal(a, b)
+    assert np.array_equal(b, ctrls[0].telemetry.torque)
+
+
 def test_references_are_checked_where_they_are_given():
     model = seaic.lwr4()
     ctrl = seaic.Controller(model, seaic.ControllerParams.paper(7))
