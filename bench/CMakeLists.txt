@@ -21,3 +21,18 @@ if(SEAIC_PINOCCHIO_PREFIX AND EXISTS "${SEAIC_PINOCCHIO_PREFIX}/include/pinocchi
 else()
   message(STATUS "seaic benchmarks: no Pinocchio (set SEAIC_PINOCCHIO_PREFIX; bench/README.md): baseline skipped")
 endif()
+
+# The C++ step callable from Python (bench_python.py pairs it with the step through the bindings); needs
+# pybind11's CMake package (bench/run.sh passes the one in the venv).
+find_package(Python 3.9 QUIET COMPONENTS Interpreter Development.Module)
+if(Python_FOUND)
+  find_package(pybind11 CONFIG QUIET)
+endif()
+if(Python_FOUND AND pybind11_FOUND)
+  pybind11_add_module(seaic_step_loop MODULE bench_step_loop.cpp)
+  target_link_libraries(seaic_step_loop PRIVATE seaic::seaic)
+  target_compile_definitions(seaic_step_loop PRIVATE SEAIC_LWR4_URDF="${PROJECT_SOURCE_DIR}/urdf/kuka_lwr4plus.urdf")
+  target_compile_options(seaic_step_loop PRIVATE -O3)
+else()
+  message(STATUS "seaic benchmarks: no Python development files or pybind11: the paired Python overhead is skipped")
+endif()

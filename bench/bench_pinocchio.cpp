@@ -2,6 +2,8 @@
 // the safety layer and the tanks are seaic's own classes, so only the dynamics differ), side by side
 // with seaic's step. Before timing, the two steps' torques must agree to 1e-9 over a run.
 #include <benchmark/benchmark.h>
+#include <algorithm>
+#include <chrono>
 
 #include <cmath>
 #include <cstdio>
@@ -13,6 +15,7 @@
 #include <pinocchio/algorithm/kinematics.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
 #include <pinocchio/multibody.hpp>
+#include <vector>
 
 #include "bench_common.hpp"
 #include "seaic/controller.hpp"
@@ -243,6 +246,48 @@ void BM_SeaicStep(benchmark::State& s) {  // the same, in the same binary and ru
   s.counters["fault"] = c.telemetry().status.fault;
 }
 
+// The ratio paired at a fine grain: each iteration times 256 of seaic's steps and 256 of Pinocchio's faster
+// steps back to back (in alternating order), so that this VM's slow and fast spells, which last from a fraction
+// of a second to minutes, fall on both alike; "ratio" is the median over the iterations of seaic / Pinocchio.
+void BM_PairedStepRatio(benchmark::State& s) {
+  s.counters["agreement"] = check_agreement();
+  seaic_bench::Fixture fs, fp;
+  const seaic::RobotModel driven = fs.model.with_armature(seaic::lwr4::drive_inertia());
+  seaic::Controller c(driven, bench_params());
+  c.set_reference(fs.reference);
+  c.reset(fs.q0);
+  PinocchioStep pin(driven, bench_params(), true);
+  pin.reset(fp.q0, fp.reference);
+  constexpr int kSteps = 256;
+  std::vector<double> ratios;
+  ratios.reserve(1 << 16);
+  using Clock = std::chrono::steady_clock;
+  auto time_seaic = [&] {
+    const auto t0 = Clock::now();
+    for (int k = 0; k < kSteps; ++k) benchmark::DoNotOptimize(c.step(fs.next_q(), fs.qd).data());
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+  };
+  auto time_pinocchio = [&] {
+    const auto t0 = Clock::now();
+    for (int k = 0; k < kSteps; ++k) benchmark::DoNotOptimize(pin.step(fp.next_q(), fp.qd).data());
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+  };
+  for (auto _ : s) {
+    double a = 0.0, b = 0.0;
+    if (ratios.size() % 2 == 0) {
+      a = time_seaic();
+      b = time_pinocchio();
+    } else {
+      b = time_pinocchio();
+      a = time_seaic();
+    }
+    if (ratios.size() < ratios.capacity()) ratios.push_back(a / b);
+  }
+  std::sort(ratios.begin(), ratios.end());
+  s.counters["ratio"] = ratios.empty() ? NAN : ratios[ratios.size() / 2];
+  s.counters["fault"] = c.telemetry().status.fault;
+}
+
 void BM_SeaicOnePass(benchmark::State& s) {
   seaic_bench::Fixture f;
   seaic::RobotData data(f.model.with_armature(seaic::lwr4::drive_inertia()));
@@ -257,3 +302,4 @@ BENCHMARK(BM_SeaicOnePass);
 BENCHMARK(BM_PinocchioStep);
 BENCHMARK(BM_PinocchioStepFast);
 BENCHMARK(BM_SeaicStep);
+BENCHMARK(BM_PairedStepRatio);

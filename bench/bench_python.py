@@ -1,7 +1,9 @@
 """Python-side benchmarks: seaic's step through the bindings, the same step written with NumPy on
 PyBullet's dynamics (what a Python user would write), and the closed loop with PyBullet.
 
-Writes a JSON file (argv[1], default bench-python.json). Run through bench/run.sh.
+Writes a JSON file (argv[1], default bench-python.json); argv[2], the folder of the benchmark-only module
+seaic_step_loop (build/bench/bench), adds the paired measurement of the bindings' overhead (Python step and
+C++ step in alternating rounds of a few milliseconds). Run through bench/run.sh.
 """
 
 from __future__ import annotations
@@ -130,7 +132,29 @@ class NumpyStep:
         return tau_o + G
 
 
-def main(out_path="bench-python.json"):
+def _paired_overhead(ctrl, ring, qd, module_dir, rounds=300, n=2000):
+    """The bindings' overhead, paired: each round of a few milliseconds times n Python steps, the bare loop and
+    n C++ steps of BM_ControllerStep's fixture (bench/bench_step_loop.cpp, timed inside C++), back to back, so
+    that this VM's slow and fast spells, which last seconds, fall on all three alike; the overhead is the
+    median over the rounds of (Python - loop - C++)."""
+    sys.path.insert(0, module_dir)
+    import seaic_step_loop  # built by bench/CMakeLists.txt
+
+    seaic_step_loop.step_loop_us(n)  # warm up (and build the fixture)
+    out = []
+    for _ in range(rounds):
+        py = _time(lambda k: ctrl.step(ring[k & 63], qd), n, repeats=1)
+        loop = _time(lambda k: (ring[k & 63], qd), n, repeats=1)
+        out.append((py, loop, seaic_step_loop.step_loop_us(n)))
+    return {
+        "paired_rounds": len(out),
+        "paired_overhead_us": float(np.median([py - loop - cpp for py, loop, cpp in out])),
+        "paired_cpp_step_us": float(np.median([r[2] for r in out])),
+        "paired_python_step_us": float(np.median([r[0] - r[1] for r in out])),
+    }
+
+
+def main(out_path="bench-python.json", module_dir=""):
     results = {}
     # The LWR 4+ with its drives and tanks the ring's jumps cannot overdraw (as the C++ BM_ControllerStep).
     model = seaic.lwr4().with_armature(LWR4_DRIVE_INERTIA)
@@ -147,6 +171,8 @@ def main(out_path="bench-python.json"):
     ctrl.reset(ELBOW_LOW)
     results["python_step_us"] = _time(lambda k: ctrl.step(ring[k & 63], qd), 100000)
     results["python_loop_overhead_us"] = _time(lambda k: (ring[k & 63], qd), 100000)  # the loop itself
+    if module_dir:
+        results.update(_paired_overhead(ctrl, ring, qd, module_dir))
 
     # 2. The NumPy step on PyBullet's dynamics; first it must agree with seaic to 1e-9.
     client = pb.connect(pb.DIRECT)

@@ -27,6 +27,8 @@ def _medians(path):
                 out[name + ".agreement"] = b["agreement"]
             if "steps_per_s" in b:
                 out[name + ".steps_per_s"] = b["steps_per_s"]
+            if "ratio" in b:
+                out[name + ".ratio"] = b["ratio"]
     return out
 
 
@@ -65,10 +67,16 @@ def table(results_dir):
         pin_step = min(p["BM_PinocchioStep"], p.get("BM_PinocchioStepFast", float("inf")))
         pin_dyn = min(p["BM_PinocchioDynamics"], p.get("BM_PinocchioDynamicsFast", float("inf")))
         r = p["BM_SeaicStep"] / pin_step
+        # The paired ratio (BM_PairedStepRatio: 256 steps of each back to back, median of the rounds' ratios) is
+        # the same quantity measured where this VM's speed changes cannot fall on one side only: it decides.
+        paired = p.get("BM_PairedStepRatio.ratio")
+        shown = f"{paired:.2f} paired ({r:.2f} from the medians)" if paired is not None else f"{r:.2f}"
+        decisive = paired if paired is not None else r
         rows.append(
             f"| controller step, C++ (pose, J, M, G, spring, λ, β, 7 tanks) | {p['BM_SeaicStep']:.2f} µs | "
             f"{pin_step:.2f} µs (3 passes {p['BM_PinocchioStep']:.2f}, "
-            f"crba WORLD {p.get('BM_PinocchioStepFast', float('nan')):.2f}) | | {r:.2f} | ≤ 0.5 | {met(r <= 0.5)} |"
+            f"crba WORLD {p.get('BM_PinocchioStepFast', float('nan')):.2f}) | | {shown} | ≤ 0.5 | "
+            f"{met(decisive <= 0.5)} |"
         )
         r2 = p["BM_SeaicOnePass"] / pin_dyn
         rows.append(
@@ -83,12 +91,17 @@ def table(results_dir):
         f"| pose + J + M + G, KDL's separate solvers | {s['BM_KdlSeparateAll']:.2f} µs | | | "
         f"{s['BM_OnePass'] / s['BM_KdlSeparateAll']:.2f} (one pass / KDL) | | |"
     )
-    overhead = py["python_step_us"] - py["python_loop_overhead_us"] - step
+    if "paired_overhead_us" in py:
+        # Paired rounds (bench_python.py): Python step, loop and C++ step back to back, median of the differences.
+        py_step, cpp_step, overhead = py["paired_python_step_us"], py["paired_cpp_step_us"], py["paired_overhead_us"]
+        how = f"median of {py['paired_rounds']} paired rounds"
+    else:
+        py_step = py["python_step_us"] - py["python_loop_overhead_us"]
+        cpp_step, overhead, how = step, py_step - step, "unpaired"
     rows.append(
         "| controller step through the Python bindings | "
-        f"{py['python_step_us'] - py['python_loop_overhead_us']:.2f} µs "
-        f"(C++ {step:.2f} µs: overhead {overhead:.2f} µs) | | {py['numpy_step_us']:.1f} µs | "
-        f"{(py['python_step_us'] - py['python_loop_overhead_us']) / py['numpy_step_us']:.3f} (seaic / NumPy) | "
+        f"{py_step:.2f} µs (C++ {cpp_step:.2f} µs: overhead {overhead:.2f} µs, {how}) | | "
+        f"{py['numpy_step_us']:.1f} µs | {py_step / py['numpy_step_us']:.3f} (seaic / NumPy) | "
         f"overhead ≤ 0.5 µs | {met(overhead <= 0.5)} |"
     )
     for name, what in [
