@@ -63,30 +63,27 @@ def test_the_noise_margin_fixes_what_the_ten_thousand_episode_campaign_found(epi
     assert bare["violated"] and bare["faults"] > 0 and bare["monitor_violations"] > 0, bare
 
 
-def test_runner_agrees_with_the_mujoco_harness_on_the_same_episode():
-    """The paper's reference (a 0.3 m, 4 s sway along base y) with the limits on, 8 s: the runner's plant (the
-    model's dynamics, 4 semi-implicit Euler substeps per period) against MuJoCo's (armature exact, 1 ms steps).
-    Both integrators are first order: the tracking error and the tanks agree to 2 %."""
-    from seaic import robots
-    from seaic.experiments import lwr4_paper_setup
-    from seaic.sim import Simulation, SimulationConfig
+SWAY_DURATION = 8.0  # s, the paper's reference: a 0.3 m, 4 s sway along base y
 
-    r = robots.get("lwr4")
-    model, params, drives = lwr4_paper_setup()
-    params.kinetic_energy_includes_armature = True
-    duration = 8.0
+
+def _sway_on_runner_and_harness(model, params, cfg):
+    """The sway episode on the C++ runner (the model's dynamics, 4 semi-implicit Euler substeps per period) and
+    in the harness `cfg` at 1 ms: (runner result, per-step tracking errors, lowest tank, kinetic energy)."""
+    from seaic import robots
+    from seaic.sim import Simulation
+
+    q0 = robots.get("lwr4").q0
     runner = seaic._core.run_episode(
-        model, params, {"q0": r.q0, "duration": duration, "substeps": 4, "sway_amplitude": [0, 0.3, 0]}
+        model, params, {"q0": q0, "duration": SWAY_DURATION, "substeps": 4, "sway_amplitude": [0, 0.3, 0]}
     )
     ctrl = seaic.Controller(model, params)
-    H0 = model.forward_kinematics(r.q0)
-    errors, tanks = [], []
-    cfg = SimulationConfig.for_model(model, r.urdf_path, drive_inertia=drives, tip_link=r.tip_link, backend="mujoco")
+    H0 = model.forward_kinematics(q0)
+    errors, tanks, kinetic = [], [], []
     with Simulation(cfg) as sim:
-        sim.reset(r.q0)
+        sim.reset(q0)
         ctrl.set_reference(H0)
-        ctrl.reset(r.q0)
-        for k in range(int(duration / 1e-3)):
+        ctrl.reset(q0)
+        for k in range(int(SWAY_DURATION / 1e-3)):
             H = H0.copy()
             H[1, 3] += 0.3 * np.sin(2 * np.pi * k * 1e-3 / 4.0)
             ctrl.set_reference(H)
@@ -95,17 +92,55 @@ def test_runner_agrees_with_the_mujoco_harness_on_the_same_episode():
             t = ctrl.telemetry
             errors.append(t.position_error)
             tanks.append(np.min(t.tank_energy))
+            kinetic.append(t.kinetic_energy)
             sim.step(tau)
-    mean_mj, lowest_mj = float(np.mean(errors)), float(np.min(tanks))
-    print(
-        f"\nrunner vs MuJoCo: mean |e_t| {runner['mean_position_error_m']:.5f} / {mean_mj:.5f} m, "
-        f"max {runner['max_position_error_m']:.5f} / {max(errors):.5f} m, lowest tank {runner['lowest_tank_J']:.4f} / "
-        f"{lowest_mj:.4f} J"
-    )
-    assert runner["mean_position_error_m"] == pytest.approx(mean_mj, rel=0.02)
-    assert runner["max_position_error_m"] == pytest.approx(max(errors), rel=0.02)
-    assert runner["lowest_tank_J"] == pytest.approx(lowest_mj, rel=0.02)
     assert not runner["violated"] and runner["balance_error_J"] <= 1e-9
+    return runner, np.array(errors), np.array(tanks), np.array(kinetic)
+
+
+def test_runner_agrees_with_the_mujoco_harness_on_the_same_episode():
+    """The sway with the limits on, 8 s, on the LWR 4+ with its drives: the runner's plant against MuJoCo's
+    (armature exact, 1 ms steps). Both integrators are first order: the tracking error and the tanks agree to
+    2 % (measured: 8e-4 at most)."""
+    from seaic import robots
+    from seaic.experiments import lwr4_paper_setup
+    from seaic.sim import SimulationConfig
+
+    r = robots.get("lwr4")
+    model, params, drives = lwr4_paper_setup()
+    params.kinetic_energy_includes_armature = True
+    cfg = SimulationConfig.for_model(model, r.urdf_path, drive_inertia=drives, tip_link=r.tip_link, backend="mujoco")
+    runner, errors, tanks, _ = _sway_on_runner_and_harness(model, params, cfg)
+    print(
+        f"\nrunner vs MuJoCo: mean |e_t| {runner['mean_position_error_m']:.5f} / {errors.mean():.5f} m, "
+        f"max {runner['max_position_error_m']:.5f} / {errors.max():.5f} m, lowest tank {runner['lowest_tank_J']:.4f} / "
+        f"{tanks.min():.4f} J"
+    )
+    assert runner["mean_position_error_m"] == pytest.approx(errors.mean(), rel=0.02)
+    assert runner["max_position_error_m"] == pytest.approx(errors.max(), rel=0.02)
+    assert runner["lowest_tank_J"] == pytest.approx(tanks.min(), rel=0.02)
+
+
+def test_runner_agrees_with_the_pybullet_harness_on_the_same_episode():
+    """The same sway on the bare links (PyBullet has no armature, and rotor inertia added to its links is not
+    the model's armature exactly): the runner's plant against PyBullet's (1 ms steps, no joint or link damping).
+    The tracking error, the kinetic energy and the tanks agree to 0.5 % (measured: 3e-4 at most)."""
+    from seaic import robots
+    from seaic.sim import SimulationConfig
+
+    r = robots.get("lwr4")
+    model = seaic.lwr4()
+    cfg = SimulationConfig.for_model(model, r.urdf_path, tip_link=r.tip_link, backend="pybullet")
+    runner, errors, tanks, kinetic = _sway_on_runner_and_harness(model, seaic.ControllerParams.paper(7), cfg)
+    print(
+        f"\nrunner vs PyBullet: mean |e_t| {runner['mean_position_error_m']:.5f} / {errors.mean():.5f} m, "
+        f"max {runner['max_position_error_m']:.5f} / {errors.max():.5f} m, lowest tank {runner['lowest_tank_J']:.4f} / "
+        f"{tanks.min():.4f} J, max T {runner['max_kinetic_energy_J']:.5f} / {kinetic.max():.5f} J"
+    )
+    assert runner["mean_position_error_m"] == pytest.approx(errors.mean(), rel=5e-3)
+    assert runner["max_position_error_m"] == pytest.approx(errors.max(), rel=5e-3)
+    assert runner["max_kinetic_energy_J"] == pytest.approx(kinetic.max(), rel=5e-3)
+    assert runner["lowest_tank_J"] == pytest.approx(tanks.min(), rel=5e-3)
 
 
 def test_campaign_on_a_local_cluster_resumes_and_finds_a_planted_violation(tmp_path):
