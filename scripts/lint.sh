@@ -15,5 +15,7 @@ step "stubs match the built module" "$venv/bin/python" scripts/stubs.py --check
 mapfile -t cxx < <(git ls-files '*.cpp' '*.hpp')
 step "clang-format" clang-format --dry-run --Werror "${cxx[@]}"
 cmake -S . -B build/lint -G Ninja -DCMAKE_BUILD_TYPE=Release -DSEAIC_BUILD_TESTS=OFF -DCMAKE_EXPORT_COMPILE_COMMANDS=ON > /dev/null
-step "clang-tidy (cpp/src)" clang-tidy -p build/lint --quiet cpp/src/*.cpp
+# One clang-tidy per core (each file is independent; the checks are the same as one call over all of them).
+tidy() { printf '%s\n' cpp/src/*.cpp | xargs -P "$(nproc)" -n 1 clang-tidy -p build/lint --quiet; }
+step "clang-tidy (cpp/src, $(nproc) at a time)" tidy
 exit $status

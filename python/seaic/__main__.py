@@ -8,7 +8,8 @@ seaic run comanipulation|tanks|onedof|all [--out DIR] [--duration S] [--gui] [--
                                           [--tank-budget J] [--tank-refill-power W]
                                           [--robot lwr4|iiwa14|panda | --urdf PATH --base LINK --tip LINK [--q0 Q]]
 seaic campaign --episodes N [--seed S] [--robot R] [--duration S] [--workers W | --scheduler ADDR] [--out DIR]
-seaic campaign --replay ID [--seed S] [--robot R] [--duration S]
+               [--force-new]
+seaic campaign --replay ID (--out DIR | [--seed S] [--robot R] [--duration S]) [--json]
 seaic demo
 """
 
@@ -120,9 +121,26 @@ def _finite(name: str, lo: float, hi: float = float("inf"), lo_open: bool = Fals
     return parse
 
 
-def _fail(message: str) -> NoReturn:
-    """One line on stderr, exit code 2: what a bad argument gets."""
-    print(f"seaic run: error: {message}", file=sys.stderr)
+def _plant(name: str):
+    """An option of the simulated arm: finite and inside its physical range (``seaic.sim.PLANT_RANGES``)."""
+    from .sim import PLANT_RANGES
+
+    lo, hi, unit = PLANT_RANGES[name]
+    finite = _finite("--" + name.replace("_", "-"), lo)
+
+    def parse(text: str) -> float:
+        x = finite(text)
+        if x > hi:
+            where = f"[{lo:g}, {hi:g}]" + (f" {unit}" if unit else "")
+            raise argparse.ArgumentTypeError(f"{text}: outside the physical range {where} (seaic.sim.PLANT_RANGES)")
+        return x
+
+    return parse
+
+
+def _fail(message: str, command: str = "run") -> NoReturn:
+    """One line on stderr, exit code 2: what a bad argument gets (``command``: the subcommand it names)."""
+    print(f"seaic {command}: error: {message}", file=sys.stderr)
     raise SystemExit(2)
 
 
@@ -418,26 +436,24 @@ def _campaign(args) -> int:
     try:
         from . import campaign
     except ImportError as e:  # pragma: no cover - the dependency is declared
-        _fail(f"campaign needs {e.name}")
+        _fail(f"needs {e.name}", "campaign")
     if args.replay is not None:
-        spec = campaign.draw_spec(args.replay, args.seed, args.robot, args.duration)
-        if args.replay in args.inject_fault:
-            spec["fault_power"] = 3.0 * spec["params"]["P_max"]
-        row = campaign.run_episode(spec)
-        print(json.dumps({"spec": spec, "result": row}, indent=1) if args.json else json.dumps(row, indent=1))
-        return 1 if row["violated"] else 0
+        return _campaign_replay(campaign, args)
     if args.episodes is None:
-        _fail("--episodes N (or --replay ID)")
-    if args.episodes < 1:
-        _fail(f"--episodes {args.episodes}: must be >= 1")
+        _fail("--episodes N (or --replay ID)", "campaign")
+    if args.json:
+        _fail("--json goes with --replay", "campaign")
     if args.scheduler is None and (args.tls_ca_file or args.tls_cert or args.tls_key):
-        _fail("--tls-ca-file, --tls-cert and --tls-key go with --scheduler tls://HOST:PORT")
+        _fail("--tls-ca-file, --tls-cert and --tls-key go with --scheduler tls://HOST:PORT", "campaign")
+    if args.scheduler is not None and args.workers is not None:
+        _fail("--workers goes with the LocalCluster (no --scheduler): the scheduler's workers run it", "campaign")
+    out = args.out if args.out is not None else DEFAULT_CAMPAIGN_OUT
     config = campaign.CampaignConfig(
         episodes=args.episodes,
-        seed=args.seed,
-        robot=args.robot,
-        duration=args.duration,
-        workers=args.workers,
+        seed=args.seed if args.seed is not None else 0,
+        robot=args.robot or "lwr4",
+        duration=args.duration if args.duration is not None else 10.0,
+        workers=args.workers if args.workers is not None else 2,
         scheduler=args.scheduler,
         tls_ca_file=args.tls_ca_file,
         tls_cert=args.tls_cert,
@@ -445,6 +461,12 @@ def _campaign(args) -> int:
         batch=args.batch,
         faulty=tuple(args.inject_fault),
     )
+    try:
+        campaign._validate(config)
+        if not args.force_new:
+            campaign.check_spec(config, out)
+    except ValueError as e:
+        _fail(_option_message(str(e)), "campaign")
     from tqdm import tqdm
 
     with tqdm(total=args.episodes, unit="episode", disable=not sys.stderr.isatty(), file=sys.stderr) as bar:
@@ -453,34 +475,122 @@ def _campaign(args) -> int:
             bar.n = done
             bar.refresh()
 
-        summary = campaign.run_campaign(config, args.out, progress)
+        try:
+            summary = campaign.run_campaign(config, out, progress, force_new=args.force_new)
+        except KeyboardInterrupt:
+            done = len(campaign.done_ids(os.path.join(out, "episodes.csv")))
+            print(
+                f"seaic campaign: interrupted; {os.path.join(out, 'episodes.csv')} keeps the {done} episodes "
+                "finished (summary.json describes them); the same command resumes",
+                file=sys.stderr,
+            )
+            return 130
     print(campaign.report(summary))
-    print(f"\nwrote {os.path.join(args.out, 'episodes.csv')} and summary.json")
+    print(f"\nwrote {os.path.join(out, 'episodes.csv')} and summary.json")
     return 1 if summary["violations"] else 0
+
+
+DEFAULT_CAMPAIGN_OUT = "seaic-campaign"
+
+
+def _option_message(text: str) -> str:
+    """A library error ("seed: must be ...") as the command line says it ("--seed ...")."""
+    field, sep, rest = text.partition(": ")
+    option = {"faulty": "--inject-fault"}.get(field, "--" + field)
+    known = ("episodes", "seed", "robot", "duration", "workers", "batch", "faulty", "scheduler")
+    return f"{option}: {rest}" if sep and field in known else text
+
+
+def _campaign_replay(campaign, args) -> int:
+    """--replay ID: the episode of --out's campaign (its stored spec), or of the options given."""
+    given = {"seed": args.seed, "robot": args.robot, "duration": args.duration}
+    if args.out is not None:
+        try:
+            spec = campaign.stored_spec(args.out)
+            if spec is None:
+                _fail(f"--out {args.out}: holds no campaign to replay from", "campaign")
+            config = campaign.config_from(spec, episodes=max(args.replay + 1, 1))
+        except ValueError as e:
+            _fail(f"--out {args.out}: {e}", "campaign")
+        for key, value in given.items():
+            if value is not None and value != getattr(config, key):
+                _fail(
+                    f"--{key} {value}: --out {args.out} holds a campaign with --{key} {getattr(config, key)}",
+                    "campaign",
+                )
+        if args.inject_fault:
+            _fail("--inject-fault: with --out the campaign's own injected faults are replayed", "campaign")
+    else:
+        config = campaign.CampaignConfig(
+            episodes=args.replay + 1,
+            seed=args.seed if args.seed is not None else 0,
+            robot=args.robot or "lwr4",
+            duration=args.duration if args.duration is not None else 10.0,
+            faulty=tuple(i for i in args.inject_fault if i == args.replay),
+        )
+        if any(i != args.replay for i in args.inject_fault):
+            _fail("--inject-fault: with --replay ID only ID itself can carry the fault", "campaign")
+    try:
+        campaign._validate(config)
+    except ValueError as e:
+        _fail(_option_message(str(e)), "campaign")
+    spec = campaign.draw_spec(args.replay, config.seed, config.robot, config.duration)
+    if args.replay in config.faulty:
+        spec["fault_power"] = 3.0 * spec["params"]["P_max"]
+    row = campaign.run_episode(spec)
+    print(json.dumps({"spec": spec, "result": row}, indent=1) if args.json else json.dumps(row, indent=1))
+    return 1 if row["violated"] else 0
+
+
+def _count(name: str, lo: int):
+    def parse(text: str) -> int:
+        try:
+            x = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+        if x < lo:
+            raise argparse.ArgumentTypeError(f"{text}: must be >= {lo}")
+        return x
+
+    return parse
 
 
 def _campaign_parser(sub) -> None:
     c = sub.add_parser("campaign", help="randomized closed-loop episodes in C++ on Dask (safety evidence at scale)")
-    c.add_argument("--episodes", type=int, default=None, help="how many episodes (ids 0..N-1)")
-    c.add_argument("--seed", type=int, default=0, help="the campaign's seed (default 0)")
+    c.add_argument("--episodes", type=_count("--episodes", 1), default=None, help="how many episodes (ids 0..N-1)")
+    c.add_argument("--seed", type=_count("--seed", 0), default=None, help="the campaign's seed (default 0)")
     from . import robots
 
-    c.add_argument("--robot", choices=robots.names(), default="lwr4", help="a preset (default lwr4)")
+    c.add_argument("--robot", choices=robots.names(), default=None, help="a preset (default lwr4)")
     c.add_argument(
-        "--duration", type=_finite("--duration", 0.0, lo_open=True), default=10.0, help="s per episode (default 10)"
+        "--duration", type=_finite("--duration", 0.0, lo_open=True), default=None, help="s per episode (default 10)"
     )
-    c.add_argument("--workers", type=int, default=2, help="LocalCluster worker processes (default 2, on 127.0.0.1)")
+    c.add_argument(
+        "--workers", type=_count("--workers", 1), default=None, help="LocalCluster worker processes (default 2)"
+    )
     c.add_argument("--scheduler", default=None, help="a running Dask scheduler, tcp://HOST:PORT or tls://HOST:PORT")
     c.add_argument("--tls-ca-file", default=None, help="TLS: the CA certificate (with --scheduler tls://...)")
     c.add_argument("--tls-cert", default=None, help="TLS: this client's certificate")
     c.add_argument("--tls-key", default=None, help="TLS: this client's private key")
-    c.add_argument("--batch", type=int, default=0, help="episodes per Dask task (default: automatic)")
-    c.add_argument("--out", default="seaic-campaign", help="output directory (default: %(default)s); resumes")
-    c.add_argument("--replay", type=int, default=None, help="run episode ID alone, here, and print its result")
+    c.add_argument("--batch", type=_count("--batch", 0), default=0, help="episodes per Dask task (default: automatic)")
+    c.add_argument(
+        "--out",
+        default=None,
+        help=f"output directory (default: {DEFAULT_CAMPAIGN_OUT}); holds one campaign spec, resumes it",
+    )
+    c.add_argument(
+        "--force-new", action="store_true", help="start the campaign in --out over, discarding the episodes there"
+    )
+    c.add_argument(
+        "--replay",
+        type=_count("--replay", 0),
+        default=None,
+        help="run episode ID alone, here, and print its result (with --out: of the campaign stored there)",
+    )
     c.add_argument("--json", action="store_true", help="with --replay: print the spec too")
     c.add_argument(
         "--inject-fault",
-        type=int,
+        type=_count("--inject-fault", 0),
         action="append",
         default=[],
         help="test the tooling: episode ID's drive adds 3 P_max of power along the motion (repeatable)",
@@ -510,14 +620,14 @@ def main(argv: list[str] | None = None) -> int:
     )
     run.add_argument(
         "--drive-inertia-scale",
-        type=_finite("--drive-inertia-scale", 0.0),
+        type=_plant("drive_inertia_scale"),
         default=1.0,
         help="scale of the drives' rotor inertia, in the simulated arm and the model (default 1: "
         "identified values; 0: the bare links)",
     )
     run.add_argument(
         "--joint-friction",
-        type=_finite("--joint-friction", 0.0),
+        type=_plant("joint_friction"),
         default=None,
         help="Coulomb friction in every simulated joint, N m (default 0, as PyBullet's defaults are zeroed; "
         "autonomy: 1)",
@@ -560,8 +670,16 @@ def main(argv: list[str] | None = None) -> int:
         return _demo()
     if args.command == "campaign":
         return _campaign(args)
+    from .outputs import InterruptedAfterCommit
+
     try:
         return _run(args)
+    except InterruptedAfterCommit:
+        print(
+            f"seaic run: interrupted as the new set was written; {args.out} holds the new, complete set",
+            file=sys.stderr,
+        )
+        return 130
     except KeyboardInterrupt:
         print("seaic run: interrupted; the output folder keeps its previous set", file=sys.stderr)
         return 130

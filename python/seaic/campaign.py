@@ -32,11 +32,15 @@ scheduler runs whatever code its clients send: reach one only from machines and 
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import dataclasses
 import functools
+import hashlib
 import json
+import logging
 import os
+import re
 import time
 from collections.abc import Iterable
 from dataclasses import dataclass
@@ -285,40 +289,203 @@ def _client(cfg: CampaignConfig):
     return Client(cfg.scheduler, security=security), None
 
 
+#: The randomization's version: bumped whenever draw_spec draws something else for the same (seed, episode), so
+#: that a campaign folder written by an older draw is not resumed with the new one.
+RANDOMIZATION = 1
+
+
+def campaign_spec(cfg: CampaignConfig) -> dict:
+    """What decides a campaign's episodes (not how many, nor where they run): a folder holds one such spec."""
+    return {
+        "randomization": RANDOMIZATION,
+        "seed": int(cfg.seed),
+        "robot": cfg.robot,
+        "duration": float(cfg.duration),
+        "inject_fault": sorted(int(i) for i in cfg.faulty),
+    }
+
+
+def spec_hash(spec: dict) -> str:
+    """The spec's SHA-256 over its canonical JSON (sorted keys), first 16 hex digits."""
+    return hashlib.sha256(json.dumps(spec, sort_keys=True).encode()).hexdigest()[:16]
+
+
+#: The command-line option of each spec field (what a refusal names).
+SPEC_OPTIONS = {
+    "randomization": "the randomization version",
+    "seed": "--seed",
+    "robot": "--robot",
+    "duration": "--duration",
+    "inject_fault": "--inject-fault",
+}
+
+_HEADER = "# seaic campaign spec "
+
+
+class CampaignMismatch(ValueError):
+    """The output folder holds another campaign (``option``: what differs, e.g. ``--seed``)."""
+
+    def __init__(self, out_dir: str, option: str, theirs: Any, ours: Any):
+        self.option, self.theirs, self.ours = option, theirs, ours
+        super().__init__(
+            f"{out_dir} holds a campaign with {option} {_show(theirs)}, not {_show(ours)}: give another --out, "
+            "the same options to resume it, or --force-new to start it over"
+        )
+
+
+def _show(value: Any) -> str:
+    if isinstance(value, list):
+        return ",".join(str(v) for v in value) if value else "(none)"
+    return f"{value:g}" if isinstance(value, float) else str(value)
+
+
+def stored_spec(out_dir: str) -> Optional[dict]:
+    """The spec of the campaign in ``out_dir`` (from episodes.csv's first line), or None if there is none.
+
+    @throws ValueError if episodes.csv exists with episodes but without a spec line (an older seaic wrote it).
+    """
+    path = os.path.join(out_dir, "episodes.csv")
+    if not os.path.exists(path) or os.path.getsize(path) == 0:
+        return None
+    with open(path, newline="") as f:
+        first = f.readline()
+    if not first.startswith(_HEADER):
+        raise ValueError(
+            f"{path} has no campaign spec line (written by an older seaic): give another --out, or --force-new "
+            "to start it over"
+        )
+    text, _, digest = first[len(_HEADER) :].rstrip("\n").rpartition(" sha256=")
+    spec = json.loads(text)
+    if spec_hash(spec) != digest:
+        raise ValueError(f"{path}: the spec line's hash does not match its spec (the file was edited)")
+    return spec
+
+
+def check_spec(cfg: CampaignConfig, out_dir: str) -> None:
+    """@throws CampaignMismatch if ``out_dir`` holds a campaign of another spec (the first differing option)."""
+    stored = stored_spec(out_dir)
+    if stored is None:
+        return
+    ours = campaign_spec(cfg)
+    for key in ours.keys() | stored.keys():
+        if stored.get(key) != ours.get(key):
+            raise CampaignMismatch(out_dir, SPEC_OPTIONS.get(key, key), stored.get(key), ours.get(key))
+
+
+def config_from(spec: dict, **kwargs: Any) -> CampaignConfig:
+    """A CampaignConfig of the stored ``spec`` (the rest from ``kwargs``)."""
+    if spec.get("randomization") != RANDOMIZATION:
+        raise ValueError(
+            f"the campaign was drawn by randomization {spec.get('randomization')}, this seaic draws {RANDOMIZATION}"
+        )
+    return CampaignConfig(
+        seed=spec["seed"],
+        robot=spec["robot"],
+        duration=spec["duration"],
+        faulty=tuple(spec["inject_fault"]),
+        **kwargs,
+    )
+
+
+def _data_lines(f) -> Iterable[str]:
+    return (line for line in f if not line.startswith("#"))
+
+
 def done_ids(path: str) -> set[int]:
     """The episode ids already in an episodes.csv (a campaign resumes after them)."""
     if not os.path.exists(path):
         return set()
     with open(path, newline="") as f:
-        return {int(row["episode"]) for row in csv.DictReader(f) if row.get("episode")}
+        return {int(row["episode"]) for row in csv.DictReader(_data_lines(f)) if _complete(row)}
 
 
-def run_campaign(config: CampaignConfig, out_dir: str, progress: Optional[Callable[[int, int], None]] = None) -> dict:
-    """Runs the campaign into ``out_dir`` (episodes.csv, summary.json); returns the summary."""
-    cfg = dataclasses.replace(config)
+def _complete(row: dict) -> bool:
+    return all(row.get(k) is not None for k in COLUMNS) and bool(row.get("episode"))
+
+
+def _drop_partial_line(path: str) -> None:
+    """A campaign killed while it wrote a row leaves a line without its end: it is cut off (the row reruns)."""
+    with open(path, "rb+") as f:
+        data = f.read()
+        if data and not data.endswith(b"\n"):
+            f.truncate(data.rfind(b"\n") + 1)
+
+
+def _validate(cfg: CampaignConfig) -> None:
     if cfg.episodes < 1:
         raise ValueError(f"episodes: must be >= 1 (got {cfg.episodes})")
     if cfg.robot not in robots.names():
         raise ValueError(f"robot: '{cfg.robot}' is not one of {', '.join(robots.names())}")
+    if cfg.seed < 0:
+        raise ValueError(f"seed: must be >= 0 (got {cfg.seed})")
+    if not (np.isfinite(cfg.duration) and cfg.duration > 0):
+        raise ValueError(f"duration: must be finite and > 0 s (got {cfg.duration})")
+    if cfg.scheduler is None and cfg.workers < 1:
+        raise ValueError(f"workers: must be >= 1 (got {cfg.workers})")
+    if cfg.batch < 0:
+        raise ValueError(f"batch: must be >= 0 (0: automatic; got {cfg.batch})")
+    for i in cfg.faulty:  # an id beyond `episodes` takes effect when the campaign is extended to it
+        if i < 0:
+            raise ValueError(f"faulty: episode ids are >= 0 (got {i})")
+    if cfg.scheduler is not None and not re.fullmatch(r"(tcp|tls)://[^\s/:]+:\d+", cfg.scheduler):
+        raise ValueError(f"scheduler: '{cfg.scheduler}' is not tcp://HOST:PORT or tls://HOST:PORT")
+
+
+def run_campaign(
+    config: CampaignConfig,
+    out_dir: str,
+    progress: Optional[Callable[[int, int], None]] = None,
+    force_new: bool = False,
+) -> dict:
+    """Runs the campaign into ``out_dir`` (episodes.csv, summary.json); returns the summary.
+
+    A folder holds one campaign spec (``campaign_spec``: seed, robot, duration, injected faults, randomization
+    version; written with its hash on episodes.csv's first line and in summary.json): the campaign resumes after
+    the episodes already there, or, with ``force_new``, starts over.
+
+    @throws ValueError for a bad configuration; CampaignMismatch if ``out_dir`` holds another spec (nothing is
+    run). KeyboardInterrupt is passed on after summary.json describes the episodes finished by then
+    (``"interrupted": true``).
+    """
+    cfg = dataclasses.replace(config)
+    _validate(cfg)
     os.makedirs(out_dir, exist_ok=True)
     path = os.path.join(out_dir, "episodes.csv")
+    if force_new:
+        for name in ("episodes.csv", "summary.json"):
+            with contextlib.suppress(FileNotFoundError):
+                os.remove(os.path.join(out_dir, name))
+    check_spec(cfg, out_dir)
+    spec = campaign_spec(cfg)
+    new = not os.path.exists(path) or os.path.getsize(path) == 0
+    if not new:
+        _drop_partial_line(path)
     skip = done_ids(path)
     todo = [i for i in range(cfg.episodes) if i not in skip]
     workers = cfg.workers if cfg.scheduler is None else 1
     size = cfg.batch or max(1, min(50, len(todo) // max(1, 8 * workers) or 1))
     batches = [todo[i : i + size] for i in range(0, len(todo), size)]
     t0 = time.perf_counter()
-    new = not os.path.exists(path) or os.path.getsize(path) == 0
+    interrupted = False
     with open(path, "a", newline="") as f:
+        if new:
+            f.write(f"{_HEADER}{json.dumps(spec, sort_keys=True)} sha256={spec_hash(spec)}\n")
         writer = csv.DictWriter(f, fieldnames=COLUMNS)
         if new:
             writer.writeheader()
-        if batches:
-            _stream(cfg, batches, writer, f, progress, len(skip))
+        f.flush()
+        try:
+            if batches:
+                _stream(cfg, batches, writer, f, progress, len(skip))
+        except KeyboardInterrupt:
+            interrupted = True
     wall = time.perf_counter() - t0
-    summary = summarize(path, cfg, wall, len(todo))
+    summary = summarize(path, cfg, wall, len(done_ids(path) - skip))
+    summary["interrupted"] = interrupted
     with open(os.path.join(out_dir, "summary.json"), "w") as g:
         json.dump(summary, g, indent=2)
+    if interrupted:
+        raise KeyboardInterrupt
     return summary
 
 
@@ -326,6 +493,7 @@ def _stream(cfg, batches, writer, f, progress, already: int) -> None:
     from dask.distributed import as_completed
 
     client, cluster = _client(cfg)
+    futures: list = []
     try:
         futures = [
             client.submit(_run_batch, b, cfg.seed, cfg.robot, cfg.duration, tuple(cfg.faulty), pure=False)
@@ -339,6 +507,13 @@ def _stream(cfg, batches, writer, f, progress, already: int) -> None:
             f.flush()
             if progress is not None:
                 progress(done, cfg.episodes)
+    except BaseException:
+        # Interrupted (or failed): the unfinished batches are cancelled and the cluster goes quietly; what
+        # Dask logs while its workers are torn down mid-task says nothing about the episodes written.
+        logging.getLogger("distributed").setLevel(logging.CRITICAL)
+        with contextlib.suppress(Exception):
+            client.cancel(futures)
+        raise
     finally:
         if cluster is not None:
             # The local workers leave before the scheduler closes (otherwise a worker's heartbeat can meet a
@@ -347,6 +522,8 @@ def _stream(cfg, batches, writer, f, progress, already: int) -> None:
                 client.retire_workers(close_workers=True)
             except Exception:  # noqa: BLE001 - best effort at shutdown: the results are already written
                 pass
+        # The scheduler's "connection closed" note at shutdown is not news.
+        logging.getLogger("distributed.core").setLevel(logging.WARNING)
         client.close()
         if cluster is not None:
             cluster.close()
@@ -354,7 +531,7 @@ def _stream(cfg, batches, writer, f, progress, already: int) -> None:
 
 def _rows(path: str) -> list[dict]:
     with open(path, newline="") as f:
-        rows = list(csv.DictReader(f))
+        rows = [r for r in csv.DictReader(_data_lines(f)) if _complete(r)]
     for r in rows:
         for k in COLUMNS:
             if k == "what":
@@ -367,7 +544,7 @@ def _rows(path: str) -> list[dict]:
 
 
 def replay_command(cfg: CampaignConfig, episode: int) -> str:
-    return f"seaic campaign --replay {episode} --seed {cfg.seed} --robot {cfg.robot} --duration {cfg.duration:g}" + (
+    return f"seaic campaign --replay {episode} --seed {cfg.seed} --robot {cfg.robot} --duration {cfg.duration!r}" + (
         f" --inject-fault {episode}" if episode in cfg.faulty else ""
     )
 
@@ -377,12 +554,17 @@ def summarize(path: str, cfg: CampaignConfig, wall: float, ran: int) -> dict:
     rows = [r for r in _rows(path) if int(r["episode"]) < cfg.episodes]
     steps = sum(r["steps"] for r in rows)
 
-    def worst(key: str, lowest: bool = False) -> dict:
+    def worst(key: str, lowest: bool = False) -> Optional[dict]:
+        if not rows:
+            return None
         r = (min if lowest else max)(rows, key=lambda x: x[key])
         return {"value": r[key], "episode": int(r["episode"]), "replay": replay_command(cfg, int(r["episode"]))}
 
     violations = [r for r in rows if r["violated"]]
+    spec = campaign_spec(cfg)
     return {
+        "spec": spec,
+        "spec_hash": spec_hash(spec),
         "episodes": len(rows),
         "seed": cfg.seed,
         "robot": cfg.robot,
@@ -416,6 +598,8 @@ def summarize(path: str, cfg: CampaignConfig, wall: float, ran: int) -> dict:
 def report(summary: dict) -> str:
     """summary.json as text."""
     s = summary
+    if not s["episodes"]:
+        return f"no episode finished yet (seed {s['seed']}, {s['robot']}, {s['duration_s']:g} s)"
     lines = [
         f"{s['episodes']} episodes x {s['duration_s']:g} s on {s['robot']} (seed {s['seed']}), {s['steps']:.3g} steps",
         f"  max (E_tot - E_max)/E_max   {s['max_energy_over']['value']:.3g}"

@@ -186,6 +186,10 @@ class _Setup:
 
 
 def _setup(cfg: RunConfig) -> _Setup:
+    from .sim import check_plant_value
+
+    check_plant_value("drive_inertia_scale", cfg.drive_inertia_scale)
+    check_plant_value("joint_friction", cfg.joint_friction)
     robot = robots.get(cfg.robot) if isinstance(cfg.robot, str) else cfg.robot
     if robot.name == "lwr4" and robot.absolute_reference:  # the paper's arm, as in the paper
         model, params, drives = lwr4_paper_setup(cfg.drive_inertia_scale)

@@ -25,6 +25,10 @@ class OutputInUse(RuntimeError):
     """Another seaic run writes into the same folder."""
 
 
+class InterruptedAfterCommit(KeyboardInterrupt):
+    """Ctrl-C arrived while the new set was being moved into place: the folder holds the new, complete set."""
+
+
 class OutputSet:
     """The files of one run in ``out`` (a folder, created if needed)."""
 
@@ -49,10 +53,11 @@ class OutputSet:
 
     def commit(self, names: list[str]) -> list[str]:
         """Moves the staged files `names` (basenames) into the folder, summary.json last, and removes the files of
-        the previous set that are not among them; Ctrl-C waits until that is done. Returns the final paths."""
+        the previous set that are not among them; Ctrl-C waits until that is done and is then raised as
+        InterruptedAfterCommit (the new set is in place). Returns the final paths."""
         previous = _previous_files(self.out)
         ordered = [n for n in names if n != SUMMARY] + ([SUMMARY] if SUMMARY in names else [])
-        with _deferred_interrupt():
+        with _deferred_interrupt(InterruptedAfterCommit):
             for name in previous - set(names):
                 with contextlib.suppress(FileNotFoundError):
                     os.remove(os.path.join(self.out, name))
@@ -84,8 +89,8 @@ def _previous_files(out: str) -> set:
 
 
 @contextlib.contextmanager
-def _deferred_interrupt() -> Iterator[None]:
-    """SIGINT waits until the block is done, then is raised."""
+def _deferred_interrupt(raised: type[KeyboardInterrupt] = KeyboardInterrupt) -> Iterator[None]:
+    """SIGINT waits until the block is done, then ``raised`` is raised."""
     received = []
     try:
         previous = signal.signal(signal.SIGINT, lambda *args: received.append(args))
@@ -97,4 +102,4 @@ def _deferred_interrupt() -> Iterator[None]:
     finally:
         signal.signal(signal.SIGINT, previous)
         if received:
-            raise KeyboardInterrupt
+            raise raised

@@ -234,6 +234,29 @@ class Phantom:
     thickness: float = 0.01  #: m
 
 
+#: The physical range of each plant option (field: (lowest, highest, unit)). A value outside it is refused by name
+#: (``check_plant_value``: every Simulation at load, the command line with exit 2): no one means it, and a run on
+#: it only reports numbers of an impossible arm (1e300 N m of friction made a "tank balance error" of 2.5e5 J).
+#: The upper ends are an order of magnitude above real arms: cobot joints have a few N m of Coulomb friction,
+#: reflected rotor inertias of at most a few kg m² (``docs/robots.md``), and PyBullet's link damping is a
+#: coefficient whose default is 0.04.
+PLANT_RANGES: dict[str, tuple[float, float, str]] = {
+    "joint_friction": (0.0, 100.0, "N m"),
+    "joint_damping": (0.0, 1000.0, "N m s/rad"),
+    "link_damping": (0.0, 1.0, ""),
+    "drive_inertia": (0.0, 100.0, "kg m^2"),
+    "drive_inertia_scale": (0.0, 10.0, ""),
+}
+
+
+def check_plant_value(name: str, value: float) -> None:
+    """@throws ValueError naming ``name`` if ``value`` is not finite or outside ``PLANT_RANGES[name]``."""
+    lo, hi, unit = PLANT_RANGES[name]
+    if not (np.isfinite(value) and lo <= value <= hi):
+        where = f"[{lo:g}, {hi:g}]" + (f" {unit}" if unit else "")
+        raise ValueError(f"{name}: {value:g} is outside its physical range {where}")
+
+
 @dataclass
 class SimulationConfig:
     """What a ``Simulation`` loads and how. The defaults are the paper's arm: the LWR 4+ with its drives."""
@@ -334,6 +357,8 @@ class SimulationBackend:
             if not hasattr(self.config, k):
                 raise TypeError(f"unexpected keyword argument '{k}'")
             setattr(self.config, k, v)
+        for name in ("joint_friction", "joint_damping", "link_damping"):
+            check_plant_value(name, float(getattr(self.config, name)))
         self._tmpdir: Optional[tempfile.TemporaryDirectory] = None
         self._resolve_defaults()
         self.time = 0.0
@@ -469,7 +494,13 @@ class SimulationBackend:
                     f"got {len(drives)}"
                 )
             drives = dict(zip(c.joint_names, drives))
-        return {str(k): float(v) for k, v in drives.items()}
+        out = {str(k): float(v) for k, v in drives.items()}
+        for name, value in out.items():
+            try:
+                check_plant_value("drive_inertia", value)
+            except ValueError as e:
+                raise ValueError(f"{e} (joint '{name}')") from None
+        return out
 
 
 class PyBulletSimulation(SimulationBackend):

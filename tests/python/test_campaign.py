@@ -145,14 +145,14 @@ def test_runner_agrees_with_the_pybullet_harness_on_the_same_episode():
 
 def test_campaign_on_a_local_cluster_resumes_and_finds_a_planted_violation(tmp_path):
     out = tmp_path / "c"
-    base = CLI + ["--duration", "2", "--workers", "2", "--out", str(out)]
+    base = CLI + ["--duration", "2", "--workers", "2", "--out", str(out), "--inject-fault", "10"]
     r = subprocess.run(base + ["--episodes", "8"], capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stdout + r.stderr
     s = json.loads((out / "summary.json").read_text())
     assert s["episodes"] == 8 and s["violations"] == 0 and s["max_balance_error_J"]["value"] <= 1e-9
     assert "seaic campaign --replay" in s["max_energy_over"]["replay"]
-    # Resume: the 8 done are skipped; 4 more run, one of them with a broken drive.
-    r = subprocess.run(base + ["--episodes", "12", "--inject-fault", "10"], capture_output=True, text=True, timeout=600)
+    # Resume: the 8 done are skipped; 4 more run, one of them (10) with a broken drive.
+    r = subprocess.run(base + ["--episodes", "12"], capture_output=True, text=True, timeout=600)
     assert r.returncode == 1, r.stdout + r.stderr
     assert "VIOLATIONS: 1 episodes" in r.stdout and "--replay 10" in r.stdout
     s = json.loads((out / "summary.json").read_text())
@@ -173,9 +173,10 @@ def test_campaign_against_a_scheduler_started_here(tmp_path):
     )  # fmt: skip
     worker = None
     try:
-        for _ in range(300):
-            if sched_file.exists() and sched_file.stat().st_size > 0:
-                break
+        # Waits for the event (the scheduler file written), polling; 10 min only as a last resort.
+        deadline = time.monotonic() + 600
+        while not (sched_file.exists() and sched_file.stat().st_size > 0):
+            assert scheduler.poll() is None and time.monotonic() < deadline, "the scheduler did not start"
             time.sleep(0.1)
         address = json.loads(sched_file.read_text())["address"]
         assert address.startswith("tcp://127.0.0.1:")
