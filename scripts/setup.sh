@@ -25,6 +25,23 @@ if [ ! -x "$venv/bin/python" ]; then
   echo "== creating the virtual environment $venv"
   python3 -m venv "$venv"
 fi
-echo "== installing seaic and its Python dependencies into $venv"
-"$venv/bin/python" -m pip install --disable-pip-version-check -q ".[test,dev]"
+echo "== installing seaic's Python dependencies and build tools into $venv"
+pip=("$venv/bin/python" -m pip install --disable-pip-version-check)
+# The build tools live in the environment and the package is built without pip's isolated build environment,
+# so the build folder (pyproject.toml: build-dir = build/{wheel_tag}) keeps its CMake cache from run to run and
+# a second setup recompiles only what changed.
+"${pip[@]}" -q "scikit-build-core>=0.10" "pybind11>=2.12" cmake ninja
+"${pip[@]}" -q -r <("$venv/bin/python" - <<'PY'
+import tomllib
+project = tomllib.load(open("pyproject.toml", "rb"))["project"]
+extras = project["optional-dependencies"]
+print("\n".join(project["dependencies"] + extras["test"] + extras["dev"]))
+PY
+)
+echo "== building and installing seaic (incremental: build/, one line per compiled file)"
+"${pip[@]}" --no-deps --no-build-isolation -v . 2>&1 | grep --line-buffered -E '^ *\[[0-9]+/[0-9]+\]|^ *(error|ERROR)|Successfully installed' || {
+  echo "== the build failed; again with its whole output:"
+  "${pip[@]}" --no-deps --no-build-isolation -v .
+  exit 1
+}
 echo "== seaic installed: $("$venv/bin/python" -c 'import seaic; print(seaic.__version__, seaic.__file__)')"

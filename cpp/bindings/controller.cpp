@@ -18,6 +18,19 @@ Eigen::Matrix3d symmetric3(py::handle obj, const char* name) {
 
 }  // namespace
 
+// A relative pose the spring can take: rigid and finite, else InvalidParameter naming it.
+Eigen::Matrix4d rigid_pose(ArrayLike H, const char* name) {
+  const Eigen::Matrix4d pose = Matrix(H.obj, 4, 4, name).map();
+  switch (seaic::SpatialSpring::check_pose(pose)) {
+    case seaic::SpatialSpring::Pose::nonfinite: throw seaic::InvalidParameter(name, "contains NaN or Inf");
+    case seaic::SpatialSpring::Pose::not_rigid:
+      throw seaic::InvalidParameter(name,
+                                    "is not a rigid transform (orthonormal rotation with det 1, last row [0 0 0 1])");
+    case seaic::SpatialSpring::Pose::ok: break;
+  }
+  return pose;
+}
+
 void bind_spring(py::module_& m) {
   using S = seaic::SpatialSpring;
   py::class_<S>(m, "SpatialSpring", R"doc(
@@ -31,12 +44,19 @@ coordinates (the paper's order), energy() in J (0 at H_tv = I).)doc")
            py::kw_only(), py::arg("K_o"), py::arg("K_t"), py::arg("K_c"),
            "Rotational (N m/rad), translational (N/m) and coupling stiffness, 3x3 symmetric.")
       .def(
-          "wrench",
-          [](const S& s, ArrayLike H) { return seaic::Vector6d(s.wrench(Matrix(H.obj, 4, 4, "H_tv").map())); },
-          py::arg("H_tv"), "W^t = [m; f] (6,), N m and N, tip coordinates.")
+          "wrench", [](const S& s, ArrayLike H) { return seaic::Vector6d(s.wrench(rigid_pose(H, "H_tv"))); },
+          py::arg("H_tv"),
+          "W^t = [m; f] (6,), N m and N, tip coordinates. Raises InvalidParameter for a non-rigid H_tv.")
       .def(
-          "energy", [](const S& s, ArrayLike H) { return s.energy(Matrix(H.obj, 4, 4, "H_tv").map()); },
-          py::arg("H_tv"), "V(H_tv), J.")
+          "energy", [](const S& s, ArrayLike H) { return s.energy(rigid_pose(H, "H_tv")); }, py::arg("H_tv"),
+          "V(H_tv), J. Raises InvalidParameter for a non-rigid H_tv.")
+      .def(
+          "at_rotational_saddle",
+          [](const S& s, ArrayLike H, double tolerance) {
+            return s.at_rotational_saddle(rigid_pose(H, "H_tv"), tolerance);
+          },
+          py::arg("H_tv"), py::arg("tolerance") = 1e-6,
+          "True where the rotation error is pi about an eigenvector of G_o: no moment, an unstable equilibrium.")
       .def_property_readonly(
           "G_o", [](const S& s) { return read_only(s.G_o()); }, "co-stiffness tr(K_o)/2 I - K_o")
       .def_property_readonly(
@@ -98,6 +118,7 @@ py::dict telemetry_dict(const seaic::Telemetry& t) {
   d["tank_depleted"] = read_only(s.tank_depleted);
   d["contact"] = s.contact;
   d["contact_reaction_active"] = s.contact_reaction_active;
+  d["rotational_saddle"] = s.rotational_saddle;
   return d;
 }
 
@@ -129,6 +150,8 @@ void bind_telemetry(py::module_& m) {
       .def_readonly("fault", &SS::fault)
       .def_readonly("fault_code", &SS::fault_code)
       .def_readonly("contact", &SS::contact, "a contact is detected (with hysteresis)")
+      .def_readonly("rotational_saddle", &SS::rotational_saddle,
+                    "the rotation error is pi about an eigen-axis of G_o: the spring has no moment (unstable)")
       .def_readonly("contact_reaction_active", &SS::contact_reaction_active, "the configured reaction acts")
       .def_property_readonly("tank_depleted", [](const SS& s) { return read_only(s.tank_depleted); });
 
@@ -280,7 +303,7 @@ void bind_one_dof(py::module_& m) {
                   SEAIC_FIELD(tank_deficit) SEAIC_FIELD(delivered_energy) SEAIC_FIELD(force_before_tank)
                       SEAIC_FIELD(force) SEAIC_FIELD(energy_limit_active) SEAIC_FIELD(power_limit_active)
                           SEAIC_FIELD(tank_depleted) SEAIC_FIELD(tank_guard_active) SEAIC_FIELD(damping_capped)
-                              SEAIC_FIELD(fault)
+                              SEAIC_FIELD(fault) SEAIC_FIELD(fault_code)
 #undef SEAIC_FIELD
                                   ;
   using C = seaic::OneDofController;

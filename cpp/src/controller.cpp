@@ -71,7 +71,7 @@ Controller::Controller(std::shared_ptr<const RobotModel> model, const Controller
       n_(model_->dof()),
       params_box_(Stamped<ControllerParams>{validated(params, n_), 0}),
       reference_box_(Stamped<Eigen::Matrix4d>{Eigen::Matrix4d::Identity(), 0}),
-      spring_(params.K_o, params.K_t, params.K_c),
+      spring_(SpatialSpring::prevalidated(params.K_o, params.K_t, params.K_c)),  // validated above
       data_(*model_),
       damping_(n_),
       reflected_mass_(n_),
@@ -100,7 +100,7 @@ Controller::Controller(std::shared_ptr<const RobotModel> model, const Controller
 // ---------------------------------------------------------------- changes
 void Controller::apply_params() noexcept {
   const ControllerParams& p = params();
-  spring_ = SpatialSpring(p.K_o, p.K_t, p.K_c);
+  spring_ = SpatialSpring::prevalidated(p.K_o, p.K_t, p.K_c);  // validated when published
   p.initial_tank_energies(initial_tank_energy_);
   if (tanks_.policy() != p.tank_policy) tanks_.set_policy(p.tank_policy, initial_tank_energy_);  // energy kept
   tanks_.cap(max_energy_of(p));  // a lowered upper bound applies at once
@@ -492,6 +492,9 @@ void Controller::report(const StepState& s, Telemetry& out) noexcept {
   out.status.damping_capped = damping_.capped(beta);
   out.status.spring_power_limited = s.scaling.spring_scale < 1.0;
   out.status.tank_guard_active = s.guarded;
+  // tr R ≈ −1 only within a few 1e-5 rad of π: the saddle's test (an acos and a product) runs only there.
+  out.status.rotational_saddle =
+      s.H_tv.topLeftCorner<3, 3>().trace() < -1.0 + 1e-9 && spring_.at_rotational_saddle(s.H_tv);
   out.status.fault = false;
   out.status.fault_code = Fault::none;
 }
@@ -566,7 +569,7 @@ void Controller::fault_step(const Eigen::Ref<const Eigen::VectorXd>& q, const Ei
   StepStatus& s = out.status;
   s.energy_limit_active = s.power_limit_active = s.damping_capped = s.spring_power_limited = false;
   s.delivered_power_limited = s.tank_guard_active = s.torque_limit_active = s.torque_rate_limit_active = false;
-  s.gravity_limited = false;
+  s.gravity_limited = s.rotational_saddle = false;
   s.fault = true;
   s.fault_code = why;
   const bool q_ok = q.size() == n_ && q.allFinite(), qd_ok = qd.size() == n_ && qd.allFinite();

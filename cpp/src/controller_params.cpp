@@ -12,53 +12,13 @@
 namespace seaic {
 namespace {
 
-double min_eigenvalue(const Eigen::MatrixXd& m) {
-  return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(m, Eigen::EigenvaluesOnly).eigenvalues().minCoeff();
-}
-
-void require_spd(const Eigen::MatrixXd& m, const char* name) {
-  checks::finite(m, name);
-  checks::symmetric(m, name);
-  const double lmin = min_eigenvalue(m);
-  if (!(lmin > 0.0)) {
-    std::ostringstream os;
-    os << "must be positive definite (smallest eigenvalue " << lmin << ")";
-    throw InvalidParameter(name, os.str());
-  }
-}
-
-// K_t, K_o SPD, G_o PSD (K_o's eigenvalues obey the triangle inequality), the 6×6 stiffness PD.
-void validate_stiffness(const ControllerParams& p) {
-  require_spd(p.K_t, "K_t");
-  require_spd(p.K_o, "K_o");
-  const double lmin = min_eigenvalue(SpatialSpring::co_stiffness(p.K_o));
-  if (lmin < -1e-12 * p.K_o.trace()) {
-    std::ostringstream os;
-    os << "co-stiffness G_o = tr(K_o)/2 I - K_o must be positive semidefinite (its eigenvalues must obey the "
-          "triangle inequality); smallest eigenvalue of G_o is "
-       << lmin;
-    throw InvalidParameter("K_o", os.str());
-  }
-  checks::finite(p.K_c, "K_c");
-  checks::symmetric(p.K_c, "K_c");
-  Eigen::Matrix<double, 6, 6> K;
-  K << p.K_o, p.K_c, p.K_c.transpose(), p.K_t;
-  const double kmin = min_eigenvalue(K);
-  if (!(kmin > 0.0)) {
-    std::ostringstream os;
-    os << "too large: the stiffness [[K_o, K_c], [K_c^T, K_t]] must be positive definite (smallest eigenvalue " << kmin
-       << ")";
-    throw InvalidParameter("K_c", os.str());
-  }
-}
-
 void validate_damping(const ControllerParams& p, int dof) {
   if (p.B.rows() != dof || p.B.cols() != dof) {
     std::ostringstream os;
     os << "expected shape (" << dof << ", " << dof << "), got shape (" << p.B.rows() << ", " << p.B.cols() << ")";
     throw InvalidParameter("B", os.str());
   }
-  require_spd(p.B, "B");
+  checks::positive_definite(p.B, "B");
   if (!(p.damping_bound > 0.0 && p.damping_bound <= 2.0)) {
     std::ostringstream os;
     os << "must be in (0, 2] (got " << p.damping_bound << "): above 2 the held damping pumps energy into the arm";
@@ -76,7 +36,7 @@ void validate_posture(const ControllerParams& p, int dof) {
     }
     checks::finite(p.K_q, "K_q");
     checks::symmetric(p.K_q, "K_q");
-    const double lmin = min_eigenvalue(p.K_q);
+    const double lmin = checks::min_eigenvalue(p.K_q);
     if (lmin < -1e-12 * std::max(1.0, p.K_q.cwiseAbs().maxCoeff())) {
       std::ostringstream os;
       os << "must be positive semidefinite (smallest eigenvalue " << lmin << ")";
@@ -181,7 +141,7 @@ ControllerParams ControllerParams::paper(int dof) {
 
 void ControllerParams::validate(int dof) const {
   if (dof < 1) throw InvalidParameter("dof", "a controller needs at least one joint (got " + std::to_string(dof) + ")");
-  validate_stiffness(*this);
+  SpatialSpring::validate(K_o, K_t, K_c);
   validate_damping(*this, dof);
   validate_limits(*this, dof);
   validate_tanks(*this, dof);

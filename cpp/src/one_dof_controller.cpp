@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "seaic/checks.hpp"
+#include "seaic/controller.hpp"
 #include "seaic/errors.hpp"
 
 namespace seaic {
@@ -52,17 +53,20 @@ void OneDofController::reset(double x) noexcept {
   tank_ = params_.tank_initial_energy;
   deficit_ = delivered_ = 0.0;
   latched_ = !std::isfinite(x);
+  telemetry_.fault = latched_;
+  telemetry_.fault_code = latched_ ? Fault::nonfinite_state : Fault::none;
   x_previous_ = x;
   has_previous_ = !latched_;
   bill_previous_ = false;
   telemetry_.tank_energy = tank_;
 }
 
-double OneDofController::fault_step() noexcept {
-  latched_ = true;
+double OneDofController::fault_step(Fault why) noexcept {
+  latched_ = why != Fault::no_reference;
   OneDofTelemetry& t = telemetry_;
   t = OneDofTelemetry{};
   t.fault = true;
+  t.fault_code = why;
   t.tank_energy = tank_;
   t.tank_deficit = deficit_;
   t.delivered_energy = delivered_;
@@ -96,11 +100,16 @@ void OneDofController::record(double T_k, double V_i, double x_e, double xd, dou
   t.tank_depleted = gate.depleted;
   t.tank_guard_active = gate.guarded;
   t.fault = false;
+  t.fault_code = Fault::none;
 }
 
 double OneDofController::step(double x, double xd) noexcept {
   const OneDofParams& p = params_;
-  if (latched_ || !std::isfinite(x) || !std::isfinite(xd) || !std::isfinite(reference_)) return fault_step();
+  if (latched_) return fault_step(telemetry_.fault_code);
+  if (!has_reference_) return fault_step(Fault::no_reference);
+  if (!std::isfinite(x) || !std::isfinite(xd)) return fault_step(Fault::nonfinite_state);
+  if (!std::isfinite(reference_)) return fault_step(Fault::nonfinite_reference);
+  if (!(std::abs(reference_) <= Controller::max_reference_distance)) return fault_step(Fault::invalid_reference);
 
   // 1. tank: the exact port energy of the last period
   if (has_previous_) {
@@ -109,7 +118,7 @@ double OneDofController::step(double x, double xd) noexcept {
       const TankCharge c = charge_tank(tank_, force_previous_, x - x_previous_, max_energy());
       tank_ = c.energy;
       deficit_ += c.deficit;
-      if (deficit_ > p.overdraft_tolerance) return fault_step();
+      if (deficit_ > p.overdraft_tolerance) return fault_step(Fault::energy_overdraft);
     }
   }
 
@@ -143,6 +152,9 @@ double OneDofController::step(double x, double xd) noexcept {
     gate.depleted = !(tank_ > p.tank_epsilon);
   }
 
+  // A state so large that an energy or the force overflowed (ẋ = 1e200: T_k = inf) has no safe force.
+  if (!std::isfinite(T_k) || !std::isfinite(V_i) || !std::isfinite(F_c) || !std::isfinite(F))
+    return fault_step(Fault::nonfinite_output);
   record(T_k, V_i, x_e, xd, k, b, scaling.damping_scale, F_c, F, gate);
   x_previous_ = x;
   force_previous_ = F;

@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <kdl/chain.hpp>
+#include <limits>
 #include <mutex>
 #include <set>
 #include <sstream>
@@ -87,9 +88,13 @@ std::string quoted(const std::string& text) {
   return "\"" + (text.size() > limit ? text.substr(0, limit) + "..." : text) + "\"";
 }
 
+// The largest |x|, |y|, |z| of an <origin xyz>, m.
+constexpr double max_origin_distance = 1e3;
+
 // Checks an attribute of `el` (if present, or reports it missing when `required`).
 void check_attribute(const TiXmlElement* el, const char* attribute, int count, const std::string& where,
-                     Problems& problems, bool required = false) {
+                     Problems& problems, bool required = false,
+                     double bound = std::numeric_limits<double>::infinity()) {
   const char* text = el->Attribute(attribute);
   if (!text) {
     if (required) problems.add(where + ": <" + el->ValueStr() + "> has no " + attribute + "=\"...\"");
@@ -99,6 +104,15 @@ void check_attribute(const TiXmlElement* el, const char* attribute, int count, c
   if (!parse_numbers(text, count, values))
     problems.add(where + ": <" + el->ValueStr() + " " + attribute + "=" + quoted(text) +
                  ">: " + (count == 1 ? "not a finite number" : "not " + std::to_string(count) + " finite numbers"));
+  else
+    for (int i = 0; i < count; ++i)
+      if (!(std::abs(values[i]) <= bound)) {
+        std::ostringstream os;
+        os << where << ": <" << el->ValueStr() << " " << attribute << "=" << quoted(text) << ">: beyond +-" << bound
+           << " (not an arm's geometry: m for xyz, rad for rpy)";
+        problems.add(os.str());
+        break;
+      }
 }
 
 // ================================================================ the document as a tree
@@ -200,8 +214,9 @@ Selection select(const XmlTree& t, const std::string& base, const std::string& t
 // ================================================================ checks of the selected elements
 void check_origin(const TiXmlElement* parent, const std::string& where, Problems& problems) {
   if (const TiXmlElement* o = parent->FirstChildElement("origin")) {
-    check_attribute(o, "xyz", 3, where, problems);
-    check_attribute(o, "rpy", 3, where, problems);
+    // An origin beyond 1 km of its parent is no arm's (1e300 m loaded, then M(q) failed and blamed q).
+    check_attribute(o, "xyz", 3, where, problems, false, max_origin_distance);
+    check_attribute(o, "rpy", 3, where, problems, false, 1e3);
   }
 }
 

@@ -1,6 +1,14 @@
 #include "seaic/spatial_spring.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "seaic/checks.hpp"
+#include "seaic/errors.hpp"
 
 namespace seaic {
 namespace {
@@ -16,7 +24,57 @@ Eigen::Matrix3d SpatialSpring::co_stiffness(const Eigen::Matrix3d& K) noexcept {
   return 0.5 * K.trace() * Eigen::Matrix3d::Identity() - K;
 }
 
-SpatialSpring::SpatialSpring(const Eigen::Matrix3d& K_o, const Eigen::Matrix3d& K_t,
+void SpatialSpring::validate(const Eigen::Matrix3d& K_o, const Eigen::Matrix3d& K_t, const Eigen::Matrix3d& K_c) {
+  checks::positive_definite(K_t, "K_t");
+  checks::positive_definite(K_o, "K_o");
+  const double lmin = checks::min_eigenvalue(co_stiffness(K_o));
+  if (lmin < -1e-12 * K_o.trace()) {
+    std::ostringstream os;
+    os << "co-stiffness G_o = tr(K_o)/2 I - K_o must be positive semidefinite (its eigenvalues must obey the "
+          "triangle inequality); smallest eigenvalue of G_o is "
+       << lmin;
+    throw InvalidParameter("K_o", os.str());
+  }
+  checks::finite(K_c, "K_c");
+  checks::symmetric(K_c, "K_c");
+  Eigen::Matrix<double, 6, 6> K;
+  K << K_o, K_c, K_c.transpose(), K_t;
+  const double kmin = checks::min_eigenvalue(K);
+  if (!(kmin > 0.0)) {
+    std::ostringstream os;
+    os << "too large: the stiffness [[K_o, K_c], [K_c^T, K_t]] must be positive definite (smallest eigenvalue " << kmin
+       << ")";
+    throw InvalidParameter("K_c", os.str());
+  }
+}
+
+SpatialSpring::SpatialSpring(const Eigen::Matrix3d& K_o, const Eigen::Matrix3d& K_t, const Eigen::Matrix3d& K_c)
+    : SpatialSpring((validate(K_o, K_t, K_c), Unchecked{}), K_o, K_t, K_c) {}
+
+SpatialSpring SpatialSpring::prevalidated(const Eigen::Matrix3d& K_o, const Eigen::Matrix3d& K_t,
+                                          const Eigen::Matrix3d& K_c) noexcept {
+  return SpatialSpring(Unchecked{}, K_o, K_t, K_c);
+}
+
+SpatialSpring::Pose SpatialSpring::check_pose(const Eigen::Matrix4d& H) noexcept {
+  if (!H.allFinite()) return Pose::nonfinite;
+  const Eigen::Matrix3d R = H.topLeftCorner<3, 3>();
+  const bool rigid = (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() < 1e-6 &&
+                     std::abs(R.determinant() - 1.0) < 1e-6 &&
+                     (H.bottomRows<1>() - Eigen::RowVector4d(0, 0, 0, 1)).cwiseAbs().maxCoeff() <= 1e-9;
+  return rigid ? Pose::ok : Pose::not_rigid;
+}
+
+bool SpatialSpring::at_rotational_saddle(const Eigen::Matrix4d& H_tv, double tolerance) const noexcept {
+  const Eigen::Matrix3d R = H_tv.topLeftCorner<3, 3>();
+  // The rotation angle from the trace (tr R = 1 + 2 cos θ): θ within `tolerance` of π, and no moment left.
+  const double c = std::clamp(0.5 * (R.trace() - 1.0), -1.0, 1.0);
+  if (!(std::acos(c) > M_PI - tolerance)) return false;
+  const double scale = std::max(1.0, G_o_.cwiseAbs().maxCoeff());
+  return vee_twice_as(G_o_ * R).norm() <= tolerance * scale;
+}
+
+SpatialSpring::SpatialSpring(Unchecked, const Eigen::Matrix3d& K_o, const Eigen::Matrix3d& K_t,
                              const Eigen::Matrix3d& K_c) noexcept
     : G_o_(co_stiffness(K_o)),
       G_t_(co_stiffness(K_t)),
@@ -53,6 +111,7 @@ void SpatialSpring::evaluate(const Eigen::Matrix4d& H_tv, Vector6d& W, double& V
 }
 
 Vector6d SpatialSpring::wrench(const Eigen::Matrix4d& H_tv) const noexcept {
+  if (check_pose(H_tv) != Pose::ok) return Vector6d::Zero();
   Vector6d W;
   double V;
   evaluate(H_tv, W, V);
@@ -60,6 +119,7 @@ Vector6d SpatialSpring::wrench(const Eigen::Matrix4d& H_tv) const noexcept {
 }
 
 double SpatialSpring::energy(const Eigen::Matrix4d& H_tv) const noexcept {
+  if (check_pose(H_tv) != Pose::ok) return std::numeric_limits<double>::quiet_NaN();
   Vector6d W;
   double V;
   evaluate(H_tv, W, V);

@@ -268,13 +268,17 @@ class SpatialSpring:
         """
         Rotational (N m/rad), translational (N/m) and coupling stiffness, 3x3 symmetric.
         """
+    def at_rotational_saddle(self, H_tv: numpy.typing.ArrayLike, tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-06) -> bool:
+        """
+        True where the rotation error is pi about an eigenvector of G_o: no moment, an unstable equilibrium.
+        """
     def energy(self, H_tv: numpy.typing.ArrayLike) -> float:
         """
-        V(H_tv), J.
+        V(H_tv), J. Raises InvalidParameter for a non-rigid H_tv.
         """
     def wrench(self, H_tv: numpy.typing.ArrayLike) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
         """
-        W^t = [m; f] (6,), N m and N, tip coordinates.
+        W^t = [m; f] (6,), N m and N, tip coordinates. Raises InvalidParameter for a non-rigid H_tv.
         """
     @property
     def G_c(self) -> numpy.ndarray:
@@ -1362,6 +1366,11 @@ class StepStatus:
     def power_limit_active(self) -> bool:
         ...
     @property
+    def rotational_saddle(self) -> bool:
+        """
+        the rotation error is pi about an eigen-axis of G_o: the spring has no moment (unstable)
+        """
+    @property
     def spring_power_limited(self) -> bool:
         ...
     @property
@@ -1641,6 +1650,9 @@ class OneDofTelemetry:
         ...
     @property
     def fault(self) -> bool:
+        ...
+    @property
+    def fault_code(self) -> Fault:
         ...
     @property
     def force(self) -> float:

@@ -117,6 +117,10 @@ TEST(ModelErrors, NumbersAreCheckedAsWrittenAndEveryProblemIsNamed) {
        "<axis xyz=\"0 -1\"/>\n    <limit lower=\"-2.0944\" upper=\"2.0944\" velocity=\"3.21141\" effort=\"38\"/>",
        {"joint 'lwr_a5_joint'", "<axis xyz=\"0 -1\">"}},
       {"effort=\"38\"", "effort=\"NaN\"", {"joint 'lwr_a5_joint'", "<limit effort=\"NaN\">"}},
+      // Finite but no arm's geometry: named at load (it used to load, and M(q) then blamed q).
+      {"<origin xyz=\"0 0 0.19\" rpy=\"0 0 0\"/>",
+       "<origin xyz=\"0 0 1e300\" rpy=\"0 0 0\"/>",
+       {"joint 'lwr_a5_joint'", "\"0 0 1e300\"", "beyond +-1000"}},
   };
   for (const Case& c : cases) {
     std::string bad = replace_once(xml, c.from, c.to);

@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <functional>
+#include <limits>
 
 #include "seaic/controller_params.hpp"
 #include "seaic/energy_tanks.hpp"
@@ -325,4 +326,43 @@ TEST(EnergyTanks, TheGuardsNoiseMarginKeepsAnEmptyTankFromBeingOverdrawnByNoise)
   const Eigen::Vector2d tau(30.0, -20.0), still = Eigen::Vector2d::Zero(), heavy = Eigen::Vector2d::Constant(1e9);
   EXPECT_TRUE(tanks.gate(tau, still, heavy, eps, period, seaic::DepletedLaw::fade, out, depleted, delta));
   EXPECT_NEAR(out.cwiseAbs().sum() * 2 * delta, seaic::tank_guard_fraction * H, 1e-9 * H);
+}
+
+// The 1-DOF controller follows the arm's rules: no reference, a reference out of reach and a state that overflows
+// each give a fault with its code and zero force (it used to give −10 N, and −1e201 N at ẋ = 1e200).
+TEST(OneDofController, FaultsLikeTheArmsController) {
+  seaic::OneDofParams p;
+  seaic::OneDofController c(p);
+  c.reset(0.1);
+  EXPECT_EQ(c.step(0.1, 0.0), 0.0);
+  EXPECT_TRUE(c.telemetry().fault);
+  EXPECT_EQ(c.telemetry().fault_code, seaic::Fault::no_reference);
+  c.set_reference(0.2);  // not latched: the next step works
+  EXPECT_NEAR(c.step(0.1, 0.0), p.stiffness * 0.1, 1e-12);
+  EXPECT_FALSE(c.telemetry().fault);
+  EXPECT_EQ(c.telemetry().fault_code, seaic::Fault::none);
+
+  struct Case {
+    double x_d, x, xd;
+    seaic::Fault why;
+  };
+  const double inf = std::numeric_limits<double>::infinity();
+  for (const Case& k :
+       {Case{1e200, 0.0, 0.0, seaic::Fault::invalid_reference},
+        Case{std::nan(""), 0.0, 0.0, seaic::Fault::nonfinite_reference},
+        Case{0.0, 0.0, inf, seaic::Fault::nonfinite_state}, Case{0.0, 0.0, 1e200, seaic::Fault::nonfinite_output},
+        Case{0.0, 1e200, 0.0, seaic::Fault::nonfinite_output}}) {
+    c.reset(0.0);
+    c.set_reference(k.x_d);
+    EXPECT_EQ(c.step(k.x, k.xd), 0.0) << k.x_d << " " << k.x << " " << k.xd;
+    EXPECT_TRUE(c.telemetry().fault);
+    EXPECT_EQ(c.telemetry().fault_code, k.why) << seaic::to_string(c.telemetry().fault_code);
+    c.set_reference(0.0);  // latched until reset
+    EXPECT_EQ(c.step(0.0, 0.0), 0.0);
+    EXPECT_EQ(c.telemetry().fault_code, k.why);
+  }
+  c.reset(0.0);
+  c.set_reference(0.0);
+  EXPECT_EQ(c.step(0.0, 0.0), 0.0);
+  EXPECT_FALSE(c.telemetry().fault);
 }

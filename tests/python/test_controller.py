@@ -49,7 +49,10 @@ def test_spring_wrench_is_minus_energy_gradient():
     worst = 0.0
     for _ in range(50):
         K_c = rng.normal(size=(3, 3)) * 5
-        spring = seaic.SpatialSpring(K_o=random_spd(rng, 20), K_t=random_spd(rng, 500), K_c=K_c + K_c.T)
+        # K_o's eigenvalues within 0.7-1.3 of each other obey the triangle inequality the spring requires
+        A = rng.normal(size=(3, 3))
+        K_o = 20 * (np.eye(3) + 0.05 * (A + A.T) / max(1.0, np.abs(A).max()))
+        spring = seaic.SpatialSpring(K_o=K_o, K_t=random_spd(rng, 500), K_c=K_c + K_c.T)
         H = twist_exp(rng.normal(size=6) * 0.7)
         W = spring.wrench(H)
         for _ in range(3):
@@ -329,3 +332,54 @@ def test_the_spring_has_a_saddle_at_a_half_turn():
         H[:3, :3] = rotation(axis * (np.pi - 0.05))
         m = spring.wrench(H)[:3]
         assert m @ axis < 0.0  # the moment turns the tip back through the shorter way, towards R = I
+
+
+def test_building_blocks_follow_the_controllers_rules():
+    """SpatialSpring refuses what ControllerParams refuses and poses that are not rigid; OneDofController faults
+    (with its code, zero force) where the arm's controller faults."""
+    I3, Z = np.eye(3), np.zeros((3, 3))
+    with pytest.raises(seaic.InvalidParameter, match="K_o"):
+        seaic.SpatialSpring(K_o=-I3, K_t=100 * I3, K_c=Z)
+    with pytest.raises(seaic.InvalidParameter, match="K_o.*triangle"):
+        seaic.SpatialSpring(K_o=np.diag([1.0, 1.0, 10.0]), K_t=100 * I3, K_c=Z)
+    spring = seaic.SpatialSpring(K_o=10 * I3, K_t=100 * I3, K_c=Z)
+    with pytest.raises(seaic.InvalidParameter, match="H_tv: is not a rigid transform"):
+        spring.energy(2 * np.eye(4))  # its "energy" was -1.5 J
+    H = np.eye(4)
+    H[0, 3] = np.nan
+    with pytest.raises(seaic.InvalidParameter, match="H_tv: contains NaN"):
+        spring.wrench(H)
+    flip = np.eye(4)
+    flip[:3, :3] = np.diag([1.0, -1.0, -1.0])  # pi about x
+    assert np.allclose(spring.wrench(flip)[:3], 0.0, atol=1e-12) and spring.at_rotational_saddle(flip)
+
+    c = seaic.OneDofController(seaic.OneDofParams())
+    c.reset(0.1)
+    assert c.step(0.1, 0.0) == 0.0 and c.telemetry.fault_code == seaic.Fault.no_reference
+    for x_d, x, xd, why in (
+        (1e200, 0.0, 0.0, seaic.Fault.invalid_reference),
+        (0.0, 0.0, 1e200, seaic.Fault.nonfinite_output),
+        (0.0, 0.0, np.inf, seaic.Fault.nonfinite_state),
+    ):
+        c.reset(0.0)
+        c.set_reference(x_d)
+        assert c.step(x, xd) == 0.0 and c.telemetry.fault and c.telemetry.fault_code == why, (x_d, xd)
+
+
+def test_a_reference_half_a_turn_away_is_flagged_by_the_step():
+    model = seaic.lwr4()
+    ctrl = seaic.Controller(model, seaic.ControllerParams.paper(7))
+    q = np.deg2rad([0, 101.29, 0, 81.86, 0, 70.57, 0])
+    H = model.forward_kinematics(q)
+    H[:3, :3] = H[:3, :3] @ np.diag([1.0, -1.0, -1.0])  # the tip turned by pi about its own x axis
+    ctrl.set_reference(H)
+    ctrl.reset(q)
+    ctrl.step(q, np.zeros(7))
+    t = ctrl.telemetry
+    assert t.status.rotational_saddle and not t.status.fault
+    assert t.orientation_error == pytest.approx(np.pi)
+    assert np.linalg.norm(t.spring_wrench[:3]) < 1e-9  # what the flag is for: no moment to turn it back
+    H2 = model.forward_kinematics(q)
+    ctrl.set_reference(H2)
+    ctrl.step(q, np.zeros(7))
+    assert not ctrl.telemetry.status.rotational_saddle

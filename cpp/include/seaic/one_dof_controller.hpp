@@ -6,6 +6,7 @@
 
 #include "seaic/energy_tanks.hpp"
 #include "seaic/safety_layer.hpp"
+#include "seaic/telemetry.hpp"
 
 namespace seaic {
 
@@ -51,7 +52,12 @@ struct OneDofTelemetry {
   bool tank_depleted = false;  ///< H ≤ ε
   bool tank_guard_active = false;
   bool damping_capped = false;  ///< the sampled-data bound held b below β b0
-  bool fault = false;           ///< non-finite input or a tank overdraft: zero force, latched until reset
+  /// the step is in its fault state (zero force): see fault_code; latched until reset except no_reference
+  bool fault = false;
+  /// why, as the arm's controller names it: no_reference (step before set_reference), nonfinite_state,
+  /// nonfinite_reference, invalid_reference (|x_d| > Controller::max_reference_distance), nonfinite_output
+  /// (an energy or the force overflowed: e.g. ẋ = 1e200), energy_overdraft
+  Fault fault_code = Fault::none;
 };
 
 /// The 1-DOF controller of the paper (eqs. 1-5) with its energy tank (eqs. 24-26), on the arm's safety layer
@@ -69,8 +75,11 @@ class OneDofController {
   /// @throws InvalidParameter if params.validate() fails.
   explicit OneDofController(const OneDofParams& params);
 
-  /// Desired position x_d, m. Non-finite: the next step faults.
-  void set_reference(double x_d) noexcept { reference_ = x_d; }
+  /// Desired position x_d, m. Non-finite or beyond Controller::max_reference_distance: the next step faults.
+  void set_reference(double x_d) noexcept {
+    reference_ = x_d;
+    has_reference_ = true;
+  }
   double reference() const noexcept { return reference_; }
   /// Starts a run at x: tank to its initial energy, fault cleared.
   void reset(double x) noexcept;
@@ -82,7 +91,7 @@ class OneDofController {
   const OneDofParams& params() const noexcept { return params_; }
 
  private:
-  double fault_step() noexcept;
+  double fault_step(Fault why) noexcept;
   void record(double T_k, double V_i, double x_e, double xd, double k, double b, double beta, double F_c, double F,
               const TankGate& gate) noexcept;
   double max_energy() const noexcept;
@@ -98,6 +107,7 @@ class OneDofController {
   double force_previous_ = 0.0;
   bool has_previous_ = false, bill_previous_ = false;
   bool latched_ = false;
+  bool has_reference_ = false;
 };
 
 }  // namespace seaic

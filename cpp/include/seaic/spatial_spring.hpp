@@ -2,6 +2,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
 
 #include "seaic/types.hpp"
 
@@ -23,18 +24,43 @@ namespace seaic {
 /// positive definite (and everywhere when, in addition, G_o and G_t are positive semidefinite and K_c is small).
 /// The corrections to the paper's (17) are explained in docs/controller.md.
 ///
-/// Units: K_t in N/m, K_o in N·m/rad, K_c in N/rad (= N·m/m). No allocation; all functions noexcept.
+/// Units: K_t in N/m, K_o in N·m/rad, K_c in N/rad (= N·m/m). No allocation; every function but the checked
+/// constructor and validate() is noexcept.
 class SpatialSpring {
  public:
-  /// Preconditions (checked by ControllerParams::validate, not here): K_o, K_t, K_c symmetric.
-  SpatialSpring(const Eigen::Matrix3d& K_o, const Eigen::Matrix3d& K_t, const Eigen::Matrix3d& K_c) noexcept;
+  /// The spring of these stiffnesses, validated as ControllerParams validates them (see validate()).
+  /// @throws InvalidParameter naming K_o, K_t or K_c.
+  SpatialSpring(const Eigen::Matrix3d& K_o, const Eigen::Matrix3d& K_t, const Eigen::Matrix3d& K_c);
+  /// The same without the checks, for stiffnesses that validate() already accepted (the controller's
+  /// real-time parameter change). Precondition: validate(K_o, K_t, K_c) does not throw.
+  static SpatialSpring prevalidated(const Eigen::Matrix3d& K_o, const Eigen::Matrix3d& K_t,
+                                    const Eigen::Matrix3d& K_c) noexcept;
+  /// The stiffness rules: K_t and K_o finite, symmetric, positive definite; G_o = ½ tr(K_o) I − K_o positive
+  /// semidefinite (K_o's eigenvalues obey the triangle inequality, so that V_o ≥ 0 for every rotation);
+  /// K_c finite and symmetric; the 6×6 K = [[K_o, K_c], [K_cᵀ, K_t]] positive definite.
+  /// @throws InvalidParameter naming the first stiffness that breaks them.
+  static void validate(const Eigen::Matrix3d& K_o, const Eigen::Matrix3d& K_t, const Eigen::Matrix3d& K_c);
 
-  /// Wrench W^t = [m; f] on the manipulator, in tip coordinates.
+  /// What a relative pose is: usable, or why not.
+  enum class Pose : std::uint8_t {
+    ok = 0,
+    nonfinite,  ///< NaN or Inf in H_t^v
+    not_rigid,  ///< R not orthonormal with det 1 (to 1e-6), or the last row not [0 0 0 1] (to 1e-9)
+  };
+  /// Checks H_t^v (no allocation).
+  static Pose check_pose(const Eigen::Matrix4d& H_tv) noexcept;
+
+  /// Wrench W^t = [m; f] on the manipulator, in tip coordinates; zero if check_pose(H_tv) != ok.
   Vector6d wrench(const Eigen::Matrix4d& H_tv) const noexcept;
-  /// Potential energy V(H_t^v), J.
+  /// Potential energy V(H_t^v), J; NaN if check_pose(H_tv) != ok.
   double energy(const Eigen::Matrix4d& H_tv) const noexcept;
-  /// Both at once (shares the products).
+  /// Both at once (shares the products), unchecked. Precondition: check_pose(H_tv) == ok (the controller forms
+  /// H_t^v from its kinematics and a reference it has checked; a non-rigid H gives numbers of no meaning).
   void evaluate(const Eigen::Matrix4d& H_tv, Vector6d& wrench, double& energy) const noexcept;
+  /// True where the rotational spring has no moment to give although the rotation error is not zero: R_t^v a
+  /// rotation by π about an eigenvector of G_o (the far equilibrium of the geometric spring, unstable: a
+  /// disturbance turns the tip the shorter way round). `tolerance`: rad from π, and the moment relative to G_o.
+  bool at_rotational_saddle(const Eigen::Matrix4d& H_tv, double tolerance = 1e-6) const noexcept;
 
   // The paper's symbols, kept as written.
   const Eigen::Matrix3d& G_o() const noexcept { return G_o_; }  // NOLINT(readability-identifier-naming)
@@ -45,6 +71,8 @@ class SpatialSpring {
   static Eigen::Matrix3d co_stiffness(const Eigen::Matrix3d& K) noexcept;
 
  private:
+  struct Unchecked {};
+  SpatialSpring(Unchecked, const Eigen::Matrix3d& K_o, const Eigen::Matrix3d& K_t, const Eigen::Matrix3d& K_c) noexcept;
   Eigen::Matrix3d G_o_, G_t_, G_c_, K_t_;
   bool coupled_;  // K_c ≠ 0: the coupling terms are evaluated
 };

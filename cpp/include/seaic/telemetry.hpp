@@ -41,7 +41,11 @@ struct StepStatus {
   Fault fault_code = Fault::none;  ///< why, when fault is set
   bool contact = false;            ///< a contact is detected (ContactParams thresholds, with hysteresis)
   bool contact_reaction_active = false;  ///< the configured reaction acts (lower limits, retracted or stopped)
-  VectorXb tank_depleted;                ///< per joint: H_n ≤ ε (output fading, eq. 28)
+  /// the tip is π from the reference in rotation about an eigen-axis of G_o: the spring has no moment to turn it
+  /// back (the geometric spring's far equilibrium, unstable; SpatialSpring::at_rotational_saddle). Not a fault:
+  /// the step's output is what the law gives; a host that commands such a reference should route it in two moves.
+  bool rotational_saddle = false;
+  VectorXb tank_depleted;  ///< per joint: H_n ≤ ε (output fading, eq. 28)
 };
 
 /// Everything one step computed. Vectors have n entries; allocated once (Telemetry(n)), written in place.
