@@ -64,7 +64,9 @@ class Episode {
         tau_(Eigen::VectorXd::Zero(n_)),
         tau_ext_(Eigen::VectorXd::Zero(n_)),
         q_meas_(Eigen::VectorXd::Zero(n_)),
-        qd_meas_(Eigen::VectorXd::Zero(n_)) {
+        qd_meas_(Eigen::VectorXd::Zero(n_)),
+        tau_o_(Eigen::VectorXd::Zero(n_)),
+        tau_o_previous_(Eigen::VectorXd::Zero(n_)) {
     if (spec.coulomb.size() != 0 || spec.viscous.size() != 0)
       plant_.set_friction(spec.coulomb.size() ? spec.coulomb : Eigen::VectorXd::Zero(1),
                           spec.viscous.size() ? spec.viscous : Eigen::VectorXd::Zero(1));
@@ -194,7 +196,40 @@ class Episode {
       r_.deficit = tanks.total_deficit();
       if (r_.deficit > p.overdraft_tolerance) violate(t, "tank deficit beyond overdraft_tolerance");
     }
+    if (r_.faults == 0) check_limits_and_ledgers(t, tel, p);
     if (!tau_.allFinite()) violate(t, "non-finite torque");
+  }
+
+  // What the step promises beyond E_max and P_max, each checked where a mutation of the step would show:
+  // the output limits, λ as large as the energy limit allows, the tanks never below zero, the telemetry's
+  // deficit and the monitor's ledger equal to the tanks' own (dropped cycles included).
+  void check_limits_and_ledgers(double t, const Telemetry& tel, const ControllerParams& p) {
+    const EnergyTanks& tanks = controller_.tanks();
+    if (p.tanks && tanks.energy().minCoeff() < 0.0) violate(t, "a tank below zero");
+    if (p.tanks && std::abs(tel.total_tank_deficit - tanks.total_deficit()) > 1e-12)
+      violate(t, "the telemetry's tank deficit differs from the tanks'");
+    const StepStatus& st = tel.status;
+    tau_o_ = tel.torque - tel.gravity_torque;
+    if (p.torque_limit.size() == n_ &&
+        ((tel.torque.array().abs() - p.torque_limit.array()) > 1e-9 * (1.0 + p.torque_limit.array())).any())
+      violate(t, "torque beyond torque_limit");
+    if (p.torque_rate_limit && has_tau_o_ && !st.torque_limit_active && !st.gravity_limited &&
+        (tau_o_ - tau_o_previous_).cwiseAbs().maxCoeff() > *p.torque_rate_limit * p.period * (1.0 + 1e-9) + 1e-12)
+      violate(t, "torque_o changed faster than torque_rate_limit");
+    tau_o_previous_ = tau_o_;
+    has_tau_o_ = true;
+    // λ from its closed form: when the energy limit alone scales the spring (no power scaling, no contact
+    // reaction lowering E_max, T below E_max), the scaled total energy is E_max exactly, not below it.
+    if (p.energy_limit && st.energy_limit_active && !st.spring_power_limited && !st.contact_reaction_active &&
+        !st.contact && tel.kinetic_energy < p.E_max && std::abs(tel.total_energy - p.E_max) > 1e-9 * p.E_max)
+      violate(t, "the energy limit scaled the spring below what E_max allows");
+    // The independent monitor's ledger of delivered energy (the held torque billed over dropped periods) is the
+    // controller's own.
+    if (spec_.monitor && spec_.fault_power == 0.0) {
+      const double mon = monitor_.report().delivered_energy, own = tel.delivered_energy;
+      if (std::abs(mon - own) > 1e-9 * (1.0 + std::abs(own)))
+        violate(t, "the monitor's delivered energy differs from the controller's");
+    }
   }
 
   void violate(double t, const char* what) {
@@ -216,6 +251,8 @@ class Episode {
   Eigen::Matrix4d start_pose_;
   double initial_total_ = 0;
   Eigen::VectorXd tau_, tau_ext_, q_meas_, qd_meas_;
+  Eigen::VectorXd tau_o_, tau_o_previous_;  // τ_o = τ − Ĝ of this step and of the last one the controller sent
+  bool has_tau_o_ = false;
   EpisodeResult r_;
 };
 

@@ -20,7 +20,10 @@ so an episode id replays exactly):
   direction with a period of 2-8 s;
 - disturbances: 0-3 pushes at the tip of 0.2-1 s and up to 40 N; in 30 % each: measurement noise (up to 1 mrad,
   0.01 rad/s), dropped cycles (up to 2 %), period jitter (up to ±20 %), Coulomb friction (up to 1 N·m);
-- the controller's ``position_noise`` (the tank guard's noise margin) is 5 σ of the drawn position noise.
+- the controller's ``position_noise`` (the tank guard's noise margin) is 5 σ of the drawn position noise;
+- (randomization 2, a stream of its own) the preset's torque limits scaled by U(0.3, 1) in 30 %, a torque-rate
+  limit U(200, 5000) N·m/s in 30 %, and in 15 % tanks that start U(0.001, 0.05) J above ε (emptied on purpose)
+  with dropped cycles (2-10 %) and an overdraft tolerance of U(1, 10) mJ for the deficit they leave.
 
 A campaign (``run_campaign``; ``seaic campaign``) draws N episodes, runs them on a ``dask.distributed``
 cluster (a ``LocalCluster`` of worker processes on 127.0.0.1 by default, or a running scheduler, TLS
@@ -163,7 +166,26 @@ def draw_spec(episode: int, seed: int = 0, robot: str = "lwr4", duration: float 
     # The tank guard's noise margin: 5 σ of the position noise (a controller configured for its encoders' noise;
     # drawn after everything else, so that an episode id draws what it drew before this field existed).
     p["position_noise"] = 5.0 * spec["noise_q"]
+    _draw_limits(np.random.default_rng([int(seed), int(episode), 1]), r, spec)
     return spec
+
+
+def _draw_limits(rng, r: robots.Robot, spec: dict) -> None:
+    """The output limits and tanks emptied on purpose (randomization 2; a stream of their own, so that every other
+    field of an episode is what randomization 1 drew). Each limit is on in a part of the episodes, so that a
+    campaign checks it (``run_episode``'s invariants: the torque and rate limits, λ's closed form, tanks ≥ 0)."""
+    p = spec["params"]
+    limits = getattr(r, "torque_limits", None)
+    if limits is not None and rng.uniform() < 0.3:  # the maker's limits, or down to 30 % of them
+        p["torque_limit"] = (np.asarray(limits, dtype=float) * rng.uniform(0.3, 1.0)).tolist()
+    if rng.uniform() < 0.3:  # N m/s: from 5 times below libfranka's 1000 to 5 times above it
+        p["torque_rate_limit"] = float(rng.uniform(200.0, 5000.0))
+    if rng.uniform() < 0.15:  # tanks that the task empties within the episode: the guard works at its edge
+        p["tank_initial_energy"] = p["tank_epsilon"] + float(rng.uniform(0.001, 0.05))
+        # and cycles dropped while they are empty, with the documented slack for them: the deficit a held torque
+        # leaves (within overdraft_tolerance) is booked, reported and balanced
+        spec["drop_probability"] = float(rng.uniform(0.02, 0.1))
+        p["overdraft_tolerance"] = float(rng.uniform(1e-3, 1e-2))
 
 
 def _start_speed(r: robots.Robot, q0: np.ndarray, qd0: np.ndarray, most: float) -> np.ndarray:
@@ -291,7 +313,7 @@ def _client(cfg: CampaignConfig):
 
 #: The randomization's version: bumped whenever draw_spec draws something else for the same (seed, episode), so
 #: that a campaign folder written by an older draw is not resumed with the new one.
-RANDOMIZATION = 1
+RANDOMIZATION = 2
 
 
 def campaign_spec(cfg: CampaignConfig) -> dict:

@@ -206,3 +206,26 @@ def test_cli_refuses_bad_arguments(tmp_path):
     ):
         r = subprocess.run(CLI + extra + ["--out", str(tmp_path / "o")], capture_output=True, text=True, timeout=60)
         assert r.returncode == 2 and message in r.stderr, (extra, r.stderr)
+
+
+@pytest.mark.parametrize("robot", ["lwr4", "iiwa14", "panda"])
+def test_random_episodes_exercise_every_limit_and_keep_the_stricter_invariants(robot):
+    """Randomization 2 turns on the torque and rate limits and empties tanks on purpose; run_episode then checks,
+    beyond E_max and P_max: |tau| <= torque_limit, |delta tau_o| <= rate * period, every tank >= 0, the telemetry's
+    deficit and the monitor's delivered-energy ledger equal to the tanks' own (dropped cycles included), and lambda
+    at its closed form (E_tot = E_max whenever the energy limit alone scales the spring). A mutation of the step
+    that breaks one of these (the rate limit over 1 s, lambda from q'Mq', the deficit left out of the telemetry, the
+    monitor not billing a held command, no clamp at an empty tank) fails here."""
+    specs = [campaign.draw_spec(i, seed=2, robot=robot, duration=2.0) for i in range(120)]
+    drawn = {
+        "torque_limit": sum("torque_limit" in s["params"] for s in specs),
+        "torque_rate_limit": sum("torque_rate_limit" in s["params"] for s in specs),
+        "emptied tank": sum(s["params"]["tank_initial_energy"] < s["params"]["tank_epsilon"] + 0.051 for s in specs),
+        "dropped cycles": sum(s["drop_probability"] > 0 for s in specs),
+    }
+    assert all(v >= 10 for v in drawn.values()), drawn  # every limit is drawn often enough to be checked
+    rows = [campaign.run_episode(s) for s in specs]
+    broken = [(r["episode"], r["what"], r["first_violation_s"]) for r in rows if r["violated"]]
+    assert not broken, broken
+    # Tanks are emptied to epsilon (and the guard and the decoupling then act) in some of them.
+    assert sum(r["lowest_tank_J"] <= s["params"]["tank_epsilon"] + 1e-3 for r, s in zip(rows, specs)) >= 2
