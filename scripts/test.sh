@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Runs the tests. Default (the README's test command): the setup (scripts/setup.sh: an incremental build of the
 # package into .venv), lint (scripts/lint.sh), one Release build of the library and its C++ units (ctest), and the
-# Python suite (pytest, against the package in .venv). About 8 minutes from a fresh clone on a 2-core machine,
-# 3-4 once built (README.md, "Tests").
-#   --full        also the sanitizer builds (ASan+UBSan, TSan) and the install/consumer examples (.ci/run uses it)
+# Python suite (pytest, against the package in .venv). About 10 minutes from a fresh clone on a 2-core machine,
+# about 6 once built (README.md, "Two commands").
+#   --full        also the install/consumer examples, the sanitizer builds (ASan+UBSan, TSan) and the figures the
+#                 docs quote from slow runs (scripts/figures.py --check --slow); .ci/run uses it
 #   --under-load  the same with both cores kept busy by another process for the whole run (flakiness check)
 # Any other argument is passed to pytest (e.g. -k campaign).
 set -euo pipefail
@@ -86,6 +87,12 @@ if [ "$full" -eq 1 ]; then
   fi
 fi
 
+figures_status=0
+if [ "$full" -eq 1 ]; then
+  stage "figures the docs quote from slow runs (scripts/figures.py --check --slow: the tank policies, the campaign)"
+  "$venv/bin/python" scripts/figures.py --check --slow || figures_status=$?
+fi
+
 stage "Python: pytest"
 py_status=0
 (cd tests/python && "../../$venv/bin/python" -m pytest -q -rP -p no:cacheprovider "${pytest_args[@]}") || py_status=$?
@@ -95,8 +102,9 @@ echo "== time per stage: $(IFS=';'; echo "${timings[*]}" | sed 's/;/; /g'); in a
 statuses=("$lint_status" "$cpp_status" "$py_status")
 summary="lint exit $lint_status, ctest exit $cpp_status"
 if [ "$full" -eq 1 ]; then
-  statuses+=("$consumer_status" "$sanitizer_status" "$tsan_status")
+  statuses+=("$consumer_status" "$sanitizer_status" "$tsan_status" "$figures_status")
   summary+=", examples exit $consumer_status, sanitizers exit $sanitizer_status, thread sanitizer exit $tsan_status"
+  summary+=", slow figures exit $figures_status"
 fi
 echo "== summary: $summary, pytest exit $py_status"
 passed=0 failed=0

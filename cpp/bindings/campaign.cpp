@@ -67,6 +67,7 @@ py::dict result_dict(const seaic::EpisodeResult& r) {
   d["energy_over"] = r.energy_over;
   d["power_over"] = r.power_over;
   d["injected_above_W"] = r.injected_above;
+  d["rate_held_excess_W"] = r.rate_held_excess;
   d["lowest_tank_J"] = r.lowest_tank;
   d["balance_error_J"] = r.balance_error;
   d["deficit_J"] = r.deficit;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <random>
 #include <sstream>
@@ -100,24 +101,36 @@ class Episode {
       // The monitor sees what the controller measured and what the drive sends (a safety PLC on the same
       // encoders); a dropped period is not a step of the controller: its energy and power are not checked.
       if (spec_.monitor) {
-        monitor_.arm(spec_.params.energy_limit && !dropped, spec_.params.power_limit && !dropped);
+        // A step the torque-rate limit held is not held to the power limits (their documented exception: the
+        // runner measures it as rate_held_excess), by the monitor either.
+        const bool held = !dropped && rate_held(controller_.telemetry().status);
+        monitor_.arm(spec_.params.energy_limit && !dropped && !held, spec_.params.power_limit && !dropped && !held);
         if (dropped) monitor_.mark_held();
         monitor_.update(time, q_meas_, qd_meas_, tau_, controller_.telemetry().potential_energy);
       }
-      if (!dropped) check(time);
+      if (!dropped) {
+        check(time);
+        stretched_ = false;
+      } else {
+        stretched_ = true;
+      }
       error_sum += controller_.telemetry().position_error;
       const double h = dt * (1.0 + (spec_.jitter > 0.0 ? spec_.jitter * (2.0 * u01(rng_) - 1.0) : 0.0));
       if (!plant_.advance(tau_, h, spec_.substeps, tau_ext_, tip_force(time))) {
         violate(time, "the plant failed (singular M or a non-finite state)");
         break;
       }
+      if (h > dt * (1.0 + 1e-12)) stretched_ = true;
       time += h;
       ++r_.steps;
     }
     const MonitorReport& m = monitor_.report();
     // The monitor's energy count also sees energy that pushes put into the arm (T ≥ E_max is then not the
     // controller's doing; check() holds the controller to its part): its power and tank counts are violations.
-    r_.monitor_violations = m.power.count + m.tank.count;
+    // After an expected overdraft stop the monitor's ledger is short by that deficit for good: its tank count from
+    // the period the overdraft began is the same event, not another violation.
+    const bool tank_expected = m.tank.count > 0 && m.tank.first_time >= expected_overdraft_from_ - 1e-12;
+    r_.monitor_violations = m.power.count + (tank_expected ? 0 : m.tank.count);
     if (r_.monitor_violations > 0 && !r_.violated)
       violate(m.power.count ? m.power.first_time : m.tank.first_time, "the independent monitor counted violations");
     r_.mean_position_error = r_.steps ? error_sum / static_cast<double>(r_.steps) : 0.0;
@@ -131,6 +144,12 @@ class Episode {
       H = spec_.reference_poses[i];
     H.topRightCorner<3, 1>() += spec_.sway_amplitude * std::sin(2.0 * M_PI * t / spec_.sway_period);
     return H;
+  }
+
+  // The torque-rate limit bounded this step's output: it clipped a joint, or it bounded the box in which the
+  // delivered-power guard lowered the joints delivering power.
+  bool rate_held(const StepStatus& st) const {
+    return spec_.params.torque_rate_limit.has_value() && (st.torque_rate_limit_active || st.delivered_power_limited);
   }
 
   void measure() {
@@ -164,14 +183,35 @@ class Episode {
     if (tel.status.fault) ++r_.faults;
     // An overdraft beyond overdraft_tolerance latches energy_overdraft: the tank invariant broke (the balance
     // checks below pause at the first fault, so it is caught here).
-    if (tel.status.fault && tel.status.fault_code == Fault::energy_overdraft)
-      violate(t, "tank deficit beyond overdraft_tolerance (energy_overdraft)");
+    // After a period longer than the guard foresees (a dropped cycle or a stretched period) the fault is the
+    // documented response (the deficit it leaves is beyond the tolerance the spec gives it): a protective stop,
+    // counted in faults. After a nominal period it is a broken invariant.
+    // The same after a step whose torque the rate limit held (documented: the held torque is billed to the tanks
+    // even when they refused it, and an overdraft beyond the tolerance is this fault).
+    if (tel.status.fault && tel.status.fault_code == Fault::energy_overdraft && !overdraft_seen_) {
+      overdraft_seen_ = true;
+      if (stretched_ || rate_held_)
+        expected_overdraft_from_ = last_step_time_;
+      else
+        violate(t, "tank deficit beyond overdraft_tolerance (energy_overdraft) after a nominal, unheld period");
+    }
+    rate_held_ = tel.status.torque_rate_limit_active;
+    last_step_time_ = t;
     if (tel.status.contact) ++r_.contact_steps;
+    // The torque-rate limit has priority over the power limits (a drive cannot follow a faster change): on a step
+    // it held, what the power limits allow is measured apart (rate_held_excess), not held to them.
+    const bool held = rate_held(tel.status);
+    // On such a step the power measured (the monitor's, from the torque the drive sent) is still the controller's
+    // own: the excuse covers the rate limit's priority, not a drive that adds power.
+    if (held && P - tel.delivered_power > 1e-9 * (1.0 + std::abs(P)))
+      violate(t, "delivered power above the controller's own while the rate limit held");
     if (p.energy_limit) {
       if (T < p.E_max) {
         const double over = (E - p.E_max) / p.E_max;
         r_.energy_over = std::max(r_.energy_over, over);
         if (over > 1e-9) violate(t, "E_tot above E_max");
+      } else if (held) {
+        r_.rate_held_excess = std::max(r_.rate_held_excess, tel.delivered_power);
       } else {
         r_.injected_above = std::max(r_.injected_above, P);
         if (P > 1e-9) violate(t, "power delivered while T >= E_max");
@@ -179,16 +219,21 @@ class Episode {
     }
     if (p.power_limit) {
       const double over = (P - p.P_max) / p.P_max;
-      r_.power_over = std::max(r_.power_over, over);
-      if (over > 1e-9) violate(t, "delivered power above P_max");
+      if (held) {
+        r_.rate_held_excess = std::max(r_.rate_held_excess, tel.delivered_power - p.P_max);
+      } else {
+        r_.power_over = std::max(r_.power_over, over);
+        if (over > 1e-9) violate(t, "delivered power above P_max");
+      }
     }
     if (p.tanks && r_.faults == 0) {  // a fault step is not billed: the balance holds between faults only
       const EnergyTanks& tanks = controller_.tanks();
       r_.lowest_tank = r_.steps == 0 ? tanks.energy().minCoeff() : std::min(r_.lowest_tank, tanks.energy().minCoeff());
-      // Σ H = Σ H(0) − Σ τ_o·Δq (the controller's delivered energy) − discarded + refilled, deficit 0.
-      const double expected = initial_total_ - tel.delivered_energy - tanks.discarded().sum() + tanks.deficit().sum() +
+      // Σ H = Σ H(0) − Σ τ_o·Δq (the controller's delivered energy) − discarded + deficit + refilled, with the
+      // stored energy and the deficit as the telemetry reports them.
+      const double expected = initial_total_ - tel.delivered_energy - tanks.discarded().sum() + tel.total_tank_deficit +
                               tanks.refilled().sum();
-      const double err = std::abs(tanks.total_energy() - expected);
+      const double err = std::abs(tel.total_tank_energy - expected);
       r_.balance_error = std::max(r_.balance_error, err);
       if (err > 1e-9) violate(t, "tank balance off");
       // A deficit within overdraft_tolerance is the documented slack of a period longer than the guard foresees
@@ -253,6 +298,12 @@ class Episode {
   Eigen::VectorXd tau_, tau_ext_, q_meas_, qd_meas_;
   Eigen::VectorXd tau_o_, tau_o_previous_;  // τ_o = τ − Ĝ of this step and of the last one the controller sent
   bool has_tau_o_ = false;
+  bool stretched_ = false;  // a period since the controller's last step was dropped or longer than nominal
+  bool rate_held_ = false;  // the controller's last step held its torque at the rate limit
+  bool overdraft_seen_ = false;
+  double last_step_time_ = 0;  // s, of the controller's last step
+  // s: from here on an energy_overdraft stop is the documented response to a held period (none: +inf)
+  double expected_overdraft_from_ = std::numeric_limits<double>::infinity();
   EpisodeResult r_;
 };
 

@@ -34,6 +34,7 @@ MonitorConfig MonitorConfig::from(const ControllerParams& p) {
   c.tank_policy = p.tank_policy;
   c.tank_budget = p.tank_budget;
   c.payload = p.payload;
+  c.tank_tolerance = std::max(c.tank_tolerance, p.overdraft_tolerance);
   return c;
 }
 

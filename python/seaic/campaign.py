@@ -22,8 +22,9 @@ so an episode id replays exactly):
   0.01 rad/s), dropped cycles (up to 2 %), period jitter (up to ±20 %), Coulomb friction (up to 1 N·m);
 - the controller's ``position_noise`` (the tank guard's noise margin) is 5 σ of the drawn position noise;
 - (randomization 2, a stream of its own) the preset's torque limits scaled by U(0.3, 1) in 30 %, a torque-rate
-  limit U(200, 5000) N·m/s in 30 %, and in 15 % tanks that start U(0.001, 0.05) J above ε (emptied on purpose)
-  with dropped cycles (2-10 %) and an overdraft tolerance of U(1, 10) mJ for the deficit they leave.
+  limit U(200, 5000) N·m/s in 30 %, and in 15 % tanks emptied on purpose: ε U(1, 100) µJ, U(1, 50) mJ above it
+  at the start, dropped cycles (2-10 %), and an overdraft tolerance of U(1, 10) mJ for the deficit that a
+  forecast error (friction, coupling, a held torque) can leave at such an ε.
 
 A campaign (``run_campaign``; ``seaic campaign``) draws N episodes, runs them on a ``dask.distributed``
 cluster (a ``LocalCluster`` of worker processes on 127.0.0.1 by default, or a running scheduler, TLS
@@ -54,6 +55,7 @@ import numpy as np
 import seaic
 
 from . import _core, robots
+from .outputs import deferred_interrupt
 
 #: The result columns of episodes.csv, in order.
 COLUMNS = (
@@ -62,6 +64,7 @@ COLUMNS = (
     "energy_over",
     "power_over",
     "injected_above_W",
+    "rate_held_excess_W",
     "lowest_tank_J",
     "balance_error_J",
     "deficit_J",
@@ -181,9 +184,11 @@ def _draw_limits(rng, r: robots.Robot, spec: dict) -> None:
     if rng.uniform() < 0.3:  # N m/s: from 5 times below libfranka's 1000 to 5 times above it
         p["torque_rate_limit"] = float(rng.uniform(200.0, 5000.0))
     if rng.uniform() < 0.15:  # tanks that the task empties within the episode: the guard works at its edge
+        # down to an ε of micro-joules, below what the guard's forecast can miss (friction, the other joints'
+        # coupling, a dropped cycle): a tank can then reach zero, and the deficit it leaves is booked, reported and
+        # balanced within a slack of U(1, 10) mJ (overdraft_tolerance; beyond it, the energy_overdraft stop)
+        p["tank_epsilon"] = float(rng.uniform(1e-6, 1e-4))
         p["tank_initial_energy"] = p["tank_epsilon"] + float(rng.uniform(0.001, 0.05))
-        # and cycles dropped while they are empty, with the documented slack for them: the deficit a held torque
-        # leaves (within overdraft_tolerance) is booked, reported and balanced
         spec["drop_probability"] = float(rng.uniform(0.02, 0.1))
         p["overdraft_tolerance"] = float(rng.uniform(1e-3, 1e-2))
 
@@ -295,7 +300,13 @@ def _client(cfg: CampaignConfig):
             dashboard_address=None,
             # One thread of numpy's BLAS per worker: an episode is single-threaded C++, and idle BLAS threads
             # spinning after the draws would take the other workers' cores.
-            env={"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"},
+            # The workers log errors, not the warnings of a cancelled task (Ctrl-C cancels the batches running).
+            env={
+                "OPENBLAS_NUM_THREADS": "1",
+                "OMP_NUM_THREADS": "1",
+                "MKL_NUM_THREADS": "1",
+                "DASK_LOGGING__DISTRIBUTED": "error",
+            },
         )
         return Client(cluster), cluster
     security = None
@@ -502,6 +513,7 @@ def run_campaign(
         except KeyboardInterrupt:
             interrupted = True
     wall = time.perf_counter() - t0
+    _drop_partial_line(path)
     summary = summarize(path, cfg, wall, len(done_ids(path) - skip))
     summary["interrupted"] = interrupted
     with open(os.path.join(out_dir, "summary.json"), "w") as g:
@@ -523,16 +535,18 @@ def _stream(cfg, batches, writer, f, progress, already: int) -> None:
         ]
         done = already
         for future in as_completed(futures):
-            for row in future.result():
-                writer.writerow({k: row[k] for k in COLUMNS})
-                done += 1
-            f.flush()
+            rows = future.result()
+            with deferred_interrupt():  # a batch's rows are written whole: Ctrl-C waits for the flush
+                for row in rows:
+                    writer.writerow({k: row[k] for k in COLUMNS})
+                    done += 1
+                f.flush()
             if progress is not None:
                 progress(done, cfg.episodes)
     except BaseException:
         # Interrupted (or failed): the unfinished batches are cancelled and the cluster goes quietly; what
         # Dask logs while its workers are torn down mid-task says nothing about the episodes written.
-        logging.getLogger("distributed").setLevel(logging.CRITICAL)
+        logging.getLogger("distributed").disabled = True
         with contextlib.suppress(Exception):
             client.cancel(futures)
         raise
@@ -599,6 +613,7 @@ def summarize(path: str, cfg: CampaignConfig, wall: float, ran: int) -> dict:
         "max_energy_over": worst("energy_over"),
         "max_power_over": worst("power_over"),
         "max_injected_above_W": worst("injected_above_W"),
+        "max_rate_held_excess_W": worst("rate_held_excess_W"),
         "lowest_tank_J": worst("lowest_tank_J", lowest=True),
         "max_balance_error_J": worst("balance_error_J"),
         "max_deficit_J": worst("deficit_J"),
@@ -629,6 +644,8 @@ def report(summary: dict) -> str:
         f"  max (P - P_max)/P_max       {s['max_power_over']['value']:.3g}"
         f"   (episode {s['max_power_over']['episode']})",
         f"  max power while T >= E_max  {s['max_injected_above_W']['value']:.3g} W",
+        f"  while the rate limit held   {s['max_rate_held_excess_W']['value']:.3g} W above the limits"
+        f" (episode {s['max_rate_held_excess_W']['episode']}; the rate limit has priority)",
         f"  lowest tank                 {s['lowest_tank_J']['value']:.3g} J (episode {s['lowest_tank_J']['episode']})",
         f"  max tank balance error      {s['max_balance_error_J']['value']:.3g} J",
         f"  max tank deficit            {s['max_deficit_J']['value']:.3g} J",

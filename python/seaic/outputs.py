@@ -57,7 +57,7 @@ class OutputSet:
         InterruptedAfterCommit (the new set is in place). Returns the final paths."""
         previous = _previous_files(self.out)
         ordered = [n for n in names if n != SUMMARY] + ([SUMMARY] if SUMMARY in names else [])
-        with _deferred_interrupt(InterruptedAfterCommit):
+        with deferred_interrupt(InterruptedAfterCommit):
             for name in previous - set(names):
                 with contextlib.suppress(FileNotFoundError):
                     os.remove(os.path.join(self.out, name))
@@ -89,7 +89,7 @@ def _previous_files(out: str) -> set:
 
 
 @contextlib.contextmanager
-def _deferred_interrupt(raised: type[KeyboardInterrupt] = KeyboardInterrupt) -> Iterator[None]:
+def deferred_interrupt(raised: type[KeyboardInterrupt] = KeyboardInterrupt) -> Iterator[None]:
     """SIGINT waits until the block is done, then ``raised`` is raised."""
     received = []
     try:

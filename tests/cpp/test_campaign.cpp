@@ -2,12 +2,16 @@
 // broken drive is found; a bad spec is refused by name.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <memory>
+#include <utility>
 
 #include "alloc_counter.hpp"
 #include "seaic/algorithms.hpp"
 #include "seaic/campaign.hpp"
+#include "seaic/controller.hpp"
 #include "seaic/exact_plant.hpp"
 #include "seaic/kdl_dynamics.hpp"
 #include "test_util.hpp"
@@ -127,4 +131,46 @@ TEST(ExactPlant, TipForceIsJacobianTransposeAndDoesItsWork) {
   plant.q = Eigen::VectorXd::Zero(5);
   EXPECT_FALSE(plant.advance(Eigen::VectorXd::Zero(5), 1e-3, 1, Eigen::VectorXd::Zero(5), f));
   EXPECT_TRUE(std::isnan(plant.kinetic_energy()));
+}
+
+// The tank guard's noise margin (ControllerParams::position_noise) on the plant: encoder noise of amplitude δ,
+// alternating in sign from period to period (the worst case: every measured Δq off by 2δ), bills a tank that has
+// next to nothing above ε. With position_noise = δ no tank is ever overdrawn; without it (the paper's guard) the
+// first noisy period already overdraws and latches energy_overdraft, so this test fails on a guard that ignores
+// the margin.
+TEST(ExactPlant, ThePositionNoiseMarginKeepsANoisyEmptyTankWhole) {
+  auto model =
+      std::make_shared<const seaic::RobotModel>(seaic_test::lwr4().with_armature(seaic_test::lwr4_drive_inertia()));
+  const double delta = 1e-3;  // rad
+  auto run = [&](double margin) {
+    seaic::ControllerParams p = seaic::ControllerParams::paper(7);
+    p.tank_epsilon = 1e-6;
+    p.tank_initial_energy = Eigen::VectorXd::Constant(1, 0.01);
+    p.position_noise = margin;
+    seaic::Controller ctrl(model, p);
+    seaic::ExactPlant plant(*model);
+    plant.q = seaic_test::elbow_low();
+    plant.qd.setZero();
+    seaic::RobotData data(*model);
+    Eigen::Matrix4d H = seaic::forward_kinematics(*model, data, plant.q);
+    H(1, 3) += 0.2;
+    ctrl.set_reference(H);
+    ctrl.reset(plant.q);
+    Eigen::VectorXd q_meas(7), tau_ext = Eigen::VectorXd::Zero(7);
+    double worst = 0.0;
+    for (int k = 0; k < 3000; ++k) {
+      for (int i = 0; i < 7; ++i) q_meas(i) = plant.q(i) + delta * ((k + i) % 2 == 0 ? 1.0 : -1.0);
+      const Eigen::VectorXd& tau = ctrl.step(q_meas, plant.qd);
+      worst = std::max(worst, ctrl.telemetry().total_tank_deficit);
+      if (ctrl.telemetry().status.fault) return std::make_pair(worst, ctrl.telemetry().status.fault_code);
+      EXPECT_TRUE(plant.advance(tau, 1e-3, 1, tau_ext));
+    }
+    return std::make_pair(worst, seaic::Fault::none);
+  };
+  const auto with_margin = run(delta);
+  EXPECT_EQ(with_margin.first, 0.0);
+  EXPECT_EQ(with_margin.second, seaic::Fault::none);
+  const auto without = run(0.0);
+  EXPECT_GT(without.first, 1e-4);  // J: the noise's bill, which the margin keeps out of an emptied tank
+  EXPECT_EQ(without.second, seaic::Fault::energy_overdraft);
 }

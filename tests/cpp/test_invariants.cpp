@@ -2,7 +2,8 @@
 // (a last link of 7e-5 kg·m²), and random chains with light distal links; random SPD damping up to 100 I,
 // gains, limits, tanks, reference steps, pushes, a simulated hand and period jitter. Every step is checked
 // from the plant's state (InvariantChecker). Seeded and replayable:
-//   SEAIC_EPISODES=N  number of episodes (default 150; seeds 1..N)
+//   SEAIC_EPISODES=N  number of episodes (default 600, seeds 1..N: seeds 155 and 579 are the first to catch two
+//                     mutants of the tank policies, so a smaller N misses them)
 //   SEAIC_SEED=S      run the one episode with seed S (the replay command printed on failure)
 #include <gtest/gtest.h>
 
@@ -205,7 +206,7 @@ EpisodeResult run_episode(unsigned seed) {
 }  // namespace
 
 TEST(Invariants, RandomEpisodesOnTheExactModelPlant) {
-  unsigned first = 1, last = 150;
+  unsigned first = 1, last = 600;
   if (const char* e = std::getenv("SEAIC_EPISODES")) last = static_cast<unsigned>(std::atoi(e));
   if (const char* s = std::getenv("SEAIC_SEED")) first = last = static_cast<unsigned>(std::atoi(s));
   double energy_over = -INFINITY, power_over = -INFINITY, injected_above = -INFINITY, lowest_tank = INFINITY;

@@ -34,10 +34,12 @@ def test_draw_spec_is_seeded_plain_data_and_replays_exactly():
 
 
 def test_random_episodes_keep_every_invariant_and_the_books_exact():
-    rows = [campaign.run_episode(campaign.draw_spec(i, seed=1, duration=3.0)) for i in range(12)]
-    for r in rows:
+    specs = [campaign.draw_spec(i, seed=1, duration=3.0) for i in range(12)]
+    rows = [campaign.run_episode(s) for s in specs]
+    for r, s in zip(rows, specs):
         assert not r["violated"], r
-        assert r["balance_error_J"] <= 1e-9 and r["deficit_J"] == 0.0
+        # a deficit only where the draw emptied the tanks on purpose, and within the slack it gave them
+        assert r["balance_error_J"] <= 1e-9 and r["deficit_J"] <= s["params"].get("overdraft_tolerance", 0.0)
         assert r["energy_over"] <= 1e-9 and r["power_over"] <= 1e-9
     assert sum(r["contact_steps"] for r in rows) > 0  # the draws exercise contact awareness
 
@@ -227,5 +229,16 @@ def test_random_episodes_exercise_every_limit_and_keep_the_stricter_invariants(r
     rows = [campaign.run_episode(s) for s in specs]
     broken = [(r["episode"], r["what"], r["first_violation_s"]) for r in rows if r["violated"]]
     assert not broken, broken
-    # Tanks are emptied to epsilon (and the guard and the decoupling then act) in some of them.
+    # Tanks are emptied to epsilon (and the guard and the decoupling then act) in some of them, and in some a tank
+    # reaches zero with a deficit within the drawn slack (booked, reported and balanced).
     assert sum(r["lowest_tank_J"] <= s["params"]["tank_epsilon"] + 1e-3 for r, s in zip(rows, specs)) >= 2
+
+
+def test_tanks_reach_zero_with_a_booked_deficit_in_the_draws():
+    """The stricter invariants above see deficits (so that a step that did not clamp a tank at zero, or did not
+    report the deficit, fails there): some of those 360 episodes leave one."""
+    deficits = 0
+    for robot in ("lwr4", "iiwa14", "panda"):
+        specs = [campaign.draw_spec(i, seed=2, robot=robot, duration=2.0) for i in range(120)]
+        deficits += sum(campaign.run_episode(s)["deficit_J"] > 0 for s in specs)
+    assert deficits >= 1

@@ -56,9 +56,13 @@ struct EpisodeSpec {
 /// What an episode measured. Maxima are over every period; "over" values are relative (≤ 0: within).
 struct EpisodeResult {
   std::int64_t steps = 0;
-  double energy_over = -1;         ///< max (E_tot − E_max)/E_max while T < E_max (energy limit on), monitor's
-  double power_over = -1;          ///< max (τ_oᵀq̇ − P_max)/P_max (power limit on), monitor's
-  double injected_above = 0;       ///< max τ_oᵀq̇ while T ≥ E_max, W (≤ 0: none)
+  double energy_over = -1;    ///< max (E_tot − E_max)/E_max while T < E_max (energy limit on), monitor's
+  double power_over = -1;     ///< max (τ_oᵀq̇ − P_max)/P_max (power limit on), monitor's
+  double injected_above = 0;  ///< max τ_oᵀq̇ while T ≥ E_max, W (≤ 0: none)
+  /// max power above what the limits allow (τ_oᵀq̇ − P_max, or τ_oᵀq̇ while T ≥ E_max), W, over the steps where the
+  /// torque-rate limit held the output: the rate limit has priority, so P_max and the energy limit's no-power rule
+  /// hold on every other step (the two maxima above), not on these (≤ 0: none exceeded)
+  double rate_held_excess = 0;
   double lowest_tank = 0;          ///< J
   double balance_error = 0;        ///< max |Σ H − (Σ H(0) − Σ τ_o·Δq − discarded + refilled)|, J
   double deficit = 0;              ///< J: > 0 only when a period outlasts the tank guard's horizon (a dropped cycle)
@@ -72,7 +76,15 @@ struct EpisodeResult {
   std::string what;                                        ///< the first broken invariant, "" if none
 };
 
-/// Runs one episode on `model`. @throws InvalidParameter if the spec is invalid (nothing is run).
+/// Runs one episode on `model`. Checked at every controller step (the first broken one is EpisodeResult::what):
+/// E_tot ≤ E_max while T < E_max and no power delivered while T ≥ E_max (energy limit on); τ_oᵀq̇ ≤ P_max (power
+/// limit on), both on every step the torque-rate limit did not hold (rate_held_excess); λ at its closed form (E_tot =
+/// E_max whenever the energy limit alone scales the spring); the tanks' balance from the telemetry's stored energy and
+/// deficit to 1e-9 J; every tank ≥ 0; a deficit only within overdraft_tolerance, and the energy_overdraft stop beyond
+/// it only after a dropped, stretched or rate-held period; |τ| ≤ torque_limit and |Δτ_o| ≤ torque_rate_limit·period
+/// when set; the independent monitor's delivered-energy ledger equal to the controller's; its power and tank counts
+/// zero; a finite torque.
+/// @throws InvalidParameter if the spec is invalid (nothing is run).
 EpisodeResult run_episode(const RobotModel& model, const EpisodeSpec& spec);
 
 }  // namespace seaic

@@ -31,7 +31,8 @@ struct MonitorConfig {
   /// A payload at the tip beyond the model's (as ControllerParams::payload; update with set_payload()).
   Payload payload;
 
-  /// The configuration that matches a controller's parameters.
+  /// The configuration that matches a controller's parameters: its limits, tanks and payload, and a tank
+  /// tolerance of at least its overdraft_tolerance (the deficit the controller is allowed before it stops).
   static MonitorConfig from(const ControllerParams& params);
   /// @throws InvalidParameter naming the field.
   void validate(int dof) const;

@@ -1,0 +1,311 @@
+"""The figures README.md and docs/safety.md quote, each from the run that makes it, so that none can go stale.
+
+A quoted figure is written between markers, ``<!--fig:NAME-->1.8e-15<!--/fig-->``; NAME belongs to a group, and
+a group is one run (a test suite, an experiment, a campaign) whose output gives its figures as text. Seeded runs
+are deterministic, so a fresh run gives the quoted text to the digit.
+
+    python scripts/figures.py --check            the fast groups: exit 1 listing every figure that differs
+    python scripts/figures.py --check --all      every group (the slow ones take minutes: scripts/test.sh --full)
+    python scripts/figures.py --write [--all]    rewrite the markers' text from fresh runs
+    python scripts/figures.py --list             the groups and their figures
+
+tests/python/test_figures.py runs the fast groups' check (and checks that every marker names a known figure);
+``scripts/test.sh --full`` runs the slow ones. Wall times and speeds are not quoted through markers: they are the
+machine's, measured by the benchmarks (bench/README.md), and differ from run to run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import pathlib
+import re
+import subprocess
+import sys
+import tempfile
+from typing import Callable
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+DOCS = ("README.md", "docs/safety.md")
+MARK = re.compile(r"<!--fig:([a-z0-9_.]+)-->(.*?)<!--/fig-->", re.S)
+
+
+def _g(x: float, digits: int = 2) -> str:
+    """A small relative figure as the docs write it: 2 significant digits, e.g. 1.8e-15."""
+    return f"{x:.{digits}g}"
+
+
+def _seaic(*args: str, cwd: str) -> dict:
+    """Runs the seaic command line in ``cwd`` and returns its summary.json."""
+    out = os.path.join(cwd, "out")
+    cmd = [sys.executable, "-m", "seaic", *args, "--out", out]
+    proc = subprocess.run(cmd, capture_output=True, text=True)
+    if proc.returncode != 0:
+        raise RuntimeError(f"{' '.join(args)} exited {proc.returncode}: {proc.stdout[-2000:]}{proc.stderr[-2000:]}")
+    return json.loads(pathlib.Path(out, "summary.json").read_text())
+
+
+# ------------------------------------------------------------------------------------------------ the groups
+def invariants(tmp: str) -> dict[str, str]:
+    """The C++ randomized invariant suite (``Invariants.RandomEpisodesOnTheExactModelPlant``, its default episodes)."""
+    binary = ROOT / "build" / "cpp" / "seaic_tests"
+    if not binary.exists():
+        raise FileNotFoundError(f"{binary}: build the C++ tests first (scripts/test.sh does)")
+    proc = subprocess.run(
+        [str(binary), "--gtest_filter=Invariants.RandomEpisodesOnTheExactModelPlant"], capture_output=True, text=True
+    )
+    line = next((x for x in proc.stdout.splitlines() if x.startswith("[invariants/exact-plant]")), None)
+    if proc.returncode != 0 or line is None:
+        raise RuntimeError(f"the invariant suite failed: {proc.stdout[-3000:]}")
+
+    def grab(pattern: str) -> str:
+        m = re.search(pattern, line)
+        if m is None:
+            raise RuntimeError(f"no {pattern!r} in {line!r}")
+        return m.group(1)
+
+    steps = int(grab(r"(\d+) steps: max"))
+    return {
+        "invariants.episodes": grab(r"episodes (\d+)"),
+        "invariants.light": grab(r"(\d+) on bare links"),
+        "invariants.steps": f"{steps:,}".replace(",", " "),
+        "invariants.energy_over": _g(float(grab(r"max \(E_tot-E_max\)/E_max = (\S+)"))),
+        "invariants.energy_seed": grab(r"max \(E_tot-E_max\)/E_max = \S+ \(seed (\d+)\)"),
+        "invariants.power_over": _g(float(grab(r"max \(P-P_max\)/P_max = (\S+)"))),
+        "invariants.power_seed": grab(r"max \(P-P_max\)/P_max = \S+ \(seed (\d+)\)"),
+        "invariants.lowest_tank": _g(float(grab(r"lowest tank = (\S+) J"))),
+        "invariants.balance": _g(float(grab(r"max tank balance error = (\S+) J"))),
+    }
+
+
+def fig7(tmp: str) -> dict[str, str]:
+    """Fig. 7 of the paper: ``seaic run comanipulation`` (60 s in PyBullet, three parts of 20 s)."""
+    s = _seaic("run", "comanipulation", cwd=tmp)["comanipulation"]["parts"]
+    out: dict[str, str] = {}
+    for key, part in zip(("off", "on", "hand"), s.values()):
+        out[f"fig7.{key}.et"] = f"{part['position_error_mean_m']:.3f} ({part['position_error_sd_m']:.3f})"
+        out[f"fig7.{key}.eo"] = f"{part['orientation_error_mean_rad']:.3f} ({part['orientation_error_sd_rad']:.3f})"
+        energy, power = part["max_total_energy_J"], part["max_controller_power_W"]
+        out[f"fig7.{key}.E"] = f"{energy:.1f} J" if key == "off" else f"{energy:.3f} J"
+        out[f"fig7.{key}.P"] = f"{power:.1f} W" if key == "off" else f"{power:.3g} W"
+    return out
+
+
+def budget(tmp: str) -> dict[str, str]:
+    """``seaic.tanks.budget_for`` on the figures the README gives it."""
+    from seaic import tanks
+
+    return {"budget.example": f"{tanks.budget_for(600, 0.247, 0.25):.2f}"}
+
+
+def autonomy(tmp: str) -> dict[str, str]:
+    """``seaic run autonomy``: the tank policies on the paper's task with friction, 600 s each (about 5 min)."""
+    a = _seaic("run", "autonomy", cwd=tmp)["autonomy"]
+    out = {
+        "autonomy.rate": f"{a['rate_W']:.4f}",
+        "autonomy.budget": f"{a['budget_J']:.1f}",
+        "autonomy.refill": f"{a['refill_power_W']:.3f}",
+    }
+    for name, p in a["policies"].items():
+        first = p["first_decoupling_s"]
+        out[f"autonomy.{name}.first"] = "never in 600 s" if first is None else f"{first:.1f} s"
+        out[f"autonomy.{name}.delivered"] = f"{p['delivered_energy_J']:.1f} J"
+        out[f"autonomy.{name}.lowest"] = f"{p['min_total_tank_energy_J']:.3g} J"
+        before, after = p["position_error_before_m"], p["position_error_after_m"]
+        out[f"autonomy.{name}.errors"] = f"{before:.4f} m" if after is None else f"{before:.4f} / {after:.4f} m"
+        out[f"autonomy.{name}.initial"] = f"{p['initial_tank_energy_J']:.0f} J"
+        out[f"autonomy.{name}.balance"] = f"{p['tank_balance_error_J']:.1e} J"
+        out[f"autonomy.{name}.E"] = f"{p['max_total_energy_J']:.3f} J"
+        out[f"autonomy.{name}.P"] = f"{p['max_controller_power_W']:.3f} W"
+    out["autonomy.budgeted.spent"] = f"{a['policies']['budgeted']['budget_spent_J']:.1f}"
+    return out
+
+
+def contact(tmp: str) -> dict[str, str]:
+    """``seaic run contact`` on PyBullet and on MuJoCo: each reaction at the chest phantom, the push with W_ff."""
+    pb = _seaic("run", "contact", cwd=os.path.join(tmp, "pb"))["contact"]
+    mj = _seaic("run", "contact", "--sim", "mujoco", cwd=os.path.join(tmp, "mj"))["contact"]
+    out: dict[str, str] = {}
+
+    def pair(a: float, b: float, digits: int = 1) -> str:
+        return f"{a:.{digits}f} / {b:.{digits}f} N"
+
+    for name in pb["reactions"]:
+        a, b = pb["reactions"][name], mj["reactions"][name]
+        delays = [x["detection_delay_s"] for x in (a, b)]
+        delay = max(float("inf") if d is None else d for d in delays)  # None: not detected
+        out[f"contact.{name}.detected"] = "≤ 1 ms" if delay <= 1e-3 + 1e-9 else f"{1e3 * delay:.0f} ms"
+        out[f"contact.{name}.peak"] = pair(a["peak_force_N"], b["peak_force_N"])
+        fa, fb = a["final_force_N"], b["final_force_N"]
+        out[f"contact.{name}.final"] = "0 N" if max(fa, fb) < 0.05 else pair(fa, fb)
+    fa, fb = pb["feedforward"], mj["feedforward"]
+    out["contact.push.pybullet"] = f"{fa['steady_force_N']:.2f} N ({100 * fa['steady_error_relative']:+.1f} %)"
+    out["contact.push.mujoco"] = f"{fb['steady_force_N']:.2f} N ({100 * fb['steady_error_relative']:+.1f} %)"
+    out["contact.push.estimated"] = f"{fa['estimated_force_N']:.2f} / {fb['estimated_force_N']:.2f} N"
+    out["contact.push.drain"] = f"{fa['steady_tank_drain_W']:.0e} / {fb['steady_tank_drain_W']:.0e} W"
+    return out
+
+
+def collision(tmp: str) -> dict[str, str]:
+    """``seaic run collision``: the ISO/TS 15066 bench, every body region in the three cases (about a minute)."""
+    c = _seaic("run", "collision", cwd=tmp)["collision"]
+    out: dict[str, str] = {}
+
+    def force(x: float, limit: float) -> str:  # bold: beyond the permissible force
+        return f"**{x:.0f}**" if x > limit else f"{x:.0f}"
+
+    exceed_clamp, clamps = 0, []
+    for region, cases in c.items():
+        off = cases["limits_off"]
+        cells = [
+            f"{force(off['peak_force_N'], off['permissible_transient_N'])} [{off['permissible_transient_N']:.0f}] / "
+            f"{force(off['quasi_static_force_N'], off['permissible_quasi_static_N'])} "
+            f"[{off['permissible_quasi_static_N']:.0f}]"
+        ]
+        clamps.append(off["quasi_static_force_N"])
+        exceed_clamp += off["quasi_static_force_N"] > off["permissible_quasi_static_N"]
+        for case in ("limits_link_only", "limits_with_armature"):
+            r = cases[case]
+            cells.append(
+                f"{r['peak_force_N']:.1f} / {r['quasi_static_force_N']:.1f}" if r["contact"] else "no contact in 6 s"
+            )
+        cells.append(f"{cases['limits_with_armature']['E_max_J']:.3f}")
+        out[f"collision.{region.replace(' ', '_')}"] = " | ".join(cells)
+    hand = c["hand"]["limits_with_armature"]
+    out["collision.hand_limited"] = (
+        f"{hand['peak_force_N']:.1f} N peak, {hand['quasi_static_force_N']:.1f} N clamping against "
+        f"{hand['permissible_transient_N']:.0f} / {hand['permissible_quasi_static_N']:.0f} N"
+    )
+    out["collision.off.clamping"] = f"{min(clamps):.0f}-{max(clamps):.0f} N"
+    out["collision.off.exceeding"] = f"{exceed_clamp} of the {len(c)}"
+    sk, fa = c["skull"]["limits_off"], c["face"]["limits_off"]
+    out["collision.off.impacts"] = (
+        f"{sk['peak_force_N']:.0f} / {fa['peak_force_N']:.0f} N against "
+        f"{sk['permissible_transient_N']:.0f} / {fa['permissible_transient_N']:.0f} N"
+    )
+    return out
+
+
+def campaign(tmp: str) -> dict[str, str]:
+    """The 10⁴-episode campaign of docs/safety.md (about 5 min on 2 cores)."""
+    s = _seaic("campaign", "--episodes", "10000", "--seed", "1", "--duration", "10", "--workers", "2", cwd=tmp)
+    return {
+        "campaign.violations": str(s["violations"]),
+        "campaign.energy_over": _g(s["max_energy_over"]["value"]),
+        "campaign.power_over": _g(s["max_power_over"]["value"]),
+        "campaign.balance": _g(s["max_balance_error_J"]["value"]),
+        "campaign.faults": str(s["faults"]),
+        "campaign.rate_held": f"{s['max_rate_held_excess_W']['value']:.2g} W",
+    }
+
+
+#: group -> (fast?, run). Fast groups run in the test suite; the slow ones in scripts/test.sh --full.
+GROUPS: dict[str, tuple[bool, Callable[[str], dict[str, str]]]] = {
+    "budget": (True, budget),
+    "invariants": (True, invariants),
+    "fig7": (True, fig7),
+    "autonomy": (False, autonomy),
+    "contact": (False, contact),
+    "collision": (False, collision),
+    "campaign": (False, campaign),
+}
+
+
+# ------------------------------------------------------------------------------------------------ the docs
+def quoted() -> dict[str, list[tuple[str, str]]]:
+    """Every marker in the docs: figure name -> [(file, text)]."""
+    found: dict[str, list[tuple[str, str]]] = {}
+    for doc in DOCS:
+        for m in MARK.finditer((ROOT / doc).read_text()):
+            found.setdefault(m.group(1), []).append((doc, m.group(2)))
+    return found
+
+
+def group_of(name: str) -> str:
+    return name.split(".", 1)[0]
+
+
+def fresh(groups: list[str]) -> dict[str, str]:
+    values: dict[str, str] = {}
+    for g in groups:
+        with tempfile.TemporaryDirectory(prefix=f"seaic-figures-{g}-") as tmp:
+            values.update(GROUPS[g][1](tmp))
+    return values
+
+
+def check(groups: list[str]) -> list[str]:
+    """What differs between the docs and fresh runs of ``groups`` (empty: every figure is current), and every
+    marker that names no known figure."""
+    problems = []
+    docs = quoted()
+    for name in docs:
+        if group_of(name) not in GROUPS:
+            problems.append(f"{name}: a marker of no known group ({', '.join(GROUPS)})")
+    values = fresh(groups)
+    for name, places in docs.items():
+        if group_of(name) not in groups:
+            continue
+        if name not in values:
+            problems.append(f"{name}: the {group_of(name)} run gives no such figure")
+            continue
+        for doc, text in places:
+            if text != values[name]:
+                problems.append(f"{doc}: {name} is quoted as {text!r}, a fresh run gives {values[name]!r}")
+    return problems
+
+
+def write(groups: list[str]) -> int:
+    values = fresh(groups)
+    changed = 0
+    for doc in DOCS:
+        path = ROOT / doc
+        text = path.read_text()
+
+        def put(m: re.Match) -> str:
+            name = m.group(1)
+            return f"<!--fig:{name}-->{values[name]}<!--/fig-->" if name in values else m.group(0)
+
+        new = MARK.sub(put, text)
+        if new != text:
+            path.write_text(new)
+            changed += 1
+    return changed
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    action = parser.add_mutually_exclusive_group(required=True)
+    action.add_argument("--check", action="store_true", help="exit 1 if a quoted figure differs from a fresh run")
+    action.add_argument("--write", action="store_true", help="rewrite the quoted figures from fresh runs")
+    action.add_argument("--list", action="store_true", help="the groups and the figures the docs quote")
+    which = parser.add_mutually_exclusive_group()
+    which.add_argument("--all", action="store_true", help="every group, the slow ones too")
+    which.add_argument("--slow", action="store_true", help="the slow groups only")
+    which.add_argument("--groups", default=None, help="comma-separated group names")
+    args = parser.parse_args(argv)
+    if args.groups:
+        groups = args.groups.split(",")
+        unknown = [g for g in groups if g not in GROUPS]
+        if unknown:
+            parser.error(f"--groups: {', '.join(unknown)} not of {', '.join(GROUPS)}")
+    else:
+        groups = [g for g, (fast, _) in GROUPS.items() if args.all or (fast != args.slow)]
+    if args.list:
+        docs = quoted()
+        for g, (fast, run) in GROUPS.items():
+            names = sorted(n for n in docs if group_of(n) == g)
+            print(f"{g} ({'fast' if fast else 'slow'}): {run.__doc__}\n  " + ", ".join(names))
+        return 0
+    if args.write:
+        print(f"rewrote figures in {write(groups)} files")
+        return 0
+    problems = check(groups)
+    for p in problems:
+        print(p)
+    print(f"figures of {', '.join(groups)}: " + (f"{len(problems)} differ" if problems else "all current"))
+    return 1 if problems else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
