@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Runs the tests. Default (the README's test command): the setup (scripts/setup.sh: an incremental build of the
 # package into .venv), lint (scripts/lint.sh), one Release build of the library and its C++ units (ctest), and the
-# Python suite (pytest, against the package in .venv). About 10 minutes from a fresh clone on a 2-core machine,
-# about 6 once built (README.md, "Two commands").
+# Python suite (pytest, against the package in .venv). About 12 minutes from a fresh clone on a 2-core machine,
+# about 8 once built; --full about 35 (README.md, "Two commands").
 #   --full        also the install/consumer examples, the sanitizer builds (ASan+UBSan, TSan) and the figures the
 #                 docs quote from slow runs (scripts/figures.py --check --slow); .ci/run uses it
 #   --under-load  the same with both cores kept busy by another process for the whole run (flakiness check)

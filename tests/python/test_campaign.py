@@ -242,3 +242,15 @@ def test_tanks_reach_zero_with_a_booked_deficit_in_the_draws():
         specs = [campaign.draw_spec(i, seed=2, robot=robot, duration=2.0) for i in range(120)]
         deficits += sum(campaign.run_episode(s)["deficit_J"] > 0 for s in specs)
     assert deficits >= 1
+
+
+@pytest.mark.parametrize("episode", [3447, 4935])
+def test_an_overdraft_beyond_the_slack_ends_in_the_stop(episode):
+    """Episodes of the 10⁴ campaign (seed 1) whose emptied tanks, under a rate limit, are overdrawn beyond the slack
+    the draw gave them: the controller latches energy_overdraft (its safe stop) at once, after a dropped or rate-held
+    period, which the runner accepts; a controller that let the deficit grow without the stop fails here."""
+    spec = campaign.draw_spec(episode, seed=1, duration=10.0)
+    assert spec["params"]["tank_epsilon"] < 1e-3 and "torque_rate_limit" in spec["params"]
+    r = campaign.run_episode(spec)
+    assert r["faults"] > 0 and not r["violated"], r
+    assert 0 < r["deficit_J"] <= 0.01 + spec["params"]["overdraft_tolerance"], r
