@@ -101,6 +101,7 @@ if(SEAIC_BUILD_TESTS)
     tests/cpp/test_invariants.cpp
     tests/cpp/test_safety_layer.cpp
     tests/cpp/test_safety.cpp
+    tests/cpp/test_plant_mismatch.cpp
     tests/cpp/test_iso15066.cpp
     tests/cpp/test_contact.cpp
     tests/cpp/test_campaign.cpp

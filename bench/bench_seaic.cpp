@@ -72,7 +72,9 @@ void BM_SpatialSpring(benchmark::State& s) {
 }
 // The step on the paper's LWR 4+ model: the drives' rotor inertia as armature (the sampled-data damping bound
 // then does not act), or the bare links (it acts on every step: the eigen-decomposition of L⁻¹B̄L⁻ᵀ runs).
-void controller_step(benchmark::State& s, bool limits, bool tanks, bool bare_links = false) {
+// `certainty` < 1: the model with its drives, its damping bound counting on that share of them (armature_certainty):
+// at 0 the bound acts on every step, as on the bare links.
+void controller_step(benchmark::State& s, bool limits, bool tanks, bool bare_links = false, double certainty = 1.0) {
   Fixture f;
   seaic::ControllerParams p = seaic::ControllerParams::paper(7);
   p.energy_limit = p.power_limit = limits;
@@ -80,6 +82,7 @@ void controller_step(benchmark::State& s, bool limits, bool tanks, bool bare_lin
   // The ring of configurations jumps between steps, and the tanks are billed for each jump: with the paper's
   // 12 J they would be overdrawn within a few hundred steps (the step then measures its fault path).
   p.tank_initial_energy = Eigen::VectorXd::Constant(1, 1e9);
+  p.armature_certainty = certainty;
   seaic::Controller c(bare_links ? f.model : f.model.with_armature(seaic::lwr4::drive_inertia()), p);
   c.set_reference(f.reference);
   c.reset(f.q0);
@@ -100,6 +103,12 @@ void BM_ControllerStepPlain(benchmark::State& s) {
 }
 void BM_ControllerStepBareLinks(benchmark::State& s) {
   controller_step(s, true, true, true);
+}
+void BM_ControllerStepCertaintyZero(benchmark::State& s) {
+  controller_step(s, true, true, false, 0.0);
+}
+void BM_ControllerStepCertaintyHalf(benchmark::State& s) {
+  controller_step(s, true, true, false, 0.5);
 }
 
 // The closed-loop runner (seaic.campaign): 2 s episodes on the LWR 4+ with its drives, the paper's limits and
@@ -169,6 +178,8 @@ BENCHMARK(BM_ControllerStepLimitsOff);
 BENCHMARK(BM_ControllerStepTanksOff);
 BENCHMARK(BM_ControllerStepPlain);
 BENCHMARK(BM_ControllerStepBareLinks);
+BENCHMARK(BM_ControllerStepCertaintyZero);
+BENCHMARK(BM_ControllerStepCertaintyHalf);
 BENCHMARK(BM_OneDofStep);
 BENCHMARK(BM_RunnerEpisode)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RunnerEpisodeContact)->Unit(benchmark::kMillisecond);

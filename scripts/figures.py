@@ -47,23 +47,36 @@ def _seaic(*args: str, cwd: str) -> dict:
 
 
 # ------------------------------------------------------------------------------------------------ the groups
-def invariants(tmp: str) -> dict[str, str]:
-    """The C++ randomized invariant suite (``Invariants.RandomEpisodesOnTheExactModelPlant``, its default episodes)."""
+def _gtest(test_filter: str) -> str:
+    """The C++ test binary's output for ``test_filter`` (it must pass)."""
     binary = ROOT / "build" / "cpp" / "seaic_tests"
     if not binary.exists():
         raise FileNotFoundError(f"{binary}: build the C++ tests first (scripts/test.sh does)")
-    proc = subprocess.run(
-        [str(binary), "--gtest_filter=Invariants.RandomEpisodesOnTheExactModelPlant"], capture_output=True, text=True
-    )
-    line = next((x for x in proc.stdout.splitlines() if x.startswith("[invariants/exact-plant]")), None)
-    if proc.returncode != 0 or line is None:
-        raise RuntimeError(f"the invariant suite failed: {proc.stdout[-3000:]}")
+    proc = subprocess.run([str(binary), f"--gtest_filter={test_filter}"], capture_output=True, text=True)
+    if proc.returncode != 0:
+        raise RuntimeError(f"{test_filter} failed: {proc.stdout[-3000:]}")
+    return proc.stdout
+
+
+def _grabber(text: str, what: str) -> Callable[[str], str]:
+    """grab(pattern): the first group of ``pattern`` in ``text`` (RuntimeError naming ``what`` if it is not there)."""
 
     def grab(pattern: str) -> str:
-        m = re.search(pattern, line)
+        m = re.search(pattern, text)
         if m is None:
-            raise RuntimeError(f"no {pattern!r} in {line!r}")
+            raise RuntimeError(f"no {pattern!r} in {what}")
         return m.group(1)
+
+    return grab
+
+
+def invariants(tmp: str) -> dict[str, str]:
+    """The C++ randomized invariant suite (``Invariants.RandomEpisodesOnTheExactModelPlant``, its default episodes)."""
+    out = _gtest("Invariants.RandomEpisodesOnTheExactModelPlant")
+    line = next((x for x in out.splitlines() if x.startswith("[invariants/exact-plant]")), None)
+    if line is None:
+        raise RuntimeError(f"the invariant suite printed no summary: {out[-3000:]}")
+    grab = _grabber(line, "the invariant suite's summary")
 
     steps = int(grab(r"(\d+) steps: max"))
     return {
@@ -191,6 +204,7 @@ def campaign(tmp: str) -> dict[str, str]:
     """The 10⁴-episode campaign of docs/safety.md (about 5 min on 2 cores)."""
     s = _seaic("campaign", "--episodes", "10000", "--seed", "1", "--duration", "10", "--workers", "2", cwd=tmp)
     return {
+        **_model_error_table(os.path.join(tmp, "out", "episodes.csv")),
         "campaign.violations": str(s["violations"]),
         "campaign.energy_over": _g(s["max_energy_over"]["value"]),
         "campaign.power_over": _g(s["max_power_over"]["value"]),
@@ -200,11 +214,62 @@ def campaign(tmp: str) -> dict[str, str]:
     }
 
 
+def _model_error_table(path: str) -> dict[str, str]:
+    """docs/safety.md's model-error table from a campaign's episodes.csv: episodes by plant class (the model itself,
+    within the declared range, lighter than declared on some joint's drives), the inertia fallbacks, the stops, the
+    stop's largest work on the plant and the plant's largest kinetic energy in episodes without pushes."""
+    import csv
+
+    from seaic import campaign as seaic_campaign
+
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(line for line in f if not line.startswith("#")))
+    out: dict[str, str] = {}
+    classes: dict[str, list[dict]] = {"exact": [], "declared": [], "lighter": []}
+    for r in rows:
+        spec = seaic_campaign.draw_spec(int(r["episode"]), seed=1, duration=10.0)
+        _, fields = seaic_campaign.plant_of(spec)
+        exact = spec["plant"]["armature_ratio"] == [1.0] * len(spec["q0"]) and not spec["plant"]["link_mass_scale"]
+        exact = exact and not spec["plant"]["payload"]
+        r["pushed"] = bool(spec["pushes"])
+        classes["exact" if exact else "declared" if fields["plant_within_declared"] else "lighter"].append(r)
+    for name, group in classes.items():
+        unpushed = [float(r["max_plant_kinetic_energy_J"]) for r in group if not r["pushed"]]
+        out[f"campaign.{name}.episodes"] = str(len(group))
+        out[f"campaign.{name}.fallbacks"] = str(sum(float(r["inertia_fallback_s"]) >= 0 for r in group))
+        out[f"campaign.{name}.stops"] = str(sum(bool(r["first_fault"]) for r in group))
+        out[f"campaign.{name}.stop_work"] = _g(max([float(r["stop_work_J"]) for r in group] + [0.0]))
+        out[f"campaign.{name}.plant_energy"] = f"{max(unpushed + [0.0]):.2f} J"
+    return out
+
+
+def mismatch(tmp: str) -> dict[str, str]:
+    """The C++ model-error suite (``PlantMismatch.*``: the LWR 4+'s model with its drives on plants without them)."""
+    grab = _grabber(_gtest("PlantMismatch.*"), "the PlantMismatch output")
+    caught_energy = float(grab(r"max kinetic energy (\S+) J; blind"))
+    blind_energy = float(grab(r"with (\S+) J in the arm"))
+    stop_later = float(grab(r"certainty 1: .* J after it, (\S+) J 2 s later"))
+    missing, missing_error = float(grab(r"none carried: reported after (\S+) s")), float(grab(r"error (\S+) N;"))
+    unknown, unknown_error = float(grab(r"carried, not told: (\S+) s")), float(grab(r"not told: \S+ s, (\S+) N"))
+    return {
+        "mismatch.caught_step": grab(r"\[plant mismatch/fallback\] caught at step (\d+)"),
+        "mismatch.caught_energy": f"{caught_energy:.3f} J",
+        "mismatch.blind_step": grab(r"blind: energy_overdraft at step (\d+)"),
+        "mismatch.blind_energy": f"{blind_energy / 1e3:.0f} kJ",
+        "mismatch.stop_later": f"{stop_later:.1e} J",
+        "mismatch.payload_missing": f"{missing:.2f} s",
+        "mismatch.payload_missing_error": f"{missing_error:.2f} N",
+        "mismatch.payload_unknown": f"{unknown:.2f} s",
+        "mismatch.payload_unknown_error": f"{unknown_error:+.2f} N",
+    }
+
+
 #: group -> (fast?, run). Fast groups run in the test suite; the slow ones in scripts/test.sh --full.
 GROUPS: dict[str, tuple[bool, Callable[[str], dict[str, str]]]] = {
     "budget": (True, budget),
     "invariants": (True, invariants),
     "fig7": (True, fig7),
+    "mismatch": (True, mismatch),
     "autonomy": (False, autonomy),
     "contact": (False, contact),
     "collision": (False, collision),

@@ -6,10 +6,29 @@
 namespace seaic_py {
 namespace {
 
-const char* const kSpecKeys[] = {
-    "q0",          "qd0",     "duration",   "substeps",    "reference_times",  "reference_poses", "sway_amplitude",
-    "sway_period", "pushes",  "noise_q",    "noise_qd",    "drop_probability", "jitter",          "coulomb",
-    "viscous",     "gravity", "noise_seed", "fault_power", "monitor"};
+const char* const kSpecKeys[] = {"q0",
+                                 "qd0",
+                                 "duration",
+                                 "substeps",
+                                 "reference_times",
+                                 "reference_poses",
+                                 "sway_amplitude",
+                                 "sway_period",
+                                 "pushes",
+                                 "noise_q",
+                                 "noise_qd",
+                                 "drop_probability",
+                                 "jitter",
+                                 "coulomb",
+                                 "viscous",
+                                 "gravity",
+                                 "noise_seed",
+                                 "fault_power",
+                                 "monitor",
+                                 "plant_payload",
+                                 "plant_gravity_exact",
+                                 "plant_within_declared",
+                                 "plant_not_heavier"};
 
 seaic::EpisodeSpec spec_from(const seaic::ControllerParams& params, const py::dict& d) {
   for (auto item : d) {
@@ -58,6 +77,13 @@ seaic::EpisodeSpec spec_from(const seaic::ControllerParams& params, const py::di
   if (auto v = get("noise_seed")) s.noise_seed = v.cast<std::uint64_t>();
   if (auto v = get("fault_power")) s.fault_power = as_real(v, "fault_power");
   if (auto v = get("monitor")) s.monitor = as_bool(v, "monitor");
+  if (auto v = get("plant_payload"); v && !v.is_none()) {
+    if (!py::isinstance<seaic::Payload>(v)) throw py::type_error("plant_payload: expected a seaic.Payload");
+    s.plant_payload = v.cast<seaic::Payload>();
+  }
+  if (auto v = get("plant_gravity_exact")) s.plant_gravity_exact = as_bool(v, "plant_gravity_exact");
+  if (auto v = get("plant_within_declared")) s.plant_within_declared = as_bool(v, "plant_within_declared");
+  if (auto v = get("plant_not_heavier")) s.plant_not_heavier = as_bool(v, "plant_not_heavier");
   return s;
 }
 
@@ -77,6 +103,13 @@ py::dict result_dict(const seaic::EpisodeResult& r) {
   d["max_kinetic_energy_J"] = r.max_kinetic_energy;
   d["mean_position_error_m"] = r.mean_position_error;
   d["max_position_error_m"] = r.max_position_error;
+  d["max_plant_kinetic_energy_J"] = r.max_plant_kinetic_energy;
+  d["stop_work_J"] = r.stop_work;
+  d["kinetic_rise_after_fault_J"] = r.kinetic_rise_after_fault;
+  d["kinetic_2s_after_fault_J"] = r.kinetic_2s_after_fault;
+  d["inertia_fallback_s"] = r.inertia_fallback_time;
+  d["first_fault"] = r.first_fault;
+  d["first_fault_s"] = r.first_fault_time;
   d["violated"] = r.violated;
   d["first_violation_s"] = r.first_violation_time;
   d["what"] = r.what;
@@ -88,7 +121,7 @@ py::dict result_dict(const seaic::EpisodeResult& r) {
 void bind_campaign(py::module_& m) {
   m.def(
       "run_episode",
-      [](const PyRobotModel& model, py::handle params, const py::dict& spec) {
+      [](const PyRobotModel& model, py::handle params, const py::dict& spec, py::object plant) {
         seaic::ControllerParams p;
         if (py::isinstance<seaic::ControllerParams>(params))
           p = params.cast<seaic::ControllerParams>();
@@ -97,16 +130,18 @@ void bind_campaign(py::module_& m) {
         else
           throw py::type_error("params: expected a seaic.ControllerParams");
         const seaic::EpisodeSpec s = spec_from(p, spec);
+        const seaic::RobotModel* plant_model = model.model.get();
+        if (!plant.is_none()) plant_model = plant.cast<const PyRobotModel&>().model.get();
         seaic::EpisodeResult r;
         {
           py::gil_scoped_release release;  // the episode is pure C++: other Python threads may run
-          r = seaic::run_episode(*model.model, s);
+          r = seaic::run_episode(*model.model, s, *plant_model);
         }
         return result_dict(r);
       },
-      py::arg("model"), py::arg("params"), py::arg("spec"),
-      "Runs one closed-loop episode in C++ (the exact-model plant, the controller, the independent monitor) and "
-      "returns its maxima as a dict (seaic.campaign.run_episode builds the spec).");
+      py::arg("model"), py::arg("params"), py::arg("spec"), py::arg("plant") = py::none(),
+      "Runs one closed-loop episode in C++ (the plant: `plant`'s dynamics, or the model's own; the controller, the "
+      "independent monitor) and returns its maxima as a dict (seaic.campaign.run_episode builds the spec).");
 }
 
 }  // namespace seaic_py

@@ -82,6 +82,10 @@ py::dict telemetry_dict(const seaic::Telemetry& t) {
   d["delivered_power"] = t.delivered_power;
   d["delivered_energy"] = t.delivered_energy;
   d["total_tank_deficit"] = t.total_tank_deficit;
+  d["unforeseen_work"] = t.unforeseen_work;
+  d["payload_error_N"] = t.payload_error_N;
+  d["inertia_mismatch_joint"] = t.inertia_mismatch_joint;
+  d["overdraft_joint"] = t.overdraft_joint;
   d["total_tank_energy"] = t.total_tank_energy;
   d["task_energy_rate"] = t.task_energy_rate;
   d["budget_remaining"] = t.budget_remaining;
@@ -119,6 +123,8 @@ py::dict telemetry_dict(const seaic::Telemetry& t) {
   d["contact"] = s.contact;
   d["contact_reaction_active"] = s.contact_reaction_active;
   d["rotational_saddle"] = s.rotational_saddle;
+  d["inertia_fallback"] = s.inertia_fallback;
+  d["payload_mismatch"] = s.payload_mismatch;
   return d;
 }
 
@@ -153,6 +159,10 @@ void bind_telemetry(py::module_& m) {
       .def_readonly("rotational_saddle", &SS::rotational_saddle,
                     "the rotation error is pi about an eigen-axis of G_o: the spring has no moment (unstable)")
       .def_readonly("contact_reaction_active", &SS::contact_reaction_active, "the configured reaction acts")
+      .def_readonly("payload_mismatch", &SS::payload_mismatch,
+                    "at rest, the observer's force along gravity exceeds contact.payload_threshold")
+      .def_readonly("inertia_fallback", &SS::inertia_fallback,
+                    "the step counts on the links only: a period proved the plant lighter than declared (to reset)")
       .def_property_readonly("tank_depleted", [](const SS& s) { return read_only(s.tank_depleted); });
 
   using T = seaic::Telemetry;
@@ -171,6 +181,13 @@ void bind_telemetry(py::module_& m) {
       .def_readonly("delivered_power", &T::delivered_power)
       .def_readonly("delivered_energy", &T::delivered_energy)
       .def_readonly("total_tank_deficit", &T::total_tank_deficit)
+      .def_readonly("payload_error_N", &T::payload_error_N,
+                    "N: the observer's tip force along gravity, the weight carried beyond the declared payload")
+      .def_readonly("unforeseen_work", &T::unforeseen_work,
+                    "J: the last period's work beyond the most it could do on the declared plant (<= 0; NaN: none)")
+      .def_readonly("inertia_mismatch_joint", &T::inertia_mismatch_joint,
+                    "the joint that set off the inertia fallback, or -1")
+      .def_readonly("overdraft_joint", &T::overdraft_joint, "the joint overdrawn when energy_overdraft latched, or -1")
       .def_readonly("total_tank_energy", &T::total_tank_energy, "J: the sum of the tanks (shared: the reservoir)")
       .def_readonly("task_energy_rate", &T::task_energy_rate,
                     "W: the energy rate the task draws, averaged over params.task_energy_window")

@@ -117,9 +117,15 @@ std::vector<Field<CP>> controller_fields() {
       SEAIC_OPTIONAL_REAL(CP, torque_rate_limit,
                           "Limit on the rate of change of tau_o (gravity excluded), N m/s, or None."),
       SEAIC_REAL(CP, damping_bound, "Sampled-data damping bound, (0, 2]: no damping mode beyond bound/period on M(q)."),
+      SEAIC_REAL(CP, armature_certainty,
+                 "Share of the model's armature the damping bound and tank guard count on, [0, 1] (1: trust it)."),
+      SEAIC_REAL(CP, inertia_mismatch_tolerance,
+                 "Work beyond the declared plant's most in one period before the links-only fallback, J (>= 0)."),
       SEAIC_REAL(CP, overdraft_tolerance, "Largest total tank deficit tolerated before the energy_overdraft fault, J."),
       SEAIC_REAL(CP, position_noise,
                  "Largest error of a measured joint position, rad (0..1): the tank guard's margin for noise."),
+      SEAIC_REAL(CP, velocity_noise,
+                 "Largest error of a measured joint velocity, rad/s (0..1000): the inertia check's margin for noise."),
       SEAIC_FLAG(CP, kinetic_energy_includes_armature,
                  "T_k with the model's armature (True) or the links only (False)."),
       Field<CP>{"K_q", "numpy.typing.ArrayLike | None", [](const CP& p) { return optional_matrix_get(p.K_q); },
@@ -210,6 +216,11 @@ std::vector<Field<KP>> contact_fields() {
       SEAIC_REAL(KP, contact_E_max, "lower_limits: E_max while in contact, J (0 < it <= E_max)."),
       SEAIC_REAL(KP, contact_P_max, "lower_limits: P_max while in contact, W (0 < it <= P_max)."),
       SEAIC_REAL(KP, retract_distance, "retract: how far the reference backs off along the estimated force, m (> 0)."),
+      SEAIC_OPTIONAL_REAL(
+          KP, payload_threshold,
+          "Payload check: |payload_error_N| at rest beyond this, N (> 0), sets payload_mismatch; None."),
+      SEAIC_REAL(KP, rest_speed, "The tip counts as at rest below this speed, m/s (> 0)."),
+      SEAIC_REAL(KP, payload_settle_time, "How long at rest before the payload check reports, s (>= 0)."),
   };
 }
 

@@ -53,13 +53,13 @@ namespace {
 // The episode's state and checks, one period at a time.
 class Episode {
  public:
-  Episode(const RobotModel& model, const EpisodeSpec& spec)
+  Episode(const RobotModel& model, const EpisodeSpec& spec, const RobotModel& plant)
       : spec_(spec),
         n_(model.dof()),
         model_(std::make_shared<const RobotModel>(model)),
         controller_(model_, spec.params),
         monitor_(model_, MonitorConfig::from(spec.params)),
-        plant_(*model_, spec.gravity),
+        plant_(plant, spec.gravity),
         data_(*model_),
         rng_(spec.noise_seed),
         tau_(Eigen::VectorXd::Zero(n_)),
@@ -67,11 +67,13 @@ class Episode {
         q_meas_(Eigen::VectorXd::Zero(n_)),
         qd_meas_(Eigen::VectorXd::Zero(n_)),
         tau_o_(Eigen::VectorXd::Zero(n_)),
-        tau_o_previous_(Eigen::VectorXd::Zero(n_)) {
+        tau_o_previous_(Eigen::VectorXd::Zero(n_)),
+        q_true_(Eigen::VectorXd::Zero(n_)),
+        tau_o_held_(Eigen::VectorXd::Zero(n_)) {
     if (spec.coulomb.size() != 0 || spec.viscous.size() != 0)
       plant_.set_friction(spec.coulomb.size() ? spec.coulomb : Eigen::VectorXd::Zero(1),
                           spec.viscous.size() ? spec.viscous : Eigen::VectorXd::Zero(1));
-    plant_.set_payload(spec.params.payload);
+    plant_.set_payload(spec.plant_payload ? *spec.plant_payload : spec.params.payload);
     plant_.q = spec.q0;
     plant_.qd = spec.qd0.size() ? spec.qd0 : Eigen::VectorXd::Zero(n_);
     start_pose_ = forward_kinematics(*model_, data_, spec.q0);
@@ -90,6 +92,9 @@ class Episode {
     double time = 0.0, error_sum = 0.0;
     for (std::int64_t k = 0; k < steps; ++k) {
       measure();
+      q_true_ = plant_.q;
+      const double plant_T = plant_.kinetic_energy();
+      r_.max_plant_kinetic_energy = std::max(r_.max_plant_kinetic_energy, plant_T);
       const bool dropped = spec_.drop_probability > 0.0 && u01(rng_) < spec_.drop_probability;
       if (!dropped) {
         controller_.set_reference(reference(time));
@@ -110,6 +115,7 @@ class Episode {
       }
       if (!dropped) {
         check(time);
+        check_plant(time, plant_T);
         stretched_ = false;
       } else {
         stretched_ = true;
@@ -121,6 +127,10 @@ class Episode {
         break;
       }
       if (h > dt * (1.0 + 1e-12)) stretched_ = true;
+      if (after_fault_) {  // the work of the controller's part of the held torque, on the true increment
+        r_.stop_work += tau_o_held_.dot(plant_.q - q_true_);
+        if (r_.stop_work > 0.05) violate(time, "the stop did more than 0.05 J of work on the plant after the fault");
+      }
       time += h;
       ++r_.steps;
     }
@@ -150,6 +160,43 @@ class Episode {
   // delivered-power guard lowered the joints delivering power.
   bool rate_held(const StepStatus& st) const {
     return spec_.params.torque_rate_limit.has_value() && (st.torque_rate_limit_active || st.delivered_power_limited);
+  }
+
+  // The plant's side of the stop and of the energy limit (model error), after check() on a controller step.
+  void check_plant(double t, double plant_T) {
+    const Telemetry& tel = controller_.telemetry();
+    const ControllerParams& p = spec_.params;
+    if (tel.status.inertia_fallback && r_.inertia_fallback_time < 0) r_.inertia_fallback_time = t;
+    const bool latched = tel.status.fault && tel.status.fault_code != Fault::no_reference;
+    if (latched && !after_fault_) {
+      after_fault_ = true;
+      fault_time_ = t;
+      r_.first_fault = to_string(tel.status.fault_code);
+      r_.first_fault_time = t;
+      kinetic_at_fault_ = plant_T;
+      r_.kinetic_rise_after_fault = 0.0;
+    }
+    if (after_fault_) tau_o_held_ = tel.torque - tel.gravity_torque;
+    const bool pushed = push_after(after_fault_ ? fault_time_ : 0.0);
+    if (after_fault_) {
+      r_.kinetic_rise_after_fault = std::max(r_.kinetic_rise_after_fault, plant_T - kinetic_at_fault_);
+      if (t >= fault_time_ + 2.0 - 1e-9 && r_.kinetic_2s_after_fault < 0.0) r_.kinetic_2s_after_fault = plant_T;
+      if (spec_.plant_gravity_exact && !pushed) {
+        if (plant_T > kinetic_at_fault_ + 0.05) violate(t, "the plant's kinetic energy rose 0.05 J after the fault");
+        if (t >= fault_time_ + 2.0 - 1e-9 && t < fault_time_ + 2.0 + p.period && plant_T >= 1e-3)
+          violate(t, "the plant still holds 1e-3 J 2 s after the fault");
+      }
+    } else if (p.energy_limit && spec_.plant_within_declared && spec_.plant_gravity_exact && !pushed &&
+               spec_.plant_not_heavier && plant_T > 1.02 * p.E_max) {
+      violate(t, "the plant's kinetic energy above 1.02 E_max");
+    }
+  }
+
+  // A push acts at some time from t on.
+  bool push_after(double t) const {
+    for (const Push& p : spec_.pushes)
+      if (p.end > t) return true;
+    return false;
   }
 
   void measure() {
@@ -190,7 +237,9 @@ class Episode {
     // even when they refused it, and an overdraft beyond the tolerance is this fault).
     if (tel.status.fault && tel.status.fault_code == Fault::energy_overdraft && !overdraft_seen_) {
       overdraft_seen_ = true;
-      if (stretched_ || rate_held_)
+      // On a plant lighter than declared the guard's foresight does not hold: the overdraft stop is its documented
+      // response there (the inertia fallback is not an excuse on a plant within the declared range).
+      if (stretched_ || rate_held_ || !spec_.plant_within_declared)
         expected_overdraft_from_ = last_step_time_;
       else
         violate(t, "tank deficit beyond overdraft_tolerance (energy_overdraft) after a nominal, unheld period");
@@ -295,7 +344,9 @@ class Episode {
   std::normal_distribution<double> normal_{0.0, 1.0};
   Eigen::Matrix4d start_pose_;
   double initial_total_ = 0;
-  Eigen::VectorXd tau_, tau_ext_, q_meas_, qd_meas_;
+  Eigen::VectorXd tau_, tau_ext_, q_meas_, qd_meas_, q_true_, tau_o_held_;
+  bool after_fault_ = false;
+  double fault_time_ = 0, kinetic_at_fault_ = 0;
   Eigen::VectorXd tau_o_, tau_o_previous_;  // τ_o = τ − Ĝ of this step and of the last one the controller sent
   bool has_tau_o_ = false;
   bool stretched_ = false;  // a period since the controller's last step was dropped or longer than nominal
@@ -310,8 +361,16 @@ class Episode {
 }  // namespace
 
 EpisodeResult run_episode(const RobotModel& model, const EpisodeSpec& spec) {
+  return run_episode(model, spec, model);
+}
+
+EpisodeResult run_episode(const RobotModel& model, const EpisodeSpec& spec, const RobotModel& plant) {
   spec.validate(model.dof());
-  Episode episode(model, spec);
+  if (plant.dof() != model.dof())
+    throw InvalidParameter("plant",
+                           "has " + std::to_string(plant.dof()) + " joints, the model " + std::to_string(model.dof()));
+  if (spec.plant_payload) spec.plant_payload->validate();
+  Episode episode(model, spec, plant);
   return episode.run();
 }
 

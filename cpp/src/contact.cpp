@@ -38,6 +38,14 @@ void ContactParams::validate(int dof, double E_max, double P_max, double period)
       throw InvalidParameter("contact.torque_threshold", "every entry must be finite and > 0 N m");
   }
   if (force_threshold) checks::positive(*force_threshold, "contact.force_threshold", "N");
+  if (payload_threshold) {
+    checks::positive(*payload_threshold, "contact.payload_threshold", "N");
+    if (!(observer_gain > 0.0))
+      throw InvalidParameter("contact.observer_gain",
+                             "must be > 0 when payload_threshold is set (the check uses the observer's estimate)");
+  }
+  checks::positive(rest_speed, "contact.rest_speed", "m/s");
+  checks::non_negative(payload_settle_time, "contact.payload_settle_time", "s");
   if (detects() && !(observer_gain > 0.0))
     throw InvalidParameter("contact.observer_gain",
                            "must be > 0 when a detection threshold is set (detection uses the observer's estimate)");

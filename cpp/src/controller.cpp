@@ -73,6 +73,7 @@ Controller::Controller(std::shared_ptr<const RobotModel> model, const Controller
       reference_box_(Stamped<Eigen::Matrix4d>{Eigen::Matrix4d::Identity(), 0}),
       spring_(SpatialSpring::prevalidated(params.K_o, params.K_t, params.K_c)),  // validated above
       data_(*model_),
+      stop_data_(*model_),
       damping_(n_),
       reflected_mass_(n_),
       observer_(*model_),
@@ -90,7 +91,11 @@ Controller::Controller(std::shared_ptr<const RobotModel> model, const Controller
       upper_(Eigen::VectorXd::Zero(n_)),
       q_rest_(Eigen::VectorXd::Zero(n_)),
       posture_torque_(Eigen::VectorXd::Zero(n_)),
-      energy_mass_(Eigen::MatrixXd::Zero(n_, n_)) {
+      energy_mass_(Eigen::MatrixXd::Zero(n_, n_)),
+      bound_mass_(Eigen::MatrixXd::Zero(n_, n_)),
+      foreseen_joint_work_(Eigen::VectorXd::Zero(n_)),
+      foresight_joint_scale_(Eigen::VectorXd::Zero(n_)),
+      qd_previous_(Eigen::VectorXd::Zero(n_)) {
   apply_params();
   tanks_.reset(initial_tank_energy_, params.tank_policy);
   telemetry_.tank_energy = tanks_.energy();
@@ -195,6 +200,10 @@ void Controller::reset(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept {
   steps_since_reset_ = 0;
   latched_ = Fault::none;
   has_previous_ = bill_previous_ = false;
+  inertia_fallback_ = has_foresight_ = false;
+  unforeseen_work_ = kNaN;
+  inertia_mismatch_joint_ = overdraft_joint_ = -1;
+  rest_time_ = 0.0;
   if (q.size() != n_) {
     latched_ = Fault::wrong_size;
     return;
@@ -226,7 +235,8 @@ Fault Controller::check_inputs(const Eigen::Ref<const Eigen::VectorXd>& q,
 
 // 1. The port energy of the period just ended: into the delivered energy, the task's rate and the tanks; then
 // the budget's refill. @return false on an overdraft.
-bool Controller::charge_tanks(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept {
+bool Controller::charge_tanks(const Eigen::Ref<const Eigen::VectorXd>& q,
+                              const Eigen::Ref<const Eigen::VectorXd>& qd) noexcept {
   if (!has_previous_) return true;
   const ControllerParams& p = params();
   double delivered = 0.0;
@@ -237,12 +247,79 @@ bool Controller::charge_tanks(const Eigen::Ref<const Eigen::VectorXd>& q) noexce
   }
   delivered_energy_ += delivered;
   task_rate_.add(port_energy_, p.period, p.task_energy_window);
+  check_foresight(p, delivered, qd);
   if (bill_previous_) tanks_.absorb(output_previous_, dq_, max_energy_of(p));
   if (!(tanks_.total_deficit() > p.overdraft_tolerance)) {
     if (p.tanks && p.tank_policy == TankPolicy::budgeted) refill_budget(p);
     return true;
   }
+  // The joint to name: the tank overdrawn most, or under one reservoir the joint that drew most.
+  Eigen::Index worst = 0;
+  if (tanks_.policy() == TankPolicy::shared)
+    port_energy_.maxCoeff(&worst);
+  else
+    tanks_.deficit().maxCoeff(&worst);
+  overdraft_joint_ = static_cast<int>(worst);
   return false;
+}
+
+// 1b. The period's work against the most the held torque could do on the declared plant M_lo (foreseen by the
+// last step, foresee_work): beyond it by more than the tolerance, the plant is lighter than declared, and from the
+// next stage on the step counts on the links only (until reset).
+void Controller::check_foresight(const ControllerParams& p, double delivered,
+                                 const Eigen::Ref<const Eigen::VectorXd>& qd) noexcept {
+  if (!has_foresight_) {
+    unforeseen_work_ = kNaN;
+    return;
+  }
+  unforeseen_work_ = delivered - foreseen_work_;
+  if (inertia_fallback_) return;
+  // Beyond the tolerance and half the foresight's own size: a held torque that overshoots on a lighter plant does
+  // a multiple of it (for b·Δt/m = r, (r/2 − 1) b q̇² Δt), while forces the foresight leaves out (friction, a push,
+  // a velocity that is not the positions' derivative) do work of second order in the period. The arm's total, and
+  // each joint (a pumping light joint is not hidden by the energy the others' damping removes); and only on a
+  // joint that came out of the period more than twice as fast as it went in: an overshoot of r > 3 does that (|q̇|
+  // grows by r − 1), while a force that reverses a joint within the period (friction near rest, an impact's bounce)
+  // leaves it at most as fast. A slower pump (2 < r ≤ 3) is left to the tanks' guard and the overdraft stop.
+  const double tolerance = p.inertia_mismatch_tolerance;
+  const bool total = unforeseen_work_ > tolerance + mismatch_scale_factor * foresight_scale_;
+  int worst = -1;
+  double most = -kInf;
+  bool joint = false;
+  for (int i = 0; i < n_; ++i) {
+    if (!(std::abs(qd(i)) > mismatch_speed_growth * std::abs(qd_previous_(i)))) continue;
+    const double excess = port_energy_(i) - foreseen_joint_work_(i) - mismatch_scale_factor * foresight_joint_scale_(i);
+    if (excess > most) most = excess, worst = i;
+    joint |= excess > tolerance;
+  }
+  if (!(joint || (total && worst >= 0 && most > 0.0))) return;
+  inertia_fallback_ = true;
+  inertia_mismatch_joint_ = worst;
+}
+
+// M_lo = M − (1 − c)·diag(armature): the lightest plant the damping bound and the tank guard count on.
+const Eigen::MatrixXd& Controller::lightest_mass(const ControllerParams& p) noexcept {
+  const double c = inertia_fallback_ ? 0.0 : p.armature_certainty;
+  const Eigen::VectorXd& armature = model_->armature();
+  damping_on_model_mass_ = c >= 1.0 || !(armature.array() > 0.0).any();
+  if (damping_on_model_mass_) return data_.mass_matrix;
+  bound_mass_ = data_.mass_matrix;
+  bound_mass_.diagonal() -= (1.0 - c) * armature;
+  return bound_mass_;
+}
+
+// SampledDamping::prepare on M. An M_lo without the armature is singular where massless links are carried by their
+// drives alone: it gets a floor far below any real inertia, so that the bound leaves such a mode (nearly) undamped
+// instead of failing. The model's own M is not repaired (model_failure).
+bool Controller::prepare_damping(const Eigen::MatrixXd& M, const Eigen::Ref<const Eigen::VectorXd>& qd,
+                                 const ControllerParams& p) noexcept {
+  if (damping_.prepare(M, qd, p.period, p.damping_bound)) return true;
+  if (&M == &data_.mass_matrix || !M.allFinite()) return false;
+  const double floor = 1e-9 * std::max(1.0, M.diagonal().cwiseAbs().maxCoeff());
+  if (&M != &bound_mass_) bound_mass_ = M;
+  bound_mass_.diagonal().array() += floor;
+  damping_on_model_mass_ = false;
+  return damping_.prepare(bound_mass_, qd, p.period, p.damping_bound);
 }
 
 // 1b. Budgeted tanks: topped up toward their initial energy by at most tank_refill_power·period from what is
@@ -278,19 +355,21 @@ bool Controller::step(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::R
     return fault_step(q, qd, input, out), true;
   }
   StepState s;
-  if (!charge_tanks(q)) return fault_step(q, qd, Fault::energy_overdraft, out), true;   // 1
-  observe_contact(p, q, qd, s, out);                                                    // 2a
-  evaluate_spring(p, q, qd, s, out);                                                    // 2
-  scale_spring(p, qd, s, out);                                                          // 3-4
-  if (!damp(p, qd, s, out)) return fault_step(q, qd, Fault::model_failure, out), true;  // 5-6
-  s.guarded = gate_tanks(p, qd, out);                                                   // 7
-  limit_output(p, qd, s.T_k, s.E_max, s.P_max, out);                                    // 8
+  if (!charge_tanks(q, qd)) return fault_step(q, qd, Fault::energy_overdraft, out), true;  // 1
+  observe_contact(p, q, qd, s, out);                                                       // 2a
+  evaluate_spring(p, q, qd, s, out);                                                       // 2
+  scale_spring(p, qd, s, out);                                                             // 3-4
+  if (!damp(p, qd, s, out)) return fault_step(q, qd, Fault::model_failure, out), true;     // 5-6
+  s.guarded = gate_tanks(p, qd, out);                                                      // 7
+  limit_output(p, qd, s.T_k, s.E_max, s.P_max, out);                                       // 8
+  foresee_work(p, qd, out.torque);
   s.delivered_power = out.torque.dot(qd);
   out.torque += out.gravity_torque;
   if (!out.torque.allFinite() || !std::isfinite(s.T_k) || !std::isfinite(s.V_initial))
     return fault_step(q, qd, Fault::nonfinite_output, out), true;
   report(s, out);
   estimate_collision(p, qd, out);  // 9
+  check_payload(p, out);           // 10
   record(q, out);
   return true;
 }
@@ -413,7 +492,7 @@ void Controller::jacobian_transpose_times(const Vector6d& W, Eigen::Ref<Eigen::V
 // 5-6. The damping the sampled loop can absorb, β for the power limit (21-23), τ_c = α τ_s − B_a(β) q̇.
 bool Controller::damp(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd, StepState& s,
                       Telemetry& out) noexcept {
-  if (!damping_.prepare(data_.mass_matrix, qd, p.period, p.damping_bound)) return false;
+  if (!prepare_damping(lightest_mass(p), qd, p)) return false;
   s.scaling = limit_power(s.spring_power, damping_, s.P_max, p.power_limit);
   damping_.torque(s.scaling.damping_scale, out.damping_torque);
   const double alpha = s.scaling.spring_scale;
@@ -437,6 +516,36 @@ bool Controller::gate_tanks(const ControllerParams& p, const Eigen::Ref<const Ei
                      out.status.tank_depleted, p.position_noise);
 }
 
+// 8b. The most the held τ_o can do over the guard's horizon h on any plant at least as heavy as M_lo (convex in
+// the time held: its largest value on [0, h] is at an end): max(0, τᵀq̇ h + ½ h² τᵀM_lo⁻¹τ) + 2δ Σ|τ|, with
+// τᵀM_lo⁻¹τ = ‖L⁻¹τ‖² from the damping stage's factor; per joint with (M_lo⁻¹)_nn. Checked by the next step (1b).
+void Controller::foresee_work(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd,
+                              const Eigen::VectorXd& tau) noexcept {
+  const double h = tank_guard_horizon * p.period, noise = 2.0 * p.position_noise + h * p.velocity_noise;
+  const Eigen::MatrixXd& Linv = damping_.inverse_factor();
+  damping_.effective_inertia(inertia_);
+  double quadratic = 0.0, linear = 0.0, margin = 0.0, absolute = 0.0;
+  for (int i = 0; i < n_; ++i) {
+    double y = 0.0;  // (L⁻¹τ)_i: L⁻¹ is lower triangular
+    for (int j = 0; j <= i; ++j) y += Linv(i, j) * tau(j);
+    quadratic += y * y;
+    linear += tau(i) * qd(i);
+    absolute += std::abs(tau(i) * qd(i));
+    margin += noise * std::abs(tau(i));
+  }
+  // Per joint, the acceleration (M_p⁻¹τ)_n of any plant M_p ≥ M_lo is at most √((M_lo⁻¹)_nn · τᵀM_lo⁻¹τ) (Cauchy-
+  // Schwarz in the M_p⁻¹ inner product, and M_p⁻¹ ≤ M_lo⁻¹): the other joints' coupling included.
+  for (int i = 0; i < n_; ++i) {
+    const double reach = 0.5 * h * h * std::abs(tau(i)) * std::sqrt(quadratic / inertia_(i));
+    foreseen_joint_work_(i) = std::max(0.0, tau(i) * qd(i) * h + reach) + noise * std::abs(tau(i));
+    foresight_joint_scale_(i) = std::abs(tau(i) * qd(i)) * h + reach;
+  }
+  foreseen_work_ = std::max(0.0, linear * h + 0.5 * h * h * quadratic) + margin;
+  foresight_scale_ = absolute * h + 0.5 * h * h * quadratic;
+  qd_previous_ = qd;  // the velocity the period went in with
+  has_foresight_ = true;
+}
+
 // 9. The collision estimate along the tip's motion (or, at rest, the spring's push), for the body region.
 void Controller::estimate_collision(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd,
                                     Telemetry& out) noexcept {
@@ -454,17 +563,35 @@ void Controller::estimate_collision(const ControllerParams& p, const Eigen::Ref<
     u = force.normalized();
   else
     return;
-  if (p.kinetic_energy_includes_armature) {  // the damping stage's factor of this M
+  if (p.kinetic_energy_includes_armature && damping_on_model_mass_) {  // the damping stage's factor of this M
     out.reflected_mass = reflected_mass_.along_factored(damping_.inverse_factor(), data_.jacobian.topRows<3>(), u);
   } else {
     energy_mass_ = data_.mass_matrix;
-    energy_mass_.diagonal() -= model_->armature();
+    if (!p.kinetic_energy_includes_armature) energy_mass_.diagonal() -= model_->armature();
     out.reflected_mass = reflected_mass_.along(energy_mass_, data_.jacobian.topRows<3>(), u);
   }
   const double mu =
       p.body_region.empty() ? out.reflected_mass : iso15066::reduced_mass(p.body_region, out.reflected_mass);
   out.collision_energy = 0.5 * mu * out.tip_speed * out.tip_speed;
   out.collision_force = iso15066::contact_force(p.body_region, out.collision_energy);
+}
+
+// 10. At rest, the observer's steady external force along gravity is the weight carried beyond the declared payload.
+void Controller::check_payload(const ControllerParams& p, Telemetry& out) noexcept {
+  const ContactParams& c = p.contact;
+  out.status.payload_mismatch = false;
+  const Eigen::Vector3d& g = model_->gravity();
+  const double g_norm = g.norm();
+  if (!(c.observer_gain > 0.0) || !(g_norm > 0.0)) {
+    out.payload_error_N = kNaN;
+    rest_time_ = 0.0;
+    return;
+  }
+  const Eigen::Vector3d f = data_.tip_pose.topLeftCorner<3, 3>() * out.external_wrench.tail<3>();
+  out.payload_error_N = f.dot(g) / g_norm;
+  rest_time_ = out.tip_speed < c.rest_speed ? rest_time_ + p.period : 0.0;
+  out.status.payload_mismatch = c.payload_threshold && rest_time_ >= c.payload_settle_time &&
+                                std::abs(out.payload_error_N) > *c.payload_threshold;
 }
 
 // The record of a step that did not fault.
@@ -547,6 +674,10 @@ void Controller::record(const Eigen::Ref<const Eigen::VectorXd>& q, Telemetry& o
   out.budget_remaining = p.tank_policy == TankPolicy::budgeted ? std::max(0.0, p.tank_budget - budget_spent_) : 0.0;
   out.refill_power = refill_ / p.period;
   out.delivered_energy = delivered_energy_;
+  out.unforeseen_work = unforeseen_work_;
+  out.inertia_mismatch_joint = inertia_mismatch_joint_;
+  out.overdraft_joint = overdraft_joint_;
+  out.status.inertia_fallback = inertia_fallback_;
   output_previous_ = out.torque - out.gravity_torque;
   sent_previous_ = out.torque;
   ++steps_since_reset_;
@@ -564,12 +695,14 @@ void Controller::fault_step(const Eigen::Ref<const Eigen::VectorXd>& q, const Ei
   const ControllerParams& p = params();
   if (why != Fault::no_reference) latched_ = why;
   observer_.reset();  // the observer starts again at the next good step
+  rest_time_ = 0.0;
+  out.payload_error_N = kNaN;
   out.external_torque.setZero();
   out.external_wrench.setZero();
   StepStatus& s = out.status;
   s.energy_limit_active = s.power_limit_active = s.damping_capped = s.spring_power_limited = false;
   s.delivered_power_limited = s.tank_guard_active = s.torque_limit_active = s.torque_rate_limit_active = false;
-  s.gravity_limited = s.rotational_saddle = false;
+  s.gravity_limited = s.rotational_saddle = s.payload_mismatch = false;
   s.fault = true;
   s.fault_code = why;
   const bool q_ok = q.size() == n_ && q.allFinite(), qd_ok = qd.size() == n_ && qd.allFinite();
@@ -591,8 +724,16 @@ void Controller::fault_step(const Eigen::Ref<const Eigen::VectorXd>& q, const Ei
       out.initial_potential_energy = spring_.energy(H_tv);
     }
     if (p.gravity_compensation && data_.gravity_torques.allFinite()) out.gravity_torque = data_.gravity_torques;
-    // The safe stop's damping: B̄ bounded for the sampled loop at β = 1, which removes energy by construction.
-    if (qd_ok && damping_.prepare(data_.mass_matrix, qd, p.period, p.damping_bound)) {
+    // The safe stop's damping: B̄ at β = 1 bounded for the sampled loop on the links alone (no armature, no
+    // payload), so that it removes energy from any plant at least as heavy as the links.
+    bool stop_ready = qd_ok && stop_data_.compute_all(q);
+    if (stop_ready) {
+      bound_mass_ = stop_data_.mass_matrix;
+      bound_mass_.diagonal() -= model_->armature();
+      stop_ready = prepare_damping(bound_mass_, qd, p);
+      damping_on_model_mass_ = false;
+    }
+    if (stop_ready) {
       out.kinetic_energy = kinetic_energy(qd);
       damping_.torque(1.0, out.damping_torque);
       out.damping_torque = -out.damping_torque;
@@ -606,6 +747,7 @@ void Controller::fault_step(const Eigen::Ref<const Eigen::VectorXd>& q, const Ei
   }
   out.torque_before_tanks = out.damping_torque;
   out.torque = out.damping_torque;
+  has_foresight_ = false;
   if (why == Fault::no_reference) {
     limit_output(p, qd, 0.0, p.E_max, p.P_max, out);  // not latched (q̇ was checked before): the rate limit still holds
   } else if (p.torque_limit.size() == n_) {

@@ -24,6 +24,12 @@ void validate_damping(const ControllerParams& p, int dof) {
     os << "must be in (0, 2] (got " << p.damping_bound << "): above 2 the held damping pumps energy into the arm";
     throw InvalidParameter("damping_bound", os.str());
   }
+  if (!(p.armature_certainty >= 0.0 && p.armature_certainty <= 1.0)) {
+    std::ostringstream os;
+    os << "must be in [0, 1] (got " << p.armature_certainty
+       << "): the share of the model's armature the damping bound counts on";
+    throw InvalidParameter("armature_certainty", os.str());
+  }
 }
 
 void validate_posture(const ControllerParams& p, int dof) {
@@ -123,7 +129,12 @@ void validate_tanks(const ControllerParams& p, int dof) {
     }
   }
   checks::non_negative(p.overdraft_tolerance, "overdraft_tolerance", "J");
+  checks::non_negative(p.inertia_mismatch_tolerance, "inertia_mismatch_tolerance", "J");
   checks::non_negative(p.position_noise, "position_noise", "rad");
+  checks::non_negative(p.velocity_noise, "velocity_noise", "rad/s");
+  if (p.velocity_noise > 1e3)
+    throw InvalidParameter("velocity_noise",
+                           "must be at most 1000 rad/s (got " + std::to_string(p.velocity_noise) + ")");
   // A margin this large would only stop the arm (and |τ|·2δ could overflow): a measurement error is far smaller.
   if (p.position_noise > 1.0)
     throw InvalidParameter("position_noise", "must be at most 1 rad (got " + std::to_string(p.position_noise) + ")");

@@ -597,11 +597,69 @@ def _campaign_parser(sub) -> None:
     )
 
 
+def _identify_payload_parser(sub) -> None:
+    from . import robots
+
+    c = sub.add_parser(
+        "identify-payload",
+        help="estimate a payload's mass and centre of mass from rest poses, on the simulator (seaic.payload)",
+    )
+    c.add_argument("--robot", choices=robots.names(), default="iiwa14", help="a preset (default iiwa14)")
+    c.add_argument(
+        "--mass", type=_finite("--mass", 0.0, lo_open=True), default=1.5, help="the mounted payload, kg (default 1.5)"
+    )
+    c.add_argument(
+        "--com",
+        default="0.01,-0.02,0.05",
+        help="its centre of mass in the tip frame, m, comma separated (default 0.01,-0.02,0.05)",
+    )
+    c.add_argument("--sim", choices=("mujoco", "pybullet"), default="mujoco", help="the simulator (default mujoco)")
+    c.add_argument("--poses", type=_count("--poses", 2), default=6, help="rest poses (default 6)")
+    c.add_argument("--json", action="store_true", help="print the result as JSON")
+
+
+def _identify_payload(args) -> int:
+    from . import payload as payload_id
+    from ._core import Payload
+
+    try:
+        com = np.array([float(v) for v in args.com.split(",")])
+    except ValueError:
+        _fail(f"--com: {args.com!r} is not three numbers separated by commas", "identify-payload")
+    if com.size != 3 or not np.all(np.isfinite(com)):
+        _fail(f"--com: expected three finite numbers (x,y,z in m), got {args.com!r}", "identify-payload")
+    mounted = Payload(mass=args.mass, com=com)
+    estimate, samples = payload_id.identify_on_simulator(args.robot, mounted, backend=args.sim, poses=args.poses)
+    result = {
+        "robot": args.robot,
+        "sim": args.sim,
+        "poses": estimate.poses,
+        "mounted": {"mass_kg": args.mass, "com_m": com.tolist()},
+        "estimate": {"mass_kg": estimate.mass, "com_m": np.asarray(estimate.com).tolist()},
+        "mass_error_percent": 100.0 * (estimate.mass - args.mass) / args.mass,
+        "com_error_m": float(np.linalg.norm(np.asarray(estimate.com) - com)),
+        "residual_Nm": estimate.residual,
+        "condition": estimate.condition,
+    }
+    if args.json:
+        print(json.dumps(result, indent=1))
+    else:
+        c = np.asarray(estimate.com)
+        print(
+            f"{args.robot} on {args.sim}, {estimate.poses} rest poses: mass {estimate.mass:.4f} kg "
+            f"({result['mass_error_percent']:+.2f} %), CoM [{c[0]:.4f}, {c[1]:.4f}, {c[2]:.4f}] m in the tip frame "
+            f"(error {1000 * result['com_error_m']:.2f} mm); fit residual {estimate.residual:.2e} N m, "
+            f"condition {estimate.condition:.3g}"
+        )
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = _Parser(prog="seaic", description="Safety- and Energy-Aware Impedance Controller")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     sub.add_parser("demo", help="load the LWR 4+ and print its pose, mass matrix and gravity torques")
     _campaign_parser(sub)
+    _identify_payload_parser(sub)
     run = sub.add_parser("run", help="run the paper's experiments in PyBullet and write CSV, PNG and summary.json")
     run.add_argument("experiment", choices=EXPERIMENTS + ("all", "collision", "crosscheck", "autonomy", "contact"))
     run.add_argument("--out", default="seaic-results", help="output directory (default: %(default)s)")
@@ -670,6 +728,8 @@ def main(argv: list[str] | None = None) -> int:
         return _demo()
     if args.command == "campaign":
         return _campaign(args)
+    if args.command == "identify-payload":
+        return _identify_payload(args)
     from .outputs import InterruptedAfterCommit
 
     try:

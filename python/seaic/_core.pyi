@@ -429,14 +429,14 @@ class ContactParams:
     """
     Contact estimation, detection and reaction (ControllerParams.contact), keyword arguments only.
     """
-    _field_types: typing.ClassVar[dict] = {'observer_gain': 'float', 'wrench_damping': 'float', 'torque_threshold': 'numpy.typing.ArrayLike | None', 'force_threshold': 'float | None', 'release_ratio': 'float', 'reaction': 'ContactReaction', 'contact_E_max': 'float', 'contact_P_max': 'float', 'retract_distance': 'float'}
+    _field_types: typing.ClassVar[dict] = {'observer_gain': 'float', 'wrench_damping': 'float', 'torque_threshold': 'numpy.typing.ArrayLike | None', 'force_threshold': 'float | None', 'release_ratio': 'float', 'reaction': 'ContactReaction', 'contact_E_max': 'float', 'contact_P_max': 'float', 'retract_distance': 'float', 'payload_threshold': 'float | None', 'rest_speed': 'float', 'payload_settle_time': 'float'}
     def __copy__(self) -> ContactParams:
         ...
     def __deepcopy__(self, memo: dict) -> ContactParams:
         ...
     def __getstate__(self) -> dict:
         ...
-    def __init__(self, *, observer_gain: float | None = None, wrench_damping: float | None = None, torque_threshold: numpy.typing.ArrayLike | None = None, force_threshold: float | None = None, release_ratio: float | None = None, reaction: ContactReaction | None = None, contact_E_max: float | None = None, contact_P_max: float | None = None, retract_distance: float | None = None) -> None:
+    def __init__(self, *, observer_gain: float | None = None, wrench_damping: float | None = None, torque_threshold: numpy.typing.ArrayLike | None = None, force_threshold: float | None = None, release_ratio: float | None = None, reaction: ContactReaction | None = None, contact_E_max: float | None = None, contact_P_max: float | None = None, retract_distance: float | None = None, payload_threshold: float | None = None, rest_speed: float | None = None, payload_settle_time: float | None = None) -> None:
         """
         Defaults, then each given field (None keeps the default).
         """
@@ -487,6 +487,22 @@ class ContactParams:
     def observer_gain(self, arg1: float) -> None:
         ...
     @property
+    def payload_settle_time(self) -> float:
+        """
+        How long at rest before the payload check reports, s (>= 0).
+        """
+    @payload_settle_time.setter
+    def payload_settle_time(self, arg1: float) -> None:
+        ...
+    @property
+    def payload_threshold(self) -> float | None:
+        """
+        Payload check: |payload_error_N| at rest beyond this, N (> 0), sets payload_mismatch; None.
+        """
+    @payload_threshold.setter
+    def payload_threshold(self, arg1: float | None) -> None:
+        ...
+    @property
     def reaction(self) -> ContactReaction:
         """
         ContactReaction.none, lower_limits, retract or stop (or its name).
@@ -501,6 +517,14 @@ class ContactParams:
         """
     @release_ratio.setter
     def release_ratio(self, arg1: float) -> None:
+        ...
+    @property
+    def rest_speed(self) -> float:
+        """
+        The tip counts as at rest below this speed, m/s (> 0).
+        """
+    @rest_speed.setter
+    def rest_speed(self, arg1: float) -> None:
         ...
     @property
     def retract_distance(self) -> float:
@@ -530,7 +554,7 @@ class ContactParamsSnapshot:
     """
     A read-only snapshot of ContactParams (Controller.params): copy() gives an editable ContactParams to pass to set_params().
     """
-    _field_types: typing.ClassVar[dict] = {'observer_gain': 'float', 'wrench_damping': 'float', 'torque_threshold': 'numpy.typing.ArrayLike | None', 'force_threshold': 'float | None', 'release_ratio': 'float', 'reaction': 'ContactReaction', 'contact_E_max': 'float', 'contact_P_max': 'float', 'retract_distance': 'float'}
+    _field_types: typing.ClassVar[dict] = {'observer_gain': 'float', 'wrench_damping': 'float', 'torque_threshold': 'numpy.typing.ArrayLike | None', 'force_threshold': 'float | None', 'release_ratio': 'float', 'reaction': 'ContactReaction', 'contact_E_max': 'float', 'contact_P_max': 'float', 'retract_distance': 'float', 'payload_threshold': 'float | None', 'rest_speed': 'float', 'payload_settle_time': 'float'}
     def __getstate__(self) -> dict:
         ...
     def __setstate__(self, arg0: dict) -> None:
@@ -564,6 +588,16 @@ class ContactParamsSnapshot:
         Momentum observer gain K_O, 1/s (>= 0; 0: no estimation; K_O period <= 1): time constant 1/K_O.
         """
     @property
+    def payload_settle_time(self) -> float:
+        """
+        How long at rest before the payload check reports, s (>= 0).
+        """
+    @property
+    def payload_threshold(self) -> float | None:
+        """
+        Payload check: |payload_error_N| at rest beyond this, N (> 0), sets payload_mismatch; None.
+        """
+    @property
     def reaction(self) -> ContactReaction:
         """
         ContactReaction.none, lower_limits, retract or stop (or its name).
@@ -572,6 +606,11 @@ class ContactParamsSnapshot:
     def release_ratio(self) -> float:
         """
         Hysteresis: released below this fraction of every threshold, (0, 1).
+        """
+    @property
+    def rest_speed(self) -> float:
+        """
+        The tip counts as at rest below this speed, m/s (> 0).
         """
     @property
     def retract_distance(self) -> float:
@@ -597,7 +636,7 @@ class ControllerParams:
     seaic.InvalidParameter (a ValueError; .parameter names the field) in validate() and when a Controller is built or
     given them; a wrong type (a bool for a number, a complex array) raises TypeError at once.
     """
-    _field_types: typing.ClassVar[dict] = {'K_t': 'numpy.typing.ArrayLike', 'K_o': 'numpy.typing.ArrayLike', 'K_c': 'numpy.typing.ArrayLike', 'B': 'numpy.typing.ArrayLike', 'E_max': 'float', 'P_max': 'float', 'energy_limit': 'bool', 'power_limit': 'bool', 'tanks': 'bool', 'gravity_compensation': 'bool', 'tank_initial_energy': 'numpy.typing.ArrayLike', 'tank_epsilon': 'float', 'tank_max_energy': 'float | None', 'tank_policy': 'TankPolicy', 'tank_budget': 'float', 'tank_refill_power': 'float', 'task_energy_window': 'float', 'period': 'float', 'torque_limit': 'numpy.typing.ArrayLike | None', 'torque_rate_limit': 'float | None', 'damping_bound': 'float', 'overdraft_tolerance': 'float', 'position_noise': 'float', 'kinetic_energy_includes_armature': 'bool', 'K_q': 'numpy.typing.ArrayLike | None', 'q_rest': 'numpy.typing.ArrayLike | None', 'payload': 'Payload', 'body_region': 'BodyRegion | None', 'contact': 'ContactParams | ContactParamsSnapshot', 'wrench_feedforward': 'numpy.typing.ArrayLike'}
+    _field_types: typing.ClassVar[dict] = {'K_t': 'numpy.typing.ArrayLike', 'K_o': 'numpy.typing.ArrayLike', 'K_c': 'numpy.typing.ArrayLike', 'B': 'numpy.typing.ArrayLike', 'E_max': 'float', 'P_max': 'float', 'energy_limit': 'bool', 'power_limit': 'bool', 'tanks': 'bool', 'gravity_compensation': 'bool', 'tank_initial_energy': 'numpy.typing.ArrayLike', 'tank_epsilon': 'float', 'tank_max_energy': 'float | None', 'tank_policy': 'TankPolicy', 'tank_budget': 'float', 'tank_refill_power': 'float', 'task_energy_window': 'float', 'period': 'float', 'torque_limit': 'numpy.typing.ArrayLike | None', 'torque_rate_limit': 'float | None', 'damping_bound': 'float', 'armature_certainty': 'float', 'inertia_mismatch_tolerance': 'float', 'overdraft_tolerance': 'float', 'position_noise': 'float', 'velocity_noise': 'float', 'kinetic_energy_includes_armature': 'bool', 'K_q': 'numpy.typing.ArrayLike | None', 'q_rest': 'numpy.typing.ArrayLike | None', 'payload': 'Payload', 'body_region': 'BodyRegion | None', 'contact': 'ContactParams | ContactParamsSnapshot', 'wrench_feedforward': 'numpy.typing.ArrayLike'}
     @staticmethod
     def paper(dof: typing.SupportsInt | typing.SupportsIndex) -> ControllerParams:
         """
@@ -609,7 +648,7 @@ class ControllerParams:
         ...
     def __getstate__(self) -> dict:
         ...
-    def __init__(self, *, K_t: numpy.typing.ArrayLike | None = None, K_o: numpy.typing.ArrayLike | None = None, K_c: numpy.typing.ArrayLike | None = None, B: numpy.typing.ArrayLike | None = None, E_max: float | None = None, P_max: float | None = None, energy_limit: bool | None = None, power_limit: bool | None = None, tanks: bool | None = None, gravity_compensation: bool | None = None, tank_initial_energy: numpy.typing.ArrayLike | None = None, tank_epsilon: float | None = None, tank_max_energy: float | None = None, tank_policy: TankPolicy | None = None, tank_budget: float | None = None, tank_refill_power: float | None = None, task_energy_window: float | None = None, period: float | None = None, torque_limit: numpy.typing.ArrayLike | None = None, torque_rate_limit: float | None = None, damping_bound: float | None = None, overdraft_tolerance: float | None = None, position_noise: float | None = None, kinetic_energy_includes_armature: bool | None = None, K_q: numpy.typing.ArrayLike | None = None, q_rest: numpy.typing.ArrayLike | None = None, payload: Payload | None = None, body_region: BodyRegion | None = None, contact: ContactParams | ContactParamsSnapshot | None = None, wrench_feedforward: numpy.typing.ArrayLike | None = None) -> None:
+    def __init__(self, *, K_t: numpy.typing.ArrayLike | None = None, K_o: numpy.typing.ArrayLike | None = None, K_c: numpy.typing.ArrayLike | None = None, B: numpy.typing.ArrayLike | None = None, E_max: float | None = None, P_max: float | None = None, energy_limit: bool | None = None, power_limit: bool | None = None, tanks: bool | None = None, gravity_compensation: bool | None = None, tank_initial_energy: numpy.typing.ArrayLike | None = None, tank_epsilon: float | None = None, tank_max_energy: float | None = None, tank_policy: TankPolicy | None = None, tank_budget: float | None = None, tank_refill_power: float | None = None, task_energy_window: float | None = None, period: float | None = None, torque_limit: numpy.typing.ArrayLike | None = None, torque_rate_limit: float | None = None, damping_bound: float | None = None, armature_certainty: float | None = None, inertia_mismatch_tolerance: float | None = None, overdraft_tolerance: float | None = None, position_noise: float | None = None, velocity_noise: float | None = None, kinetic_energy_includes_armature: bool | None = None, K_q: numpy.typing.ArrayLike | None = None, q_rest: numpy.typing.ArrayLike | None = None, payload: Payload | None = None, body_region: BodyRegion | None = None, contact: ContactParams | ContactParamsSnapshot | None = None, wrench_feedforward: numpy.typing.ArrayLike | None = None) -> None:
         """
         Defaults, then each given field (None keeps the default).
         """
@@ -684,6 +723,14 @@ class ControllerParams:
     def P_max(self, arg1: float) -> None:
         ...
     @property
+    def armature_certainty(self) -> float:
+        """
+        Share of the model's armature the damping bound and tank guard count on, [0, 1] (1: trust it).
+        """
+    @armature_certainty.setter
+    def armature_certainty(self, arg1: float) -> None:
+        ...
+    @property
     def body_region(self) -> BodyRegion | None:
         """
         The ISO/TS 15066 body region the collision telemetry is computed for (seaic.iso15066.region), or None: the robot alone.
@@ -722,6 +769,14 @@ class ControllerParams:
         """
     @gravity_compensation.setter
     def gravity_compensation(self, arg1: bool) -> None:
+        ...
+    @property
+    def inertia_mismatch_tolerance(self) -> float:
+        """
+        Work beyond the declared plant's most in one period before the links-only fallback, J (>= 0).
+        """
+    @inertia_mismatch_tolerance.setter
+    def inertia_mismatch_tolerance(self, arg1: float) -> None:
         ...
     @property
     def kinetic_energy_includes_armature(self) -> bool:
@@ -860,6 +915,14 @@ class ControllerParams:
     def torque_rate_limit(self, arg1: float | None) -> None:
         ...
     @property
+    def velocity_noise(self) -> float:
+        """
+        Largest error of a measured joint velocity, rad/s (0..1000): the inertia check's margin for noise.
+        """
+    @velocity_noise.setter
+    def velocity_noise(self, arg1: float) -> None:
+        ...
+    @property
     def wrench_feedforward(self) -> numpy.typing.ArrayLike:
         """
         Wrench feedforward [m; f] at the tip, tip coordinates (N m, N): paid from the tanks, limited with the rest.
@@ -871,7 +934,7 @@ class ControllerParamsSnapshot:
     """
     A read-only snapshot of ControllerParams (Controller.params): copy() gives an editable ControllerParams to pass to set_params().
     """
-    _field_types: typing.ClassVar[dict] = {'K_t': 'numpy.typing.ArrayLike', 'K_o': 'numpy.typing.ArrayLike', 'K_c': 'numpy.typing.ArrayLike', 'B': 'numpy.typing.ArrayLike', 'E_max': 'float', 'P_max': 'float', 'energy_limit': 'bool', 'power_limit': 'bool', 'tanks': 'bool', 'gravity_compensation': 'bool', 'tank_initial_energy': 'numpy.typing.ArrayLike', 'tank_epsilon': 'float', 'tank_max_energy': 'float | None', 'tank_policy': 'TankPolicy', 'tank_budget': 'float', 'tank_refill_power': 'float', 'task_energy_window': 'float', 'period': 'float', 'torque_limit': 'numpy.typing.ArrayLike | None', 'torque_rate_limit': 'float | None', 'damping_bound': 'float', 'overdraft_tolerance': 'float', 'position_noise': 'float', 'kinetic_energy_includes_armature': 'bool', 'K_q': 'numpy.typing.ArrayLike | None', 'q_rest': 'numpy.typing.ArrayLike | None', 'payload': 'Payload', 'body_region': 'BodyRegion | None', 'contact': 'ContactParams | ContactParamsSnapshot', 'wrench_feedforward': 'numpy.typing.ArrayLike'}
+    _field_types: typing.ClassVar[dict] = {'K_t': 'numpy.typing.ArrayLike', 'K_o': 'numpy.typing.ArrayLike', 'K_c': 'numpy.typing.ArrayLike', 'B': 'numpy.typing.ArrayLike', 'E_max': 'float', 'P_max': 'float', 'energy_limit': 'bool', 'power_limit': 'bool', 'tanks': 'bool', 'gravity_compensation': 'bool', 'tank_initial_energy': 'numpy.typing.ArrayLike', 'tank_epsilon': 'float', 'tank_max_energy': 'float | None', 'tank_policy': 'TankPolicy', 'tank_budget': 'float', 'tank_refill_power': 'float', 'task_energy_window': 'float', 'period': 'float', 'torque_limit': 'numpy.typing.ArrayLike | None', 'torque_rate_limit': 'float | None', 'damping_bound': 'float', 'armature_certainty': 'float', 'inertia_mismatch_tolerance': 'float', 'overdraft_tolerance': 'float', 'position_noise': 'float', 'velocity_noise': 'float', 'kinetic_energy_includes_armature': 'bool', 'K_q': 'numpy.typing.ArrayLike | None', 'q_rest': 'numpy.typing.ArrayLike | None', 'payload': 'Payload', 'body_region': 'BodyRegion | None', 'contact': 'ContactParams | ContactParamsSnapshot', 'wrench_feedforward': 'numpy.typing.ArrayLike'}
     def __getstate__(self) -> dict:
         ...
     def __setstate__(self, arg0: dict) -> None:
@@ -920,6 +983,11 @@ class ControllerParamsSnapshot:
         Power limit, W (> 0): the power of spring plus damping is capped here by beta (eq. 22).
         """
     @property
+    def armature_certainty(self) -> float:
+        """
+        Share of the model's armature the damping bound and tank guard count on, [0, 1] (1: trust it).
+        """
+    @property
     def body_region(self) -> BodyRegion | None:
         """
         The ISO/TS 15066 body region the collision telemetry is computed for (seaic.iso15066.region), or None: the robot alone.
@@ -943,6 +1011,11 @@ class ControllerParamsSnapshot:
     def gravity_compensation(self) -> bool:
         """
         Add G(q) to the output (not paid from the tanks).
+        """
+    @property
+    def inertia_mismatch_tolerance(self) -> float:
+        """
+        Work beyond the declared plant's most in one period before the links-only fallback, J (>= 0).
         """
     @property
     def kinetic_energy_includes_armature(self) -> bool:
@@ -1028,6 +1101,11 @@ class ControllerParamsSnapshot:
     def torque_rate_limit(self) -> float | None:
         """
         Limit on the rate of change of tau_o (gravity excluded), N m/s, or None.
+        """
+    @property
+    def velocity_noise(self) -> float:
+        """
+        Largest error of a measured joint velocity, rad/s (0..1000): the inertia check's margin for noise.
         """
     @property
     def wrench_feedforward(self) -> numpy.typing.ArrayLike:
@@ -1363,6 +1441,16 @@ class StepStatus:
     def gravity_limited(self) -> bool:
         ...
     @property
+    def inertia_fallback(self) -> bool:
+        """
+        the step counts on the links only: a period proved the plant lighter than declared (to reset)
+        """
+    @property
+    def payload_mismatch(self) -> bool:
+        """
+        at rest, the observer's force along gravity exceeds contact.payload_threshold
+        """
+    @property
     def power_limit_active(self) -> bool:
         ...
     @property
@@ -1451,6 +1539,11 @@ class Telemetry:
     def gravity_torque(self) -> numpy.ndarray:
         ...
     @property
+    def inertia_mismatch_joint(self) -> int:
+        """
+        the joint that set off the inertia fallback, or -1
+        """
+    @property
     def initial_potential_energy(self) -> float:
         ...
     @property
@@ -1459,6 +1552,16 @@ class Telemetry:
     @property
     def orientation_error(self) -> float:
         ...
+    @property
+    def overdraft_joint(self) -> int:
+        """
+        the joint overdrawn when energy_overdraft latched, or -1
+        """
+    @property
+    def payload_error_N(self) -> float:
+        """
+        N: the observer's tip force along gravity, the weight carried beyond the declared payload
+        """
     @property
     def position_error(self) -> float:
         ...
@@ -1519,6 +1622,11 @@ class Telemetry:
     def total_tank_energy(self) -> float:
         """
         J: the sum of the tanks (shared: the reservoir)
+        """
+    @property
+    def unforeseen_work(self) -> float:
+        """
+        J: the last period's work beyond the most it could do on the declared plant (<= 0; NaN: none)
         """
 class Controller:
     """
@@ -2129,9 +2237,9 @@ def lwr4_paper_reference(t: typing.SupportsFloat | typing.SupportsIndex) -> typi
     """
     H_v^0(t) of the paper's eq. (30), 4x4: p = [-0.6, 0.3 sin(2 pi t / 4), 0.6] m, R = R_y(-90 deg).
     """
-def run_episode(model: RobotModel, params: typing.Any, spec: dict) -> dict:
+def run_episode(model: RobotModel, params: typing.Any, spec: dict, plant: typing.Any = None) -> dict:
     """
-    Runs one closed-loop episode in C++ (the exact-model plant, the controller, the independent monitor) and returns its maxima as a dict (seaic.campaign.run_episode builds the spec).
+    Runs one closed-loop episode in C++ (the plant: `plant`'s dynamics, or the model's own; the controller, the independent monitor) and returns its maxima as a dict (seaic.campaign.run_episode builds the spec).
     """
 LWR4_BASE_LINK: str = 'lwr_base_link'
 LWR4_TIP_LINK: str = 'lwr_7_link'

@@ -24,7 +24,13 @@ so an episode id replays exactly):
 - (randomization 2, a stream of its own) the preset's torque limits scaled by U(0.3, 1) in 30 %, a torque-rate
   limit U(200, 5000) N·m/s in 30 %, and in 15 % tanks emptied on purpose: ε U(1, 100) µJ, U(1, 50) mJ above it
   at the start, dropped cycles (2-10 %), and an overdraft tolerance of U(1, 10) mJ for the deficit that a
-  forecast error (friction, coupling, a held torque) can leave at such an ε.
+  forecast error (friction, coupling, a held torque) can leave at such an ε;
+- (randomization 3, a stream of its own) model error in half the episodes: the plant's drives U(0, 2) times the
+  model's armature per joint, its link masses (and inertias) U(0.9, 1.1) times the model's per link in half of
+  those, a payload error in 30 % of them (told U(0.2, 2) kg and carried U(0, 2) times it, or told none and carried
+  U(0.2, 2) kg), and the controller's ``armature_certainty`` U(0, 1) instead of the preset's in half. The row
+  records the plant (``armature_ratio_min``/``_max``, ``link_mass_error``, ``payload_error_kg``) and
+  ``run_episode`` checks the stop's promise on the plant's own energy.
 
 A campaign (``run_campaign``; ``seaic campaign``) draws N episodes, runs them on a ``dask.distributed``
 cluster (a ``LocalCluster`` of worker processes on 127.0.0.1 by default, or a running scheduler, TLS
@@ -74,6 +80,18 @@ COLUMNS = (
     "max_kinetic_energy_J",
     "mean_position_error_m",
     "max_position_error_m",
+    "armature_certainty",
+    "armature_ratio_min",
+    "armature_ratio_max",
+    "link_mass_error",
+    "payload_error_kg",
+    "max_plant_kinetic_energy_J",
+    "stop_work_J",
+    "kinetic_rise_after_fault_J",
+    "kinetic_2s_after_fault_J",
+    "inertia_fallback_s",
+    "first_fault",
+    "first_fault_s",
     "violated",
     "first_violation_s",
     "what",
@@ -169,8 +187,113 @@ def draw_spec(episode: int, seed: int = 0, robot: str = "lwr4", duration: float 
     # The tank guard's noise margin: 5 σ of the position noise (a controller configured for its encoders' noise;
     # drawn after everything else, so that an episode id draws what it drew before this field existed).
     p["position_noise"] = 5.0 * spec["noise_q"]
+    p["velocity_noise"] = 5.0 * spec["noise_qd"]  # the inertia check's margin (randomization 3)
     _draw_limits(np.random.default_rng([int(seed), int(episode), 1]), r, spec)
+    _draw_model_error(np.random.default_rng([int(seed), int(episode), 2]), r, spec)
     return spec
+
+
+def _draw_model_error(rng, r: robots.Robot, spec: dict) -> None:
+    """The plant differs from the controller's model (randomization 3, a stream of its own): the drives' armature,
+    the link masses, the payload; and the armature certainty the controller declares. In ``spec["plant"]``."""
+    n = r.model.dof
+    plant: dict[str, Any] = {"armature_ratio": [1.0] * n, "link_mass_scale": None, "payload": None}
+    spec["plant"] = plant
+    if rng.uniform() >= 0.5:
+        return
+    plant["armature_ratio"] = rng.uniform(0.0, 2.0, n).tolist()
+    if rng.uniform() < 0.5:
+        plant["link_mass_scale"] = rng.uniform(0.9, 1.1, 64).tolist()  # one per <inertial>, in document order
+    if rng.uniform() < 0.3:
+        com = [float(rng.uniform(-0.03, 0.03)), float(rng.uniform(-0.03, 0.03)), float(rng.uniform(0.0, 0.1))]
+        if rng.uniform() < 2.0 / 3.0:
+            told = float(rng.uniform(0.2, 2.0))
+            carried = told * float(rng.uniform(0.0, 2.0))
+        else:
+            told, carried = 0.0, float(rng.uniform(0.2, 2.0))
+        spec["params"]["payload"] = {"mass": told, "com": com}
+        plant["payload"] = {"mass": carried, "com": com}
+    if rng.uniform() < 0.5:
+        spec["params"]["armature_certainty"] = float(rng.uniform(0.0, 1.0))
+
+
+def _payload(d: Optional[dict]) -> seaic.Payload:
+    """A point-mass-like payload from a spec dict: its inertia that of a 5 cm solid sphere of its mass."""
+    if not d or d["mass"] <= 0.0:
+        return seaic.Payload()
+    m = float(d["mass"])
+    return seaic.Payload(mass=m, com=np.asarray(d["com"], dtype=float), inertia=0.4 * m * 0.05**2 * np.eye(3))
+
+
+def _scaled_links_urdf(path: str, scales: list[float]) -> str:
+    """The URDF at ``path`` with link i's mass and inertia (in document order) times scales[i]."""
+    import xml.etree.ElementTree as ET
+
+    root = ET.parse(path).getroot()
+    for i, inertial in enumerate(root.iter("inertial")):
+        s = scales[i % len(scales)]
+        mass = inertial.find("mass")
+        if mass is not None:
+            mass.set("value", repr(float(mass.get("value", "0")) * s))
+        inertia = inertial.find("inertia")
+        if inertia is not None:
+            for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"):
+                if k in inertia.attrib:
+                    inertia.set(k, repr(float(inertia.get(k, "0")) * s))
+    return ET.tostring(root, encoding="unicode")
+
+
+def plant_of(spec: dict) -> tuple[Optional[seaic.RobotModel], dict]:
+    """The episode's plant model (None: the controller's own) and the runner's model-error fields."""
+    r = _robot(spec["robot"])
+    plant = spec.get("plant") or {}
+    ratio = np.asarray(plant.get("armature_ratio") or [1.0] * r.model.dof, dtype=float)
+    scales = plant.get("link_mass_scale")
+    told = _payload(spec["params"].get("payload"))
+    carried = _payload(plant["payload"]) if plant.get("payload") else told
+    certainty = float(spec["params"].get("armature_certainty", r.params.armature_certainty))
+    fields = {
+        "plant_payload": carried,
+        "plant_gravity_exact": scales is None and carried.mass == told.mass,
+        "plant_within_declared": bool(np.all(ratio >= certainty) and (scales is None or min(scales) >= 1.0))
+        and carried.mass >= told.mass,
+        "plant_not_heavier": bool(np.all(ratio <= 1.0) and (scales is None or max(scales) <= 1.0))
+        and carried.mass <= told.mass,
+    }
+    if np.all(ratio == 1.0) and scales is None:
+        return None, fields
+    armature = ratio * np.asarray(r.armature, dtype=float)
+    if scales is None:
+        return r.model.with_armature(armature), fields
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message="seaic.RobotModel: lumped")
+        model = seaic.RobotModel.from_urdf_string(
+            _scaled_links_urdf(r.urdf_path, scales),
+            r.base_link,
+            r.tip_link,
+            armature=armature,
+            locked_joints=dict(r.model.locked_joints),
+        )
+    return model, fields
+
+
+def model_error_columns(spec: dict) -> dict:
+    """The row's record of the episode's model error."""
+    r = _robot(spec["robot"])
+    plant = spec.get("plant") or {}
+    ratio = np.asarray(plant.get("armature_ratio") or [1.0] * r.model.dof, dtype=float)
+    scales = plant.get("link_mass_scale")
+    told = (spec["params"].get("payload") or {}).get("mass", 0.0)
+    carried = (plant.get("payload") or {}).get("mass", told) if plant.get("payload") else told
+    return {
+        "armature_certainty": float(spec["params"].get("armature_certainty", r.params.armature_certainty)),
+        "armature_ratio_min": float(ratio.min()),
+        "armature_ratio_max": float(ratio.max()),
+        "link_mass_error": float(np.max(np.abs(np.asarray(scales) - 1.0))) if scales else 0.0,
+        "payload_error_kg": float(carried - told),
+    }
 
 
 def _draw_limits(rng, r: robots.Robot, spec: dict) -> None:
@@ -214,6 +337,8 @@ def params_from(spec: dict) -> seaic.ControllerParams:
     for key, value in spec["params"].items():
         if key == "tank_policy":
             value = seaic.TankPolicy.__members__[value]
+        elif key == "payload":
+            value = _payload(value)
         elif isinstance(value, list):
             value = np.asarray(value, dtype=float)
         setattr(p, key, value)
@@ -255,8 +380,10 @@ def run_episode(spec: dict) -> dict:
         runner["reference_poses"] = np.asarray(runner["reference_poses"], dtype=float).reshape(-1, 4, 4)
     if "pushes" in runner:
         runner["pushes"] = np.asarray(runner["pushes"], dtype=float).reshape(-1, 5)
-    result = _core.run_episode(r.model, params, runner)
-    return {"episode": spec["episode"], **result}
+    plant, fields = plant_of(spec)
+    runner.update(fields)
+    result = _core.run_episode(r.model, params, runner, plant)
+    return {"episode": spec["episode"], **model_error_columns(spec), **result}
 
 
 def _run_batch(ids: list[int], seed: int, robot: str, duration: float, faulty: tuple[int, ...]) -> list[dict]:
@@ -324,7 +451,7 @@ def _client(cfg: CampaignConfig):
 
 #: The randomization's version: bumped whenever draw_spec draws something else for the same (seed, episode), so
 #: that a campaign folder written by an older draw is not resumed with the new one.
-RANDOMIZATION = 2
+RANDOMIZATION = 3
 
 
 def campaign_spec(cfg: CampaignConfig) -> dict:
@@ -570,7 +697,7 @@ def _rows(path: str) -> list[dict]:
         rows = [r for r in csv.DictReader(_data_lines(f)) if _complete(r)]
     for r in rows:
         for k in COLUMNS:
-            if k == "what":
+            if k in ("what", "first_fault"):
                 continue
             if k == "violated":
                 r[k] = r[k] == "True"

@@ -36,6 +36,17 @@ IIWA14_ARMATURE: tuple[float, ...] = (3.382, 3.382, 3.382, 3.382, 1.321, 1.162, 
 #: The Panda's rotor inertia is not published (no Franka source; shared/robots/parameters.md): 0, the links only.
 PANDA_ARMATURE: tuple[float, ...] = (0.0,) * 7
 
+#: The Panda's torque-rate limit, N m/s, every joint (Franka's FCI documentation, "Limits for Panda": tau_dot_max;
+#: libfranka's rate limiter uses the same 1000; via shared/robots/parameters.md, table 1.2).
+PANDA_TORQUE_RATE_LIMIT = 1000.0
+
+#: How much of its drives' reflected inertia each preset's damping bound counts on (armature_certainty); the
+#: reasoning per robot is in docs/robots.md, "Model error". LWR 4+: identified drive inertias (Jubien et al.), but
+#: the joint torque loop of the KUKA controller hides part of them, and A1/A2 are not separable: half.
+LWR4_ARMATURE_CERTAINTY = 0.5
+#: iiwa 14: Drake's rotor figures are estimates modelled on DLR drives, not KUKA data: a tenth.
+IIWA14_ARMATURE_CERTAINTY = 0.1
+
 
 @dataclass(frozen=True)
 class Robot:
@@ -114,6 +125,8 @@ def _lwr4() -> Robot:
     model = RobotModel.from_urdf_file(path, _core.LWR4_BASE_LINK, _core.LWR4_TIP_LINK, armature=armature)
     params = ControllerParams.paper(7)  # the paper's Section V gains (B = 50 I suits these drives)
     params.K_q = suggest_params(model, ELBOW_LOW).K_q
+    params.torque_limit = np.asarray(model.effort_limits)
+    params.armature_certainty = LWR4_ARMATURE_CERTAINTY
     return Robot(
         "lwr4",
         "KUKA LWR 4+ (the paper's arm): links from shared/lwr4, drives from Jubien et al. 2014",
@@ -145,7 +158,7 @@ def _iiwa14() -> Robot:
         q0,
         armature,
         np.asarray(model.effort_limits),
-        suggest_params(model, q0),
+        _with_limits(suggest_params(model, q0), model, IIWA14_ARMATURE_CERTAINTY),
     )
 
 
@@ -165,8 +178,21 @@ def _panda() -> Robot:
         q0,
         armature,
         np.asarray(model.effort_limits),
-        suggest_params(model, q0),
+        _with_limits(suggest_params(model, q0), model, 1.0, torque_rate_limit=PANDA_TORQUE_RATE_LIMIT),
     )
+
+
+def _with_limits(
+    params: ControllerParams, model: RobotModel, certainty: float, torque_rate_limit: Optional[float] = None
+) -> ControllerParams:
+    """``params`` with the maker's torque limits (the URDF's effort limits, where every joint states one), its
+    rate limit, and the armature certainty the preset declares (docs/robots.md, "Model error")."""
+    effort = np.asarray(model.effort_limits, dtype=float)
+    if effort.size and np.all(effort > 0):
+        params.torque_limit = effort
+    params.torque_rate_limit = torque_rate_limit
+    params.armature_certainty = certainty
+    return params
 
 
 def from_urdf(
@@ -214,7 +240,7 @@ def from_urdf(
         q0,
         np.asarray(model.armature),
         np.asarray(model.effort_limits),
-        suggest_params(model, q0),
+        _with_limits(suggest_params(model, q0), model, 1.0),
     )
 
 

@@ -372,6 +372,12 @@ TEST(Controller, StepAllocatesNothingOnAnyPath) {
   const Eigen::VectorXd jumped =
       q + 0.5 * (overdrawn.step(q, zero) - overdrawn.telemetry().gravity_torque).normalized();
   seaic::EnergyMonitor monitor(m, seaic::MonitorConfig::from(p));
+  // Model error: a model with drives whose damping bound counts on 30 % of them (M_lo formed every step).
+  ControllerParams p_uncertain = ControllerParams::paper(7);
+  p_uncertain.armature_certainty = 0.3;
+  Controller uncertain(m.with_armature(seaic_test::lwr4_drive_inertia()), p_uncertain);
+  uncertain.set_reference(far);
+  bool seen_fallback = false;
   seaic_test::AllocationCounter counter;
   for (int i = 0; i < 100000; ++i) {
     switch (i % 10) {
@@ -429,6 +435,11 @@ TEST(Controller, StepAllocatesNothingOnAnyPath) {
       overdrawn.step(q, zero);
       overdrawn.step(jumped, qd);
       seen_overdraft |= overdrawn.telemetry().status.fault_code == seaic::Fault::energy_overdraft;
+      seen_fallback |= overdrawn.telemetry().status.inertia_fallback;
+      uncertain.reset(q);
+      uncertain.step(q, qd);
+      uncertain.step(q1, qd);
+      uncertain.step(q, nan_qd);  // its stop
       monitor.reset(q);
       monitor.update(0.0, q1, qd, overdrawn.telemetry().torque, 0.5);
     }
@@ -450,6 +461,7 @@ TEST(Controller, StepAllocatesNothingOnAnyPath) {
   EXPECT_TRUE(seen_guard);
   EXPECT_TRUE(seen_capped);
   EXPECT_TRUE(seen_overdraft);
+  EXPECT_TRUE(seen_fallback);
   EXPECT_TRUE(seen_refill);
   EXPECT_TRUE(seen_contact);
   EXPECT_TRUE(seen_reaction);

@@ -44,13 +44,21 @@ def test_random_episodes_keep_every_invariant_and_the_books_exact():
     assert sum(r["contact_steps"] for r in rows) > 0  # the draws exercise contact awareness
 
 
+def _without_model_error(spec: dict) -> dict:
+    """The episode as randomization 2 drew it: the plant is the model (randomization 3's model error taken out)."""
+    spec["plant"] = {"armature_ratio": None, "link_mass_scale": None, "payload": None}
+    spec["params"].pop("armature_certainty", None)
+    spec["params"].pop("payload", None)
+    return spec
+
+
 @pytest.mark.parametrize("episode", [5247, 9562])
 def test_the_noise_margin_fixes_what_the_ten_thousand_episode_campaign_found(episode):
     # Campaign seed 1 (docs/safety.md, "What 10⁴ episodes found"): ~0.7-0.9 mrad of position noise emptied the
     # tanks, the noise-free guard let a torque through that the noise then billed beyond the tank, and the
     # controller stopped in energy_overdraft with the monitor counting tank violations. The drawn spec carries
     # the guard's margin (position_noise = 5 σ); without it the episode breaks the invariant again.
-    spec = campaign.draw_spec(episode, seed=1, duration=10.0)
+    spec = _without_model_error(campaign.draw_spec(episode, seed=1, duration=10.0))
     assert spec["params"]["position_noise"] == 5.0 * spec["noise_q"] > 3e-3
     fixed = campaign.run_episode(spec)
     assert not fixed["violated"] and fixed["faults"] == 0 and fixed["monitor_violations"] == 0, fixed
@@ -244,13 +252,58 @@ def test_tanks_reach_zero_with_a_booked_deficit_in_the_draws():
     assert deficits >= 1
 
 
-@pytest.mark.parametrize("episode", [3447, 4935])
+@pytest.mark.parametrize("episode", [4935, 6152])
 def test_an_overdraft_beyond_the_slack_ends_in_the_stop(episode):
     """Episodes of the 10⁴ campaign (seed 1) whose emptied tanks, under a rate limit, are overdrawn beyond the slack
     the draw gave them: the controller latches energy_overdraft (its safe stop) at once, after a dropped or rate-held
     period, which the runner accepts; a controller that let the deficit grow without the stop fails here."""
-    spec = campaign.draw_spec(episode, seed=1, duration=10.0)
+    spec = _without_model_error(campaign.draw_spec(episode, seed=1, duration=10.0))
     assert spec["params"]["tank_epsilon"] < 1e-3 and "torque_rate_limit" in spec["params"]
     r = campaign.run_episode(spec)
     assert r["faults"] > 0 and not r["violated"], r
     assert 0 < r["deficit_J"] <= 0.01 + spec["params"]["overdraft_tolerance"], r
+
+
+def test_the_draw_has_model_error_in_half_the_episodes_and_the_row_records_it():
+    """Randomization 3: the plant's drives U(0, 2) × the model's per joint, link masses ±10 %, a payload error, the
+    controller's certainty; the plant model built from them differs from the controller's as drawn."""
+    specs = [campaign.draw_spec(i, seed=5, robot="iiwa14", duration=1.0) for i in range(200)]
+    drawn = [s for s in specs if s["plant"]["armature_ratio"] != [1.0] * 7]
+    assert 70 <= len(drawn) <= 130
+    assert all(0.0 <= a <= 2.0 for s in drawn for a in s["plant"]["armature_ratio"])
+    scaled = [s for s in drawn if s["plant"]["link_mass_scale"]]
+    assert 15 <= len(scaled) and all(0.9 <= m <= 1.1 for s in scaled for m in s["plant"]["link_mass_scale"])
+    assert sum(1 for s in drawn if s["plant"]["payload"]) >= 10
+    assert sum(1 for s in drawn if "armature_certainty" in s["params"]) >= 20
+    r = campaign._robot("iiwa14")
+    s = next(s for s in drawn if not s["plant"]["link_mass_scale"] and not s["plant"]["payload"])
+    plant, fields = campaign.plant_of(s)
+    q = np.asarray(s["q0"])
+    expected = np.asarray(r.model.mass_matrix(q)) + np.diag((np.asarray(s["plant"]["armature_ratio"]) - 1) * r.armature)
+    assert np.allclose(plant.mass_matrix(q), expected, atol=1e-12)
+    s = next(s for s in drawn if s["plant"]["link_mass_scale"])
+    plant, fields = campaign.plant_of(s)
+    assert not fields["plant_gravity_exact"]
+    assert not np.allclose(plant.gravity_torques(q), r.model.gravity_torques(q), rtol=1e-3)
+    row = campaign.run_episode(s)
+    for column in ("armature_ratio_min", "link_mass_error", "payload_error_kg", "stop_work_J", "inertia_fallback_s"):
+        assert column in row and column in campaign.COLUMNS
+    assert row["link_mass_error"] == pytest.approx(max(abs(m - 1) for m in s["plant"]["link_mass_scale"]))
+
+
+def test_episodes_with_model_error_keep_the_invariants_and_the_stop_never_pumps():
+    """Model-error episodes only, on the three presets: no violation (the runner's plant-side checks included: the
+    stop's work on the plant, its energy after a fault, 1.02 E_max on a plant no heavier than the model); lighter
+    plants than declared are caught by the inertia fallback in some."""
+    rows, fallbacks = [], 0
+    for robot in ("lwr4", "iiwa14", "panda"):
+        specs = [campaign.draw_spec(i, seed=6, robot=robot, duration=2.0) for i in range(80)]
+        specs = [s for s in specs if s["plant"]["armature_ratio"] != [1.0] * 7][:30]
+        for s in specs:
+            r = campaign.run_episode(s)
+            rows.append(r)
+            fallbacks += r["inertia_fallback_s"] >= 0
+    broken = [(r["episode"], r["what"]) for r in rows if r["violated"]]
+    assert not broken, broken
+    assert max(r["stop_work_J"] for r in rows) <= 0.05
+    assert fallbacks >= 3

@@ -3,6 +3,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -48,6 +49,17 @@ struct EpisodeSpec {
   /// Run the independent EnergyMonitor (its own KDL code path) on every period; off, the invariants are checked
   /// on the controller's own record (faster; the tank balance is checked either way).
   bool monitor = true;
+  /// Model error: the payload the plant carries (none: the one params declare).
+  std::optional<Payload> plant_payload;
+  /// The plant's gravity equals the model's (its links' masses and its payload are the declared ones): the plant's
+  /// energy after a fault is then checked against the stop's promise (see run_episode).
+  bool plant_gravity_exact = true;
+  /// The plant is at least as heavy as the controller declares (links ≥ the model's, drives ≥ armature_certainty
+  /// × the model's, payload ≥ the declared): the inertia fallback and an overdraft are then not expected.
+  bool plant_within_declared = true;
+  /// M_plant(q) ≤ M_model(q) for every q (links, drives and payload each no heavier, by a factor ≤ 1): the plant's
+  /// kinetic energy is then at most the model's T_k, which the energy limit holds (checked against 1.02·E_max).
+  bool plant_not_heavier = true;
 
   /// @throws InvalidParameter naming the field.
   void validate(int dof) const;
@@ -71,9 +83,21 @@ struct EpisodeResult {
   std::int64_t monitor_violations = 0;  ///< the monitor's power + tank counts (its energy count includes pushes)
   double max_kinetic_energy = 0;        ///< the plant's, J
   double mean_position_error = 0, max_position_error = 0;  ///< m
-  bool violated = false;                                   ///< any invariant broken (see what)
-  double first_violation_time = -1;                        ///< s
-  std::string what;                                        ///< the first broken invariant, "" if none
+  double max_plant_kinetic_energy = 0;  ///< ½ q̇ᵀ M_plant q̇ on the plant's own state and inertia, J
+  /// The work the controller's torque τ_o did on the plant after its first latched fault (the stop), J: true
+  /// increments, not the measured ones (≤ 0: the stop only removed energy)
+  double stop_work = 0;
+  /// max over the steps after the first latched fault of the plant's kinetic energy less its value at the fault, J
+  /// (−1: no fault)
+  double kinetic_rise_after_fault = -1;
+  /// the plant's kinetic energy 2 s after the first latched fault, J (−1: no fault, or the episode ended sooner)
+  double kinetic_2s_after_fault = -1;
+  double inertia_fallback_time = -1;  ///< s: when the controller's inertia fallback began (−1: never)
+  std::string first_fault;            ///< the first latched fault's name (to_string(Fault)), "" if none
+  double first_fault_time = -1;       ///< s (−1: none)
+  bool violated = false;              ///< any invariant broken (see what)
+  double first_violation_time = -1;   ///< s
+  std::string what;                   ///< the first broken invariant, "" if none
 };
 
 /// Runs one episode on `model`. Checked at every controller step (the first broken one is EpisodeResult::what):
@@ -83,8 +107,14 @@ struct EpisodeResult {
 /// deficit to 1e-9 J; every tank ≥ 0; a deficit only within overdraft_tolerance, and the energy_overdraft stop beyond
 /// it only after a dropped, stretched or rate-held period; |τ| ≤ torque_limit and |Δτ_o| ≤ torque_rate_limit·period
 /// when set; the independent monitor's delivered-energy ledger equal to the controller's; its power and tank counts
-/// zero; a finite torque.
-/// @throws InvalidParameter if the spec is invalid (nothing is run).
+/// zero; a finite torque. Model error (`plant`: another model of the same chain, e.g. other link masses and
+/// armature): the controller's stop never does more than 0.05 J of work on the plant after its first latched
+/// fault (stop_work); where the plant's gravity is exact and no push acts after the fault, the plant's kinetic
+/// energy never rises more than 0.05 J above its value at the fault and is below 1e-3 J 2 s later; where the plant
+/// is within the declared range and no push acts, its kinetic energy stays ≤ 1.02·E_max when it is not heavier
+/// than the model. An energy_overdraft stop is also the documented response on a plant lighter than declared.
+/// @throws InvalidParameter if the spec is invalid or `plant` has another number of joints (nothing is run).
 EpisodeResult run_episode(const RobotModel& model, const EpisodeSpec& spec);
+EpisodeResult run_episode(const RobotModel& model, const EpisodeSpec& spec, const RobotModel& plant);
 
 }  // namespace seaic

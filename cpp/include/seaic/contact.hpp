@@ -45,6 +45,13 @@ struct ContactParams {
   double contact_E_max = 0.1;      ///< lower_limits: E_max while in contact, J (> 0; ≤ E_max under lower_limits)
   double contact_P_max = 0.5;      ///< lower_limits: P_max while in contact, W (> 0; ≤ P_max under lower_limits)
   double retract_distance = 0.05;  ///< retract: how far the reference backs off, m (> 0)
+  /// Payload check: at rest, the observer's steady external force along gravity is the weight the plant carries
+  /// beyond the declared payload (Telemetry::payload_error_N; link mass errors show in it too). When
+  /// |payload_error_N| exceeds this, N (> 0; needs observer_gain > 0), after `payload_settle_time` at rest,
+  /// status.payload_mismatch is set (a report: the step's law is unchanged). None: no check.
+  std::optional<double> payload_threshold;
+  double rest_speed = 0.01;          ///< the tip counts as at rest below this speed, m/s (> 0)
+  double payload_settle_time = 0.2;  ///< how long at rest before the payload check reports, s (≥ 0)
 
   /// True if a threshold is set (detection is on).
   bool detects() const noexcept { return torque_threshold.size() != 0 || force_threshold.has_value(); }

@@ -29,9 +29,14 @@ namespace seaic {
 /// Each step, with the measured q, q̇ (rad, rad/s), M = M(q) + diag(armature) of the model:
 ///   1. tanks:   H_n ← H_n − τ_o,n(k−1)·(q_n(k) − q_n(k−1))   (exact port energy of the last period; a total
 ///               deficit above overdraft_tolerance latches energy_overdraft; under TankPolicy::shared one
-///               reservoir H ← H − τ_o(k−1)ᵀΔq). The same port energies feed the task's energy rate
+///               reservoir H ← H − τ_o(k−1)ᵀΔq; telemetry names the joint). The same port energies feed the task's
+///               energy rate
 ///               (TaskEnergyRate). Budgeted: the tanks are topped up toward H_n(0) by at most
 ///               min(tank_refill_power·period, budget left), in proportion to their shortfall
+///  1b. model:   the period's work τ_o(k−1)ᵀΔq against the most it could do on M_lo (foreseen at step k−1,
+///               stage 8): beyond it by more than inertia_mismatch_tolerance + ½ × the foresight's size
+///               (mismatch_scale_factor), the plant is lighter than declared and
+///               the step counts on the links only until reset (status.inertia_fallback)
 ///  2a. contact: the momentum observer's τ_ext (MomentumObserver, when contact.observer_gain > 0) and the TCP
 ///               wrench W_ext = (J Jᵀ + μ² I)⁻¹ J τ_ext; detection with hysteresis; the reaction sets the limits
 ///               in force (lower_limits) or the reference the spring pulls to (retract, stop: latched)
@@ -41,14 +46,20 @@ namespace seaic {
 ///   1))
 ///   4. torque:  τ_s = λ (Jᵀ [R_t^0 f_i; R_t^0 m_i] − K_q (q − q_rest))   (J: base frame, tip origin, rows [v; ω])
 ///               + Jᵀ [R_t^0 f_ff; R_t^0 m_ff] (the wrench feedforward, not scaled by λ; stop: τ_s = 0)
-///   5. damping: B_a(β) = B̄ with every mode of M⁻¹B̄ held at the sampled-data bound (SampledDamping);
+///   5. damping: B_a(β) = B̄ with every mode of M_lo⁻¹B̄ held at the sampled-data bound (SampledDamping), on the
+///               lightest plant declared, M_lo = M + c·diag(armature) − diag(armature) (c = armature_certainty;
+///               0 after the inertia fallback of stage 1b);
 ///               β = smallest β ≥ 1 with τ_sᵀq̇ − q̇ᵀB_a(β)q̇ ≤ P_max (limit_power; if even the bounded damping
 ///               cannot, the spring is scaled by α as well)
 ///   6. τ_c = α τ_s − B_a(β) q̇;  P_c = α τ_sᵀq̇ − q̇ᵀB_a(β)q̇   (= P_max exactly when the limit acts)
 ///   7. tanks:   τ_o = tank gate of τ_c (gate_tank: law (28), guard; shared: the reservoir's H/ε and one
 ///               guard factor for the arm)
 ///   8. output:  τ_o clamped to the rate limit's and the torque limit's boxes; then the joints that deliver
-///               power are lowered until τ_oᵀq̇ ≤ P_max (and ≤ 0 while T_k ≥ E_max); τ = τ_o + Ĝ(q)
+///               power are lowered until τ_oᵀq̇ ≤ P_max (and ≤ 0 while T_k ≥ E_max); τ = τ_o + Ĝ(q). The most
+///               the held τ_o can do over h = tank_guard_horizon·period on any plant ≥ M_lo is foreseen for 1b:
+///               max(0, τ_oᵀq̇ h + ½ h² τ_oᵀM_lo⁻¹τ_o) + 2δ Σ|τ_o|
+///  10. payload: at rest for contact.payload_settle_time, the observer's force along gravity (payload_error_N)
+///               against contact.payload_threshold (status.payload_mismatch; a report only)
 ///   9. collision: along u = v/‖v‖ (v = J_v q̇; or the spring force's direction at rest) the reflected mass
 ///               m_u = 1/(uᵀ J_v M⁻¹ J_vᵀ u), E_c = ½ μ ‖v‖² with μ for params.body_region, F_c = √(2 k E_c)
 ///               (telemetry only: ISO/TS 15066's two-body model, iso15066.hpp)
@@ -57,8 +68,13 @@ namespace seaic {
 /// step without reset starts the run at its own q). The step is noexcept, allocates nothing and takes
 /// no lock. On non-finite or wrong-size input, a bad reference, an overdraft or a non-finite result it
 /// enters a fault state (Telemetry::status; latched until reset() except no_reference) whose output is the
-/// safe stop: τ = Ĝ(q) − B_a(1) q̇ when q and q̇ are finite (gravity compensation plus damping that removes
-/// energy by construction, paid by no tank), Ĝ(q) when only q is, else zero. It never returns NaN.
+/// safe stop: τ = Ĝ(q) − B_a(1) q̇ when q and q̇ are finite (gravity compensation plus damping, paid by no tank,
+/// within the torque limits), Ĝ(q) when only q is, else zero. It never returns NaN. The stop's damping is bounded
+/// on the links alone (no armature, no declared payload), so that it removes energy from every plant at least as
+/// heavy as the model's links, whatever the drives: the model a fault has just proved wrong is not trusted.
+///
+/// Model error: the promises (E_max on T_k, P_max, the tanks' balance) hold for plants between M_lo and M;
+/// docs/safety.md, "Model error", gives the ranges measured.
 ///
 /// Threads: one thread steps it (and may call every function). Other threads may only call
 /// publish_params() and publish_reference(): the step takes the latest published value whole at its start,
@@ -73,6 +89,12 @@ class Controller {
   /// Checks a reference H_v^0 (4×4, base frame): Fault::none, nonfinite_reference, or invalid_reference (not a
   /// rigid transform to 1e-6, or a translation beyond max_reference_distance). noexcept.
   static Fault check_reference(const Eigen::Matrix4d& H_v0) noexcept;
+  /// The inertia check's relative margin: a period's work beyond the foresight by more than
+  /// inertia_mismatch_tolerance + this × the foresight's size (h Σ|τ_n q̇_n| + ½ h² τᵀM_lo⁻¹τ) starts the fallback.
+  static constexpr double mismatch_scale_factor = 0.5;
+  /// ... and only on a joint whose speed grew more than this many times over the period (an overshoot of
+  /// b·Δt/m = r multiplies it by r − 1; a reversal by an outside force does not make it faster).
+  static constexpr double mismatch_speed_growth = 2.0;
   /// References farther than this from the base are refused (the spring's energy would overflow), m.
   static constexpr double max_reference_distance = 1e6;
 
@@ -150,7 +172,7 @@ class Controller {
   void take_published_changes() noexcept;
   Fault check_inputs(const Eigen::Ref<const Eigen::VectorXd>& q,
                      const Eigen::Ref<const Eigen::VectorXd>& qd) const noexcept;
-  bool charge_tanks(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept;
+  bool charge_tanks(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& qd) noexcept;
   void observe_contact(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& q,
                        const Eigen::Ref<const Eigen::VectorXd>& qd, StepState& s, Telemetry& out) noexcept;
   void detect_contact(const ContactParams& c, const Telemetry& out) noexcept;
@@ -171,9 +193,18 @@ class Controller {
   double kinetic_energy(const Eigen::Ref<const Eigen::VectorXd>& qd) noexcept;
   void limit_output(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd, double T_k, double E_max,
                     double P_max, Telemetry& out) noexcept;
+  void check_payload(const ControllerParams& p, Telemetry& out) noexcept;
   void record(const Eigen::Ref<const Eigen::VectorXd>& q, Telemetry& out) noexcept;
   void fault_step(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& qd, Fault why,
                   Telemetry& out) noexcept;
+
+  const Eigen::MatrixXd& lightest_mass(const ControllerParams& p) noexcept;
+  bool prepare_damping(const Eigen::MatrixXd& M, const Eigen::Ref<const Eigen::VectorXd>& qd,
+                       const ControllerParams& p) noexcept;
+  void check_foresight(const ControllerParams& p, double delivered,
+                       const Eigen::Ref<const Eigen::VectorXd>& qd) noexcept;
+  void foresee_work(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd,
+                    const Eigen::VectorXd& tau) noexcept;
 
   void apply_params() noexcept;  // derived state from the parameters in force
   void apply_reference() noexcept;
@@ -193,6 +224,7 @@ class Controller {
   TripleBuffer<Stamped<Eigen::Matrix4d>> reference_box_;
   SpatialSpring spring_;
   RobotData data_;
+  RobotData stop_data_;  // the links alone (no payload): the fault stop's damping bound
   SampledDamping damping_;
   iso15066::ReflectedMass reflected_mass_;
   MomentumObserver observer_;
@@ -220,6 +252,17 @@ class Controller {
       lower_, upper_;
   Eigen::VectorXd q_rest_, posture_torque_;  // the posture's rest configuration, −K_q (q − q_rest)
   Eigen::MatrixXd energy_mass_;              // the M that T_k uses (without the armature when it leaves it out)
+  Eigen::MatrixXd bound_mass_;               // M_lo: the lightest plant the damping bound counts on
+  bool damping_on_model_mass_ = true;        // damping_ was prepared on data_.mass_matrix itself
+  bool inertia_fallback_ = false;            // a period proved the plant lighter than M_lo: links only until reset
+  bool has_foresight_ = false;               // foreseen_work_ describes output_previous_ on the last period
+  double foreseen_work_ = 0.0;               // the most output_previous_ could do on M_lo over the horizon, J
+  double foresight_scale_ = 0.0;             // its size: h Σ|τ_n q̇_n| + ½ h² τᵀM_lo⁻¹τ, J
+  double unforeseen_work_ = std::numeric_limits<double>::quiet_NaN();
+  int inertia_mismatch_joint_ = -1, overdraft_joint_ = -1;
+  double rest_time_ = 0.0;                                       // s the tip has been at rest with the observer running
+  Eigen::VectorXd foreseen_joint_work_, foresight_joint_scale_;  // the same per joint
+  Eigen::VectorXd qd_previous_;                                  // the q̇ the foresight was made with
 };
 
 }  // namespace seaic

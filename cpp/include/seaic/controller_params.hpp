@@ -72,6 +72,22 @@ struct ControllerParams {
   /// rate of bound/period on the model's M(q) (SampledDamping). 1 (the default) holds a mode at most at
   /// deadbeat, so the held damping torque never reverses a motion; 2 is the edge of energy removal.
   double damping_bound = 1.0;
+  /// How much of the model's armature (the drives' reflected inertia, RobotModel::armature) the step may count on,
+  /// 0 ≤ c ≤ 1: the sampled-data damping bound and the tank guard work on M_lo(q) = M(q) + c·diag(armature), the
+  /// lightest plant the parameters declare (the links, the declared payload, c times the drives). 1 (the default):
+  /// trust the model. A drive's reflected inertia is identified to tens of percent, and a joint torque loop hides
+  /// part of it: a plant lighter than M_lo lets the held damping reverse and pump (docs/safety.md, "Model error").
+  /// T_k, λ and the collision estimate keep the whole model's M. The fault stop never counts on the armature.
+  double armature_certainty = 1.0;
+  /// The largest work, J (≥ 0), the held τ_o may do in one period beyond the most it could do on the declared
+  /// plant M_lo (max(0, τᵀq̇ h + ½ h² τᵀM_lo⁻¹τ) + 2δ Σ|τ|, h = tank_guard_horizon·period), besides half that
+  /// foresight's own size (Controller::mismatch_scale_factor), before the step takes
+  /// the plant for lighter than declared: from the next step on it counts on the links only (armature_certainty
+  /// 0) until reset(), with `status.inertia_fallback`. Unmodelled forces (a hard impact, a velocity that is not
+  /// the positions' derivative) also do such work: a false alarm costs only a more cautious damping bound. The
+  /// default, a micro-joule, catches a pumping mode in its first periods (its energy grows by (bΔt/m − 1)² a period);
+  /// a host whose velocities are noisy (σ_v, rad/s) needs about B·σ_v²·period more.
+  double inertia_mismatch_tolerance = 1e-6;
   /// Largest total tank deficit tolerated, J (≥ 0): a tank overdrawn by more (the energy one period actually
   /// drew exceeded what it held) latches the `energy_overdraft` fault.
   double overdraft_tolerance = 1e-9;
@@ -81,6 +97,11 @@ struct ControllerParams {
   /// guard foresees |τ_o|·2δ more per joint (gate_tank), so an empty tank passes no torque whatever the noise
   /// within δ. 0 (the default): the paper's guard. For Gaussian noise of SD σ, 5σ leaves about 1e-12 per step.
   double position_noise = 0.0;
+  /// The largest error of a measured joint velocity, rad/s (0 ≤ σ ≤ 1000): the inertia check's margin for it. The
+  /// foresight of stage 8 takes the measured q̇ for the period's mean velocity; with σ > 0 it adds h Σ|τ_n|·σ, so
+  /// that velocity noise alone does not start the inertia fallback. 0 (the default): exact velocities. For Gaussian
+  /// noise of SD σ_v, 5σ_v.
+  double velocity_noise = 0.0;
   /// Posture (joint-space) stiffness K_q, N·m/rad (n×n, symmetric positive semidefinite), or empty for none: a
   /// spring V_q = ½ (q − q_rest)ᵀ K_q (q − q_rest) that is part of V_pi and scaled by λ with the spatial spring,
   /// so that E_tot ≤ E_max stays exact; its torque −λ K_q (q − q_rest) is part of τ_c and paid from the tanks.

@@ -45,6 +45,12 @@ struct StepStatus {
   /// back (the geometric spring's far equilibrium, unstable; SpatialSpring::at_rotational_saddle). Not a fault:
   /// the step's output is what the law gives; a host that commands such a reference should route it in two moves.
   bool rotational_saddle = false;
+  /// the step counts on the links only (armature_certainty 0): a period's work proved the plant lighter than the
+  /// declared M_lo (ControllerParams::inertia_mismatch_tolerance). Held until reset().
+  bool inertia_fallback = false;
+  /// at rest for contact.payload_settle_time, |payload_error_N| > contact.payload_threshold: the payload carried is
+  /// not the one declared (or something leans on the arm)
+  bool payload_mismatch = false;
   VectorXb tank_depleted;  ///< per joint: H_n ≤ ε (output fading, eq. 28)
 };
 
@@ -71,7 +77,19 @@ struct Telemetry {
   double delivered_power = 0;     ///< τ_oᵀ q̇: power of what was sent less gravity compensation
   double delivered_energy = 0;    ///< Σ τ_o(k−1)·Δq since reset: energy the controller put into the robot
   double total_tank_deficit = 0;  ///< Σ tank_deficit
-  double total_tank_energy = 0;   ///< the energy stored in all tanks: Σ H_n, or the shared reservoir's, J
+  /// The work τ_o(k−1)ᵀΔq of the period just ended less the most it could do on the declared plant M_lo
+  /// (ControllerParams::inertia_mismatch_tolerance), J: ≤ 0 on a plant at least as heavy as declared; NaN when the
+  /// last step made no such foresight (after reset or a fault)
+  double unforeseen_work = std::numeric_limits<double>::quiet_NaN();
+  /// The observer's external force at the tip along gravity, N: the weight the plant carries beyond the declared
+  /// payload (> 0: heavier, < 0: lighter; meaningful at rest). NaN when the observer is off or gravity is zero
+  double payload_error_N = std::numeric_limits<double>::quiet_NaN();
+  /// The joint whose work exceeded its own foresight most when the inertia fallback began, or −1
+  int inertia_mismatch_joint = -1;
+  /// The joint whose tank was overdrawn most (per-joint tanks) or that drew most (shared) when energy_overdraft
+  /// latched, or −1
+  int overdraft_joint = -1;
+  double total_tank_energy = 0;  ///< the energy stored in all tanks: Σ H_n, or the shared reservoir's, J
   /// The energy rate the task draws from the tanks, averaged over params.task_energy_window (TaskEnergyRate), W
   double task_energy_rate = 0;
   double budget_remaining = 0;   ///< what is left of params.tank_budget (TankPolicy::budgeted; 0 otherwise), J
