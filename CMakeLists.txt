@@ -32,6 +32,7 @@ add_library(seaic STATIC
   cpp/src/algorithms.cpp
   cpp/src/spatial_spring.cpp
   cpp/src/safety_layer.cpp
+  cpp/src/safety_functions.cpp
   cpp/src/controller_params.cpp
   cpp/src/campaign.cpp
   cpp/src/contact.cpp
@@ -102,6 +103,7 @@ if(SEAIC_BUILD_TESTS)
     tests/cpp/test_safety_layer.cpp
     tests/cpp/test_safety.cpp
     tests/cpp/test_plant_mismatch.cpp
+    tests/cpp/test_safety_functions.cpp
     tests/cpp/test_iso15066.cpp
     tests/cpp/test_contact.cpp
     tests/cpp/test_campaign.cpp

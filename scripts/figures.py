@@ -264,6 +264,35 @@ def mismatch(tmp: str) -> dict[str, str]:
     }
 
 
+def safety(tmp: str) -> dict[str, str]:
+    """``seaic run safety``: the scripted scene of each safety function on the LWR 4+ (PyBullet, MuJoCo), the iiwa 14
+    and the Panda (MuJoCo), about 40 s."""
+    out: dict[str, str] = {}
+    for robot, sim in (("lwr4", "pybullet"), ("lwr4", "mujoco"), ("iiwa14", "mujoco"), ("panda", "mujoco")):
+        args = ["run", "safety", "--robot", robot, "--sim", sim]
+        cwd = os.path.join(tmp, f"{robot}-{sim}")
+        os.makedirs(cwd, exist_ok=True)
+        out_dir = os.path.join(cwd, "out")
+        proc = subprocess.run([sys.executable, "-m", "seaic", *args, "--out", out_dir], capture_output=True, text=True)
+        if proc.returncode not in (0, 1):  # 1: a function beyond its limit, which the docs say (the Panda's speed)
+            raise RuntimeError(f"{' '.join(args)} exited {proc.returncode}: {proc.stderr[-2000:]}")
+        s = json.loads(pathlib.Path(out_dir, "summary.json").read_text())
+        f, scenes, key = s["safety_functions"], s["scenes"], f"safety.{robot}_{sim}"
+        past = scenes["joint_limits"]["worst_past_limit_deg"]
+        out[f"{key}.joint"] = f"{max(0.0, past):.0f}° ({-past:.1f}° inside)" if past < 0 else f"{past:.2f}° past"
+        below = scenes["zones"]["worst_below_plane_mm"]
+        out[f"{key}.zone"] = f"0 mm ({-below:.0f} mm above)" if below < 0 else f"{below:.1f} mm past"
+        out[f"{key}.approach"] = f"{scenes['zones']['approach_speed_m_per_s']:.2f} m/s"
+        out[f"{key}.speed"] = f"{1000 * (f['tcp_speed']['worst'] - 0.25):+.1f} mm/s"
+        stop = scenes["stop"][0]
+        out[f"{key}.stop_from"] = f"{stop['speed_at_stop_m_per_s']:.2f} m/s"
+        out[f"{key}.stop_time"] = f"{1000 * f['stop_time']['worst']:.0f} ms (bound {1000 * stop['time_bound_s']:.0f})"
+        out[f"{key}.stop_distance"] = (
+            f"{1000 * f['stop_distance']['worst']:.1f} mm (bound {1000 * stop['distance_bound_m']:.1f})"
+        )
+    return out
+
+
 #: group -> (fast?, run). Fast groups run in the test suite; the slow ones in scripts/test.sh --full.
 GROUPS: dict[str, tuple[bool, Callable[[str], dict[str, str]]]] = {
     "budget": (True, budget),
@@ -274,6 +303,7 @@ GROUPS: dict[str, tuple[bool, Callable[[str], dict[str, str]]]] = {
     "contact": (False, contact),
     "collision": (False, collision),
     "campaign": (False, campaign),
+    "safety": (False, safety),
 }
 
 

@@ -96,6 +96,10 @@ py::dict telemetry_dict(const seaic::Telemetry& t) {
   d["reflected_mass"] = t.reflected_mass;
   d["collision_energy"] = t.collision_energy;
   d["collision_force"] = t.collision_force;
+  d["barrier_energy"] = t.barrier_energy;
+  d["speed_scale"] = t.speed_scale;
+  d["stop_time_bound"] = t.stop_time_bound;
+  d["stop_distance_bound"] = t.stop_distance_bound;
   d["tank_energy"] = read_only(t.tank_energy);
   d["tank_deficit"] = read_only(t.tank_deficit);
   d["damping_torque"] = read_only(t.damping_torque);
@@ -125,6 +129,11 @@ py::dict telemetry_dict(const seaic::Telemetry& t) {
   d["rotational_saddle"] = s.rotational_saddle;
   d["inertia_fallback"] = s.inertia_fallback;
   d["payload_mismatch"] = s.payload_mismatch;
+  d["joint_limit_active"] = s.joint_limit_active;
+  d["zone_active"] = s.zone_active;
+  d["speed_limit_active"] = s.speed_limit_active;
+  d["stopping"] = s.stopping;
+  d["protective_stop"] = s.protective_stop;
   return d;
 }
 
@@ -163,6 +172,13 @@ void bind_telemetry(py::module_& m) {
                     "at rest, the observer's force along gravity exceeds contact.payload_threshold")
       .def_readonly("inertia_fallback", &SS::inertia_fallback,
                     "the step counts on the links only: a period proved the plant lighter than declared (to reset)")
+      .def_readonly("joint_limit_active", &SS::joint_limit_active,
+                    "a joint is inside params.joint_limit_margin of a limit: its barrier acts")
+      .def_readonly("zone_active", &SS::zone_active, "the TCP or a listed point is inside a zone's margin")
+      .def_readonly("speed_limit_active", &SS::speed_limit_active,
+                    "the spring was scaled to keep the TCP within params.tcp_speed_limit")
+      .def_readonly("stopping", &SS::stopping, "a protective stop is braking the arm, until it is at rest")
+      .def_readonly("protective_stop", &SS::protective_stop, "a protective stop is in force (until resume())")
       .def_property_readonly("tank_depleted", [](const SS& s) { return read_only(s.tank_depleted); });
 
   using T = seaic::Telemetry;
@@ -199,6 +215,13 @@ void bind_telemetry(py::module_& m) {
       .def_readonly("reflected_mass", &T::reflected_mass, "kg, along the tip's velocity (or the spring's force)")
       .def_readonly("collision_energy", &T::collision_energy, "1/2 mu v^2 for params.body_region, J")
       .def_readonly("collision_force", &T::collision_force, "sqrt(2 k E): predicted transient contact force, N")
+      .def_readonly("barrier_energy", &T::barrier_energy,
+                    "J: the joint-range and zone barriers' stored energy (part of total_energy)")
+      .def_readonly("speed_scale", &T::speed_scale, "sigma in [0, 1]: the share of the spring the speed limit passed")
+      .def_readonly("stop_time_bound", &T::stop_time_bound,
+                    "s: the most a protective stop started now needs until the TCP is below params.stop_rest_speed")
+      .def_readonly("stop_distance_bound", &T::stop_distance_bound,
+                    "m: the most the TCP travels in a protective stop started now")
       .def_property_readonly("spring_wrench", [](const T& t) { return read_only(t.spring_wrench); })
       .def_property_readonly("tip_pose", [](const T& t) { return read_only(t.tip_pose); })
       .def_property_readonly(
@@ -292,7 +315,27 @@ void bind_controller_step(py::class_<seaic::Controller>& cls) {
           "J: the sum of the tanks (shared: the reservoir)")
       .def_property_readonly("budget_spent", &C::budget_spent, "J: what the budgeted tanks received since reset")
       .def("release_contact", &C::release_contact,
-           "Lets a latched contact reaction (retract, stop) go: the spring pulls to the set reference again.");
+           "Lets a latched contact reaction (retract, stop) go: the spring pulls to the set reference again.")
+      .def(
+          "protective_stop",
+          [](C& c, py::handle category) {
+            if (!py::isinstance<py::int_>(category) || py::isinstance<py::bool_>(category))
+              throw py::type_error("protective_stop: category must be the int 1 or 2");
+            const int k = category.cast<int>();
+            if (k != 1 && k != 2)
+              throw seaic::InvalidParameter("category",
+                                            "must be 1 (brake, then gravity compensation only) or 2 "
+                                            "(brake, then hold the stopped pose), got " +
+                                                std::to_string(k));
+            c.protective_stop(k == 1 ? C::StopCategory::category_1 : C::StopCategory::category_2);
+          },
+          py::arg("category") = 2,
+          "Starts a protective stop from the next step on (IEC 60204-1 category 1 or 2): the spring is dropped and "
+          "the arm braked dissipatively to rest within telemetry.stop_time_bound / stop_distance_bound; then "
+          "category 2 holds the stopped pose with the spring, category 1 sends gravity compensation only. In force "
+          "until resume(), across reset(). Safe from any thread.")
+      .def("resume", &C::resume,
+           "Ends a protective stop from the next step on: the spring pulls to the reference again (under lambda).");
 }
 
 }  // namespace

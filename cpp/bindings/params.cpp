@@ -160,6 +160,32 @@ std::vector<Field<CP>> controller_fields() {
                 [](CP& p, py::handle v) { p.wrench_feedforward = Vector(v, 6, "wrench_feedforward").map(); },
                 "Wrench feedforward [m; f] at the tip, tip coordinates (N m, N): paid from the tanks, limited "
                 "with the rest."},
+      SEAIC_REAL(CP, joint_limit_margin,
+                 "Joint ranges: a barrier this wide (rad or m) inside each finite limit of the model, 0: off. Its "
+                 "energy is part of what E_max bounds; it acts with empty tanks and never pushes a joint outward."),
+      Field<CP>{"zones", "list[Zone]",
+                [](const CP& p) -> py::object {
+                  py::list l;
+                  for (const seaic::Zone& z : p.zones) l.append(py::cast(z));
+                  return py::tuple(l);
+                },
+                [](CP& p, py::handle v) {
+                  if (py::isinstance<py::str>(v) || !py::isinstance<py::sequence>(v))
+                    throw py::type_error("zones: expected a list of seaic.Zone");
+                  std::vector<seaic::Zone> zones;
+                  for (py::handle z : v.cast<py::sequence>()) {
+                    if (!py::isinstance<seaic::Zone>(z))
+                      throw py::type_error("zones: every entry must be a seaic.Zone");
+                    zones.push_back(z.cast<seaic::Zone>());
+                  }
+                  p.zones = std::move(zones);
+                },
+                "Zones the TCP (and each zone's points) must stay in (seaic.Zone.half_space, Zone.box), base "
+                "coordinates; reads back as a tuple."},
+      SEAIC_OPTIONAL_REAL(CP, tcp_speed_limit,
+                          "TCP speed limit, m/s (> 0), or None: the spring and feedforward are scaled to keep to it "
+                          "(ISO 10218-1's reduced speed: 0.25 m/s); damping is never reduced."),
+      SEAIC_REAL(CP, stop_rest_speed, "TCP speed below which a protective stop counts the arm at rest, m/s (> 0)."),
   };
 }
 
@@ -295,8 +321,76 @@ seaic::TankPolicy as_tank_policy(py::handle v, const char* name) {
   throw seaic::InvalidParameter(name, "unknown policy '" + s + "' (expected per_joint, shared or budgeted)");
 }
 
+std::vector<Eigen::Vector3d> zone_points(const std::optional<py::object>& points) {
+  std::vector<Eigen::Vector3d> out;
+  if (!points || points->is_none()) return out;
+  for (py::handle p : points->cast<py::sequence>()) out.push_back(Vector(p, 3, "points").map());
+  return out;
+}
+
+void bind_zone(py::module_& m) {
+  using Z = seaic::Zone;
+  py::class_<Z> zone(m, "Zone", R"doc(
+A region of base coordinates the TCP (and the points listed, offsets in the tip frame, m) must stay in, with a
+barrier of width margin (m) inside its boundary: Zone.half_space(normal, point) allows (x - point) . normal >= 0,
+Zone.box(lower, upper) allows lower <= x <= upper. Give them to ControllerParams(zones=[...]).)doc");
+  py::enum_<Z::Shape>(zone, "Shape").value("half_space", Z::Shape::half_space).value("box", Z::Shape::box);
+  zone.def_static(
+          "half_space",
+          [](ArrayLike normal, ArrayLike point, Real margin, std::optional<py::object> points) {
+            return Z::half_space(Vector(normal.obj, 3, "normal").map(), Vector(point.obj, 3, "point").map(),
+                                 as_real(margin.obj, "margin"), zone_points(points));
+          },
+          py::arg("normal"), py::arg("point"), py::arg("margin") = py::float_(0.05), py::arg("points") = py::none(),
+          "The half space (x - point) . normal >= 0 (base coordinates, m). Raises seaic.InvalidParameter.")
+      .def_static(
+          "box",
+          [](ArrayLike lower, ArrayLike upper, Real margin, std::optional<py::object> points) {
+            return Z::box(Vector(lower.obj, 3, "lower").map(), Vector(upper.obj, 3, "upper").map(),
+                          as_real(margin.obj, "margin"), zone_points(points));
+          },
+          py::arg("lower"), py::arg("upper"), py::arg("margin") = py::float_(0.05), py::arg("points") = py::none(),
+          "The box lower <= x <= upper (base coordinates, m; wider than 2 margin on every axis).")
+      .def_readonly("shape", &Z::shape)
+      .def_property_readonly("normal", [](const Z& z) { return read_only(z.normal); })
+      .def_property_readonly("point", [](const Z& z) { return read_only(z.point); })
+      .def_property_readonly("lower", [](const Z& z) { return read_only(z.lower); })
+      .def_property_readonly("upper", [](const Z& z) { return read_only(z.upper); })
+      .def_readonly("margin", &Z::margin, "m")
+      .def_property_readonly("points",
+                             [](const Z& z) {
+                               py::list l;
+                               for (const Eigen::Vector3d& p : z.points) l.append(read_only(Eigen::Vector3d(p)));
+                               return py::tuple(l);
+                             })
+      .def(py::pickle(
+          [](const Z& z) {
+            py::list points;
+            for (const Eigen::Vector3d& p : z.points) points.append(Eigen::Vector3d(p));
+            return py::make_tuple(static_cast<int>(z.shape), Eigen::Vector3d(z.normal), Eigen::Vector3d(z.point),
+                                  Eigen::Vector3d(z.lower), Eigen::Vector3d(z.upper), z.margin, points);
+          },
+          [](const py::tuple& t) {
+            Z z;
+            z.shape = static_cast<Z::Shape>(t[0].cast<int>());
+            z.normal = t[1].cast<Eigen::Vector3d>();
+            z.point = t[2].cast<Eigen::Vector3d>();
+            z.lower = t[3].cast<Eigen::Vector3d>();
+            z.upper = t[4].cast<Eigen::Vector3d>();
+            z.margin = t[5].cast<double>();
+            for (py::handle p : t[6].cast<py::list>()) z.points.push_back(p.cast<Eigen::Vector3d>());
+            z.validate("zone");
+            return z;
+          }))
+      .def("__repr__", [](const Z& z) {
+        return std::string("<seaic.Zone ") + (z.shape == Z::Shape::box ? "box" : "half_space") + ", margin " +
+               std::to_string(z.margin) + " m>";
+      });
+}
+
 void bind_params(py::module_& m) {
   bind_payload(m);
+  bind_zone(m);
   py::enum_<seaic::TankPolicy>(m, "TankPolicy",
                                "How the arm's energy tanks are organised (ControllerParams.tank_policy).")
       .value("per_joint", seaic::TankPolicy::per_joint, "One tank per joint, law (28) (the paper).")
@@ -327,7 +421,11 @@ seaic.InvalidParameter (a ValueError; .parameter names the field) in validate() 
 given them; a wrong type (a bool for a number, a complex array) raises TypeError at once.)doc",
                   &default_controller_params)
       .def_static("paper", &CP::paper, py::arg("dof"), "The paper's Section V parameters for dof joints, B = 50 I.")
-      .def("validate", &CP::validate, py::arg("dof"), "Checks every field for a robot with dof joints.");
+      .def("validate", static_cast<void (CP::*)(int) const>(&CP::validate), py::arg("dof"),
+           "Checks every field for a robot with dof joints.")
+      .def(
+          "validate", [](const CP& p, const PyRobotModel& model) { p.validate(*model.model); }, py::arg("model"),
+          "Checks every field for this robot model, joint_limit_margin against its ranges and torque limits too.");
   bind_fields<OP>(m, "OneDofParams", one_dof_fields(),
                   "Parameters of OneDofController (kg, N/m, N s/m, J, W, s), keyword arguments only.",
                   &default_one_dof_params)

@@ -48,12 +48,19 @@ std::shared_ptr<const RobotModel> checked(std::shared_ptr<const RobotModel> mode
   if (!model) throw InvalidParameter("model", "is null");
   return model;
 }
-const ControllerParams& validated(const ControllerParams& p, int dof) {
-  p.validate(dof);
+const ControllerParams& validated(const ControllerParams& p, const RobotModel& model) {
+  p.validate(model);
   return p;
 }
 double max_energy_of(const ControllerParams& p) {
   return p.tank_max_energy ? *p.tank_max_energy : kInf;
+}
+Eigen::Matrix4d rigid_inverse(const Eigen::Matrix4d& H) noexcept {
+  Eigen::Matrix4d inverse = Eigen::Matrix4d::Identity();
+  const Eigen::Matrix3d R = H.topLeftCorner<3, 3>();
+  inverse.topLeftCorner<3, 3>() = R.transpose();
+  inverse.topRightCorner<3, 1>() = -R.transpose() * H.topRightCorner<3, 1>();
+  return inverse;
 }
 // Rotation angle of R ∈ SO(3), robust near 0 and π.
 double rotation_angle(const Eigen::Matrix3d& R) noexcept {
@@ -69,7 +76,7 @@ Controller::Controller(const RobotModel& model, const ControllerParams& params)
 Controller::Controller(std::shared_ptr<const RobotModel> model, const ControllerParams& params)
     : model_(checked(std::move(model))),
       n_(model_->dof()),
-      params_box_(Stamped<ControllerParams>{validated(params, n_), 0}),
+      params_box_(Stamped<ControllerParams>{validated(params, *model_), 0}),
       reference_box_(Stamped<Eigen::Matrix4d>{Eigen::Matrix4d::Identity(), 0}),
       spring_(SpatialSpring::prevalidated(params.K_o, params.K_t, params.K_c)),  // validated above
       data_(*model_),
@@ -95,7 +102,13 @@ Controller::Controller(std::shared_ptr<const RobotModel> model, const Controller
       bound_mass_(Eigen::MatrixXd::Zero(n_, n_)),
       foreseen_joint_work_(Eigen::VectorXd::Zero(n_)),
       foresight_joint_scale_(Eigen::VectorXd::Zero(n_)),
-      qd_previous_(Eigen::VectorXd::Zero(n_)) {
+      qd_previous_(Eigen::VectorXd::Zero(n_)),
+      barrier_torque_(Eigen::VectorXd::Zero(n_)),
+      unfaded_(Eigen::VectorXd::Zero(n_)),
+      scratch_(Eigen::VectorXd::Zero(n_)),
+      scratch2_(Eigen::VectorXd::Zero(n_)),
+      speed_brake_torque_(Eigen::VectorXd::Zero(n_)),
+      hold_q_rest_(Eigen::VectorXd::Zero(n_)) {
   apply_params();
   tanks_.reset(initial_tank_energy_, params.tank_policy);
   telemetry_.tank_energy = tanks_.energy();
@@ -131,14 +144,11 @@ void Controller::apply_reference() noexcept {
   has_reference_ = true;
   reference_fault_ = check_reference(H);
   if (reference_fault_ != Fault::none) return;
-  const Eigen::Matrix3d R = H.topLeftCorner<3, 3>();
-  reference_inverse_.setIdentity();
-  reference_inverse_.topLeftCorner<3, 3>() = R.transpose();
-  reference_inverse_.topRightCorner<3, 1>() = -R.transpose() * H.topRightCorner<3, 1>();
+  reference_inverse_ = rigid_inverse(H);
 }
 
 void Controller::publish_params(const ControllerParams& params) {
-  params.validate(n_);
+  params.validate(*model_);
   std::lock_guard<std::mutex> lock(publishing_);
   params_box_.publish(Stamped<ControllerParams>{params, next_order()});
 }
@@ -157,6 +167,14 @@ void Controller::publish_reference(const Eigen::Matrix4d& H_v0) {
 void Controller::set_params(const ControllerParams& params) {
   publish_params(params);
   take_published_changes();  // ours, or a newer one published since: the last call wins
+}
+
+void Controller::protective_stop(StopCategory category) noexcept {
+  stop_request_.store(category == StopCategory::category_1 ? 1 : 2, std::memory_order_release);
+}
+
+void Controller::resume() noexcept {
+  stop_request_.store(kResume, std::memory_order_release);
 }
 
 void Controller::set_energy_limit(bool on) noexcept {
@@ -182,6 +200,13 @@ void Controller::take_published_changes() noexcept {
     if (power_limit_override_.order > taken.order) taken.value.power_limit = power_limit_override_.value;
     apply_params();
   }
+  const int request = stop_request_.exchange(kNoRequest, std::memory_order_acq_rel);
+  if (request == kResume) {
+    stop_phase_ = StopPhase::none;
+  } else if (request != kNoRequest) {
+    stop_phase_ = StopPhase::braking;
+    stop_category_ = request == 1 ? StopCategory::category_1 : StopCategory::category_2;
+  }
   const Stamped<Eigen::Matrix4d> before = reference_box_.front();
   if (reference_box_.take()) {
     if (reference_box_.front().order < before.order) reference_box_.front() = before;  // set_reference() was later
@@ -204,6 +229,8 @@ void Controller::reset(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept {
   unforeseen_work_ = kNaN;
   inertia_mismatch_joint_ = overdraft_joint_ = -1;
   rest_time_ = 0.0;
+  stop_rest_energy_ = 0.0;
+  if (stop_phase_ != StopPhase::none) stop_phase_ = StopPhase::braking;  // a stop in force brakes the new run first
   if (q.size() != n_) {
     latched_ = Fault::wrong_size;
     return;
@@ -330,13 +357,16 @@ void Controller::refill_budget(const ControllerParams& p) noexcept {
   budget_spent_ += refill_;
 }
 
-double Controller::kinetic_energy(const Eigen::Ref<const Eigen::VectorXd>& qd) noexcept {
+double Controller::full_kinetic_energy(const Eigen::Ref<const Eigen::VectorXd>& qd) const noexcept {
   const auto& M = data_.mass_matrix;
-  double T = 0.5 * dense::with_dof(n_, [&](auto size) {
-               return dense::symmetric_quadratic_form<decltype(size)::value>(M.data(), M.outerStride(), n_, qd.data());
-             });
-  if (!params().kinetic_energy_includes_armature) T -= 0.5 * qd.cwiseAbs2().dot(model_->armature());
-  return T;
+  return 0.5 * dense::with_dof(n_, [&](auto size) {
+           return dense::symmetric_quadratic_form<decltype(size)::value>(M.data(), M.outerStride(), n_, qd.data());
+         });
+}
+
+double Controller::kinetic_energy(double full, const Eigen::Ref<const Eigen::VectorXd>& qd) const noexcept {
+  if (!params().kinetic_energy_includes_armature) full -= 0.5 * qd.cwiseAbs2().dot(model_->armature());
+  return full;
 }
 
 bool Controller::step(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& qd,
@@ -357,12 +387,15 @@ bool Controller::step(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::R
   StepState s;
   if (!charge_tanks(q, qd)) return fault_step(q, qd, Fault::energy_overdraft, out), true;  // 1
   observe_contact(p, q, qd, s, out);                                                       // 2a
+  advance_stop(p, q, qd, s);                                                               // 2b
   evaluate_spring(p, q, qd, s, out);                                                       // 2
+  evaluate_barriers(p, q, qd, s, out);                                                     // 2c
   scale_spring(p, qd, s, out);                                                             // 3-4
   if (!damp(p, qd, s, out)) return fault_step(q, qd, Fault::model_failure, out), true;     // 5-6
-  s.guarded = gate_tanks(p, qd, out);                                                      // 7
-  limit_output(p, qd, s.T_k, s.E_max, s.P_max, out);                                       // 8
+  s.guarded = gate_tanks(p, qd, s, out);                                                   // 7
+  limit_output(p, qd, s.T_k + s.V_barrier, s.E_max, s.P_max, s.braking, out);              // 8
   foresee_work(p, qd, out.torque);
+  bound_stop(p, qd, s, out);  // 8c
   s.delivered_power = out.torque.dot(qd);
   out.torque += out.gravity_torque;
   if (!out.torque.allFinite() || !std::isfinite(s.T_k) || !std::isfinite(s.V_initial))
@@ -428,10 +461,7 @@ void Controller::react(const ContactParams& c, const Eigen::Ref<const Eigen::Vec
         away = -v.normalized();
       H.topRightCorner<3, 1>() += c.retract_distance * away;
     }
-    const Eigen::Matrix3d R = H.topLeftCorner<3, 3>();
-    reaction_reference_inverse_.setIdentity();
-    reaction_reference_inverse_.topLeftCorner<3, 3>() = R.transpose();
-    reaction_reference_inverse_.topRightCorner<3, 1>() = -R.transpose() * H.topRightCorner<3, 1>();
+    reaction_reference_inverse_ = rigid_inverse(H);
     reaction_latched_ = true;
   }
   if (c.reaction == ContactReaction::lower_limits && contact_) {
@@ -453,22 +483,68 @@ void Controller::evaluate_spring(const ControllerParams& p, const Eigen::Ref<con
     out.gravity_torque = data_.gravity_torques;
   else
     out.gravity_torque.setZero();
-  s.H_tv = (reaction_latched_ ? reaction_reference_inverse_ : reference_inverse_) * data_.tip_pose;
+  const bool holding = stop_phase_ == StopPhase::holding;  // category 2 holds the stopped pose and posture
+  s.H_tv = (reaction_latched_ ? reaction_reference_inverse_
+            : holding         ? hold_reference_inverse_
+                              : reference_inverse_) *
+           data_.tip_pose;
   spring_.evaluate(s.H_tv, s.W_initial, s.V_initial);
   s.V_posture = 0.0;
   if (p.K_q.size() != 0) {  // the posture spring: part of V_pi, scaled by λ with the spatial spring
-    dq_ = q - q_rest_;
+    dq_ = q - (holding ? hold_q_rest_ : q_rest_);
     posture_torque_.noalias() = -(p.K_q * dq_);
     s.V_posture = -0.5 * dq_.dot(posture_torque_);
     s.V_initial += s.V_posture;
   }
-  s.T_k = kinetic_energy(qd);
+  s.T_k = kinetic_energy(s.full_kinetic_energy, qd);
+}
+
+// 2b. The protective stop: braking until ½ q̇ᵀMq̇ is within the last bound's rest energy, then holding.
+void Controller::advance_stop(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& q,
+                              const Eigen::Ref<const Eigen::VectorXd>& qd, StepState& s) noexcept {
+  (void)p;
+  s.full_kinetic_energy = full_kinetic_energy(qd);
+  if (stop_phase_ == StopPhase::braking && s.full_kinetic_energy <= stop_rest_energy_) {
+    stop_phase_ = StopPhase::holding;
+    hold_reference_inverse_ = rigid_inverse(data_.tip_pose);
+    hold_q_rest_ = q;
+  }
+  s.braking = stop_phase_ == StopPhase::braking;
+  s.gravity_only = stop_phase_ == StopPhase::holding && stop_category_ == StopCategory::category_1;
+  s.spring_released |= s.braking || s.gravity_only;
+}
+
+// 2c. The barriers of the joint ranges and the zones: their torque (barrier_torque_), potential and power.
+void Controller::evaluate_barriers(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& q,
+                                   const Eigen::Ref<const Eigen::VectorXd>& qd, StepState& s, Telemetry& out) noexcept {
+  bool joints = false, zones = false;
+  s.V_barrier = s.barrier_power = 0.0;
+  if (p.joint_limit_margin > 0.0)
+    s.V_barrier += joint_limit_barrier(q, qd, model_->lower_limits(), model_->upper_limits(), p.joint_limit_margin,
+                                       p.E_max, p.period, barrier_torque_, joints);
+  if (!p.zones.empty()) {
+    const Vector6d twist = data_.jacobian * qd;
+    Vector6d wrench;
+    s.V_barrier += zone_barrier(p.zones, data_.tip_pose, twist, p.E_max, p.period, wrench, zones);
+    if (zones) {
+      jacobian_transpose_times(wrench, scratch_);
+      if (joints)
+        barrier_torque_ += scratch_;
+      else
+        barrier_torque_ = scratch_;
+    }
+  }
+  out.status.joint_limit_active = joints;
+  out.status.zone_active = zones;
+  s.barrier = joints || zones;
+  if (s.barrier) s.barrier_power = barrier_torque_.dot(qd);
 }
 
 // 3-4. λ (19, corrected) and the spring torque τ_s = Jᵀ [R_t^0 λ f; R_t^0 λ m] (into out.torque_before_tanks).
 void Controller::scale_spring(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd, StepState& s,
                               Telemetry& out) noexcept {
-  s.lambda = s.spring_released ? 0.0 : energy_scale(s.T_k, s.V_initial, s.E_max, p.energy_limit);
+  // The barriers' energy is part of what E_max bounds: λ gives the spring what is left, never the barriers less.
+  s.lambda = s.spring_released ? 0.0 : energy_scale(s.T_k + s.V_barrier, s.V_initial, s.E_max, p.energy_limit);
   const Eigen::Matrix3d R_t0 = data_.tip_pose.topLeftCorner<3, 3>();
   Vector6d W_base;  // [f; m] in base coordinates, KDL's row order
   W_base.head<3>() = s.lambda * (R_t0 * s.W_initial.tail<3>());
@@ -490,21 +566,129 @@ void Controller::jacobian_transpose_times(const Vector6d& W, Eigen::Ref<Eigen::V
 }
 
 // 5-6. The damping the sampled loop can absorb, β for the power limit (21-23), τ_c = α τ_s − B_a(β) q̇.
+// A protective stop replaces them by its braking (brake); the speed limit scales τ_s first (limit_speed).
 bool Controller::damp(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd, StepState& s,
                       Telemetry& out) noexcept {
   if (!prepare_damping(lightest_mass(p), qd, p)) return false;
-  s.scaling = limit_power(s.spring_power, damping_, s.P_max, p.power_limit);
+  mass_lo_ = damping_on_model_mass_ ? &data_.mass_matrix : &bound_mass_;
+  if (s.braking || s.gravity_only) return brake(p, qd, *mass_lo_, s, out), true;
+  limit_speed(p, qd, s, out);
+  s.scaling = limit_power(s.spring_power + s.barrier_power, damping_, s.P_max, p.power_limit);
   damping_.torque(s.scaling.damping_scale, out.damping_torque);
   const double alpha = s.scaling.spring_scale;
   for (int i = 0; i < n_; ++i) {
     out.damping_torque(i) = -out.damping_torque(i);
     out.torque_before_tanks(i) = alpha * out.torque_before_tanks(i) + out.damping_torque(i);
   }
+  if (s.barrier) out.torque_before_tanks += barrier_torque_;
+  s.damping_power = damping_.power(s.scaling.damping_scale);
+  if (p.tcp_speed_limit) brake_speed(p, qd, s, out);
   return true;
 }
 
+// 6b. The TCP speed limit's brake: if the whole τ_c still foresees a TCP speed ‖c‖ beyond the limit (joint damping
+// can pass the proximal joints' momentum on to the tip), a damper −γ J_vᵀu along u = c/‖c‖ (γ ≥ 0: the least that
+// brings ‖c‖ to the limit, at most deadbeat on the reflected mass 1/(uᵀJ_v M_lo⁻¹J_vᵀu)); only while u·v > 0, so that
+// its power −γ u·v is never positive. It is damping: paid with the rest, not faded by empty tanks.
+void Controller::brake_speed(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd, StepState& s,
+                             Telemetry& out) noexcept {
+  const auto Jv = data_.jacobian.topRows<3>();
+  const double L = *p.tcp_speed_limit;
+  solve_lightest(out.torque_before_tanks, unfaded_);
+  const Eigen::Vector3d v = Jv * qd, c = v + p.period * (Jv * unfaded_);
+  const double cn = c.norm();
+  if (!(cn > L) || !(c.dot(v) > 0.0)) return;
+  const Eigen::Vector3d u = c / cn;
+  scratch_.noalias() = Jv.transpose() * u;
+  solve_lightest(scratch_, unfaded_);
+  const Eigen::Vector3d g = p.period * (Jv * unfaded_);  // the change of c per unit γ, reversed
+  const double gg = g.squaredNorm(), cg = c.dot(g), reach = u.dot(g);
+  if (!(gg > 0.0) || !(reach > 0.0)) return;
+  const double disc = cg * cg - gg * (cn * cn - L * L);
+  double gamma = disc >= 0.0 ? (cg - std::sqrt(disc)) / gg : cg / gg;
+  gamma = std::clamp(gamma, 0.0, std::min(1.0, p.damping_bound) * u.dot(v) / reach);
+  if (!(gamma > 0.0)) return;
+  speed_brake_torque_ = -gamma * scratch_;
+  out.damping_torque += speed_brake_torque_;
+  out.torque_before_tanks += speed_brake_torque_;
+  s.damping_power += gamma * u.dot(v);
+  s.speed_brake = true;
+}
+
+// x = M_lo⁻¹ τ = L⁻ᵀ (L⁻¹ τ), from the damping stage's factor (scratch2_ holds L⁻¹τ).
+void Controller::solve_lightest(const Eigen::VectorXd& tau, Eigen::VectorXd& x) const noexcept {
+  const Eigen::MatrixXd& Linv = damping_.inverse_factor();
+  Eigen::VectorXd& y = const_cast<Eigen::VectorXd&>(scratch2_);
+  for (int i = 0; i < n_; ++i) {
+    double sum = 0.0;
+    for (int j = 0; j <= i; ++j) sum += Linv(i, j) * tau(j);
+    y(i) = sum;
+  }
+  for (int j = 0; j < n_; ++j) {
+    double sum = 0.0;
+    for (int i = j; i < n_; ++i) sum += Linv(i, j) * y(i);
+    x(j) = sum;
+  }
+}
+
+// 5a. The TCP speed limit: the largest σ ∈ [0, 1] with ‖v + h J_v M_lo⁻¹(τ_rest + σ τ_s)‖ ≤ limit (h: one period;
+// τ_rest: the damping at β = 1 and the barriers), applied to τ_s. The damping is never scaled for it.
+void Controller::limit_speed(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd, StepState& s,
+                             Telemetry& out) noexcept {
+  s.speed_scale = 1.0;
+  if (!p.tcp_speed_limit) return;
+  const auto Jv = data_.jacobian.topRows<3>();
+  damping_.torque(1.0, scratch_);  // B_a(1) q̇
+  scratch_ = -scratch_;
+  if (s.barrier) scratch_ += barrier_torque_;
+  solve_lightest(scratch_, unfaded_);  // unfaded_ is free until the gate
+  const Eigen::Vector3d c = Jv * qd + p.period * (Jv * unfaded_);
+  solve_lightest(out.torque_before_tanks, unfaded_);
+  // Under a torque rate limit the spring's share cannot be withdrawn at once: it is foreseen over the time the
+  // rate limit needs to bring the torque last sent to zero as well.
+  double horizon = p.period;
+  if (p.torque_rate_limit) horizon += output_previous_.cwiseAbs().maxCoeff() / *p.torque_rate_limit;
+  const Eigen::Vector3d d = horizon * (Jv * unfaded_);
+  s.speed_scale = speed_scale(c, d, *p.tcp_speed_limit);
+  if (s.speed_scale < 1.0) {
+    out.torque_before_tanks *= s.speed_scale;
+    s.spring_power *= s.speed_scale;
+  }
+}
+
+// 5-6 under a protective stop: τ_c = −κ M_lo q̇ with κ = min(r/period, min_n τ̄_n/|(M_lo q̇)_n|), τ̄_n the torque limit
+// less |Ĝ_n| (one factor for every joint: the torque stays along M_lo q̇, so its power −κ q̇ᵀM_lo q̇ ≤ 0), plus the
+// barriers; category 1 at rest: nothing.
+void Controller::brake(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd,
+                       const Eigen::MatrixXd& M_lo, StepState& s, Telemetry& out) noexcept {
+  s.scaling = PowerScaling{};
+  s.speed_scale = 1.0;
+  if (s.gravity_only) {
+    out.damping_torque.setZero();
+    out.torque_before_tanks.setZero();
+    s.damping_power = 0.0;
+    return;
+  }
+  scratch_.noalias() = M_lo * qd;
+  double kappa = std::min(1.0, p.damping_bound) / p.period;
+  if (p.torque_limit.size() == n_) {
+    for (int i = 0; i < n_; ++i) {
+      const double room = std::max(0.0, p.torque_limit(i) - std::abs(out.gravity_torque(i)));
+      if (std::abs(scratch_(i)) * kappa > room) kappa = room / std::abs(scratch_(i));
+    }
+  }
+  if (p.torque_rate_limit) {  // a torque falling with the speed at κ|τ| = κ²|M_lo q̇| within the rate limit
+    const double most = scratch_.cwiseAbs().maxCoeff();
+    if (most > 0.0) kappa = std::min(kappa, std::sqrt(*p.torque_rate_limit / most));
+  }
+  out.damping_torque = -kappa * scratch_;
+  s.damping_power = kappa * qd.dot(scratch_);
+  out.torque_before_tanks = out.damping_torque;
+  if (s.barrier) out.torque_before_tanks += barrier_torque_;
+}
+
 // 7. The tanks gate τ_c into τ_o (out.torque holds τ_o until gravity compensation is added). @return guarded.
-bool Controller::gate_tanks(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd,
+bool Controller::gate_tanks(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd, const StepState& s,
                             Telemetry& out) noexcept {
   if (!p.tanks) {
     out.torque = out.torque_before_tanks;
@@ -512,8 +696,19 @@ bool Controller::gate_tanks(const ControllerParams& p, const Eigen::Ref<const Ei
     return false;
   }
   damping_.effective_inertia(inertia_);
+  // The barriers and the protective stop act with empty tanks: a depleted tank does not fade them (the guard, which
+  // keeps every tank from paying beyond what it holds, still acts on the whole torque).
+  const Eigen::VectorXd* unfaded = nullptr;
+  if (s.braking) {
+    unfaded = &out.torque_before_tanks;
+  } else if (s.barrier || s.speed_brake) {
+    unfaded_.setZero();
+    if (s.barrier) unfaded_ = barrier_torque_;
+    if (s.speed_brake) unfaded_ += speed_brake_torque_;
+    unfaded = &unfaded_;
+  }
   return tanks_.gate(out.torque_before_tanks, qd, inertia_, p.tank_epsilon, p.period, DepletedLaw::fade, out.torque,
-                     out.status.tank_depleted, p.position_noise);
+                     out.status.tank_depleted, p.position_noise, unfaded);
 }
 
 // 8b. The most the held τ_o can do over the guard's horizon h on any plant at least as heavy as M_lo (convex in
@@ -544,6 +739,48 @@ void Controller::foresee_work(const ControllerParams& p, const Eigen::Ref<const 
   foresight_scale_ = absolute * h + 0.5 * h * h * quadratic;
   qd_previous_ = qd;  // the velocity the period went in with
   has_foresight_ = true;
+}
+
+// 8c. What a protective stop started now would need at most (stop_bound), from this step's M, M_lo and limits.
+void Controller::bound_stop(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd, const StepState& s,
+                            Telemetry& out) noexcept {
+  const Eigen::MatrixXd& M_lo = *mass_lo_;
+  const Eigen::MatrixXd& Linv = damping_.inverse_factor();
+  double Phi = 0.0;  // tr(J_v M_lo⁻¹ J_vᵀ) = ‖L⁻¹ J_vᵀ‖_F²
+  for (int c = 0; c < 3; ++c) {
+    for (int i = 0; i < n_; ++i) {
+      double y = 0.0;
+      for (int j = 0; j <= i; ++j) y += Linv(i, j) * data_.jacobian(c, j);
+      Phi += y * y;
+    }
+  }
+  damping_.effective_inertia(inertia_);  // 1/(M_lo⁻¹)_nn
+  double spread = 0.0;                   // Σ_n D_n (M_lo⁻¹)_nn, D = diag(M − M_lo)
+  for (int i = 0; i < n_; ++i) spread += std::max(0.0, data_.mass_matrix(i, i) - M_lo(i, i)) / inertia_(i);
+  const double rho = 1.0 / (1.0 + spread), r = std::min(1.0, p.damping_bound);
+  const bool limited = p.torque_limit.size() == n_;
+  double a = kInf, b = kInf, ramp = 0.0;
+  if (p.torque_rate_limit) {  // the law's first κ and the ramp to its torque from the one just computed
+    scratch_.noalias() = M_lo * qd;
+    const double rate = *p.torque_rate_limit, most = scratch_.cwiseAbs().maxCoeff();
+    const double kappa = most > 0.0 ? std::min(r / p.period, std::sqrt(rate / most)) : r / p.period;
+    double widest = 0.0;
+    for (int i = 0; i < n_; ++i) {
+      const double room = limited ? std::max(0.0, p.torque_limit(i) - std::abs(out.gravity_torque(i))) : kInf;
+      ramp = std::max(ramp, (std::abs(out.torque(i)) + std::min(room, kappa * std::abs(scratch_(i)))) / rate);
+      widest = std::max(widest, std::sqrt(M_lo(i, i)));
+    }
+    b = std::sqrt(rate / widest);
+  }
+  if (limited) {
+    for (int i = 0; i < n_; ++i)
+      a = std::min(a, std::max(0.0, p.torque_limit(i) - std::abs(out.gravity_torque(i))) / std::sqrt(M_lo(i, i)));
+  }
+  const StopBound bound =
+      stop_bound(s.full_kinetic_energy, Phi, rho, a, b, r, p.period, p.stop_rest_speed, ramp, p.P_max);
+  out.stop_time_bound = bound.time;
+  out.stop_distance_bound = bound.distance;
+  stop_rest_energy_ = bound.rest_energy;
 }
 
 // 9. The collision estimate along the tip's motion (or, at rest, the spring's push), for the body region.
@@ -596,19 +833,22 @@ void Controller::check_payload(const ControllerParams& p, Telemetry& out) noexce
 
 // The record of a step that did not fault.
 void Controller::report(const StepState& s, Telemetry& out) noexcept {
-  const double beta = s.scaling.damping_scale, damping_power = damping_.power(beta);
-  const double requested = beta * damping_.requested_power();
-  const double spring_scale = s.lambda * s.scaling.spring_scale;
+  const bool stop = s.braking || s.gravity_only;  // the stop's braking is not the damping law: no β, no bound acting
+  const double beta = s.scaling.damping_scale, damping_power = s.damping_power;
+  const double requested = stop ? damping_power : beta * damping_.requested_power();
+  const double spring_scale = s.lambda * s.scaling.spring_scale * s.speed_scale;
   out.kinetic_energy = s.T_k;
   out.initial_potential_energy = s.V_initial;
   out.potential_energy = spring_scale * s.V_initial;
   out.posture_energy = spring_scale * s.V_posture;
-  out.total_energy = s.T_k + spring_scale * s.V_initial;
+  out.total_energy = s.T_k + spring_scale * s.V_initial + s.V_barrier;
+  out.barrier_energy = s.V_barrier;
+  out.speed_scale = s.speed_scale;
   out.energy_scale = spring_scale;
   out.damping_scale = beta;
   out.damping_power = damping_power;
   out.damping_cap_ratio = requested > 0.0 ? damping_power / requested : 1.0;
-  out.controller_power = s.scaling.spring_scale * s.spring_power - damping_power;
+  out.controller_power = s.scaling.spring_scale * s.spring_power - damping_power + s.barrier_power;
   out.delivered_power = s.delivered_power;
   out.position_error = s.H_tv.topRightCorner<3, 1>().norm();
   out.orientation_error = rotation_angle(s.H_tv.topLeftCorner<3, 3>());
@@ -616,7 +856,8 @@ void Controller::report(const StepState& s, Telemetry& out) noexcept {
   out.tip_pose = data_.tip_pose;
   out.status.energy_limit_active = spring_scale < 1.0;
   out.status.power_limit_active = beta > 1.0;
-  out.status.damping_capped = damping_.capped(beta);
+  out.status.damping_capped = !stop && damping_.capped(beta);
+  out.status.speed_limit_active = s.speed_scale < 1.0;
   out.status.spring_power_limited = s.scaling.spring_scale < 1.0;
   out.status.tank_guard_active = s.guarded;
   // tr R ≈ −1 only within a few 1e-5 rad of π: the saddle's test (an acos and a product) runs only there.
@@ -627,7 +868,7 @@ void Controller::report(const StepState& s, Telemetry& out) noexcept {
 }
 
 void Controller::limit_output(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd, double T_k,
-                              double E_max, double P_max, Telemetry& out) noexcept {
+                              double E_max, double P_max, bool braking, Telemetry& out) noexcept {
   StepStatus& s = out.status;
   s.torque_rate_limit_active = s.torque_limit_active = s.gravity_limited = s.delivered_power_limited = false;
   const bool rate = p.torque_rate_limit.has_value(), torque = p.torque_limit.size() == n_;
@@ -661,6 +902,7 @@ void Controller::limit_output(const ControllerParams& p, const Eigen::Ref<const 
   double cap = kInf;
   if (p.power_limit) cap = P_max;
   if (p.energy_limit && T_k >= E_max) cap = std::min(cap, 0.0);  // λ = 0: no power into the arm
+  if (braking) cap = std::min(cap, 0.0);                         // a protective stop never delivers power
   if (cap < kInf) s.delivered_power_limited = limit_delivered_power(out.torque, qd, lower_, upper_, cap).acted;
 }
 
@@ -678,6 +920,8 @@ void Controller::record(const Eigen::Ref<const Eigen::VectorXd>& q, Telemetry& o
   out.inertia_mismatch_joint = inertia_mismatch_joint_;
   out.overdraft_joint = overdraft_joint_;
   out.status.inertia_fallback = inertia_fallback_;
+  out.status.stopping = stop_phase_ == StopPhase::braking;
+  out.status.protective_stop = stop_phase_ != StopPhase::none;
   output_previous_ = out.torque - out.gravity_torque;
   sent_previous_ = out.torque;
   ++steps_since_reset_;
@@ -703,6 +947,10 @@ void Controller::fault_step(const Eigen::Ref<const Eigen::VectorXd>& q, const Ei
   s.energy_limit_active = s.power_limit_active = s.damping_capped = s.spring_power_limited = false;
   s.delivered_power_limited = s.tank_guard_active = s.torque_limit_active = s.torque_rate_limit_active = false;
   s.gravity_limited = s.rotational_saddle = s.payload_mismatch = false;
+  s.joint_limit_active = s.zone_active = s.speed_limit_active = false;
+  out.barrier_energy = 0.0;
+  out.speed_scale = 1.0;
+  out.stop_time_bound = out.stop_distance_bound = kNaN;
   s.fault = true;
   s.fault_code = why;
   const bool q_ok = q.size() == n_ && q.allFinite(), qd_ok = qd.size() == n_ && qd.allFinite();
@@ -734,7 +982,7 @@ void Controller::fault_step(const Eigen::Ref<const Eigen::VectorXd>& q, const Ei
       damping_on_model_mass_ = false;
     }
     if (stop_ready) {
-      out.kinetic_energy = kinetic_energy(qd);
+      out.kinetic_energy = kinetic_energy(full_kinetic_energy(qd), qd);
       damping_.torque(1.0, out.damping_torque);
       out.damping_torque = -out.damping_torque;
       out.damping_power = damping_.power(1.0);
@@ -749,7 +997,8 @@ void Controller::fault_step(const Eigen::Ref<const Eigen::VectorXd>& q, const Ei
   out.torque = out.damping_torque;
   has_foresight_ = false;
   if (why == Fault::no_reference) {
-    limit_output(p, qd, 0.0, p.E_max, p.P_max, out);  // not latched (q̇ was checked before): the rate limit still holds
+    limit_output(p, qd, 0.0, p.E_max, p.P_max, false,
+                 out);  // not latched (q̇ was checked before): the rate limit still holds
   } else if (p.torque_limit.size() == n_) {
     for (int i = 0; i < n_; ++i) {  // latched: the torque limit only (the controller's part drops at once)
       const double g = out.gravity_torque(i), lim = p.torque_limit(i);

@@ -141,6 +141,17 @@ void validate_tanks(const ControllerParams& p, int dof) {
   validate_budget(p);
 }
 
+void validate_safety_functions(const ControllerParams& p) {
+  if (!(p.joint_limit_margin >= 0.0) || !std::isfinite(p.joint_limit_margin))
+    throw InvalidParameter("joint_limit_margin",
+                           "must be finite and >= 0 (0: off), got " + std::to_string(p.joint_limit_margin));
+  for (std::size_t i = 0; i < p.zones.size(); ++i) p.zones[i].validate(("zones[" + std::to_string(i) + "]").c_str());
+  if (p.tcp_speed_limit && (!(*p.tcp_speed_limit > 0.0) || !std::isfinite(*p.tcp_speed_limit)))
+    throw InvalidParameter("tcp_speed_limit", "must be finite and > 0 m/s, or none");
+  if (!(p.stop_rest_speed > 0.0) || !std::isfinite(p.stop_rest_speed))
+    throw InvalidParameter("stop_rest_speed", "must be finite and > 0 m/s");
+}
+
 }  // namespace
 
 ControllerParams ControllerParams::paper(int dof) {
@@ -159,6 +170,28 @@ void ControllerParams::validate(int dof) const {
   validate_posture(*this, dof);
   contact.validate(dof, E_max, P_max, period);
   if (!wrench_feedforward.allFinite()) throw InvalidParameter("wrench_feedforward", "every entry must be finite");
+  validate_safety_functions(*this);
+}
+
+void ControllerParams::validate(const RobotModel& model) const {
+  validate(model.dof());
+  const double d = joint_limit_margin;
+  if (!(d > 0.0)) return;
+  const double peak = barrier_peak_effort(E_max, d);
+  for (int n = 0; n < model.dof(); ++n) {
+    const double lo = model.lower_limits()(n), hi = model.upper_limits()(n);
+    if (std::isfinite(lo) && std::isfinite(hi) && !(hi - lo > 2.0 * d))
+      throw InvalidParameter("joint_limit_margin", "joint " + std::to_string(n) + " has a range of " +
+                                                       std::to_string(hi - lo) + ", not wider than twice the margin " +
+                                                       std::to_string(d));
+    if (torque_limit.size() == model.dof() && peak > torque_limit(n))
+      throw InvalidParameter("joint_limit_margin",
+                             "joint " + std::to_string(n) + ": a barrier that stops E_max = " + std::to_string(E_max) +
+                                 " J within " + std::to_string(d) + " needs up to " + std::to_string(peak) +
+                                 ", above its torque limit " + std::to_string(torque_limit(n)) +
+                                 "; use a margin of at least " +
+                                 std::to_string(barrier_peak_effort(E_max, 1.0) / torque_limit(n)));
+  }
 }
 
 void ControllerParams::initial_tank_energies(Eigen::Ref<Eigen::VectorXd> out) const noexcept {

@@ -39,13 +39,13 @@ inline TankCharge charge_one(double energy, double torque_held, double dq, doubl
 }
 
 inline TankGate gate_one(double energy, double torque, double qd, double inertia, double epsilon, double period,
-                         DepletedLaw law, double position_noise) noexcept {
+                         DepletedLaw law, double position_noise, double unfaded = 0.0) noexcept {
   TankGate g;
   g.depleted = !(energy > epsilon);
   g.torque = torque;
   if (g.depleted) {
     if (law == DepletedLaw::fade) {
-      g.torque *= energy / epsilon;  // (28)-(29): τ_o = −u s = τ_c s²/γ² = τ_c H/ε
+      g.torque = unfaded + (torque - unfaded) * (energy / epsilon);  // (28)-(29): τ_o = −u s = τ_c s²/γ² = τ_c H/ε
     } else if (!(torque * qd < 0.0)) {
       g.torque = 0.0;  // (26): decoupled unless the power flows back into the tank
     }
@@ -153,13 +153,14 @@ double EnergyTanks::refill(const Eigen::Ref<const Eigen::VectorXd>& target, doub
 
 bool EnergyTanks::gate(const Eigen::Ref<const Eigen::VectorXd>& torque, const Eigen::Ref<const Eigen::VectorXd>& qd,
                        const Eigen::Ref<const Eigen::VectorXd>& inertia, double epsilon, double period, DepletedLaw law,
-                       Eigen::Ref<Eigen::VectorXd> out, Eigen::Ref<VectorXb> depleted,
-                       double position_noise) const noexcept {
+                       Eigen::Ref<Eigen::VectorXd> out, Eigen::Ref<VectorXb> depleted, double position_noise,
+                       const Eigen::VectorXd* unfaded) const noexcept {
   if (policy_ == TankPolicy::shared)
-    return gate_shared(torque, qd, inertia, epsilon, period, law, out, depleted, position_noise);
+    return gate_shared(torque, qd, inertia, epsilon, period, law, out, depleted, position_noise, unfaded);
   bool guarded = false;
   for (Eigen::Index n = 0; n < energy_.size(); ++n) {
-    const TankGate g = gate_one(energy_(n), torque(n), qd(n), inertia(n), epsilon, period, law, position_noise);
+    const TankGate g = gate_one(energy_(n), torque(n), qd(n), inertia(n), epsilon, period, law, position_noise,
+                                unfaded ? (*unfaded)(n) : 0.0);
     out(n) = g.torque;
     depleted(n) = g.depleted;
     guarded |= g.guarded;
@@ -174,22 +175,27 @@ bool EnergyTanks::gate_shared(const Eigen::Ref<const Eigen::VectorXd>& torque,
                               const Eigen::Ref<const Eigen::VectorXd>& qd,
                               const Eigen::Ref<const Eigen::VectorXd>& inertia, double epsilon, double period,
                               DepletedLaw law, Eigen::Ref<Eigen::VectorXd> out, Eigen::Ref<VectorXb> depleted,
-                              double position_noise) const noexcept {
+                              double position_noise, const Eigen::VectorXd* unfaded) const noexcept {
   const double energy = energy_(0);
   const bool empty = !(energy > epsilon);
   double fade = 1.0;
   if (empty) fade = law == DepletedLaw::fade ? energy / epsilon : (torque.dot(qd) < 0.0 ? 1.0 : 0.0);
   const double h = tank_guard_horizon * period;
   double a = 0.0, b = 0.0;
+  const bool exempt = unfaded && law == DepletedLaw::fade && fade < 1.0;
   for (Eigen::Index n = 0; n < energy_.size(); ++n) {
-    const double tau = fade * torque(n);
+    const double tau = exempt ? (*unfaded)(n) + fade * (torque(n) - (*unfaded)(n)) : fade * torque(n);
+    out(n) = tau;
     a += tau * qd(n) * h + std::abs(tau) * 2.0 * position_noise;
     b += 0.5 * tau * tau * h * h / inertia(n);
   }
   const double allowed = tank_guard_fraction * energy;
   const bool guarded = a + b > allowed;
-  const double s = fade * (guarded ? guard_scale(a, b, allowed) : 1.0);
-  out = s * torque;
+  if (exempt) {
+    if (guarded) out *= guard_scale(a, b, allowed);
+  } else {
+    out = (fade * (guarded ? guard_scale(a, b, allowed) : 1.0)) * torque;
+  }
   depleted.setConstant(empty);
   return guarded;
 }

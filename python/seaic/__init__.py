@@ -40,6 +40,7 @@ from ._core import (  # noqa: F401
     TankPolicy,
     Telemetry,
     ViolationRecord,
+    Zone,
 )
 
 __all__ = [
@@ -71,6 +72,7 @@ __all__ = [
     "TankPolicy",
     "Telemetry",
     "ViolationRecord",
+    "Zone",
     "LWR4_URDF",
     "lwr4",
     "robots",

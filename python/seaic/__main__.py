@@ -293,33 +293,67 @@ def _run_autonomy(args) -> int:
     )
 
 
-def _run_contact(args) -> int:
-    """seaic run contact: detection and each reaction at a collision, and a push with W_ff (seaic.contact)."""
-    from . import contact
+def _run_scenes(args, name: str, make_config, run, figure, summary, table, verdict, ok: str) -> int:
+    """One scripted-scene experiment on a preset (contact, safety): config from the arguments, one figure,
+    summary.json, the table and the verdict. ``summary(out)`` gives the entries added to summary.json."""
     from .experiments import write_summary
 
     if args.urdf is not None:
-        _fail("contact runs on a preset (--robot); --urdf is not supported here")
-    config = contact.ContactConfig(robot=_robot(args), backend=args.sim)
+        _fail(f"{name} runs on a preset (--robot); --urdf is not supported here")
+    config = make_config(robot=_robot(args), backend=args.sim)
     if args.duration is not None:
         _check_duration(args.duration)
         config.duration = args.duration
     outputs = _outputs(args.out)
     t0 = time.perf_counter()
     with outputs:
-        out = contact.run_contact(config, progress=lambda label: print(f"  {label}", file=sys.stderr))
-        staged = [contact.figure(out, os.path.join(outputs.staging, "contact.png"))]
-        _add_to_summary(write_summary([], outputs.staging, files=staged), {"contact": contact.summary(out)})
+        out = run(config)
+        staged = [figure(out, os.path.join(outputs.staging, f"{name}.png"))]
+        _add_to_summary(write_summary([], outputs.staging, files=staged), summary(out))
         written = outputs.commit([os.path.basename(p) for p in staged] + ["summary.json"])
-    print(contact.table(out))
+    print(table(out))
     print(f"\nwrote {len(written)} files to {args.out} in {time.perf_counter() - t0:.1f} s")
-    return _report(
-        contact.verdict(out),
+    return _report(verdict(out), ok)
+
+
+def _run_contact(args) -> int:
+    """seaic run contact: detection and each reaction at a collision, and a push with W_ff (seaic.contact)."""
+    from . import contact
+
+    return _run_scenes(
+        args,
+        "contact",
+        contact.ContactConfig,
+        lambda config: contact.run_contact(config, progress=lambda label: print(f"  {label}", file=sys.stderr)),
+        contact.figure,
+        lambda out: {"contact": contact.summary(out)},
+        contact.table,
+        contact.verdict,
         "contact: detected within 20 ms by every reaction, no false detection, no fault, E_tot <= E_max, P_c <= P_max",
     )
 
 
+def _run_safety(args) -> int:
+    """seaic run safety: a scripted scene per safety function (seaic.safety)."""
+    from . import safety
+
+    return _run_scenes(
+        args,
+        "safety",
+        safety.SafetyConfig,
+        safety.run_safety,
+        safety.figure,
+        safety.summary,
+        safety.table,
+        safety.verdict,
+        "safety: every function within its limit, every stop within its reported bounds, no fault, no monitor "
+        "violation",
+    )
+
+
 def _run(args) -> int:
+    if args.experiment == "safety":
+        return _run_safety(args)
     if args.experiment == "contact":
         return _run_contact(args)
     if args.experiment == "collision":
@@ -661,7 +695,9 @@ def main(argv: list[str] | None = None) -> int:
     _campaign_parser(sub)
     _identify_payload_parser(sub)
     run = sub.add_parser("run", help="run the paper's experiments in PyBullet and write CSV, PNG and summary.json")
-    run.add_argument("experiment", choices=EXPERIMENTS + ("all", "collision", "crosscheck", "autonomy", "contact"))
+    run.add_argument(
+        "experiment", choices=EXPERIMENTS + ("all", "collision", "crosscheck", "autonomy", "contact", "safety")
+    )
     run.add_argument("--out", default="seaic-results", help="output directory (default: %(default)s)")
     run.add_argument(
         "--duration",

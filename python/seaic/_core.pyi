@@ -8,7 +8,7 @@ import numpy
 import numpy.typing
 import os
 import typing
-__all__: list[str] = ['BodyRegion', 'ContactParams', 'ContactParamsSnapshot', 'ContactReaction', 'Controller', 'ControllerParams', 'ControllerParamsSnapshot', 'EnergyMonitor', 'Error', 'Fault', 'FileNotFoundError', 'InvalidParameter', 'InvalidParameterError', 'Iso15066Limits', 'LWR4_BASE_LINK', 'LWR4_TIP_LINK', 'ModelError', 'MonitorConfig', 'MonitorConfigSnapshot', 'MonitorReport', 'OneDofController', 'OneDofParams', 'OneDofParamsSnapshot', 'OneDofTelemetry', 'Payload', 'RobotModel', 'SpatialSpring', 'StepStatus', 'TankPolicy', 'Telemetry', 'ViolationRecord', 'iso15066_contact_force', 'iso15066_limits_for', 'iso15066_max_relative_speed', 'iso15066_permissible_force', 'iso15066_reduced_mass', 'iso15066_region', 'iso15066_table', 'iso15066_transferred_energy_limit', 'lwr4_drive_inertia', 'lwr4_elbow_low', 'lwr4_paper_reference', 'run_episode']
+__all__: list[str] = ['BodyRegion', 'ContactParams', 'ContactParamsSnapshot', 'ContactReaction', 'Controller', 'ControllerParams', 'ControllerParamsSnapshot', 'EnergyMonitor', 'Error', 'Fault', 'FileNotFoundError', 'InvalidParameter', 'InvalidParameterError', 'Iso15066Limits', 'LWR4_BASE_LINK', 'LWR4_TIP_LINK', 'ModelError', 'MonitorConfig', 'MonitorConfigSnapshot', 'MonitorReport', 'OneDofController', 'OneDofParams', 'OneDofParamsSnapshot', 'OneDofTelemetry', 'Payload', 'RobotModel', 'SpatialSpring', 'StepStatus', 'TankPolicy', 'Telemetry', 'ViolationRecord', 'Zone', 'iso15066_contact_force', 'iso15066_limits_for', 'iso15066_max_relative_speed', 'iso15066_permissible_force', 'iso15066_reduced_mass', 'iso15066_region', 'iso15066_table', 'iso15066_transferred_energy_limit', 'lwr4_drive_inertia', 'lwr4_elbow_low', 'lwr4_paper_reference', 'run_episode']
 class Error(RuntimeError):
     """
     Base of every error seaic raises.
@@ -322,6 +322,96 @@ class Payload:
         """
         kg
         """
+class Zone:
+    """
+    A region of base coordinates the TCP (and the points listed, offsets in the tip frame, m) must stay in, with a
+    barrier of width margin (m) inside its boundary: Zone.half_space(normal, point) allows (x - point) . normal >= 0,
+    Zone.box(lower, upper) allows lower <= x <= upper. Give them to ControllerParams(zones=[...]).
+    """
+    class Shape:
+        """
+        Members:
+        
+          half_space
+        
+          box
+        """
+        __members__: typing.ClassVar[dict[str, Zone.Shape]]
+        box: typing.ClassVar[Zone.Shape]
+        half_space: typing.ClassVar[Zone.Shape]
+        @typing.overload
+        def __eq__(self, other: Zone.Shape) -> bool:
+            ...
+        @typing.overload
+        def __eq__(self, other: typing.Any) -> bool:
+            ...
+        def __getstate__(self) -> int:
+            ...
+        def __hash__(self) -> int:
+            ...
+        def __index__(self) -> int:
+            ...
+        def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+            ...
+        def __int__(self) -> int:
+            ...
+        @typing.overload
+        def __ne__(self, other: Zone.Shape) -> bool:
+            ...
+        @typing.overload
+        def __ne__(self, other: typing.Any) -> bool:
+            ...
+        def __repr__(self) -> str:
+            ...
+        def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+            ...
+        def __str__(self) -> str:
+            ...
+        @property
+        def name(self) -> str:
+            ...
+        @property
+        def value(self) -> int:
+            ...
+    @staticmethod
+    def box(lower: numpy.typing.ArrayLike, upper: numpy.typing.ArrayLike, margin: float = 0.05, points: typing.Any | None = None) -> Zone:
+        """
+        The box lower <= x <= upper (base coordinates, m; wider than 2 margin on every axis).
+        """
+    @staticmethod
+    def half_space(normal: numpy.typing.ArrayLike, point: numpy.typing.ArrayLike, margin: float = 0.05, points: typing.Any | None = None) -> Zone:
+        """
+        The half space (x - point) . normal >= 0 (base coordinates, m). Raises seaic.InvalidParameter.
+        """
+    def __getstate__(self) -> tuple[int, typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"], float, list]:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: tuple) -> None:
+        ...
+    @property
+    def lower(self) -> numpy.ndarray:
+        ...
+    @property
+    def margin(self) -> float:
+        """
+        m
+        """
+    @property
+    def normal(self) -> numpy.ndarray:
+        ...
+    @property
+    def point(self) -> numpy.ndarray:
+        ...
+    @property
+    def points(self) -> tuple:
+        ...
+    @property
+    def shape(self) -> Zone.Shape:
+        ...
+    @property
+    def upper(self) -> numpy.ndarray:
+        ...
 class TankPolicy:
     """
     How the arm's energy tanks are organised (ControllerParams.tank_policy).
@@ -636,7 +726,7 @@ class ControllerParams:
     seaic.InvalidParameter (a ValueError; .parameter names the field) in validate() and when a Controller is built or
     given them; a wrong type (a bool for a number, a complex array) raises TypeError at once.
     """
-    _field_types: typing.ClassVar[dict] = {'K_t': 'numpy.typing.ArrayLike', 'K_o': 'numpy.typing.ArrayLike', 'K_c': 'numpy.typing.ArrayLike', 'B': 'numpy.typing.ArrayLike', 'E_max': 'float', 'P_max': 'float', 'energy_limit': 'bool', 'power_limit': 'bool', 'tanks': 'bool', 'gravity_compensation': 'bool', 'tank_initial_energy': 'numpy.typing.ArrayLike', 'tank_epsilon': 'float', 'tank_max_energy': 'float | None', 'tank_policy': 'TankPolicy', 'tank_budget': 'float', 'tank_refill_power': 'float', 'task_energy_window': 'float', 'period': 'float', 'torque_limit': 'numpy.typing.ArrayLike | None', 'torque_rate_limit': 'float | None', 'damping_bound': 'float', 'armature_certainty': 'float', 'inertia_mismatch_tolerance': 'float', 'overdraft_tolerance': 'float', 'position_noise': 'float', 'velocity_noise': 'float', 'kinetic_energy_includes_armature': 'bool', 'K_q': 'numpy.typing.ArrayLike | None', 'q_rest': 'numpy.typing.ArrayLike | None', 'payload': 'Payload', 'body_region': 'BodyRegion | None', 'contact': 'ContactParams | ContactParamsSnapshot', 'wrench_feedforward': 'numpy.typing.ArrayLike'}
+    _field_types: typing.ClassVar[dict] = {'K_t': 'numpy.typing.ArrayLike', 'K_o': 'numpy.typing.ArrayLike', 'K_c': 'numpy.typing.ArrayLike', 'B': 'numpy.typing.ArrayLike', 'E_max': 'float', 'P_max': 'float', 'energy_limit': 'bool', 'power_limit': 'bool', 'tanks': 'bool', 'gravity_compensation': 'bool', 'tank_initial_energy': 'numpy.typing.ArrayLike', 'tank_epsilon': 'float', 'tank_max_energy': 'float | None', 'tank_policy': 'TankPolicy', 'tank_budget': 'float', 'tank_refill_power': 'float', 'task_energy_window': 'float', 'period': 'float', 'torque_limit': 'numpy.typing.ArrayLike | None', 'torque_rate_limit': 'float | None', 'damping_bound': 'float', 'armature_certainty': 'float', 'inertia_mismatch_tolerance': 'float', 'overdraft_tolerance': 'float', 'position_noise': 'float', 'velocity_noise': 'float', 'kinetic_energy_includes_armature': 'bool', 'K_q': 'numpy.typing.ArrayLike | None', 'q_rest': 'numpy.typing.ArrayLike | None', 'payload': 'Payload', 'body_region': 'BodyRegion | None', 'contact': 'ContactParams | ContactParamsSnapshot', 'wrench_feedforward': 'numpy.typing.ArrayLike', 'joint_limit_margin': 'float', 'zones': 'list[Zone]', 'tcp_speed_limit': 'float | None', 'stop_rest_speed': 'float'}
     @staticmethod
     def paper(dof: typing.SupportsInt | typing.SupportsIndex) -> ControllerParams:
         """
@@ -648,7 +738,7 @@ class ControllerParams:
         ...
     def __getstate__(self) -> dict:
         ...
-    def __init__(self, *, K_t: numpy.typing.ArrayLike | None = None, K_o: numpy.typing.ArrayLike | None = None, K_c: numpy.typing.ArrayLike | None = None, B: numpy.typing.ArrayLike | None = None, E_max: float | None = None, P_max: float | None = None, energy_limit: bool | None = None, power_limit: bool | None = None, tanks: bool | None = None, gravity_compensation: bool | None = None, tank_initial_energy: numpy.typing.ArrayLike | None = None, tank_epsilon: float | None = None, tank_max_energy: float | None = None, tank_policy: TankPolicy | None = None, tank_budget: float | None = None, tank_refill_power: float | None = None, task_energy_window: float | None = None, period: float | None = None, torque_limit: numpy.typing.ArrayLike | None = None, torque_rate_limit: float | None = None, damping_bound: float | None = None, armature_certainty: float | None = None, inertia_mismatch_tolerance: float | None = None, overdraft_tolerance: float | None = None, position_noise: float | None = None, velocity_noise: float | None = None, kinetic_energy_includes_armature: bool | None = None, K_q: numpy.typing.ArrayLike | None = None, q_rest: numpy.typing.ArrayLike | None = None, payload: Payload | None = None, body_region: BodyRegion | None = None, contact: ContactParams | ContactParamsSnapshot | None = None, wrench_feedforward: numpy.typing.ArrayLike | None = None) -> None:
+    def __init__(self, *, K_t: numpy.typing.ArrayLike | None = None, K_o: numpy.typing.ArrayLike | None = None, K_c: numpy.typing.ArrayLike | None = None, B: numpy.typing.ArrayLike | None = None, E_max: float | None = None, P_max: float | None = None, energy_limit: bool | None = None, power_limit: bool | None = None, tanks: bool | None = None, gravity_compensation: bool | None = None, tank_initial_energy: numpy.typing.ArrayLike | None = None, tank_epsilon: float | None = None, tank_max_energy: float | None = None, tank_policy: TankPolicy | None = None, tank_budget: float | None = None, tank_refill_power: float | None = None, task_energy_window: float | None = None, period: float | None = None, torque_limit: numpy.typing.ArrayLike | None = None, torque_rate_limit: float | None = None, damping_bound: float | None = None, armature_certainty: float | None = None, inertia_mismatch_tolerance: float | None = None, overdraft_tolerance: float | None = None, position_noise: float | None = None, velocity_noise: float | None = None, kinetic_energy_includes_armature: bool | None = None, K_q: numpy.typing.ArrayLike | None = None, q_rest: numpy.typing.ArrayLike | None = None, payload: Payload | None = None, body_region: BodyRegion | None = None, contact: ContactParams | ContactParamsSnapshot | None = None, wrench_feedforward: numpy.typing.ArrayLike | None = None, joint_limit_margin: float | None = None, zones: list[Zone] | None = None, tcp_speed_limit: float | None = None, stop_rest_speed: float | None = None) -> None:
         """
         Defaults, then each given field (None keeps the default).
         """
@@ -662,9 +752,15 @@ class ControllerParams:
         """
         An independent copy.
         """
+    @typing.overload
     def validate(self, dof: typing.SupportsInt | typing.SupportsIndex) -> None:
         """
         Checks every field for a robot with dof joints.
+        """
+    @typing.overload
+    def validate(self, model: RobotModel) -> None:
+        """
+        Checks every field for this robot model, joint_limit_margin against its ranges and torque limits too.
         """
     @property
     def B(self) -> numpy.typing.ArrayLike:
@@ -779,6 +875,14 @@ class ControllerParams:
     def inertia_mismatch_tolerance(self, arg1: float) -> None:
         ...
     @property
+    def joint_limit_margin(self) -> float:
+        """
+        Joint ranges: a barrier this wide (rad or m) inside each finite limit of the model, 0: off. Its energy is part of what E_max bounds; it acts with empty tanks and never pushes a joint outward.
+        """
+    @joint_limit_margin.setter
+    def joint_limit_margin(self, arg1: float) -> None:
+        ...
+    @property
     def kinetic_energy_includes_armature(self) -> bool:
         """
         T_k with the model's armature (True) or the links only (False).
@@ -833,6 +937,14 @@ class ControllerParams:
         """
     @q_rest.setter
     def q_rest(self, arg1: numpy.typing.ArrayLike | None) -> None:
+        ...
+    @property
+    def stop_rest_speed(self) -> float:
+        """
+        TCP speed below which a protective stop counts the arm at rest, m/s (> 0).
+        """
+    @stop_rest_speed.setter
+    def stop_rest_speed(self, arg1: float) -> None:
         ...
     @property
     def tank_budget(self) -> float:
@@ -899,6 +1011,14 @@ class ControllerParams:
     def task_energy_window(self, arg1: float) -> None:
         ...
     @property
+    def tcp_speed_limit(self) -> float | None:
+        """
+        TCP speed limit, m/s (> 0), or None: the spring and feedforward are scaled to keep to it (ISO 10218-1's reduced speed: 0.25 m/s); damping is never reduced.
+        """
+    @tcp_speed_limit.setter
+    def tcp_speed_limit(self, arg1: float | None) -> None:
+        ...
+    @property
     def torque_limit(self) -> numpy.typing.ArrayLike | None:
         """
         Per-joint limit on the torque sent, N m (n values, > 0), or None.
@@ -930,11 +1050,19 @@ class ControllerParams:
     @wrench_feedforward.setter
     def wrench_feedforward(self, arg1: numpy.typing.ArrayLike) -> None:
         ...
+    @property
+    def zones(self) -> list[Zone]:
+        """
+        Zones the TCP (and each zone's points) must stay in (seaic.Zone.half_space, Zone.box), base coordinates; reads back as a tuple.
+        """
+    @zones.setter
+    def zones(self, arg1: list[Zone]) -> None:
+        ...
 class ControllerParamsSnapshot:
     """
     A read-only snapshot of ControllerParams (Controller.params): copy() gives an editable ControllerParams to pass to set_params().
     """
-    _field_types: typing.ClassVar[dict] = {'K_t': 'numpy.typing.ArrayLike', 'K_o': 'numpy.typing.ArrayLike', 'K_c': 'numpy.typing.ArrayLike', 'B': 'numpy.typing.ArrayLike', 'E_max': 'float', 'P_max': 'float', 'energy_limit': 'bool', 'power_limit': 'bool', 'tanks': 'bool', 'gravity_compensation': 'bool', 'tank_initial_energy': 'numpy.typing.ArrayLike', 'tank_epsilon': 'float', 'tank_max_energy': 'float | None', 'tank_policy': 'TankPolicy', 'tank_budget': 'float', 'tank_refill_power': 'float', 'task_energy_window': 'float', 'period': 'float', 'torque_limit': 'numpy.typing.ArrayLike | None', 'torque_rate_limit': 'float | None', 'damping_bound': 'float', 'armature_certainty': 'float', 'inertia_mismatch_tolerance': 'float', 'overdraft_tolerance': 'float', 'position_noise': 'float', 'velocity_noise': 'float', 'kinetic_energy_includes_armature': 'bool', 'K_q': 'numpy.typing.ArrayLike | None', 'q_rest': 'numpy.typing.ArrayLike | None', 'payload': 'Payload', 'body_region': 'BodyRegion | None', 'contact': 'ContactParams | ContactParamsSnapshot', 'wrench_feedforward': 'numpy.typing.ArrayLike'}
+    _field_types: typing.ClassVar[dict] = {'K_t': 'numpy.typing.ArrayLike', 'K_o': 'numpy.typing.ArrayLike', 'K_c': 'numpy.typing.ArrayLike', 'B': 'numpy.typing.ArrayLike', 'E_max': 'float', 'P_max': 'float', 'energy_limit': 'bool', 'power_limit': 'bool', 'tanks': 'bool', 'gravity_compensation': 'bool', 'tank_initial_energy': 'numpy.typing.ArrayLike', 'tank_epsilon': 'float', 'tank_max_energy': 'float | None', 'tank_policy': 'TankPolicy', 'tank_budget': 'float', 'tank_refill_power': 'float', 'task_energy_window': 'float', 'period': 'float', 'torque_limit': 'numpy.typing.ArrayLike | None', 'torque_rate_limit': 'float | None', 'damping_bound': 'float', 'armature_certainty': 'float', 'inertia_mismatch_tolerance': 'float', 'overdraft_tolerance': 'float', 'position_noise': 'float', 'velocity_noise': 'float', 'kinetic_energy_includes_armature': 'bool', 'K_q': 'numpy.typing.ArrayLike | None', 'q_rest': 'numpy.typing.ArrayLike | None', 'payload': 'Payload', 'body_region': 'BodyRegion | None', 'contact': 'ContactParams | ContactParamsSnapshot', 'wrench_feedforward': 'numpy.typing.ArrayLike', 'joint_limit_margin': 'float', 'zones': 'list[Zone]', 'tcp_speed_limit': 'float | None', 'stop_rest_speed': 'float'}
     def __getstate__(self) -> dict:
         ...
     def __setstate__(self, arg0: dict) -> None:
@@ -1018,6 +1146,11 @@ class ControllerParamsSnapshot:
         Work beyond the declared plant's most in one period before the links-only fallback, J (>= 0).
         """
     @property
+    def joint_limit_margin(self) -> float:
+        """
+        Joint ranges: a barrier this wide (rad or m) inside each finite limit of the model, 0: off. Its energy is part of what E_max bounds; it acts with empty tanks and never pushes a joint outward.
+        """
+    @property
     def kinetic_energy_includes_armature(self) -> bool:
         """
         T_k with the model's armature (True) or the links only (False).
@@ -1051,6 +1184,11 @@ class ControllerParamsSnapshot:
     def q_rest(self) -> numpy.typing.ArrayLike | None:
         """
         The posture's rest configuration, rad (n,), or None: the q given to reset().
+        """
+    @property
+    def stop_rest_speed(self) -> float:
+        """
+        TCP speed below which a protective stop counts the arm at rest, m/s (> 0).
         """
     @property
     def tank_budget(self) -> float:
@@ -1093,6 +1231,11 @@ class ControllerParamsSnapshot:
         Window of Telemetry.task_energy_rate, s (> 0): e.g. the task's period.
         """
     @property
+    def tcp_speed_limit(self) -> float | None:
+        """
+        TCP speed limit, m/s (> 0), or None: the spring and feedforward are scaled to keep to it (ISO 10218-1's reduced speed: 0.25 m/s); damping is never reduced.
+        """
+    @property
     def torque_limit(self) -> numpy.typing.ArrayLike | None:
         """
         Per-joint limit on the torque sent, N m (n values, > 0), or None.
@@ -1111,6 +1254,11 @@ class ControllerParamsSnapshot:
     def wrench_feedforward(self) -> numpy.typing.ArrayLike:
         """
         Wrench feedforward [m; f] at the tip, tip coordinates (N m, N): paid from the tanks, limited with the rest.
+        """
+    @property
+    def zones(self) -> list[Zone]:
+        """
+        Zones the TCP (and each zone's points) must stay in (seaic.Zone.half_space, Zone.box), base coordinates; reads back as a tuple.
         """
 class OneDofParams:
     """
@@ -1446,6 +1594,11 @@ class StepStatus:
         the step counts on the links only: a period proved the plant lighter than declared (to reset)
         """
     @property
+    def joint_limit_active(self) -> bool:
+        """
+        a joint is inside params.joint_limit_margin of a limit: its barrier acts
+        """
+    @property
     def payload_mismatch(self) -> bool:
         """
         at rest, the observer's force along gravity exceeds contact.payload_threshold
@@ -1454,13 +1607,28 @@ class StepStatus:
     def power_limit_active(self) -> bool:
         ...
     @property
+    def protective_stop(self) -> bool:
+        """
+        a protective stop is in force (until resume())
+        """
+    @property
     def rotational_saddle(self) -> bool:
         """
         the rotation error is pi about an eigen-axis of G_o: the spring has no moment (unstable)
         """
     @property
+    def speed_limit_active(self) -> bool:
+        """
+        the spring was scaled to keep the TCP within params.tcp_speed_limit
+        """
+    @property
     def spring_power_limited(self) -> bool:
         ...
+    @property
+    def stopping(self) -> bool:
+        """
+        a protective stop is braking the arm, until it is at rest
+        """
     @property
     def tank_depleted(self) -> numpy.ndarray:
         ...
@@ -1473,6 +1641,11 @@ class StepStatus:
     @property
     def torque_rate_limit_active(self) -> bool:
         ...
+    @property
+    def zone_active(self) -> bool:
+        """
+        the TCP or a listed point is inside a zone's margin
+        """
 class Telemetry:
     """
     A snapshot of what one Controller step computed (J, W, N m, m, rad).
@@ -1480,6 +1653,11 @@ class Telemetry:
     def as_dict(self) -> dict:
         """
         Every field (and status flag) in a dict, for logging.
+        """
+    @property
+    def barrier_energy(self) -> float:
+        """
+        J: the joint-range and zone barriers' stored energy (part of total_energy)
         """
     @property
     def budget_remaining(self) -> float:
@@ -1582,11 +1760,26 @@ class Telemetry:
         kg, along the tip's velocity (or the spring's force)
         """
     @property
+    def speed_scale(self) -> float:
+        """
+        sigma in [0, 1]: the share of the spring the speed limit passed
+        """
+    @property
     def spring_wrench(self) -> numpy.ndarray:
         ...
     @property
     def status(self) -> StepStatus:
         ...
+    @property
+    def stop_distance_bound(self) -> float:
+        """
+        m: the most the TCP travels in a protective stop started now
+        """
+    @property
+    def stop_time_bound(self) -> float:
+        """
+        s: the most a protective stop started now needs until the TCP is below params.stop_rest_speed
+        """
     @property
     def tank_deficit(self) -> numpy.ndarray:
         ...
@@ -1645,6 +1838,10 @@ class Controller:
         """
         Raises seaic.InvalidParameter if params.validate(model.dof) fails.
         """
+    def protective_stop(self, category: typing.Any = 2) -> None:
+        """
+        Starts a protective stop from the next step on (IEC 60204-1 category 1 or 2): the spring is dropped and the arm braked dissipatively to rest within telemetry.stop_time_bound / stop_distance_bound; then category 2 holds the stopped pose with the spring, category 1 sends gravity compensation only. In force until resume(), across reset(). Safe from any thread.
+        """
     def publish_params(self, params: ControllerParams) -> None:
         """
         From another thread: validates and hands over parameters; the next step applies them whole.
@@ -1660,6 +1857,10 @@ class Controller:
     def reset(self, q: numpy.typing.ArrayLike) -> None:
         """
         Starts a run at q: tanks to their initial energy, fault cleared (the rate limit ramps from the last torque).
+        """
+    def resume(self) -> None:
+        """
+        Ends a protective stop from the next step on: the spring pulls to the reference again (under lambda).
         """
     def set_energy_limit(self, on: bool) -> None:
         ...

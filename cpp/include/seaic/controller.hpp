@@ -40,10 +40,13 @@ namespace seaic {
 ///  2a. contact: the momentum observer's τ_ext (MomentumObserver, when contact.observer_gain > 0) and the TCP
 ///               wrench W_ext = (J Jᵀ + μ² I)⁻¹ J τ_ext; detection with hysteresis; the reaction sets the limits
 ///               in force (lower_limits) or the reference the spring pulls to (retract, stop: latched)
+///  2b. stop:    a protective stop in force (protective_stop) brakes until ½ q̇ᵀMq̇ is within the last bound's rest
+///               energy, then holds (category 2: the spring at that pose and posture; category 1: τ = Ĝ)
 ///   2. spring:  W_i^t, V_pi from the initial stiffnesses (SpatialSpring), plus the posture spring
 ///               V_q = ½ (q − q_rest)ᵀ K_q (q − q_rest);  T_k = ½ q̇ᵀ M q̇
-///   3. energy:  λ = energy_scale(T_k, V_pi, E_max)   (λ = 1 if T_k + V_pi ≤ E_max, else clamp((E_max − T_k)/V_pi, 0,
-///   1))
+///  2c. barriers: the joint ranges' and the zones' potential V_b and torque τ_b (joint_limit_barrier, zone_barrier)
+///   3. energy:  λ = energy_scale(T_k + V_b, V_pi, E_max)   (λ = 1 if T_k + V_pi ≤ E_max, else clamp((E_max −
+///   T_k)/V_pi, 0, 1))
 ///   4. torque:  τ_s = λ (Jᵀ [R_t^0 f_i; R_t^0 m_i] − K_q (q − q_rest))   (J: base frame, tip origin, rows [v; ω])
 ///               + Jᵀ [R_t^0 f_ff; R_t^0 m_ff] (the wrench feedforward, not scaled by λ; stop: τ_s = 0)
 ///   5. damping: B_a(β) = B̄ with every mode of M_lo⁻¹B̄ held at the sampled-data bound (SampledDamping), on the
@@ -51,13 +54,17 @@ namespace seaic {
 ///               0 after the inertia fallback of stage 1b);
 ///               β = smallest β ≥ 1 with τ_sᵀq̇ − q̇ᵀB_a(β)q̇ ≤ P_max (limit_power; if even the bounded damping
 ///               cannot, the spring is scaled by α as well)
-///   6. τ_c = α τ_s − B_a(β) q̇;  P_c = α τ_sᵀq̇ − q̇ᵀB_a(β)q̇   (= P_max exactly when the limit acts)
+///  5a. speed:   with tcp_speed_limit, τ_s ← σ τ_s (speed_scale: the TCP speed foreseen a period ahead on M_lo)
+///               before β; a stop replaces 5-6 by τ_c = −κ M_lo q̇ + τ_b (Controller::protective_stop)
+///   6. τ_c = α τ_s + τ_b − B_a(β) q̇;  P_c = α τ_sᵀq̇ + τ_bᵀq̇ − q̇ᵀB_a(β)q̇   (= P_max exactly when the limit acts)
+///  6b. brake:   with tcp_speed_limit, a Cartesian damper −γ J_vᵀu if τ_c still foresees the TCP beyond it
 ///   7. tanks:   τ_o = tank gate of τ_c (gate_tank: law (28), guard; shared: the reservoir's H/ε and one
-///               guard factor for the arm)
+///               guard factor for the arm); a depleted tank does not fade τ_b, the stop's brake or 6b's damper
 ///   8. output:  τ_o clamped to the rate limit's and the torque limit's boxes; then the joints that deliver
 ///               power are lowered until τ_oᵀq̇ ≤ P_max (and ≤ 0 while T_k ≥ E_max); τ = τ_o + Ĝ(q). The most
 ///               the held τ_o can do over h = tank_guard_horizon·period on any plant ≥ M_lo is foreseen for 1b:
 ///               max(0, τ_oᵀq̇ h + ½ h² τ_oᵀM_lo⁻¹τ_o) + 2δ Σ|τ_o|
+///  8c. bound:   stop_time_bound, stop_distance_bound: what a protective stop started now needs at most (stop_bound)
 ///  10. payload: at rest for contact.payload_settle_time, the observer's force along gravity (payload_error_N)
 ///               against contact.payload_threshold (status.payload_mismatch; a report only)
 ///   9. collision: along u = v/‖v‖ (v = J_v q̇; or the spring force's direction at rest) the reflected mass
@@ -138,6 +145,22 @@ class Controller {
   /// from the next step on (a contact still detected does not latch again until it has been released by the
   /// hysteresis). noexcept; the stepping thread.
   void release_contact() noexcept;
+  /// The protective stop's categories (IEC 60204-1): both brake the arm to rest, then category 2 holds it there with
+  /// the spring at the stopped pose (power kept) and category 1 sends gravity compensation only.
+  enum class StopCategory { category_1 = 1, category_2 = 2 };
+  /// Starts a protective stop from the next step on: the spring, the posture spring and the feedforward are dropped
+  /// and the arm is braked by τ = −κ M_lo q̇, κ = min(r/period, the largest value within the torque limits less
+  /// |Ĝ|), r = min(1, damping_bound): dissipative on every plant from M_lo to M (each mode slowed, never reversed),
+  /// passed with empty tanks (billed to them, guarded), with the barriers still acting. Once ½ q̇ᵀMq̇ ≤
+  /// stop_bound's rest energy (TCP speed ≤ stop_rest_speed) it holds (category 2: a spring at the pose and posture
+  /// of that step, under λ, β and the tanks; category 1: τ = Ĝ(q)). Every step reports the bounds a stop started
+  /// then would keep (Telemetry::stop_time_bound, stop_distance_bound; stop_bound). In force until resume(),
+  /// across reset() (which brakes again). noexcept, allocation-free, from any thread (taken at the next step's
+  /// start; the last call of protective_stop/resume wins).
+  void protective_stop(StopCategory category) noexcept;
+  /// Ends a protective stop from the next step on: the spring pulls to the reference again (under λ). noexcept,
+  /// from any thread.
+  void resume() noexcept;
   /// Switches the energy limit (λ) on or off from the next step on. noexcept; the stepping thread.
   void set_energy_limit(bool on) noexcept;
   /// Switches the power limit (β) on or off from the next step on. noexcept; the stepping thread.
@@ -166,7 +189,16 @@ class Controller {
     bool spring_released = false;  // the stop reaction: damping only
     PowerScaling scaling;
     bool guarded = false;
+    double V_barrier = 0, barrier_power = 0;  // the barriers' potential and power at q̇
+    double speed_scale = 1;                   // σ of the TCP speed limit
+    double damping_power = 0;                 // what the damping (or the protective stop) removes at q̇
+    double full_kinetic_energy = 0;           // ½ q̇ᵀMq̇ on the whole M (armature included)
+    bool barrier = false;                     // a barrier acts (barrier_torque_ holds its torque)
+    bool speed_brake = false;                 // the speed limit's brake acts (speed_brake_torque_)
+    bool braking = false;                     // the protective stop brakes this step
+    bool gravity_only = false;                // category 1, at rest: τ_o = 0
   };
+  enum class StopPhase { none, braking, holding };
 
   // The stages of step(), in order.
   void take_published_changes() noexcept;
@@ -181,18 +213,33 @@ class Controller {
   void refill_budget(const ControllerParams& p) noexcept;
   void evaluate_spring(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& q,
                        const Eigen::Ref<const Eigen::VectorXd>& qd, StepState& s, Telemetry& out) noexcept;
+  void advance_stop(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& q,
+                    const Eigen::Ref<const Eigen::VectorXd>& qd, StepState& s) noexcept;
+  void evaluate_barriers(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& q,
+                         const Eigen::Ref<const Eigen::VectorXd>& qd, StepState& s, Telemetry& out) noexcept;
   void scale_spring(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd, StepState& s,
                     Telemetry& out) noexcept;
+  void limit_speed(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd, StepState& s,
+                   Telemetry& out) noexcept;
+  void brake_speed(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd, StepState& s,
+                   Telemetry& out) noexcept;
+  void brake(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd, const Eigen::MatrixXd& M_lo,
+             StepState& s, Telemetry& out) noexcept;
+  void bound_stop(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd, const StepState& s,
+                  Telemetry& out) noexcept;
+  void solve_lightest(const Eigen::VectorXd& tau, Eigen::VectorXd& x) const noexcept;  // x = M_lo⁻¹ τ
   void jacobian_transpose_times(const Vector6d& W, Eigen::Ref<Eigen::VectorXd> tau) const noexcept;
   bool damp(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd, StepState& s,
             Telemetry& out) noexcept;
-  bool gate_tanks(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd, Telemetry& out) noexcept;
+  bool gate_tanks(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd, const StepState& s,
+                  Telemetry& out) noexcept;
   void report(const StepState& s, Telemetry& out) noexcept;
   void estimate_collision(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd,
                           Telemetry& out) noexcept;
-  double kinetic_energy(const Eigen::Ref<const Eigen::VectorXd>& qd) noexcept;
+  double full_kinetic_energy(const Eigen::Ref<const Eigen::VectorXd>& qd) const noexcept;  // ½ q̇ᵀMq̇, whole M
+  double kinetic_energy(double full, const Eigen::Ref<const Eigen::VectorXd>& qd) const noexcept;  // T_k
   void limit_output(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd, double T_k, double E_max,
-                    double P_max, Telemetry& out) noexcept;
+                    double P_max, bool braking, Telemetry& out) noexcept;
   void check_payload(const ControllerParams& p, Telemetry& out) noexcept;
   void record(const Eigen::Ref<const Eigen::VectorXd>& q, Telemetry& out) noexcept;
   void fault_step(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& qd, Fault why,
@@ -263,6 +310,16 @@ class Controller {
   double rest_time_ = 0.0;                                       // s the tip has been at rest with the observer running
   Eigen::VectorXd foreseen_joint_work_, foresight_joint_scale_;  // the same per joint
   Eigen::VectorXd qd_previous_;                                  // the q̇ the foresight was made with
+
+  // The safety functions (safety_functions.hpp): the barriers' torque, the protective stop's state.
+  static constexpr int kNoRequest = 0, kResume = -1;
+  std::atomic<int> stop_request_{kNoRequest};  // 1, 2: protective_stop(category); kResume; taken by the step
+  StopPhase stop_phase_ = StopPhase::none;
+  StopCategory stop_category_ = StopCategory::category_2;
+  double stop_rest_energy_ = 0.0;  // the last bound's rest energy, J
+  Eigen::Matrix4d hold_reference_inverse_ = Eigen::Matrix4d::Identity();
+  Eigen::VectorXd barrier_torque_, unfaded_, scratch_, scratch2_, speed_brake_torque_, hold_q_rest_;
+  const Eigen::MatrixXd* mass_lo_ = nullptr;  // the M_lo the damping stage factored this step
 };
 
 }  // namespace seaic

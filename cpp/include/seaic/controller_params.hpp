@@ -3,12 +3,14 @@
 
 #include <Eigen/Core>
 #include <optional>
+#include <vector>
 
 #include "seaic/contact.hpp"
 #include "seaic/energy_tanks.hpp"
 #include "seaic/errors.hpp"
 #include "seaic/iso15066.hpp"
 #include "seaic/robot_model.hpp"
+#include "seaic/safety_functions.hpp"
 
 namespace seaic {
 
@@ -126,6 +128,28 @@ struct ControllerParams {
   /// limited with the rest (β, α, the delivered-power guard); λ's energy bound holds for the spring part.
   Vector6d wrench_feedforward = Vector6d::Zero();
 
+  /// Joint ranges (docs/safety.md, "Safety functions"): the width of a barrier inside each finite limit of the model
+  /// (RobotModel::lower_limits/upper_limits), rad or m; 0 (the default): off. Inside it the potential ½ k p² (p: how
+  /// far into the margin; k = barrier_stiffness(E_max, margin): barrier_capacity·E_max at the margin's inner edge)
+  /// pushes the joint back, damped while it moves toward the limit (joint_limit_barrier). Its energy is part of what
+  /// E_max bounds (λ scales the spring, never the barrier), so with T_k + V ≤ E_max a joint enters at most
+  /// margin/√2; it is billed to the tanks like every torque but is not faded by a depleted tank (the guard still
+  /// keeps an empty tank from paying its push out of the margin); it never pushes a joint outward.
+  /// Requires a range wider than 2·margin on every joint with finite limits and, with torque limits, the barrier's
+  /// peak torque 2√2·E_max/margin within each joint's limit (Controller checks both against the model).
+  double joint_limit_margin = 0.0;
+  /// Zones the TCP and the points each lists must stay in (Zone::half_space, Zone::box; base coordinates), each with
+  /// a barrier of its own margin, the same energy rules as the joint ranges' (zone_barrier). Empty: none.
+  std::vector<Zone> zones;
+  /// TCP speed limit, m/s (> 0), or none (ISO 10218-1's reduced speed for collaboration is 0.25 m/s): each step the
+  /// spring, the posture spring and the feedforward are scaled by the largest σ ∈ [0, 1] that keeps the TCP speed
+  /// foreseen a period ahead (the damping, the barriers and σ·τ_s on M_lo) within it (speed_scale); damping is never
+  /// reduced for it. `status.speed_limit_active`, Telemetry::speed_scale.
+  std::optional<double> tcp_speed_limit;
+  /// The TCP speed below which a protective stop counts the arm at rest, m/s (> 0): Controller::protective_stop
+  /// ends its braking once ½ q̇ᵀMq̇ guarantees a TCP speed below it on any plant from M_lo to M.
+  double stop_rest_speed = 1e-3;
+
   /// The paper's Section V parameters for an n-joint arm: K_t = 1000 I, K_o = 100 I, K_c = 0,
   /// B = 50 I, E_max = 1 J, P_max = 2 W, tanks at 12 J.
   /// @throws InvalidParameter("dof") if dof < 1.
@@ -135,9 +159,12 @@ struct ControllerParams {
   /// @throws InvalidParameter naming the field (K_t, K_o, K_c, B, E_max, P_max, tank_initial_energy,
   ///         tank_epsilon, tank_max_energy, tank_budget,
   ///         tank_refill_power, task_energy_window, period, torque_limit, torque_rate_limit, damping_bound,
-  ///         overdraft_tolerance, position_noise, K_q, q_rest, payload, and the body region's field) and what is wrong;
-  ///         "dof" if dof < 1.
+  ///         overdraft_tolerance, position_noise, K_q, q_rest, payload, joint_limit_margin, zones[i].*,
+  ///         tcp_speed_limit, stop_rest_speed, and the body region's field) and what is wrong; "dof" if dof < 1.
   void validate(int dof) const;
+  /// validate(model.dof()) and what needs the model: joint_limit_margin against its joint ranges and torque limits.
+  /// @throws InvalidParameter("joint_limit_margin") naming the joint and the least margin that would do.
+  void validate(const RobotModel& model) const;
 
   /// Initial tank energies for `dof` joints (the single value repeated, or the vector as given), written
   /// into `out` (size dof; no allocation). Precondition: validate(dof) passed.

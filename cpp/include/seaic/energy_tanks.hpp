@@ -115,10 +115,14 @@ class EnergyTanks {
   /// shared, every joint: the reservoir's H ≤ ε).
   /// @param inertia each joint's effective inertia for the guard, 1/(M⁻¹)_nn, kg·m².
   /// @param position_noise δ of gate_tank(), rad (every joint; under shared, added over the joints).
+  /// @param unfaded the part of `torque` a depleted tank does not fade (DepletedLaw::fade: τ_o = u + (τ_c − u)·H/ε),
+  ///        or null: the barriers and the protective stop, which must act with empty tanks. The guard still acts on
+  ///        the whole, so that no tank pays beyond what it holds.
   /// @return true if the guard reduced any torque.
   bool gate(const Eigen::Ref<const Eigen::VectorXd>& torque, const Eigen::Ref<const Eigen::VectorXd>& qd,
             const Eigen::Ref<const Eigen::VectorXd>& inertia, double epsilon, double period, DepletedLaw law,
-            Eigen::Ref<Eigen::VectorXd> out, Eigen::Ref<VectorXb> depleted, double position_noise = 0.0) const noexcept;
+            Eigen::Ref<Eigen::VectorXd> out, Eigen::Ref<VectorXb> depleted, double position_noise = 0.0,
+            const Eigen::VectorXd* unfaded = nullptr) const noexcept;
 
   /// Energy in each tank, J (≥ 0); under shared, the reservoir's in every entry.
   const Eigen::VectorXd& energy() const noexcept { return energy_; }
@@ -136,8 +140,8 @@ class EnergyTanks {
  private:
   bool gate_shared(const Eigen::Ref<const Eigen::VectorXd>& torque, const Eigen::Ref<const Eigen::VectorXd>& qd,
                    const Eigen::Ref<const Eigen::VectorXd>& inertia, double epsilon, double period, DepletedLaw law,
-                   Eigen::Ref<Eigen::VectorXd> out, Eigen::Ref<VectorXb> depleted,
-                   double position_noise) const noexcept;
+                   Eigen::Ref<Eigen::VectorXd> out, Eigen::Ref<VectorXb> depleted, double position_noise,
+                   const Eigen::VectorXd* unfaded) const noexcept;
 
   TankPolicy policy_ = TankPolicy::per_joint;
   Eigen::VectorXd energy_, discarded_, deficit_, refilled_;

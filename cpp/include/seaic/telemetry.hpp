@@ -51,6 +51,15 @@ struct StepStatus {
   /// at rest for contact.payload_settle_time, |payload_error_N| > contact.payload_threshold: the payload carried is
   /// not the one declared (or something leans on the arm)
   bool payload_mismatch = false;
+  bool joint_limit_active =
+      false;                 ///< a joint is inside ControllerParams::joint_limit_margin of a limit: its barrier acts
+  bool zone_active = false;  ///< the TCP or a listed point is inside a zone's margin: its barrier acts
+  bool speed_limit_active = false;  ///< the spring was scaled (speed_scale < 1) to keep the TCP within tcp_speed_limit
+  /// a protective stop is braking the arm (Controller::protective_stop), until it is at rest
+  bool stopping = false;
+  /// a protective stop is in force (braking, then holding: category 2 a spring at the stopped pose, category 1
+  /// gravity compensation only) until Controller::resume()
+  bool protective_stop = false;
   VectorXb tank_depleted;  ///< per joint: H_n ≤ ε (output fading, eq. 28)
 };
 
@@ -68,7 +77,7 @@ struct Telemetry {
   double initial_potential_energy = 0;  ///< V_pi: spring energy with the initial co-stiffnesses (17)
   double potential_energy = 0;          ///< λ V_pi: energy in the scaled springs (spatial and posture)
   double posture_energy = 0;            ///< λ V_q: the part of it in the posture spring
-  double total_energy = 0;              ///< T_k + λ V_pi (20)
+  double total_energy = 0;              ///< T_k + λ V_pi (20) + barrier_energy
   double energy_scale = 1;              ///< λ ∈ [0, 1] (19, corrected; times α when spring_power_limited)
   double controller_power = 0;          ///< P_c = τ_sᵀ q̇ − q̇ᵀ B_a q̇ after scaling (21); gravity excluded
   double damping_scale = 1;             ///< β ≥ 1 (22), on the damping actually applied
@@ -98,7 +107,15 @@ struct Telemetry {
   double orientation_error = 0;  ///< angle of R_t^v (axis-angle), rad ∈ [0, π]
   /// Collision estimate (ISO/TS 15066 two-body model) along the tip's velocity, or, when it is below 1e-4 m/s,
   /// along the spring's force; 0 when neither gives a direction. The arm's M is the one T_k uses.
-  double tip_speed = 0;         ///< ‖J_v q̇‖ at the tip origin, m/s
+  double tip_speed = 0;  ///< ‖J_v q̇‖ at the tip origin, m/s
+  /// The barriers' stored energy (joint ranges and zones), J: part of total_energy, which E_max bounds
+  double barrier_energy = 0;
+  /// σ ∈ [0, 1]: the share of the spring and feedforward the TCP speed limit let through (1: it did not act)
+  double speed_scale = 1;
+  /// What a protective stop started now would need at most until the TCP is below params.stop_rest_speed, s and m,
+  /// on any plant from M_lo to M (stop_bound; +inf when the torque limits leave no torque to brake; NaN in a fault)
+  double stop_time_bound = std::numeric_limits<double>::quiet_NaN();
+  double stop_distance_bound = std::numeric_limits<double>::quiet_NaN();
   double reflected_mass = 0;    ///< m_u = 1 / (uᵀ J_v M⁻¹ J_vᵀ u) along that direction, kg
   double collision_energy = 0;  ///< ½ μ v², μ = (1/m_H + 1/m_u)⁻¹ for params.body_region (μ = m_u without one), J
   double collision_force = 0;  ///< √(2 k E): the transient contact force on the region's spring, N (0: no region)
