@@ -232,7 +232,10 @@ def _model_error_table(path: str) -> dict[str, str]:
         exact = spec["plant"]["armature_ratio"] == [1.0] * len(spec["q0"]) and not spec["plant"]["link_mass_scale"]
         exact = exact and not spec["plant"]["payload"]
         r["pushed"] = bool(spec["pushes"])
+        r["judged"] = fields["plant_within_declared"] and fields["plant_gravity_exact"]
+        r["exact_velocity"] = spec["noise_qd"] == 0.0 and "torque_rate_limit" not in spec["params"]
         classes["exact" if exact else "declared" if fields["plant_within_declared"] else "lighter"].append(r)
+    out.update(_safety_function_table(rows))
     for name, group in classes.items():
         unpushed = [float(r["max_plant_kinetic_energy_J"]) for r in group if not r["pushed"]]
         out[f"campaign.{name}.episodes"] = str(len(group))
@@ -240,6 +243,32 @@ def _model_error_table(path: str) -> dict[str, str]:
         out[f"campaign.{name}.stops"] = str(sum(bool(r["first_fault"]) for r in group))
         out[f"campaign.{name}.stop_work"] = _g(max([float(r["stop_work_J"]) for r in group] + [0.0]))
         out[f"campaign.{name}.plant_energy"] = f"{max(unpushed + [0.0]):.2f} J"
+    return out
+
+
+def _safety_function_table(rows: list[dict]) -> dict[str, str]:
+    """docs/safety.md's campaign figures for the safety functions (randomization 4): the episodes with each one, the
+    worst where the runner holds it (a plant within the declared range with exact gravity; zones and speed: no push;
+    speed: exact velocities and no rate limit) and the worst anywhere."""
+
+    def worst(key: str, keep, scale: float, unit: str, digits: int = 1) -> str:
+        values = [scale * float(r[key]) for r in rows if r[key] != "" and keep(r)]
+        return f"{max(values):.{digits}f} {unit}" if values else "none"
+
+    out: dict[str, str] = {}
+    for key, name in (
+        ("joint_limit_excess_rad", "joints"),
+        ("zone_excess_m", "zones"),
+        ("speed_excess_m_per_s", "speed"),
+    ):
+        out[f"campaign.{name}.episodes"] = str(sum(1 for r in rows if r[key] != ""))
+    out["campaign.joints.held"] = worst("joint_limit_excess_rad", lambda r: r["judged"], 180.0 / 3.141592653589793, "°")
+    out["campaign.joints.any"] = worst("joint_limit_excess_rad", lambda r: True, 180.0 / 3.141592653589793, "°")
+    out["campaign.zones.held"] = worst("zone_excess_m", lambda r: r["judged"] and not r["pushed"], 1000.0, "mm")
+    out["campaign.zones.any"] = worst("zone_excess_m", lambda r: True, 1000.0, "mm", 0)
+    held = lambda r: r["judged"] and not r["pushed"] and r["exact_velocity"]  # noqa: E731
+    out["campaign.speed.held"] = worst("speed_excess_m_per_s", held, 1000.0, "mm/s")
+    out["campaign.speed.any"] = worst("speed_excess_m_per_s", lambda r: True, 1000.0, "mm/s", 0)
     return out
 
 

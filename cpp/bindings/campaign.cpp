@@ -1,7 +1,9 @@
 // seaic._core.run_episode: the C++ closed-loop episode runner behind seaic.campaign.
-#include "seaic/campaign.hpp"
+#include <cmath>
+
 #include "bindings.hpp"
 #include "fields.hpp"
+#include "seaic/campaign.hpp"
 
 namespace seaic_py {
 namespace {
@@ -108,6 +110,11 @@ py::dict result_dict(const seaic::EpisodeResult& r) {
   d["kinetic_rise_after_fault_J"] = r.kinetic_rise_after_fault;
   d["kinetic_2s_after_fault_J"] = r.kinetic_2s_after_fault;
   d["inertia_fallback_s"] = r.inertia_fallback_time;
+  // None where the function was off (a NaN would make two equal results compare unequal)
+  auto defined = [](double x) -> py::object { return std::isnan(x) ? py::none() : py::cast(x); };
+  d["joint_limit_excess_rad"] = defined(r.joint_limit_excess);
+  d["zone_excess_m"] = defined(r.zone_excess);
+  d["speed_excess_m_per_s"] = defined(r.speed_excess);
   d["first_fault"] = r.first_fault;
   d["first_fault_s"] = r.first_fault_time;
   d["violated"] = r.violated;

@@ -111,11 +111,13 @@ class Episode {
         const bool held = !dropped && rate_held(controller_.telemetry().status);
         monitor_.arm(spec_.params.energy_limit && !dropped && !held, spec_.params.power_limit && !dropped && !held);
         if (dropped) monitor_.mark_held();
-        monitor_.update(time, q_meas_, qd_meas_, tau_, controller_.telemetry().potential_energy);
+        const Telemetry& tel = controller_.telemetry();  // the stored energy: the springs' and the barriers'
+        monitor_.update(time, q_meas_, qd_meas_, tau_, tel.potential_energy + tel.barrier_energy);
       }
       if (!dropped) {
         check(time);
         check_plant(time, plant_T);
+        check_safety_functions(time);
         stretched_ = false;
       } else {
         stretched_ = true;
@@ -192,6 +194,53 @@ class Episode {
     }
   }
 
+  // The safety functions on the plant's own state (the controller's model gives its kinematics: the plant differs
+  // in inertia only), until the first fault (the stop keeps no barrier).
+  void check_safety_functions(double t) {
+    const ControllerParams& p = spec_.params;
+    if (after_fault_) return;
+    // The barriers' and the speed limit's promises assume exact gravity compensation and a plant as heavy as declared.
+    // The tanks' guard and the torque limit have priority over a barrier (documented): where either cut this step's
+    // torque (a tank that cannot pay what the held torque may draw, its position-noise margin included; a push that
+    // needs more than a joint may give) a barrier may give way.
+    const bool judged = spec_.plant_within_declared && spec_.plant_gravity_exact;
+    const StepStatus& status = controller_.telemetry().status;
+    const bool guarded = status.tank_guard_active || status.torque_limit_active || status.gravity_limited;
+    if (p.joint_limit_margin > 0.0) {
+      const double past = (plant_.q - model_->upper_limits()).cwiseMax(model_->lower_limits() - plant_.q).maxCoeff();
+      r_.joint_limit_excess = std::isnan(r_.joint_limit_excess) ? past : std::max(r_.joint_limit_excess, past);
+      if (past > 0.0 && judged && !guarded) violate(t, "a joint past its URDF limit");
+    }
+    if (p.zones.empty() && !p.tcp_speed_limit) return;
+    data_.compute_all(plant_.q);
+    const Eigen::Matrix3d R = data_.tip_pose.topLeftCorner<3, 3>();
+    const Eigen::Vector3d origin = data_.tip_pose.topRightCorner<3, 1>();
+    const bool pushed = !spec_.pushes.empty();
+    for (const Zone& zone : p.zones) {
+      const std::size_t count = zone.points.empty() ? 1 : zone.points.size();
+      for (std::size_t j = 0; j < count; ++j) {
+        const Eigen::Vector3d x =
+            origin + (zone.points.empty() ? Eigen::Vector3d::Zero() : Eigen::Vector3d(R * zone.points[j]));
+        for (int i = 0; i < zone.faces(); ++i) {
+          Eigen::Vector3d n, p0;
+          zone.face(i, n, p0);
+          const double beyond = -(x - p0).dot(n);
+          r_.zone_excess = std::isnan(r_.zone_excess) ? beyond : std::max(r_.zone_excess, beyond);
+          if (beyond > 5e-3 && judged && !pushed && !guarded) violate(t, "a point more than 5 mm beyond a zone");
+        }
+      }
+    }
+    if (p.tcp_speed_limit) {
+      const double over = (data_.jacobian.topRows<3>() * plant_.qd).norm() - *p.tcp_speed_limit;
+      if (over <= 0.0) speed_armed_ = true;
+      if (speed_armed_) {
+        r_.speed_excess = std::isnan(r_.speed_excess) ? over : std::max(r_.speed_excess, over);
+        if (over > 5e-3 && judged && !pushed && spec_.noise_qd == 0.0 && !p.torque_rate_limit)
+          violate(t, "the TCP more than 5 mm/s above tcp_speed_limit");
+      }
+    }
+  }
+
   // A push acts at some time from t on.
   bool push_after(double t) const {
     for (const Push& p : spec_.pushes)
@@ -255,7 +304,8 @@ class Episode {
     if (held && P - tel.delivered_power > 1e-9 * (1.0 + std::abs(P)))
       violate(t, "delivered power above the controller's own while the rate limit held");
     if (p.energy_limit) {
-      if (T < p.E_max) {
+      // The barriers' stored energy is part of what E_max bounds: the regimes split at T_k + V_b (identical without).
+      if (T + tel.barrier_energy < p.E_max) {
         const double over = (E - p.E_max) / p.E_max;
         r_.energy_over = std::max(r_.energy_over, over);
         if (over > 1e-9) violate(t, "E_tot above E_max");
@@ -314,8 +364,9 @@ class Episode {
     has_tau_o_ = true;
     // λ from its closed form: when the energy limit alone scales the spring (no power scaling, no contact
     // reaction lowering E_max, T below E_max), the scaled total energy is E_max exactly, not below it.
-    if (p.energy_limit && st.energy_limit_active && !st.spring_power_limited && !st.contact_reaction_active &&
-        !st.contact && tel.kinetic_energy < p.E_max && std::abs(tel.total_energy - p.E_max) > 1e-9 * p.E_max)
+    if (p.energy_limit && st.energy_limit_active && !st.spring_power_limited && !st.speed_limit_active &&
+        !st.contact_reaction_active && !st.contact && tel.kinetic_energy + tel.barrier_energy < p.E_max &&
+        std::abs(tel.total_energy - p.E_max) > 1e-9 * p.E_max)
       violate(t, "the energy limit scaled the spring below what E_max allows");
     // The independent monitor's ledger of delivered energy (the held torque billed over dropped periods) is the
     // controller's own.
@@ -352,6 +403,7 @@ class Episode {
   bool stretched_ = false;  // a period since the controller's last step was dropped or longer than nominal
   bool rate_held_ = false;  // the controller's last step held its torque at the rate limit
   bool overdraft_seen_ = false;
+  bool speed_armed_ = false;   // the TCP has been within tcp_speed_limit (the start may be faster)
   double last_step_time_ = 0;  // s, of the controller's last step
   // s: from here on an energy_overdraft stop is the documented response to a held period (none: +inf)
   double expected_overdraft_from_ = std::numeric_limits<double>::infinity();

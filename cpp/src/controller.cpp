@@ -108,6 +108,7 @@ Controller::Controller(std::shared_ptr<const RobotModel> model, const Controller
       scratch_(Eigen::VectorXd::Zero(n_)),
       scratch2_(Eigen::VectorXd::Zero(n_)),
       speed_brake_torque_(Eigen::VectorXd::Zero(n_)),
+      barrier_stiffness_(Eigen::VectorXd::Zero(n_)),
       hold_q_rest_(Eigen::VectorXd::Zero(n_)) {
   apply_params();
   tanks_.reset(initial_tank_energy_, params.tank_policy);
@@ -127,6 +128,8 @@ void Controller::apply_params() noexcept {
   if (p.contact.reaction != ContactReaction::retract && p.contact.reaction != ContactReaction::stop)
     reaction_latched_ = false;  // a reaction that is no longer configured lets go
   if (p.q_rest.size() == n_) q_rest_ = p.q_rest;
+  if (p.joint_limit_margin > 0.0)
+    joint_barrier_stiffness(p.E_max, p.joint_limit_margin, p.torque_limit, barrier_stiffness_);
 }
 
 Fault Controller::check_reference(const Eigen::Matrix4d& H) noexcept {
@@ -521,7 +524,7 @@ void Controller::evaluate_barriers(const ControllerParams& p, const Eigen::Ref<c
   s.V_barrier = s.barrier_power = 0.0;
   if (p.joint_limit_margin > 0.0)
     s.V_barrier += joint_limit_barrier(q, qd, model_->lower_limits(), model_->upper_limits(), p.joint_limit_margin,
-                                       p.E_max, p.period, barrier_torque_, joints);
+                                       barrier_stiffness_, p.period, barrier_torque_, joints);
   if (!p.zones.empty()) {
     const Vector6d twist = data_.jacobian * qd;
     Vector6d wrench;

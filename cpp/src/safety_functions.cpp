@@ -81,10 +81,17 @@ double barrier_peak_effort(double E_max, double margin) noexcept {
   return 2.0 * std::sqrt(barrier_capacity) * E_max / margin;
 }
 
+void joint_barrier_stiffness(double E_max, double margin, const Eigen::VectorXd& torque_limit,
+                             Eigen::Ref<Eigen::VectorXd> out) noexcept {
+  const double least = barrier_stiffness(E_max, margin);
+  for (Eigen::Index n = 0; n < out.size(); ++n)
+    out(n) = torque_limit.size() == out.size() ? std::max(least, 0.5 * torque_limit(n) / margin) : least;
+}
+
 double joint_limit_barrier(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& qd,
-                           const Eigen::VectorXd& lower, const Eigen::VectorXd& upper, double margin, double E_max,
-                           double period, Eigen::Ref<Eigen::VectorXd> torque, bool& active) noexcept {
-  const double k = barrier_stiffness(E_max, margin), b = 2.0 * k * period;
+                           const Eigen::VectorXd& lower, const Eigen::VectorXd& upper, double margin,
+                           const Eigen::VectorXd& stiffness, double period, Eigen::Ref<Eigen::VectorXd> torque,
+                           bool& active) noexcept {
   double V = 0.0;
   active = false;
   for (Eigen::Index n = 0; n < q.size(); ++n) {
@@ -101,6 +108,7 @@ double joint_limit_barrier(const Eigen::Ref<const Eigen::VectorXd>& q, const Eig
       continue;
     }
     active = true;
+    const double k = stiffness(n), b = 2.0 * k * period;
     V += 0.5 * k * p * p;
     const double toward = std::min(0.0, inward * qd(n));  // the speed toward the limit (≤ 0), else 0
     torque(n) = inward * (k * p - b * toward);

@@ -30,7 +30,13 @@ so an episode id replays exactly):
   those, a payload error in 30 % of them (told U(0.2, 2) kg and carried U(0, 2) times it, or told none and carried
   U(0.2, 2) kg), and the controller's ``armature_certainty`` U(0, 1) instead of the preset's in half. The row
   records the plant (``armature_ratio_min``/``_max``, ``link_mass_error``, ``payload_error_kg``) and
-  ``run_episode`` checks the stop's promise on the plant's own energy.
+  ``run_episode`` checks the stop's promise on the plant's own energy;
+- (randomization 4, a stream of its own) the safety functions in 30 % each, with a reference that tries to break
+  them: a joint-range barrier (margin U(0.05, 0.3) rad, at least what the torque limits allow) with the posture
+  rest and a reference pose U(0.2, 0.5) rad past a limit of a random joint (K_q U(2, 20) N·m/rad); a zone (a plane
+  U(0.05, 0.25) m below the start's TCP, tilted up to 30°, margin U(0.02, 0.08) m) with a reference step
+  U(0.1, 0.3) m through it; a TCP speed limit U(0.1, 0.5) m/s with a sway asking U(1, 3) times it. The row records
+  how close each came (``joint_limit_excess_rad``, ``zone_excess_m``, ``speed_excess_m_per_s``; empty when off).
 
 A campaign (``run_campaign``; ``seaic campaign``) draws N episodes, runs them on a ``dask.distributed``
 cluster (a ``LocalCluster`` of worker processes on 127.0.0.1 by default, or a running scheduler, TLS
@@ -90,6 +96,9 @@ COLUMNS = (
     "kinetic_rise_after_fault_J",
     "kinetic_2s_after_fault_J",
     "inertia_fallback_s",
+    "joint_limit_excess_rad",
+    "zone_excess_m",
+    "speed_excess_m_per_s",
     "first_fault",
     "first_fault_s",
     "violated",
@@ -190,7 +199,57 @@ def draw_spec(episode: int, seed: int = 0, robot: str = "lwr4", duration: float 
     p["velocity_noise"] = 5.0 * spec["noise_qd"]  # the inertia check's margin (randomization 3)
     _draw_limits(np.random.default_rng([int(seed), int(episode), 1]), r, spec)
     _draw_model_error(np.random.default_rng([int(seed), int(episode), 2]), r, spec)
+    _draw_safety_functions(np.random.default_rng([int(seed), int(episode), 3]), r, spec)
     return spec
+
+
+def _draw_safety_functions(rng, r: robots.Robot, spec: dict) -> None:
+    """The safety functions and references that try to break them (randomization 4, a stream of its own): in 30 %
+    each, a joint-range barrier (the reference pose and the posture rest 0.2-0.5 rad past a limit of a random
+    joint), a zone (a plane 0.05-0.25 m below the start's TCP, tilted up to 30°, a reference step 0.1-0.3 m through
+    it), a TCP speed limit of 0.1-0.5 m/s with a sway that asks up to 3 times it."""
+    p, n = spec["params"], r.model.dof
+    lo, hi = np.asarray(r.model.lower_limits), np.asarray(r.model.upper_limits)
+    q0 = np.asarray(spec["q0"])
+    duration = float(spec["duration"])
+    H0 = np.asarray(r.model.forward_kinematics(q0))
+    if rng.uniform() < 0.3:
+        preset = getattr(r, "torque_limits", None)
+        limits = np.asarray(p.get("torque_limit", preset if preset is not None else [np.inf] * n), dtype=float)
+        least = 2.0 * np.sqrt(2.0) * p["E_max"] / float(np.min(limits))  # the validation's least margin
+        margin = max(1.05 * least, float(rng.uniform(0.05, 0.3)))
+        j = int(rng.integers(0, n))
+        ranges = (hi - lo)[np.isfinite(hi - lo)]
+        if np.isfinite(lo[j]) and np.isfinite(hi[j]) and margin <= 0.5 and np.all(ranges > 2.0 * margin + 0.1):
+            p["joint_limit_margin"] = margin
+            target = q0.copy()
+            past = float(rng.uniform(0.2, 0.5))
+            target[j] = hi[j] + past if rng.uniform() < 0.5 else lo[j] - past
+            p["q_rest"] = target.tolist()
+            p["K_q"] = (float(rng.uniform(2.0, 20.0)) * np.eye(n)).tolist()
+            spec["reference_times"].append(float(rng.uniform(0.0, 0.5 * duration)))
+            spec["reference_poses"].append(np.asarray(r.model.forward_kinematics(target)).tolist())
+    if rng.uniform() < 0.3:
+        tilt = _rotation(rng, np.pi / 6)
+        normal = tilt @ np.array([0.0, 0.0, 1.0])
+        point = H0[:3, 3] - float(rng.uniform(0.05, 0.25)) * normal
+        margin = float(rng.uniform(0.02, 0.08))
+        p["zones"] = [{"normal": normal.tolist(), "point": point.tolist(), "margin": margin}]
+        H = H0.copy()
+        H[:3, 3] = point - float(rng.uniform(0.1, 0.3)) * normal
+        spec["reference_times"].append(float(rng.uniform(0.0, 0.5 * duration)))
+        spec["reference_poses"].append(H.tolist())
+    if rng.uniform() < 0.3:
+        limit = float(rng.uniform(0.1, 0.5))
+        p["tcp_speed_limit"] = limit
+        period = float(rng.uniform(1.0, 4.0))  # a sway asking up to 3 times the limit: 2π A/T
+        amplitude = min(0.3, float(rng.uniform(1.0, 3.0)) * limit * period / (2.0 * np.pi))
+        d = rng.normal(size=3)
+        spec["sway_amplitude"] = (amplitude * d / np.linalg.norm(d)).tolist()
+        spec["sway_period"] = period
+    order = np.argsort(spec["reference_times"], kind="stable")  # the schedule stays in time order
+    spec["reference_times"] = [spec["reference_times"][i] for i in order]
+    spec["reference_poses"] = [spec["reference_poses"][i] for i in order]
 
 
 def _draw_model_error(rng, r: robots.Robot, spec: dict) -> None:
@@ -339,6 +398,8 @@ def params_from(spec: dict) -> seaic.ControllerParams:
             value = seaic.TankPolicy.__members__[value]
         elif key == "payload":
             value = _payload(value)
+        elif key == "zones":
+            value = [seaic.Zone.half_space(z["normal"], z["point"], margin=z["margin"]) for z in value]
         elif isinstance(value, list):
             value = np.asarray(value, dtype=float)
         setattr(p, key, value)
@@ -451,7 +512,7 @@ def _client(cfg: CampaignConfig):
 
 #: The randomization's version: bumped whenever draw_spec draws something else for the same (seed, episode), so
 #: that a campaign folder written by an older draw is not resumed with the new one.
-RANDOMIZATION = 3
+RANDOMIZATION = 4
 
 
 def campaign_spec(cfg: CampaignConfig) -> dict:
@@ -702,7 +763,7 @@ def _rows(path: str) -> list[dict]:
             if k == "violated":
                 r[k] = r[k] == "True"
             else:
-                r[k] = float(r[k])
+                r[k] = float(r[k]) if r[k] != "" else float("nan")  # "": a safety function that was off
     return rows
 
 
@@ -718,9 +779,10 @@ def summarize(path: str, cfg: CampaignConfig, wall: float, ran: int) -> dict:
     steps = sum(r["steps"] for r in rows)
 
     def worst(key: str, lowest: bool = False) -> Optional[dict]:
-        if not rows:
+        defined = [x for x in rows if not np.isnan(x[key])]  # NaN: the function was off in that episode
+        if not defined:
             return None
-        r = (min if lowest else max)(rows, key=lambda x: x[key])
+        r = (min if lowest else max)(defined, key=lambda x: x[key])
         return {"value": r[key], "episode": int(r["episode"]), "replay": replay_command(cfg, int(r["episode"]))}
 
     violations = [r for r in rows if r["violated"]]
@@ -744,6 +806,13 @@ def summarize(path: str, cfg: CampaignConfig, wall: float, ran: int) -> dict:
         "lowest_tank_J": worst("lowest_tank_J", lowest=True),
         "max_balance_error_J": worst("balance_error_J"),
         "max_deficit_J": worst("deficit_J"),
+        "max_joint_limit_excess_rad": worst("joint_limit_excess_rad"),
+        "max_zone_excess_m": worst("zone_excess_m"),
+        "max_speed_excess_m_per_s": worst("speed_excess_m_per_s"),
+        "safety_function_episodes": {
+            k: sum(1 for r in rows if not np.isnan(r[k]))
+            for k in ("joint_limit_excess_rad", "zone_excess_m", "speed_excess_m_per_s")
+        },
         "faults": int(sum(r["faults"] for r in rows)),
         "contact_steps": int(sum(r["contact_steps"] for r in rows)),
         "violations": len(violations),

@@ -123,16 +123,23 @@ TEST(SafetyFunctions, TheJointBarrierIsTheGradientOfItsPotentialAndNeverPushesOu
   Eigen::VectorXd lower = Eigen::VectorXd::Constant(2, -1.0), upper = Eigen::VectorXd::Constant(2, 1.0);
   const double d = 0.2, E = 1.0, k = seaic::barrier_stiffness(E, d);
   EXPECT_NEAR(0.5 * k * d * d, seaic::barrier_capacity * E, 1e-12);
+  Eigen::VectorXd K(2);
+  seaic::joint_barrier_stiffness(E, d, Eigen::VectorXd(), K);  // no torque limits: the energy's stiffness
+  EXPECT_EQ(K(0), k);
+  seaic::joint_barrier_stiffness(E, d, Eigen::Vector2d(200.0, 10.0), K);  // half the torque at the inner edge
+  EXPECT_EQ(K(0), 0.5 * 200.0 / d);
+  EXPECT_EQ(K(1), k);  // 10 N·m: less than the energy's
+  K.setConstant(k);
   Eigen::VectorXd tau(2), still = Eigen::VectorXd::Zero(2);
   bool active = false;
   // Inside the free range: nothing.
-  EXPECT_EQ(seaic::joint_limit_barrier(Eigen::Vector2d(0.5, -0.7), still, lower, upper, d, E, kDt, tau, active), 0.0);
+  EXPECT_EQ(seaic::joint_limit_barrier(Eigen::Vector2d(0.5, -0.7), still, lower, upper, d, K, kDt, tau, active), 0.0);
   EXPECT_FALSE(active);
   EXPECT_EQ(tau.norm(), 0.0);
   // In the margins and beyond the limit: τ = −dV/dq (central differences), pointing into the range.
   for (double x : {0.85, 0.95, 1.05}) {
     const Eigen::Vector2d q(x, -x);
-    const double V = seaic::joint_limit_barrier(q, still, lower, upper, d, E, kDt, tau, active);
+    const double V = seaic::joint_limit_barrier(q, still, lower, upper, d, K, kDt, tau, active);
     EXPECT_TRUE(active);
     const double p = x - (1.0 - d);
     EXPECT_NEAR(V, 2 * 0.5 * k * p * p, 1e-9 * V);
@@ -141,17 +148,17 @@ TEST(SafetyFunctions, TheJointBarrierIsTheGradientOfItsPotentialAndNeverPushesOu
       Eigen::Vector2d a = q, b = q;
       a(n) += 1e-6;
       b(n) -= 1e-6;
-      const double Va = seaic::joint_limit_barrier(a, still, lower, upper, d, E, kDt, scratch, active);
-      const double Vb = seaic::joint_limit_barrier(b, still, lower, upper, d, E, kDt, scratch, active);
+      const double Va = seaic::joint_limit_barrier(a, still, lower, upper, d, K, kDt, scratch, active);
+      const double Vb = seaic::joint_limit_barrier(b, still, lower, upper, d, K, kDt, scratch, active);
       EXPECT_NEAR(tau(n), -(Va - Vb) / 2e-6, 1e-5 * std::abs(tau(n)));
     }
     EXPECT_LT(tau(0), 0.0);
     EXPECT_GT(tau(1), 0.0);
     // Moving toward the limit it is damped harder; moving back into the range it is never reversed by damping.
     Eigen::VectorXd out(2), back(2);
-    seaic::joint_limit_barrier(q, Eigen::Vector2d(3.0, -3.0), lower, upper, d, E, kDt, out, active);
+    seaic::joint_limit_barrier(q, Eigen::Vector2d(3.0, -3.0), lower, upper, d, K, kDt, out, active);
     EXPECT_NEAR(out(0), tau(0) - 2 * k * kDt * 3.0, 1e-9 * k);
-    seaic::joint_limit_barrier(q, Eigen::Vector2d(-300.0, 300.0), lower, upper, d, E, kDt, back, active);
+    seaic::joint_limit_barrier(q, Eigen::Vector2d(-300.0, 300.0), lower, upper, d, K, kDt, back, active);
     EXPECT_EQ(back(0), tau(0));
     EXPECT_EQ(back(1), tau(1));
   }

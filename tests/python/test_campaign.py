@@ -52,13 +52,24 @@ def _without_model_error(spec: dict) -> dict:
     return spec
 
 
+def _randomization_3(episode: int, **draw) -> dict:
+    """The episode as randomization 2 drew it (the spec these regression episodes were found with): without
+    randomization 3's model error and randomization 4's safety functions."""
+    original = campaign._draw_safety_functions
+    campaign._draw_safety_functions = lambda *args: None
+    try:
+        return _without_model_error(campaign.draw_spec(episode, **draw))
+    finally:
+        campaign._draw_safety_functions = original
+
+
 @pytest.mark.parametrize("episode", [5247, 9562])
 def test_the_noise_margin_fixes_what_the_ten_thousand_episode_campaign_found(episode):
     # Campaign seed 1 (docs/safety.md, "What 10⁴ episodes found"): ~0.7-0.9 mrad of position noise emptied the
     # tanks, the noise-free guard let a torque through that the noise then billed beyond the tank, and the
     # controller stopped in energy_overdraft with the monitor counting tank violations. The drawn spec carries
     # the guard's margin (position_noise = 5 σ); without it the episode breaks the invariant again.
-    spec = _without_model_error(campaign.draw_spec(episode, seed=1, duration=10.0))
+    spec = _randomization_3(episode, seed=1, duration=10.0)
     assert spec["params"]["position_noise"] == 5.0 * spec["noise_q"] > 3e-3
     fixed = campaign.run_episode(spec)
     assert not fixed["violated"] and fixed["faults"] == 0 and fixed["monitor_violations"] == 0, fixed
@@ -257,7 +268,7 @@ def test_an_overdraft_beyond_the_slack_ends_in_the_stop(episode):
     """Episodes of the 10⁴ campaign (seed 1) whose emptied tanks, under a rate limit, are overdrawn beyond the slack
     the draw gave them: the controller latches energy_overdraft (its safe stop) at once, after a dropped or rate-held
     period, which the runner accepts; a controller that let the deficit grow without the stop fails here."""
-    spec = _without_model_error(campaign.draw_spec(episode, seed=1, duration=10.0))
+    spec = _randomization_3(episode, seed=1, duration=10.0)
     assert spec["params"]["tank_epsilon"] < 1e-3 and "torque_rate_limit" in spec["params"]
     r = campaign.run_episode(spec)
     assert r["faults"] > 0 and not r["violated"], r
@@ -308,3 +319,59 @@ def test_episodes_with_model_error_keep_the_invariants_and_the_stop_never_pumps(
     assert not broken, broken
     assert max(r["stop_work_J"] for r in rows) <= 0.05
     assert fallbacks >= 1
+
+
+def test_the_draw_turns_on_each_safety_function_and_a_reference_that_tries_to_break_it():
+    """Randomization 4: a joint-range barrier, a zone and a TCP speed limit in about 30 % of the episodes each, with a
+    posture rest and reference past a joint limit, a reference step through the zone's plane and a sway faster than
+    the speed limit; every drawn spec is valid for its robot."""
+    for robot in ("lwr4", "panda"):
+        specs = [campaign.draw_spec(i, seed=7, robot=robot, duration=2.0) for i in range(200)]
+        joint = [s for s in specs if "joint_limit_margin" in s["params"]]
+        zone = [s for s in specs if "zones" in s["params"]]
+        speed = [s for s in specs if "tcp_speed_limit" in s["params"]]
+        assert all(35 <= len(x) <= 90 for x in (joint, zone, speed)), (len(joint), len(zone), len(speed))
+        model = campaign._robot(robot).model
+        lo, hi = np.asarray(model.lower_limits), np.asarray(model.upper_limits)
+        for s in joint:
+            rest = np.asarray(s["params"]["q_rest"])
+            assert np.any(rest > hi + 0.19) or np.any(rest < lo - 0.19)
+        for s in zone:
+            z = s["params"]["zones"][0]
+            n, point = np.asarray(z["normal"]), np.asarray(z["point"])
+            beyond = [-(np.asarray(H)[:3, 3] - point) @ n for H in s["reference_poses"]]
+            assert max(beyond) >= 0.1 - 1e-9  # a reference pose 0.1-0.3 m past the plane
+        for s in speed:
+            asked = 2 * np.pi * np.linalg.norm(s["sway_amplitude"]) / s["sway_period"]
+            assert asked > s["params"]["tcp_speed_limit"] or np.linalg.norm(s["sway_amplitude"]) >= 0.3 - 1e-9
+        for s in specs[:40]:
+            campaign.params_from(s).validate(model)
+            assert s["reference_times"] == sorted(s["reference_times"])
+
+
+def test_the_runner_checks_each_safety_function_on_the_plant():
+    """An episode with a joint barrier keeps every joint in its range and reports how close it came; the same
+    episode started 0.02 rad past a limit is a violation at once (the check can fail); with the functions off the
+    row records nothing for them."""
+    spec = next(
+        s
+        for s in (campaign.draw_spec(i, seed=3, duration=4.0) for i in range(100))
+        if "joint_limit_margin" in s["params"] and s["plant"]["armature_ratio"] == [1.0] * 7 and not s["pushes"]
+    )
+    clean = campaign.run_episode(spec)
+    assert not clean["violated"], clean
+    assert clean["joint_limit_excess_rad"] is not None and clean["joint_limit_excess_rad"] < 0.0
+    assert clean["zone_excess_m"] is None or clean["zone_excess_m"] <= 5e-3
+    hi = np.asarray(campaign._robot("lwr4").model.upper_limits)
+    outside = json.loads(json.dumps(spec))
+    outside["q0"][0] = float(hi[0] + 0.02)  # within what joint 0 may give: the torque limit does not excuse it
+    started = campaign.run_episode(outside)
+    assert started["violated"] and started["what"] == "a joint past its URDF limit", started
+    assert started["first_violation_s"] == 0.0 and started["joint_limit_excess_rad"] >= 0.02 - 1e-12
+    plain = json.loads(json.dumps(spec))
+    for key in ("joint_limit_margin", "zones", "tcp_speed_limit"):
+        plain["params"].pop(key, None)
+    off = campaign.run_episode(plain)
+    assert (
+        off["joint_limit_excess_rad"] is None and off["zone_excess_m"] is None and off["speed_excess_m_per_s"] is None
+    )

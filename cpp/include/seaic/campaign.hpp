@@ -3,6 +3,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -93,11 +94,18 @@ struct EpisodeResult {
   /// the plant's kinetic energy 2 s after the first latched fault, J (−1: no fault, or the episode ended sooner)
   double kinetic_2s_after_fault = -1;
   double inertia_fallback_time = -1;  ///< s: when the controller's inertia fallback began (−1: never)
-  std::string first_fault;            ///< the first latched fault's name (to_string(Fault)), "" if none
-  double first_fault_time = -1;       ///< s (−1: none)
-  bool violated = false;              ///< any invariant broken (see what)
-  double first_violation_time = -1;   ///< s
-  std::string what;                   ///< the first broken invariant, "" if none
+  /// The safety functions on the plant's own state, until the first fault (NaN: the function is off):
+  /// max over steps of how far a joint was past its URDF limit, rad (< 0: how close it came)
+  double joint_limit_excess = std::numeric_limits<double>::quiet_NaN();
+  /// max over steps, zones, points and faces of how far a point was beyond the boundary, m (< 0: inside)
+  double zone_excess = std::numeric_limits<double>::quiet_NaN();
+  /// max over steps of the TCP speed less tcp_speed_limit, m/s, from the first step within the limit on
+  double speed_excess = std::numeric_limits<double>::quiet_NaN();
+  std::string first_fault;           ///< the first latched fault's name (to_string(Fault)), "" if none
+  double first_fault_time = -1;      ///< s (−1: none)
+  bool violated = false;             ///< any invariant broken (see what)
+  double first_violation_time = -1;  ///< s
+  std::string what;                  ///< the first broken invariant, "" if none
 };
 
 /// Runs one episode on `model`. Checked at every controller step (the first broken one is EpisodeResult::what):
@@ -113,6 +121,11 @@ struct EpisodeResult {
 /// energy never rises more than 0.05 J above its value at the fault and is below 1e-3 J 2 s later; where the plant
 /// is within the declared range and no push acts, its kinetic energy stays ≤ 1.02·E_max when it is not heavier
 /// than the model. An energy_overdraft stop is also the documented response on a plant lighter than declared.
+/// The safety functions, on the plant's true state until the first fault, on steps whose torque neither the tanks'
+/// guard nor the torque limit cut (both have priority over the barriers): no joint past its URDF limit (pushes
+/// included); where no push acts in the episode, no point more than 5 mm beyond a zone and, where the velocities are
+/// exact and no torque rate limit holds the torque, the TCP speed within tcp_speed_limit + 5 mm/s once it has been
+/// within it (each on a plant within the declared range whose gravity the model knows).
 /// @throws InvalidParameter if the spec is invalid or `plant` has another number of joints (nothing is run).
 EpisodeResult run_episode(const RobotModel& model, const EpisodeSpec& spec);
 EpisodeResult run_episode(const RobotModel& model, const EpisodeSpec& spec, const RobotModel& plant);

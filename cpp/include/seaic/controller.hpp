@@ -318,7 +318,7 @@ class Controller {
   StopCategory stop_category_ = StopCategory::category_2;
   double stop_rest_energy_ = 0.0;  // the last bound's rest energy, J
   Eigen::Matrix4d hold_reference_inverse_ = Eigen::Matrix4d::Identity();
-  Eigen::VectorXd barrier_torque_, unfaded_, scratch_, scratch2_, speed_brake_torque_, hold_q_rest_;
+  Eigen::VectorXd barrier_torque_, unfaded_, scratch_, scratch2_, speed_brake_torque_, barrier_stiffness_, hold_q_rest_;
   const Eigen::MatrixXd* mass_lo_ = nullptr;  // the M_lo the damping stage factored this step
 };
 

@@ -130,13 +130,14 @@ struct ControllerParams {
 
   /// Joint ranges (docs/safety.md, "Safety functions"): the width of a barrier inside each finite limit of the model
   /// (RobotModel::lower_limits/upper_limits), rad or m; 0 (the default): off. Inside it the potential ½ k p² (p: how
-  /// far into the margin; k = barrier_stiffness(E_max, margin): barrier_capacity·E_max at the margin's inner edge)
-  /// pushes the joint back, damped while it moves toward the limit (joint_limit_barrier). Its energy is part of what
-  /// E_max bounds (λ scales the spring, never the barrier), so with T_k + V ≤ E_max a joint enters at most
-  /// margin/√2; it is billed to the tanks like every torque but is not faded by a depleted tank (the guard still
-  /// keeps an empty tank from paying its push out of the margin); it never pushes a joint outward.
-  /// Requires a range wider than 2·margin on every joint with finite limits and, with torque limits, the barrier's
-  /// peak torque 2√2·E_max/margin within each joint's limit (Controller checks both against the model).
+  /// far into the margin; k = joint_barrier_stiffness: at least barrier_capacity·E_max at the margin's inner edge,
+  /// and half the joint's torque limit there against a push) pushes the joint back, damped while it moves toward the
+  /// limit (joint_limit_barrier). Its energy is part of what E_max bounds (λ scales the spring, never the barrier), so
+  /// with T_k + V ≤ E_max a joint enters at most margin/√2; it is billed to the tanks like every torque but is not
+  /// faded by a depleted tank (the guard still keeps an empty tank from paying its push out of the margin); it never
+  /// pushes a joint outward. Requires a range wider than 2·margin on every joint with finite limits and, with torque
+  /// limits, the barrier's peak torque 2√2·E_max/margin within each joint's limit (Controller checks both against the
+  /// model).
   double joint_limit_margin = 0.0;
   /// Zones the TCP and the points each lists must stay in (Zone::half_space, Zone::box; base coordinates), each with
   /// a barrier of its own margin, the same energy rules as the joint ranges' (zone_barrier). Empty: none.

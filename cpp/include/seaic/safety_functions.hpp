@@ -52,13 +52,19 @@ inline double barrier_stiffness(double E_max, double margin) noexcept {
 double barrier_peak_effort(double E_max, double margin) noexcept;
 
 /// The joint-range barrier: for each joint with finite limits, inside `margin` of a limit (penetration p = margin −
-/// distance to the limit > 0) the potential ½ k p² (k = barrier_stiffness) and the torque k p + b·(speed toward the
-/// limit), b = 2k·period (the held spring's sampled-data surplus, ½ k Δp² a period in and out, is dissipated on the
-/// way in), pointing back into the range: never outward, whatever the motion. Torque into `torque` (size n), @return
-/// the potential, J; `active` whether any joint is inside.
+/// distance to the limit > 0) the potential ½ k_n p² (k_n = stiffness(n), at least barrier_stiffness) and the torque
+/// k_n p + b·(speed toward the limit), b = 2k_n·period (the held spring's sampled-data surplus, ½ k Δp² a period in and
+/// out, is dissipated on the way in), pointing back into the range: never outward, whatever the motion. Torque into
+/// `torque` (size n), @return the potential, J; `active` whether any joint is inside.
 double joint_limit_barrier(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& qd,
-                           const Eigen::VectorXd& lower, const Eigen::VectorXd& upper, double margin, double E_max,
-                           double period, Eigen::Ref<Eigen::VectorXd> torque, bool& active) noexcept;
+                           const Eigen::VectorXd& lower, const Eigen::VectorXd& upper, double margin,
+                           const Eigen::VectorXd& stiffness, double period, Eigen::Ref<Eigen::VectorXd> torque,
+                           bool& active) noexcept;
+/// Each joint's barrier stiffness, N·m/rad: max(barrier_stiffness(E_max, margin), ½ torque_limit_n/margin), so that
+/// the barrier also uses half a joint's torque at the margin's inner edge against a push (torque_limit empty: the
+/// first alone). Into `out` (size n).
+void joint_barrier_stiffness(double E_max, double margin, const Eigen::VectorXd& torque_limit,
+                             Eigen::Ref<Eigen::VectorXd> out) noexcept;
 
 /// The zones' barrier on the tip and its listed points: the wrench at the tip origin [f; m] (base coordinates, KDL's
 /// row order) into `wrench`; @return the potential, J; `active` whether any point is inside a margin.
