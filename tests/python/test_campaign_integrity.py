@@ -160,7 +160,15 @@ def test_ctrl_c_ends_cleanly_and_keeps_every_finished_episode(tmp_path):
     out = str(tmp_path / "c")
     # 2000 episodes x 10 s (about a minute here even when fast), in batches of 2: the first rows come early.
     args = ["--episodes", "2000", "--duration", "10", "--workers", "2", "--batch", "2", "--out", out]
-    proc = subprocess.Popen(CLI + args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    # SIGINT as a terminal sends it, whatever the test runner inherited (a background job ignores it, and a Python
+    # started with it ignored never raises KeyboardInterrupt)
+    proc = subprocess.Popen(
+        CLI + args,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
     _wait_for_rows(proc, out, 2)
     proc.send_signal(signal.SIGINT)
     code = proc.wait(timeout=300)

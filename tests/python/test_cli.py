@@ -128,6 +128,8 @@ def test_ctrl_c_leaves_the_previous_complete_set(tmp_path):
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        # SIGINT as a terminal sends it, whatever the test runner inherited (a background job ignores it)
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     _wait_for_staging(run, out)
     run.send_signal(signal.SIGINT)
