@@ -619,9 +619,9 @@ void Controller::brake_speed(const ControllerParams& p, const Eigen::Ref<const E
 }
 
 // x = M_lo⁻¹ τ = L⁻ᵀ (L⁻¹ τ), from the damping stage's factor (scratch2_ holds L⁻¹τ).
-void Controller::solve_lightest(const Eigen::VectorXd& tau, Eigen::VectorXd& x) const noexcept {
+void Controller::solve_lightest(const Eigen::VectorXd& tau, Eigen::VectorXd& x) noexcept {
   const Eigen::MatrixXd& Linv = damping_.inverse_factor();
-  Eigen::VectorXd& y = const_cast<Eigen::VectorXd&>(scratch2_);
+  Eigen::VectorXd& y = scratch2_;
   for (int i = 0; i < n_; ++i) {
     double sum = 0.0;
     for (int j = 0; j <= i; ++j) sum += Linv(i, j) * tau(j);
