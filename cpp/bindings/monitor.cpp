@@ -59,6 +59,18 @@ std::vector<Field<MC>> monitor_fields() {
                 [](MC& c, py::handle v) { c.tank_policy = as_tank_policy(v, "tank_policy"); },
                 "As ControllerParams.tank_policy: one ledger per joint, one for the arm (shared), or per joint "
                 "with the budget over all (budgeted)."},
+      Field<MC>{"torque_limit", "numpy.typing.ArrayLike | None",
+                [](const MC& c) -> py::object {
+                  return c.torque_limit.size() == 0 ? py::none() : py::object(read_only(c.torque_limit));
+                },
+                [](MC& c, py::handle v) {
+                  if (v.is_none())
+                    c.torque_limit.resize(0);
+                  else
+                    c.torque_limit = any_vector(v, "torque_limit");
+                },
+                "N m per joint, or None: the gravity compensation subtracted is then the monitor's own G within "
+                "+-torque_limit (what a drive can send; as ControllerParams.torque_limit)."},
       SEAIC_REAL(tank_budget, "J (>= 0): the budget a budgeted controller may refill its tanks from."),
       SEAIC_REAL(energy_tolerance, "Relative tolerance on E_max."),
       SEAIC_REAL(power_tolerance, "Relative tolerance on P_max."),

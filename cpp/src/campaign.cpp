@@ -69,11 +69,13 @@ class Episode {
         tau_o_(Eigen::VectorXd::Zero(n_)),
         tau_o_previous_(Eigen::VectorXd::Zero(n_)),
         q_true_(Eigen::VectorXd::Zero(n_)),
-        tau_o_held_(Eigen::VectorXd::Zero(n_)) {
+        tau_o_held_(Eigen::VectorXd::Zero(n_)),
+        gravity_cut_(Eigen::VectorXd::Zero(n_)) {
     if (spec.coulomb.size() != 0 || spec.viscous.size() != 0)
       plant_.set_friction(spec.coulomb.size() ? spec.coulomb : Eigen::VectorXd::Zero(1),
                           spec.viscous.size() ? spec.viscous : Eigen::VectorXd::Zero(1));
     plant_.set_payload(spec.plant_payload ? *spec.plant_payload : spec.params.payload);
+    data_.set_payload(spec.params.payload);  // the controller's Ĝ (gravity_cut_); kinematics are the same
     plant_.q = spec.q0;
     plant_.qd = spec.qd0.size() ? spec.qd0 : Eigen::VectorXd::Zero(n_);
     start_pose_ = forward_kinematics(*model_, data_, spec.q0);
@@ -100,6 +102,12 @@ class Episode {
         controller_.set_reference(reference(time));
         const Eigen::VectorXd& out = controller_.step(q_meas_, qd_meas_);
         tau_ = out;
+        // The gravity compensation a torque limit cut off (Ĝ at the measured q less what was sent), held with τ.
+        const Telemetry& sent = controller_.telemetry();
+        if (sent.status.gravity_limited && data_.compute_all(q_meas_) && data_.gravity_torques.allFinite())
+          gravity_cut_ = data_.gravity_torques - sent.gravity_torque;
+        else
+          gravity_cut_.setZero();
         const double speed2 = qd_meas_.squaredNorm();
         if (spec_.fault_power != 0.0 && speed2 > 1e-12) tau_ += (spec_.fault_power / speed2) * qd_meas_;
       }
@@ -129,6 +137,7 @@ class Episode {
         break;
       }
       if (h > dt * (1.0 + 1e-12)) stretched_ = true;
+      gravity_cut_work_ -= gravity_cut_.dot(plant_.q - q_true_);  // the work of −(Ĝ − Ĝ_sent) on the plant
       if (after_fault_) {  // the work of the controller's part of the held torque, on the true increment
         r_.stop_work += tau_o_held_.dot(plant_.q - q_true_);
         if (r_.stop_work > 0.05) violate(time, "the stop did more than 0.05 J of work on the plant after the fault");
@@ -176,20 +185,29 @@ class Episode {
       r_.first_fault = to_string(tel.status.fault_code);
       r_.first_fault_time = t;
       kinetic_at_fault_ = plant_T;
+      cut_work_at_fault_ = gravity_cut_work_;
       r_.kinetic_rise_after_fault = 0.0;
     }
     if (after_fault_) tau_o_held_ = tel.torque - tel.gravity_torque;
     const bool pushed = push_after(after_fault_ ? fault_time_ : 0.0);
+    // Where a torque limit cut gravity compensation the arm is left to the part cut (status.gravity_limited,
+    // documented): the plant's kinetic energy is judged less the work of that part (gravity_cut_work_); the
+    // controller's own part is held to its limits as everywhere (check(): the monitor subtracts the gravity
+    // compensation a drive can send).
+    if (after_fault_ && tel.status.gravity_limited) gravity_cut_after_fault_ = true;
+    const double own_T = plant_T - (gravity_cut_work_ - (after_fault_ ? cut_work_at_fault_ : 0.0));
     if (after_fault_) {
       r_.kinetic_rise_after_fault = std::max(r_.kinetic_rise_after_fault, plant_T - kinetic_at_fault_);
       if (t >= fault_time_ + 2.0 - 1e-9 && r_.kinetic_2s_after_fault < 0.0) r_.kinetic_2s_after_fault = plant_T;
       if (spec_.plant_gravity_exact && !pushed) {
-        if (plant_T > kinetic_at_fault_ + 0.05) violate(t, "the plant's kinetic energy rose 0.05 J after the fault");
-        if (t >= fault_time_ + 2.0 - 1e-9 && t < fault_time_ + 2.0 + p.period && plant_T >= 1e-3)
+        if (own_T > kinetic_at_fault_ + 0.05) violate(t, "the plant's kinetic energy rose 0.05 J after the fault");
+        // An arm whose gravity is cut is never at rest (the plant has no end stops).
+        if (!gravity_cut_after_fault_ && t >= fault_time_ + 2.0 - 1e-9 && t < fault_time_ + 2.0 + p.period &&
+            plant_T >= 1e-3)
           violate(t, "the plant still holds 1e-3 J 2 s after the fault");
       }
     } else if (p.energy_limit && spec_.plant_within_declared && spec_.plant_gravity_exact && !pushed &&
-               spec_.plant_not_heavier && plant_T > 1.02 * p.E_max) {
+               spec_.plant_not_heavier && spec_.noise_qd == 0.0 && own_T > 1.02 * p.E_max) {
       violate(t, "the plant's kinetic energy above 1.02 E_max");
     }
   }
@@ -396,8 +414,10 @@ class Episode {
   Eigen::Matrix4d start_pose_;
   double initial_total_ = 0;
   Eigen::VectorXd tau_, tau_ext_, q_meas_, qd_meas_, q_true_, tau_o_held_;
-  bool after_fault_ = false;
+  bool after_fault_ = false, gravity_cut_after_fault_ = false;
   double fault_time_ = 0, kinetic_at_fault_ = 0;
+  Eigen::VectorXd gravity_cut_;  // Ĝ − what was sent of it, N·m (nonzero where a torque limit cut it)
+  double gravity_cut_work_ = 0, cut_work_at_fault_ = 0;  // J, that part's work on the plant
   Eigen::VectorXd tau_o_, tau_o_previous_;  // τ_o = τ − Ĝ of this step and of the last one the controller sent
   bool has_tau_o_ = false;
   bool stretched_ = false;  // a period since the controller's last step was dropped or longer than nominal

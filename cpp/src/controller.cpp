@@ -479,13 +479,31 @@ void Controller::release_contact() noexcept {
   latch_armed_ = !contact_;  // a contact still detected does not latch again until the hysteresis releases it
 }
 
+// The gravity compensation sent: Ĝ(q), each joint's within ±torque_limit (a drive sends no more). What a limit cuts
+// off is gravity the arm is left to, not energy the controller delivers: τ_o = τ − gravity_torque is the controller's
+// part everywhere (its power, the tanks' bill, the rate limit), and 0 always lies in its torque-limit box.
+void Controller::send_gravity(const ControllerParams& p, Telemetry& out) const noexcept {
+  out.status.gravity_limited = false;
+  if (!p.gravity_compensation) {
+    out.gravity_torque.setZero();
+    return;
+  }
+  out.gravity_torque = data_.gravity_torques;
+  if (p.torque_limit.size() != n_) return;
+  for (int i = 0; i < n_; ++i) {
+    const double lim = p.torque_limit(i);
+    double& g = out.gravity_torque(i);
+    if (std::abs(g) > lim) {
+      g = std::copysign(lim, g);
+      out.status.gravity_limited = true;
+    }
+  }
+}
+
 // 2. Kinematics, dynamics, the spring at the initial stiffnesses, the kinetic energy; Ĝ(q) into the record.
 void Controller::evaluate_spring(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& q,
                                  const Eigen::Ref<const Eigen::VectorXd>& qd, StepState& s, Telemetry& out) noexcept {
-  if (p.gravity_compensation)
-    out.gravity_torque = data_.gravity_torques;
-  else
-    out.gravity_torque.setZero();
+  send_gravity(p, out);
   const bool holding = stop_phase_ == StopPhase::holding;  // category 2 holds the stopped pose and posture
   s.H_tv = (reaction_latched_ ? reaction_reference_inverse_
             : holding         ? hold_reference_inverse_
@@ -873,7 +891,8 @@ void Controller::report(const StepState& s, Telemetry& out) noexcept {
 void Controller::limit_output(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd, double T_k,
                               double E_max, double P_max, bool braking, Telemetry& out) noexcept {
   StepStatus& s = out.status;
-  s.torque_rate_limit_active = s.torque_limit_active = s.gravity_limited = s.delivered_power_limited = false;
+  s.torque_rate_limit_active = s.torque_limit_active = s.delivered_power_limited =
+      false;  // gravity_limited: send_gravity
   const bool rate = p.torque_rate_limit.has_value(), torque = p.torque_limit.size() == n_;
   const double step_max = rate ? *p.torque_rate_limit * p.period : kInf;
   for (int i = 0; i < n_; ++i) {
@@ -881,8 +900,7 @@ void Controller::limit_output(const ControllerParams& p, const Eigen::Ref<const 
     double lo = rate ? output_previous_(i) - step_max : -kInf, hi = rate ? output_previous_(i) + step_max : kInf;
     bool lo_rate = rate, hi_rate = rate;
     if (torque) {
-      const double g = out.gravity_torque(i), lim = p.torque_limit(i);
-      s.gravity_limited |= std::abs(g) > lim;
+      const double g = out.gravity_torque(i), lim = p.torque_limit(i);  // |g| ≤ lim (send_gravity)
       const double lo_t = -lim - g, hi_t = lim - g;
       if (lo_t > lo) lo = lo_t, lo_rate = false;
       if (hi_t < hi) hi = hi_t, hi_rate = false;
@@ -974,7 +992,7 @@ void Controller::fault_step(const Eigen::Ref<const Eigen::VectorXd>& q, const Ei
       out.orientation_error = rotation_angle(H_tv.topLeftCorner<3, 3>());
       out.initial_potential_energy = spring_.energy(H_tv);
     }
-    if (p.gravity_compensation && data_.gravity_torques.allFinite()) out.gravity_torque = data_.gravity_torques;
+    if (data_.gravity_torques.allFinite()) send_gravity(p, out);
     // The safe stop's damping: B̄ at β = 1 bounded for the sampled loop on the links alone (no armature, no
     // payload), so that it removes energy from any plant at least as heavy as the links.
     bool stop_ready = qd_ok && stop_data_.compute_all(q);
@@ -1004,12 +1022,16 @@ void Controller::fault_step(const Eigen::Ref<const Eigen::VectorXd>& q, const Ei
                  out);  // not latched (q̇ was checked before): the rate limit still holds
   } else if (p.torque_limit.size() == n_) {
     for (int i = 0; i < n_; ++i) {  // latched: the torque limit only (the controller's part drops at once)
-      const double g = out.gravity_torque(i), lim = p.torque_limit(i);
-      s.gravity_limited |= std::abs(g) > lim;
-      const double limited = std::clamp(out.torque(i), -lim - g, lim - g);
+      const double g = out.gravity_torque(i), lim = p.torque_limit(i);  // |g| ≤ lim: the box holds 0
+      lower_(i) = -lim - g;
+      upper_(i) = lim - g;
+      const double limited = std::clamp(out.torque(i), lower_(i), upper_(i));
       s.torque_limit_active |= limited != out.torque(i);
       out.torque(i) = limited;
     }
+    // A joint clipped out of the coupled brake −B_a q̇ can leave the rest delivering power: the stop delivers none.
+    if (qd_ok && s.torque_limit_active)
+      s.delivered_power_limited = limit_delivered_power(out.torque, qd, lower_, upper_, 0.0).acted;
   }
   out.delivered_power = qd_ok ? out.torque.dot(qd) : kNaN;
   out.torque += out.gravity_torque;

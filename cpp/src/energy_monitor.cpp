@@ -28,6 +28,7 @@ MonitorConfig MonitorConfig::from(const ControllerParams& p) {
   c.power_limit = p.power_limit;
   c.tanks = p.tanks;
   c.gravity_compensation = p.gravity_compensation;
+  c.torque_limit = p.torque_limit;
   c.kinetic_energy_includes_armature = p.kinetic_energy_includes_armature;
   c.tank_initial_energy = p.tank_initial_energy;
   c.tank_max_energy = p.tank_max_energy;
@@ -50,6 +51,10 @@ void MonitorConfig::validate(int dof) const {
     throw InvalidParameter("tank_initial_energy", "every value must be finite and >= 0 J");
   if (tank_max_energy) checks::non_negative(*tank_max_energy, "tank_max_energy");
   checks::non_negative(tank_budget, "tank_budget", "J");
+  if (torque_limit.size() != 0 && torque_limit.size() != dof)
+    throw InvalidParameter("torque_limit", "expected none or " + std::to_string(dof) + " values");
+  if (!torque_limit.allFinite() || (torque_limit.array() <= 0.0).any())
+    throw InvalidParameter("torque_limit", "every value must be finite and > 0 N m");
   payload.validate();
 }
 
@@ -169,7 +174,12 @@ bool EnergyMonitor::update(double t, const Eigen::Ref<const Eigen::VectorXd>& q,
     output_ = output_previous_;  // the held command: its τ_o as computed when it was sent
   } else {
     output_ = torque;
-    if (c.gravity_compensation) output_ -= kdl_.gravity_torques;
+    if (c.gravity_compensation) {  // the part of the monitor's Ĝ a drive can send
+      if (c.torque_limit.size() == output_.size())
+        output_ -= kdl_.gravity_torques.cwiseMax(-c.torque_limit).cwiseMin(c.torque_limit);
+      else
+        output_ -= kdl_.gravity_torques;
+    }
   }
   held_ = false;
   delivered_power_ = output_.dot(qd);

@@ -2035,7 +2035,7 @@ class MonitorConfig:
     """
     What the EnergyMonitor is told (keyword arguments only).
     """
-    _field_types: typing.ClassVar[dict] = {'E_max': 'float', 'P_max': 'float', 'energy_limit': 'bool', 'power_limit': 'bool', 'tanks': 'bool', 'gravity_compensation': 'bool', 'kinetic_energy_includes_armature': 'bool', 'tank_initial_energy': 'numpy.typing.ArrayLike', 'tank_max_energy': 'float | None', 'tank_policy': 'TankPolicy', 'tank_budget': 'float', 'energy_tolerance': 'float', 'power_tolerance': 'float', 'tank_tolerance': 'float', 'payload': 'Payload'}
+    _field_types: typing.ClassVar[dict] = {'E_max': 'float', 'P_max': 'float', 'energy_limit': 'bool', 'power_limit': 'bool', 'tanks': 'bool', 'gravity_compensation': 'bool', 'kinetic_energy_includes_armature': 'bool', 'tank_initial_energy': 'numpy.typing.ArrayLike', 'tank_max_energy': 'float | None', 'tank_policy': 'TankPolicy', 'torque_limit': 'numpy.typing.ArrayLike | None', 'tank_budget': 'float', 'energy_tolerance': 'float', 'power_tolerance': 'float', 'tank_tolerance': 'float', 'payload': 'Payload'}
     @staticmethod
     @typing.overload
     def from_params(params: ControllerParams) -> MonitorConfig:
@@ -2052,7 +2052,7 @@ class MonitorConfig:
         ...
     def __getstate__(self) -> dict:
         ...
-    def __init__(self, *, E_max: float | None = None, P_max: float | None = None, energy_limit: bool | None = None, power_limit: bool | None = None, tanks: bool | None = None, gravity_compensation: bool | None = None, kinetic_energy_includes_armature: bool | None = None, tank_initial_energy: numpy.typing.ArrayLike | None = None, tank_max_energy: float | None = None, tank_policy: TankPolicy | None = None, tank_budget: float | None = None, energy_tolerance: float | None = None, power_tolerance: float | None = None, tank_tolerance: float | None = None, payload: Payload | None = None) -> None:
+    def __init__(self, *, E_max: float | None = None, P_max: float | None = None, energy_limit: bool | None = None, power_limit: bool | None = None, tanks: bool | None = None, gravity_compensation: bool | None = None, kinetic_energy_includes_armature: bool | None = None, tank_initial_energy: numpy.typing.ArrayLike | None = None, tank_max_energy: float | None = None, tank_policy: TankPolicy | None = None, torque_limit: numpy.typing.ArrayLike | None = None, tank_budget: float | None = None, energy_tolerance: float | None = None, power_tolerance: float | None = None, tank_tolerance: float | None = None, payload: Payload | None = None) -> None:
         """
         Defaults, then each given field (None keeps the default).
         """
@@ -2188,11 +2188,19 @@ class MonitorConfig:
     @tanks.setter
     def tanks(self, arg1: bool) -> None:
         ...
+    @property
+    def torque_limit(self) -> numpy.typing.ArrayLike | None:
+        """
+        N m per joint, or None: the gravity compensation subtracted is then the monitor's own G within +-torque_limit (what a drive can send; as ControllerParams.torque_limit).
+        """
+    @torque_limit.setter
+    def torque_limit(self, arg1: numpy.typing.ArrayLike | None) -> None:
+        ...
 class MonitorConfigSnapshot:
     """
     A read-only snapshot of MonitorConfig (Controller.params): copy() gives an editable MonitorConfig to pass to set_params().
     """
-    _field_types: typing.ClassVar[dict] = {'E_max': 'float', 'P_max': 'float', 'energy_limit': 'bool', 'power_limit': 'bool', 'tanks': 'bool', 'gravity_compensation': 'bool', 'kinetic_energy_includes_armature': 'bool', 'tank_initial_energy': 'numpy.typing.ArrayLike', 'tank_max_energy': 'float | None', 'tank_policy': 'TankPolicy', 'tank_budget': 'float', 'energy_tolerance': 'float', 'power_tolerance': 'float', 'tank_tolerance': 'float', 'payload': 'Payload'}
+    _field_types: typing.ClassVar[dict] = {'E_max': 'float', 'P_max': 'float', 'energy_limit': 'bool', 'power_limit': 'bool', 'tanks': 'bool', 'gravity_compensation': 'bool', 'kinetic_energy_includes_armature': 'bool', 'tank_initial_energy': 'numpy.typing.ArrayLike', 'tank_max_energy': 'float | None', 'tank_policy': 'TankPolicy', 'torque_limit': 'numpy.typing.ArrayLike | None', 'tank_budget': 'float', 'energy_tolerance': 'float', 'power_tolerance': 'float', 'tank_tolerance': 'float', 'payload': 'Payload'}
     def __getstate__(self) -> dict:
         ...
     def __setstate__(self, arg0: dict) -> None:
@@ -2279,6 +2287,11 @@ class MonitorConfigSnapshot:
     def tanks(self) -> bool:
         """
         Check the tank ledger.
+        """
+    @property
+    def torque_limit(self) -> numpy.typing.ArrayLike | None:
+        """
+        N m per joint, or None: the gravity compensation subtracted is then the monitor's own G within +-torque_limit (what a drive can send; as ControllerParams.torque_limit).
         """
 class ViolationRecord:
     """

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -139,9 +140,54 @@ TEST(Safety, TorqueLimitBelowGravityRaisesAFlag) {
   c.set_reference(moved(m, q, Eigen::Vector3d::Zero()));
   c.reset(q);
   const Eigen::VectorXd tau = c.step(q, Eigen::VectorXd::Zero(7));
-  EXPECT_TRUE(c.telemetry().status.gravity_limited);
-  EXPECT_TRUE(c.telemetry().status.torque_limit_active);
+  const seaic::Telemetry& t = c.telemetry();
+  EXPECT_TRUE(t.status.gravity_limited);
+  // The gravity compensation sent is Ĝ within ±torque_limit; at rest on the reference the controller's part is 0,
+  // inside its box: nothing of it was clipped.
+  EXPECT_FALSE(t.status.torque_limit_active);
+  for (int i = 0; i < 7; ++i) {
+    EXPECT_DOUBLE_EQ(t.gravity_torque(i), std::clamp(G(i), -p.torque_limit(i), p.torque_limit(i))) << i;
+    EXPECT_NEAR(tau(i), t.gravity_torque(i), 1e-9) << i;
+  }
   EXPECT_LE((tau.cwiseAbs() - p.torque_limit).maxCoeff(), 1e-12);
+}
+
+TEST(Safety, GravityCutByATorqueLimitIsNotPowerTheControllerDelivers) {
+  // A2 and A4 limited to half of what holds them: the arm falls. The part of Ĝ a limit cuts is gravity the arm is
+  // left to (the plant's potential energy), not energy the controller delivers: its own part τ − gravity_torque
+  // keeps every invariant (no power while T ≥ E_max, P ≤ P_max, the tanks' balance, no deficit), by its numbers and
+  // by the monitor's (which subtracts its own Ĝ within the same limits). Before, τ_o was forced to lim − Ĝ on the
+  // cut joints: power into a falling arm, billed to the tanks until the overdraft stop.
+  const RobotModel m = seaic_test::lwr4();
+  ControllerParams p = ControllerParams::paper(7);
+  p.E_max = 0.5;
+  RobotData d(m);
+  const Eigen::VectorXd q0 = elbow_low();
+  const Eigen::VectorXd G = seaic::gravity_torques(m, d, q0);
+  p.torque_limit = Eigen::VectorXd::Constant(7, 200.0);
+  p.torque_limit(1) = 0.5 * std::abs(G(1));
+  p.torque_limit(3) = 0.5 * std::abs(G(3));
+  Controller c(m, p);
+  seaic_test::ExactPlant plant(m, true);
+  plant.q = q0;
+  plant.qd = Eigen::VectorXd::Zero(7);
+  c.set_reference(moved(m, q0, Eigen::Vector3d::Zero()));
+  c.reset(plant.q);
+  seaic_test::InvariantChecker checker(std::make_shared<const RobotModel>(m), p, plant.q);
+  int cut = 0;
+  double max_T = 0;
+  const Eigen::VectorXd none = Eigen::VectorXd::Zero(7);
+  for (int k = 0; k < 1500; ++k) {
+    const Eigen::VectorXd tau = c.step(plant.q, plant.qd);
+    const seaic::Telemetry& t = c.telemetry();
+    cut += t.status.gravity_limited;
+    max_T = std::max(max_T, t.kinetic_energy);
+    const std::string broke = checker.check(c, k * p.period, plant.q, plant.qd, tau, t);
+    ASSERT_EQ(broke, "") << "step " << k;
+    ASSERT_TRUE(plant.advance(tau, p.period, 1, none));
+  }
+  EXPECT_GT(cut, 100);              // the limits did cut gravity compensation
+  EXPECT_GT(max_T, 2.0 * p.E_max);  // and the arm fell: its energy is gravity's
 }
 
 TEST(Safety, BareLinksOfTheLwrWithThePapersGainsStayBoundedWithoutDeficit) {

@@ -277,6 +277,34 @@ def test_paper_gains_loop_tracks_a_fixed_reference(model):
     assert np.all(t.tank_energy >= 0)
 
 
+def test_monitor_subtracts_the_gravity_a_drive_can_send(model):
+    """With torque limits the monitor's gravity compensation is its own G within them (what the controller sends as
+    telemetry.gravity_torque): on a joint whose limit is below G the cut part is not power the controller
+    delivers. A hand computation of (tau - clip(G)) . qd, and the validation of the field."""
+    G = np.asarray(model.gravity_torques(ELBOW_LOW))
+    limit = np.full(7, 200.0)
+    limit[1] = 0.5 * abs(G[1])
+    params = seaic.ControllerParams.paper(7)
+    params.torque_limit = limit
+    config = seaic.MonitorConfig.from_params(params)
+    assert config.torque_limit == pytest.approx(limit)
+    monitor = seaic.EnergyMonitor(model, config)
+    monitor.reset(ELBOW_LOW)
+    qd = np.linspace(-0.3, 0.3, 7)
+    tau = np.clip(G, -limit, limit) + 0.1
+    monitor.update(0.0, ELBOW_LOW, qd, tau, 0.0)
+    assert monitor.delivered_power == pytest.approx(0.1 * qd.sum(), abs=1e-12)
+    ctrl = seaic.Controller(model, params)
+    ctrl.set_reference(model.forward_kinematics(ELBOW_LOW))
+    ctrl.reset(ELBOW_LOW)
+    ctrl.step(ELBOW_LOW, np.zeros(7))
+    assert ctrl.telemetry.gravity_torque == pytest.approx(np.clip(G, -limit, limit), abs=1e-12)
+    assert ctrl.telemetry.status.gravity_limited
+    for bad in [np.ones(3), np.r_[limit[:6], 0.0]]:
+        with pytest.raises(seaic.InvalidParameter, match="torque_limit"):
+            seaic.EnergyMonitor(model, seaic.MonitorConfig(torque_limit=bad))
+
+
 def test_telemetry_as_dict(model):
     ctrl = seaic.Controller(model, seaic.ControllerParams.paper(7))
     ctrl.set_reference(model.forward_kinematics(ELBOW_LOW))

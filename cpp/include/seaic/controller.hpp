@@ -227,6 +227,7 @@ class Controller {
              StepState& s, Telemetry& out) noexcept;
   void bound_stop(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd, const StepState& s,
                   Telemetry& out) noexcept;
+  void send_gravity(const ControllerParams& p, Telemetry& out) const noexcept;   // Ĝ within ±torque_limit
   void solve_lightest(const Eigen::VectorXd& tau, Eigen::VectorXd& x) noexcept;  // x = M_lo⁻¹ τ (uses scratch2_)
   void jacobian_transpose_times(const Vector6d& W, Eigen::Ref<Eigen::VectorXd> tau) const noexcept;
   bool damp(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd, StepState& s,

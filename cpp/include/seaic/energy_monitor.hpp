@@ -14,12 +14,15 @@ namespace seaic {
 
 /// What the monitor is told: the limits a safety PLC would be configured with. SI units.
 struct MonitorConfig {
-  double E_max = 1.0;                            ///< J (> 0)
-  double P_max = 2.0;                            ///< W (> 0)
-  bool energy_limit = true;                      ///< check the energy (the controller's energy limit is on)
-  bool power_limit = true;                       ///< check the delivered power (the controller's power limit is on)
-  bool tanks = true;                             ///< check the tank ledger
-  bool gravity_compensation = true;              ///< the torque sent includes Ĝ(q): the monitor subtracts its own Ĝ
+  double E_max = 1.0;                ///< J (> 0)
+  double P_max = 2.0;                ///< W (> 0)
+  bool energy_limit = true;          ///< check the energy (the controller's energy limit is on)
+  bool power_limit = true;           ///< check the delivered power (the controller's power limit is on)
+  bool tanks = true;                 ///< check the tank ledger
+  bool gravity_compensation = true;  ///< the torque sent includes Ĝ(q): the monitor subtracts its own Ĝ
+  /// N·m per joint (size n), or empty: the drives' limits. The gravity compensation the monitor subtracts is then its
+  /// own Ĝ within ±torque_limit (what a drive can send; as ControllerParams::torque_limit).
+  Eigen::VectorXd torque_limit;
   bool kinetic_energy_includes_armature = true;  ///< as ControllerParams::kinetic_energy_includes_armature
   Eigen::VectorXd tank_initial_energy = Eigen::VectorXd::Constant(1, 12.0);  ///< J, one value or n
   std::optional<double> tank_max_energy;                                     ///< J, or none

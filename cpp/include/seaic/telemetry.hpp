@@ -132,7 +132,7 @@ struct Telemetry {
   Eigen::VectorXd tank_deficit;    ///< energy each tank delivered beyond what it held since reset, J (0 normally)
   Eigen::VectorXd damping_torque;  ///< −B_a q̇: the applied damping
   Eigen::VectorXd torque_before_tanks;  ///< τ_c = α τ_s − B_a q̇: spring plus damping, before the tanks (14 without Ĝ)
-  Eigen::VectorXd gravity_torque;   ///< Ĝ(q) added to the output (zero when gravity compensation is off)
+  Eigen::VectorXd gravity_torque;   ///< Ĝ(q) added to the output, each joint's within ±torque_limit (0 when off)
   Eigen::VectorXd torque;           ///< what is sent: τ_o + Ĝ(q)
   Eigen::VectorXd external_torque;  ///< the momentum observer's τ_ext estimate, N·m (zero when it is off)
   StepStatus status;
