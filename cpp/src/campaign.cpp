@@ -70,7 +70,8 @@ class Episode {
         tau_o_previous_(Eigen::VectorXd::Zero(n_)),
         q_true_(Eigen::VectorXd::Zero(n_)),
         tau_o_held_(Eigen::VectorXd::Zero(n_)),
-        gravity_cut_(Eigen::VectorXd::Zero(n_)) {
+        gravity_cut_(Eigen::VectorXd::Zero(n_)),
+        crossed_guarded_(VectorXb::Constant(n_, false)) {
     if (spec.coulomb.size() != 0 || spec.viscous.size() != 0)
       plant_.set_friction(spec.coulomb.size() ? spec.coulomb : Eigen::VectorXd::Zero(1),
                           spec.viscous.size() ? spec.viscous : Eigen::VectorXd::Zero(1));
@@ -227,7 +228,16 @@ class Episode {
     if (p.joint_limit_margin > 0.0) {
       const double past = (plant_.q - model_->upper_limits()).cwiseMax(model_->lower_limits() - plant_.q).maxCoeff();
       r_.joint_limit_excess = std::isnan(r_.joint_limit_excess) ? past : std::max(r_.joint_limit_excess, past);
-      if (past > 0.0 && judged && !guarded) violate(t, "a joint past its URDF limit");
+      // A joint that crossed on a step where a limit had priority is judged again once it is back in its range: its
+      // way back (under a rate limit, say) is not a crossing of its own.
+      bool crossed = false;
+      for (int i = 0; i < n_; ++i) {
+        const bool out = plant_.q(i) > model_->upper_limits()(i) || plant_.q(i) < model_->lower_limits()(i);
+        if (!out) crossed_guarded_(i) = false;
+        if (out && guarded) crossed_guarded_(i) = true;
+        crossed |= out && !crossed_guarded_(i);
+      }
+      if (crossed && judged && !guarded) violate(t, "a joint past its URDF limit");
     }
     if (p.zones.empty() && !p.tcp_speed_limit) return;
     data_.compute_all(plant_.q);
@@ -424,6 +434,7 @@ class Episode {
   bool rate_held_ = false;  // the controller's last step held its torque at the rate limit
   bool overdraft_seen_ = false;
   bool speed_armed_ = false;   // the TCP has been within tcp_speed_limit (the start may be faster)
+  VectorXb crossed_guarded_;   // per joint: past its limit since a step where a limit had priority over the barrier
   double last_step_time_ = 0;  // s, of the controller's last step
   // s: from here on an energy_overdraft stop is the documented response to a held period (none: +inf)
   double expected_overdraft_from_ = std::numeric_limits<double>::infinity();

@@ -375,3 +375,33 @@ def test_the_runner_checks_each_safety_function_on_the_plant():
     assert (
         off["joint_limit_excess_rad"] is None and off["zone_excess_m"] is None and off["speed_excess_m_per_s"] is None
     )
+
+
+@pytest.mark.parametrize("episode", [8244, 6637, 5888, 1709])
+def test_the_pandas_falling_arm_is_not_power_the_controller_delivers(episode):
+    """The Panda's 10⁴-episode campaign (seed 1, 2026-12-18) drew torque limits below what holds its shoulder: the
+    arm fell, the uncompensated gravity was billed to the tanks as if the controller had delivered it (an overdraft
+    after a nominal period, episode 5888), and the stop, pinned at lim − Ĝ, delivered power into the fall (8244,
+    6637) or did work on the plant (1709). With the gravity sent within the limits the episode keeps every invariant;
+    the limits still cut gravity (the arm is left to it, status.gravity_limited)."""
+    spec = campaign.draw_spec(episode, seed=1, robot="panda", duration=10.0)
+    row = campaign.run_episode(spec)
+    assert not row["violated"], row
+    assert row["monitor_violations"] == 0 and row["stop_work_J"] <= 0.05, row
+    limits = np.asarray(spec["params"]["torque_limit"])
+    assert limits[1] < 60.0  # drawn below the shoulder's 87 N m: in these episodes gravity needs more at times
+
+
+def test_a_joint_pushed_past_its_limit_where_the_torque_limit_had_priority_is_not_judged_on_its_way_back():
+    """Panda episode 7540 (seed 1): a 36 N push through joint 2's barrier whose torque room (the limit less gravity)
+    it exceeds: the torque limit has priority while it crosses; the joint then comes back under the rate limit. The
+    crossing is excused; the way back is not a second one. Started past the limit it is judged at once."""
+    spec = campaign.draw_spec(7540, seed=1, robot="panda", duration=10.0)
+    row = campaign.run_episode(spec)
+    assert not row["violated"], row
+    assert row["joint_limit_excess_rad"] > 0.5  # the push did drive it through
+    outside = json.loads(json.dumps(spec))
+    outside["q0"][1] = float(np.asarray(campaign._robot("panda").model.lower_limits)[1] - 0.02)
+    outside["pushes"] = []
+    started = campaign.run_episode(outside)
+    assert started["violated"] and started["what"] == "a joint past its URDF limit", started
