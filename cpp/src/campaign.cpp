@@ -226,17 +226,20 @@ class Episode {
     const StepStatus& status = controller_.telemetry().status;
     const bool guarded = status.tank_guard_active || status.torque_limit_active || status.gravity_limited;
     if (p.joint_limit_margin > 0.0) {
-      const double past = (plant_.q - model_->upper_limits()).cwiseMax(model_->lower_limits() - plant_.q).maxCoeff();
-      r_.joint_limit_excess = std::isnan(r_.joint_limit_excess) ? past : std::max(r_.joint_limit_excess, past);
       // A joint that crossed on a step where a limit had priority is judged again once it is back in its range: its
       // way back (under a rate limit, say) is not a crossing of its own.
+      double past = -std::numeric_limits<double>::infinity();
       bool crossed = false;
       for (int i = 0; i < n_; ++i) {
-        const bool out = plant_.q(i) > model_->upper_limits()(i) || plant_.q(i) < model_->lower_limits()(i);
+        const double beyond =
+            std::max(plant_.q(i) - model_->upper_limits()(i), model_->lower_limits()(i) - plant_.q(i));
+        past = std::max(past, beyond);
+        const bool out = beyond > 0.0;
         if (!out) crossed_guarded_(i) = false;
         if (out && guarded) crossed_guarded_(i) = true;
         crossed |= out && !crossed_guarded_(i);
       }
+      r_.joint_limit_excess = std::isnan(r_.joint_limit_excess) ? past : std::max(r_.joint_limit_excess, past);
       if (crossed && judged && !guarded) violate(t, "a joint past its URDF limit");
     }
     if (p.zones.empty() && !p.tcp_speed_limit) return;

@@ -6,8 +6,10 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <iostream>
 #include <random>
 
+#include "alloc_counter.hpp"
 #include "invariant_checker.hpp"
 #include "plant.hpp"
 #include "seaic/algorithms.hpp"
@@ -188,6 +190,31 @@ TEST(Safety, GravityCutByATorqueLimitIsNotPowerTheControllerDelivers) {
   }
   EXPECT_GT(cut, 100);              // the limits did cut gravity compensation
   EXPECT_GT(max_T, 2.0 * p.E_max);  // and the arm fell: its energy is gravity's
+  // Then a latched fault (a non-finite sample) while it still falls: the stop, clipped within the limits with gravity
+  // cut, delivers no power by the controller's measure on any step, and neither path allocates.
+  c.step(Eigen::VectorXd::Constant(7, std::nan("")), plant.qd);
+  ASSERT_TRUE(c.telemetry().status.fault);
+  seaic::Telemetry out(7);
+  std::size_t allocations = 0;
+  int clipped = 0, cut_after = 0;
+  for (int k = 0; k < 500; ++k) {
+    {
+      seaic_test::AllocationCounter counter;
+      c.step(plant.q, plant.qd, out);
+      allocations += counter.count_this_thread();
+    }
+    ASSERT_TRUE(out.status.fault) << k;
+    cut_after += out.status.gravity_limited;
+    clipped += out.status.torque_limit_active;
+    const double power = (out.torque - out.gravity_torque).dot(plant.qd);
+    ASSERT_LE(power, 1e-12 * (1.0 + out.torque.norm() * plant.qd.norm())) << "step " << k;
+    ASSERT_TRUE(plant.advance(out.torque, p.period, 1, none));
+  }
+  EXPECT_GT(cut_after, 100);
+  EXPECT_GT(clipped, 100);
+  if (seaic_test::allocation_counting_available()) EXPECT_EQ(allocations, 0u);
+  std::cout << "[safety/gravity cut] " << cut << " steps cut, T_k up to " << max_T << " J; after the fault " << clipped
+            << " of 500 steps clipped the stop\n";
 }
 
 TEST(Safety, BareLinksOfTheLwrWithThePapersGainsStayBoundedWithoutDeficit) {
