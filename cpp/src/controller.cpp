@@ -513,7 +513,8 @@ void Controller::evaluate_spring(const ControllerParams& p, const Eigen::Ref<con
   s.V_posture = 0.0;
   if (p.K_q.size() != 0) {  // the posture spring: part of V_pi, scaled by λ with the spatial spring
     dq_ = q - (holding ? hold_q_rest_ : q_rest_);
-    posture_torque_.noalias() = -(p.K_q * dq_);
+    posture_torque_.noalias() = p.K_q * dq_;  // −(K_q dq) in one expression would evaluate the product into a
+    posture_torque_ = -posture_torque_;       // heap temporary: an allocation in every step with a posture spring
     s.V_posture = -0.5 * dq_.dot(posture_torque_);
     s.V_initial += s.V_posture;
   }

@@ -375,9 +375,10 @@ TEST(Controller, StepAllocatesNothingOnAnyPath) {
   // Model error: a model with drives whose damping bound counts on 30 % of them (M_lo formed every step).
   ControllerParams p_uncertain = ControllerParams::paper(7);
   p_uncertain.armature_certainty = 0.3;
+  p_uncertain.K_q = 10.0 * Eigen::MatrixXd::Identity(7, 7);  // and a posture spring (rest: where reset puts it)
   Controller uncertain(m.with_armature(seaic_test::lwr4_drive_inertia()), p_uncertain);
   uncertain.set_reference(far);
-  bool seen_fallback = false;
+  bool seen_fallback = false, seen_posture = false;
   seaic_test::AllocationCounter counter;
   for (int i = 0; i < 100000; ++i) {
     switch (i % 10) {
@@ -439,6 +440,7 @@ TEST(Controller, StepAllocatesNothingOnAnyPath) {
       uncertain.reset(q);
       uncertain.step(q, qd);
       uncertain.step(q1, qd);
+      seen_posture |= uncertain.telemetry().posture_energy > 0.0;
       uncertain.step(q, nan_qd);  // its stop
       monitor.reset(q);
       monitor.update(0.0, q1, qd, overdrawn.telemetry().torque, 0.5);
@@ -462,6 +464,7 @@ TEST(Controller, StepAllocatesNothingOnAnyPath) {
   EXPECT_TRUE(seen_capped);
   EXPECT_TRUE(seen_overdraft);
   EXPECT_TRUE(seen_fallback);
+  EXPECT_TRUE(seen_posture);
   EXPECT_TRUE(seen_refill);
   EXPECT_TRUE(seen_contact);
   EXPECT_TRUE(seen_reaction);
