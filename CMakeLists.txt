@@ -112,7 +112,8 @@ if(SEAIC_BUILD_TESTS)
   target_link_libraries(seaic_tests PRIVATE seaic::seaic GTest::gtest GTest::gtest_main Threads::Threads)
   set_target_properties(seaic_tests PROPERTIES CXX_STANDARD 17 CXX_EXTENSIONS OFF)
   target_compile_definitions(seaic_tests PRIVATE
-    SEAIC_LWR4_URDF="${CMAKE_CURRENT_SOURCE_DIR}/urdf/kuka_lwr4plus.urdf")
+    SEAIC_LWR4_URDF="${CMAKE_CURRENT_SOURCE_DIR}/urdf/kuka_lwr4plus.urdf"
+    SEAIC_PANDA_URDF="${CMAKE_CURRENT_SOURCE_DIR}/urdf/franka_panda.urdf")
   include(GoogleTest)
   gtest_discover_tests(seaic_tests DISCOVERY_TIMEOUT 60)
 endif()

@@ -328,29 +328,52 @@ std::vector<Eigen::Vector3d> zone_points(const std::optional<py::object>& points
   return out;
 }
 
+// A zone's frames: a sequence of link names (a lone string is refused, not read as its characters).
+std::vector<std::string> zone_frames(const std::optional<py::object>& frames) {
+  std::vector<std::string> out;
+  if (!frames || frames->is_none()) return out;
+  if (py::isinstance<py::str>(*frames))
+    throw seaic::InvalidParameter("frames", "expected a list of link names, got the string '" +
+                                                frames->cast<std::string>() + "' (write ['" +
+                                                frames->cast<std::string>() + "'])");
+  for (py::handle f : frames->cast<py::sequence>()) {
+    if (!py::isinstance<py::str>(f)) throw seaic::InvalidParameter("frames", "every entry must be a link name (str)");
+    out.push_back(f.cast<std::string>());
+  }
+  return out;
+}
+
 void bind_zone(py::module_& m) {
   using Z = seaic::Zone;
   py::class_<Z> zone(m, "Zone", R"doc(
-A region of base coordinates the TCP (and the points listed, offsets in the tip frame, m) must stay in, with a
-barrier of width margin (m) inside its boundary: Zone.half_space(normal, point) allows (x - point) . normal >= 0,
-Zone.box(lower, upper) allows lower <= x <= upper. Give them to ControllerParams(zones=[...]).)doc");
+A region of base coordinates the TCP (or the points listed instead, offsets in the tip frame, m) and the origins of
+the links listed in frames (RobotModel.frame_names(): a link of the chain or one lumped into it, such as a hand or
+a finger) must stay in, with a barrier of width margin (m) inside its boundary: Zone.half_space(normal, point)
+allows (x - point) . normal >= 0, Zone.box(lower, upper) allows lower <= x <= upper. Give them to
+ControllerParams(zones=[...]); the frames are checked against the model when a Controller takes the params.)doc");
   py::enum_<Z::Shape>(zone, "Shape").value("half_space", Z::Shape::half_space).value("box", Z::Shape::box);
   zone.def_static(
           "half_space",
-          [](ArrayLike normal, ArrayLike point, Real margin, std::optional<py::object> points) {
+          [](ArrayLike normal, ArrayLike point, Real margin, std::optional<py::object> points,
+             std::optional<py::object> frames) {
             return Z::half_space(Vector(normal.obj, 3, "normal").map(), Vector(point.obj, 3, "point").map(),
-                                 as_real(margin.obj, "margin"), zone_points(points));
+                                 as_real(margin.obj, "margin"), zone_points(points), zone_frames(frames));
           },
           py::arg("normal"), py::arg("point"), py::arg("margin") = py::float_(0.05), py::arg("points") = py::none(),
-          "The half space (x - point) . normal >= 0 (base coordinates, m). Raises seaic.InvalidParameter.")
+          py::arg("frames") = py::none(),
+          "The half space (x - point) . normal >= 0 (base coordinates, m); points: tip-frame offsets that replace the "
+          "TCP; frames: link names whose frame origins it holds as well. Raises seaic.InvalidParameter.")
       .def_static(
           "box",
-          [](ArrayLike lower, ArrayLike upper, Real margin, std::optional<py::object> points) {
+          [](ArrayLike lower, ArrayLike upper, Real margin, std::optional<py::object> points,
+             std::optional<py::object> frames) {
             return Z::box(Vector(lower.obj, 3, "lower").map(), Vector(upper.obj, 3, "upper").map(),
-                          as_real(margin.obj, "margin"), zone_points(points));
+                          as_real(margin.obj, "margin"), zone_points(points), zone_frames(frames));
           },
           py::arg("lower"), py::arg("upper"), py::arg("margin") = py::float_(0.05), py::arg("points") = py::none(),
-          "The box lower <= x <= upper (base coordinates, m; wider than 2 margin on every axis).")
+          py::arg("frames") = py::none(),
+          "The box lower <= x <= upper (base coordinates, m; wider than 2 margin on every axis); points and frames as "
+          "for half_space.")
       .def_readonly("shape", &Z::shape)
       .def_property_readonly("normal", [](const Z& z) { return read_only(z.normal); })
       .def_property_readonly("point", [](const Z& z) { return read_only(z.point); })
@@ -363,12 +386,16 @@ Zone.box(lower, upper) allows lower <= x <= upper. Give them to ControllerParams
                                for (const Eigen::Vector3d& p : z.points) l.append(read_only(Eigen::Vector3d(p)));
                                return py::tuple(l);
                              })
+      .def_property_readonly(
+          "frames", [](const Z& z) { return py::tuple(py::cast(z.frames)); },
+          "the links whose frame origins the zone holds as well (names)")
       .def(py::pickle(
           [](const Z& z) {
             py::list points;
             for (const Eigen::Vector3d& p : z.points) points.append(Eigen::Vector3d(p));
             return py::make_tuple(static_cast<int>(z.shape), Eigen::Vector3d(z.normal), Eigen::Vector3d(z.point),
-                                  Eigen::Vector3d(z.lower), Eigen::Vector3d(z.upper), z.margin, points);
+                                  Eigen::Vector3d(z.lower), Eigen::Vector3d(z.upper), z.margin, points,
+                                  py::cast(z.frames));
           },
           [](const py::tuple& t) {
             Z z;
@@ -379,12 +406,14 @@ Zone.box(lower, upper) allows lower <= x <= upper. Give them to ControllerParams
             z.upper = t[4].cast<Eigen::Vector3d>();
             z.margin = t[5].cast<double>();
             for (py::handle p : t[6].cast<py::list>()) z.points.push_back(p.cast<Eigen::Vector3d>());
+            if (t.size() > 7) z.frames = t[7].cast<std::vector<std::string>>();  // pickles before frames have 7
             z.validate("zone");
             return z;
           }))
       .def("__repr__", [](const Z& z) {
         return std::string("<seaic.Zone ") + (z.shape == Z::Shape::box ? "box" : "half_space") + ", margin " +
-               std::to_string(z.margin) + " m>";
+               std::to_string(z.margin) + " m" +
+               (z.frames.empty() ? std::string() : ", " + std::to_string(z.frames.size()) + " link frame(s)") + ">";
       });
 }
 

@@ -191,6 +191,10 @@ void bind_properties(py::class_<PyRobotModel, std::shared_ptr<PyRobotModel>>& cl
           "the tool centre point from the tip link (4x4)")
       .def_property_readonly(
           "lumped_links", [](P s) { return s.model->lumped_links(); }, "links below the tip lumped into the tip body")
+      .def(
+          "frame_names", [](P s) { return s.model->frame_names(); },
+          "The links link_pose() and a Zone's frames can name: the chain's links below the base, base to tip, the "
+          "lumped links, then 'tcp' if the model has a tool.")
       .def_property_readonly(
           "locked_joints", [](P s) { return s.model->locked_joints(); },
           "movable joints below the tip, locked: (name, position) pairs")
@@ -218,6 +222,25 @@ void bind_computations(py::class_<PyRobotModel, std::shared_ptr<PyRobotModel>>& 
           },
           py::arg("q"),
           "Geometric Jacobian (6 x n): rows [linear; angular], base frame, reference point at the tip origin.")
+      .def(
+          "link_pose",
+          [](S s, const ArrayLike& q, const std::string& link) {
+            return seaic::link_pose(*s.model, *s.data, Vector(q.obj, s.model->dof(), "q").map(), link);
+          },
+          py::arg("q"), py::arg("link"),
+          "Pose of a link's frame (4x4, base frame) at q; link: one of frame_names(). Raises seaic.InvalidParameter "
+          "naming an unknown link (or the base) and listing the known ones.")
+      .def(
+          "link_point_jacobian",
+          [](S s, const ArrayLike& q, const std::string& link, const py::object& offset) {
+            const Eigen::Vector3d o =
+                offset.is_none() ? Eigen::Vector3d::Zero() : Eigen::Vector3d(Vector(offset, 3, "offset").map());
+            return Eigen::MatrixXd(
+                seaic::link_point_jacobian(*s.model, *s.data, Vector(q.obj, s.model->dof(), "q").map(), link, o));
+          },
+          py::arg("q"), py::arg("link"), py::arg("offset") = py::none(),
+          "Translational Jacobian (3 x n, base frame) of the point at offset (m, in the link's frame; default its "
+          "origin) carried by link, at q.")
       .def(
           "mass_matrix",
           [](S s, const ArrayLike& q) {

@@ -43,6 +43,28 @@ const Eigen::Matrix4d& forward_kinematics(const RobotModel& model, RobotData& da
   return finite_result(data.tip_pose, "q");
 }
 
+Eigen::Matrix4d link_pose(const RobotModel& model, RobotData& data, const Eigen::Ref<const Eigen::VectorXd>& q,
+                          const std::string& link) {
+  const LinkFrame frame = model.link_frame(link);
+  forward_kinematics(model, data, q);
+  Eigen::Matrix4d H;
+  data.frame_pose(frame.segment, frame.in_segment, H);  // the pass ran: cannot fail
+  return finite_result(H, "q");
+}
+
+Matrix3Xd link_point_jacobian(const RobotModel& model, RobotData& data, const Eigen::Ref<const Eigen::VectorXd>& q,
+                              const std::string& link, const Eigen::Vector3d& offset) {
+  if (!offset.allFinite()) throw InvalidParameter("offset", "contains NaN or Inf");
+  const LinkFrame frame = model.link_frame(link);
+  forward_kinematics(model, data, q);
+  Eigen::Matrix4d H;
+  data.frame_pose(frame.segment, frame.in_segment, H);
+  const Eigen::Vector3d x = H.topRightCorner<3, 1>() + H.topLeftCorner<3, 3>() * offset;
+  Matrix3Xd J(3, model.dof());
+  data.point_jacobian(frame.segment, x, J);
+  return finite_result(J, "q");
+}
+
 const Matrix6Xd& jacobian(const RobotModel& model, RobotData& data, const Eigen::Ref<const Eigen::VectorXd>& q) {
   compute_all(model, data, q);
   return finite_result(data.jacobian, "q");

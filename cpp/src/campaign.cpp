@@ -66,12 +66,15 @@ class Episode {
         tau_ext_(Eigen::VectorXd::Zero(n_)),
         q_meas_(Eigen::VectorXd::Zero(n_)),
         qd_meas_(Eigen::VectorXd::Zero(n_)),
-        tau_o_(Eigen::VectorXd::Zero(n_)),
-        tau_o_previous_(Eigen::VectorXd::Zero(n_)),
         q_true_(Eigen::VectorXd::Zero(n_)),
         tau_o_held_(Eigen::VectorXd::Zero(n_)),
         gravity_cut_(Eigen::VectorXd::Zero(n_)),
+        tau_o_(Eigen::VectorXd::Zero(n_)),
+        tau_o_previous_(Eigen::VectorXd::Zero(n_)),
         crossed_guarded_(VectorXb::Constant(n_, false)) {
+    for (std::size_t i = 0; i < spec.params.zones.size(); ++i)
+      for (const std::string& link : spec.params.zones[i].frames)
+        zone_frames_.emplace_back(i, model_->link_frame(link));  // the controller checked the names
     if (spec.coulomb.size() != 0 || spec.viscous.size() != 0)
       plant_.set_friction(spec.coulomb.size() ? spec.coulomb : Eigen::VectorXd::Zero(1),
                           spec.viscous.size() ? spec.viscous : Eigen::VectorXd::Zero(1));
@@ -249,17 +252,15 @@ class Episode {
     const bool pushed = !spec_.pushes.empty();
     for (const Zone& zone : p.zones) {
       const std::size_t count = zone.points.empty() ? 1 : zone.points.size();
-      for (std::size_t j = 0; j < count; ++j) {
-        const Eigen::Vector3d x =
-            origin + (zone.points.empty() ? Eigen::Vector3d::Zero() : Eigen::Vector3d(R * zone.points[j]));
-        for (int i = 0; i < zone.faces(); ++i) {
-          Eigen::Vector3d n, p0;
-          zone.face(i, n, p0);
-          const double beyond = -(x - p0).dot(n);
-          r_.zone_excess = std::isnan(r_.zone_excess) ? beyond : std::max(r_.zone_excess, beyond);
-          if (beyond > 5e-3 && judged && !pushed && !guarded) violate(t, "a point more than 5 mm beyond a zone");
-        }
-      }
+      for (std::size_t j = 0; j < count; ++j)
+        judge_zone_point(zone,
+                         origin + (zone.points.empty() ? Eigen::Vector3d::Zero() : Eigen::Vector3d(R * zone.points[j])),
+                         t, judged && !pushed && !guarded);
+    }
+    for (const auto& [zone, frame] : zone_frames_) {  // the link frames the zones list, on the plant's q
+      Eigen::Matrix4d H;
+      data_.frame_pose(frame.segment, frame.in_segment, H);
+      judge_zone_point(p.zones[zone], H.topRightCorner<3, 1>(), t, judged && !pushed && !guarded);
     }
     if (p.tcp_speed_limit) {
       const double over = (data_.jacobian.topRows<3>() * plant_.qd).norm() - *p.tcp_speed_limit;
@@ -269,6 +270,17 @@ class Episode {
         if (over > 5e-3 && judged && !pushed && spec_.noise_qd == 0.0 && !p.torque_rate_limit)
           violate(t, "the TCP more than 5 mm/s above tcp_speed_limit");
       }
+    }
+  }
+
+  // How far x is beyond each face of `zone` (zone_excess), and a violation past 5 mm where `held`.
+  void judge_zone_point(const Zone& zone, const Eigen::Vector3d& x, double t, bool held) {
+    for (int i = 0; i < zone.faces(); ++i) {
+      Eigen::Vector3d n, p0;
+      zone.face(i, n, p0);
+      const double beyond = -(x - p0).dot(n);
+      r_.zone_excess = std::isnan(r_.zone_excess) ? beyond : std::max(r_.zone_excess, beyond);
+      if (beyond > 5e-3 && held) violate(t, "a point more than 5 mm beyond a zone");
     }
   }
 
@@ -436,9 +448,10 @@ class Episode {
   bool stretched_ = false;  // a period since the controller's last step was dropped or longer than nominal
   bool rate_held_ = false;  // the controller's last step held its torque at the rate limit
   bool overdraft_seen_ = false;
-  bool speed_armed_ = false;   // the TCP has been within tcp_speed_limit (the start may be faster)
-  VectorXb crossed_guarded_;   // per joint: past its limit since a step where a limit had priority over the barrier
-  double last_step_time_ = 0;  // s, of the controller's last step
+  bool speed_armed_ = false;  // the TCP has been within tcp_speed_limit (the start may be faster)
+  VectorXb crossed_guarded_;  // per joint: past its limit since a step where a limit had priority over the barrier
+  std::vector<std::pair<std::size_t, LinkFrame>> zone_frames_;  // each zone's link frames, resolved once
+  double last_step_time_ = 0;                                   // s, of the controller's last step
   // s: from here on an energy_overdraft stop is the documented response to a held period (none: +inf)
   double expected_overdraft_from_ = std::numeric_limits<double>::infinity();
   EpisodeResult r_;

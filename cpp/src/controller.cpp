@@ -76,7 +76,7 @@ Controller::Controller(const RobotModel& model, const ControllerParams& params)
 Controller::Controller(std::shared_ptr<const RobotModel> model, const ControllerParams& params)
     : model_(checked(std::move(model))),
       n_(model_->dof()),
-      params_box_(Stamped<ControllerParams>{validated(params, *model_), 0}),
+      params_box_(Stamped<Published>{resolved(validated(params, *model_), *model_), 0}),
       reference_box_(Stamped<Eigen::Matrix4d>{Eigen::Matrix4d::Identity(), 0}),
       spring_(SpatialSpring::prevalidated(params.K_o, params.K_t, params.K_c)),  // validated above
       data_(*model_),
@@ -109,7 +109,8 @@ Controller::Controller(std::shared_ptr<const RobotModel> model, const Controller
       scratch2_(Eigen::VectorXd::Zero(n_)),
       speed_brake_torque_(Eigen::VectorXd::Zero(n_)),
       barrier_stiffness_(Eigen::VectorXd::Zero(n_)),
-      hold_q_rest_(Eigen::VectorXd::Zero(n_)) {
+      hold_q_rest_(Eigen::VectorXd::Zero(n_)),
+      zone_point_jacobian_(Matrix3Xd::Zero(3, n_)) {
   apply_params();
   tanks_.reset(initial_tank_energy_, params.tank_policy);
   telemetry_.tank_energy = tanks_.energy();
@@ -150,10 +151,21 @@ void Controller::apply_reference() noexcept {
   reference_inverse_ = rigid_inverse(H);
 }
 
+Controller::Published Controller::resolved(const ControllerParams& params, const RobotModel& model) {
+  Published out{params, {}};
+  for (std::size_t i = 0; i < params.zones.size(); ++i)
+    for (const std::string& link : params.zones[i].frames) {
+      const LinkFrame frame = model.link_frame(link);  // validate(model) checked the names
+      out.zone_frames.push_back(ZoneFrame{i, frame.segment, frame.in_segment});
+    }
+  return out;
+}
+
 void Controller::publish_params(const ControllerParams& params) {
   params.validate(*model_);
+  Published published = resolved(params, *model_);  // before the lock: it allocates
   std::lock_guard<std::mutex> lock(publishing_);
-  params_box_.publish(Stamped<ControllerParams>{params, next_order()});
+  params_box_.publish(Stamped<Published>{std::move(published), next_order()});
 }
 
 void Controller::publish_reference(const Eigen::Matrix4d& H_v0) {
@@ -182,12 +194,12 @@ void Controller::resume() noexcept {
 
 void Controller::set_energy_limit(bool on) noexcept {
   energy_limit_override_ = Override{on, next_order()};
-  params_box_.front().value.energy_limit = on;
+  params_box_.front().value.params.energy_limit = on;
 }
 
 void Controller::set_power_limit(bool on) noexcept {
   power_limit_override_ = Override{on, next_order()};
-  params_box_.front().value.power_limit = on;
+  params_box_.front().value.params.power_limit = on;
 }
 
 bool Controller::set_reference(const Eigen::Matrix4d& H) noexcept {
@@ -198,9 +210,9 @@ bool Controller::set_reference(const Eigen::Matrix4d& H) noexcept {
 
 void Controller::take_published_changes() noexcept {
   if (params_box_.take()) {
-    Stamped<ControllerParams>& taken = params_box_.front();
-    if (energy_limit_override_.order > taken.order) taken.value.energy_limit = energy_limit_override_.value;
-    if (power_limit_override_.order > taken.order) taken.value.power_limit = power_limit_override_.value;
+    Stamped<Published>& taken = params_box_.front();
+    if (energy_limit_override_.order > taken.order) taken.value.params.energy_limit = energy_limit_override_.value;
+    if (power_limit_override_.order > taken.order) taken.value.params.power_limit = power_limit_override_.value;
     apply_params();
   }
   const int request = stop_request_.exchange(kNoRequest, std::memory_order_acq_rel);
@@ -555,11 +567,38 @@ void Controller::evaluate_barriers(const ControllerParams& p, const Eigen::Ref<c
       else
         barrier_torque_ = scratch_;
     }
+    s.V_barrier += zone_frame_barriers(p, qd, joints || zones, zones);
   }
   out.status.joint_limit_active = joints;
   out.status.zone_active = zones;
   s.barrier = joints || zones;
   if (s.barrier) s.barrier_power = barrier_torque_.dot(qd);
+}
+
+// 2c (links). The zones' barriers on the link frames they list: each point's force through its own Jacobian, added
+// to barrier_torque_ (set, if `have` is false and a point is inside). @return their potential.
+double Controller::zone_frame_barriers(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd,
+                                       bool have, bool& active) noexcept {
+  double V = 0.0;
+  for (const ZoneFrame& frame : params_box_.front().value.zone_frames) {
+    Eigen::Matrix4d pose;
+    data_.frame_pose(frame.segment, frame.in_segment, pose);  // data_ is at q (compute_all)
+    const Eigen::Vector3d x = pose.topRightCorner<3, 1>();
+    data_.point_jacobian(frame.segment, x, zone_point_jacobian_);
+    const Eigen::Vector3d xd = zone_point_jacobian_ * qd;
+    Eigen::Vector3d force = Eigen::Vector3d::Zero(), moment = Eigen::Vector3d::Zero();
+    bool inside = false;
+    V += zone_point_barrier(p.zones[frame.zone], x, xd, Eigen::Vector3d::Zero(), p.E_max, p.period, force, moment,
+                            inside);
+    if (!inside) continue;
+    active = true;
+    if (have)
+      barrier_torque_.noalias() += zone_point_jacobian_.transpose() * force;
+    else
+      barrier_torque_.noalias() = zone_point_jacobian_.transpose() * force;
+    have = true;
+  }
+  return V;
 }
 
 // 3-4. λ (19, corrected) and the spring torque τ_s = Jᵀ [R_t^0 λ f; R_t^0 λ m] (into out.torque_before_tanks).

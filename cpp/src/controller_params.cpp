@@ -175,6 +175,13 @@ void ControllerParams::validate(int dof) const {
 
 void ControllerParams::validate(const RobotModel& model) const {
   validate(model.dof());
+  for (std::size_t i = 0; i < zones.size(); ++i)
+    for (const std::string& link : zones[i].frames) try {
+        (void)model.link_frame(link);
+      } catch (const InvalidParameter& e) {
+        const std::string what = e.what();  // "link: ...": the reason, under this field's name
+        throw InvalidParameter("zones[" + std::to_string(i) + "].frames", what.substr(e.parameter().size() + 2));
+      }
   const double d = joint_limit_margin;
   if (!(d > 0.0)) return;
   const double peak = barrier_peak_effort(E_max, d);

@@ -274,6 +274,31 @@ void RobotData::set_tip_pose() noexcept {
   tip_pose.topRightCorner<3, 1>() = tip.p;
 }
 
+bool RobotData::frame_pose(int segment, const Eigen::Isometry3d& in_segment, Eigen::Matrix4d& pose) const noexcept {
+  if (!poses_valid_ || segment < 0 || segment >= static_cast<int>(links_.size())) return false;
+  const Link& l = links_[static_cast<std::size_t>(segment)];
+  const Eigen::Matrix3d R = l.rotated ? Eigen::Matrix3d(l.R * l.Q.transpose()) : l.R;  // the segment's frame
+  pose.setIdentity();
+  pose.topLeftCorner<3, 3>().noalias() = R * in_segment.linear();
+  pose.topRightCorner<3, 1>().noalias() = l.p + R * in_segment.translation();
+  return true;
+}
+
+bool RobotData::point_jacobian(int segment, const Eigen::Vector3d& position,
+                               Eigen::Ref<Matrix3Xd> point_jacobian) const noexcept {
+  if (!poses_valid_ || segment < 0 || segment >= static_cast<int>(links_.size()) || point_jacobian.cols() != dof_)
+    return false;
+  point_jacobian.setZero();
+  for (int i = 0; i <= segment; ++i) {
+    const Link& l = links_[static_cast<std::size_t>(i)];
+    if (l.type == Link::revolute)
+      point_jacobian.col(l.joint) = l.z.cross(position - l.o);
+    else if (l.type == Link::prismatic)
+      point_jacobian.col(l.joint) = l.z;
+  }
+  return true;
+}
+
 bool RobotData::compute_forward_kinematics(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept {
   return forward_pass(q);
 }

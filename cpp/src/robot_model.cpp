@@ -33,6 +33,7 @@ struct RobotModel::Impl {
   Eigen::Isometry3d tool = Eigen::Isometry3d::Identity();
   std::vector<std::string> lumped_links, repairs;
   std::vector<std::pair<std::string, double>> locked_joints;
+  std::vector<std::pair<std::string, LinkFrame>> link_frames;  // the chain's links, then the lumped ones
   LoadOptions options;
 };
 
@@ -435,7 +436,17 @@ struct Built {
   std::vector<JointRecord> joints;
   std::vector<std::string> lumped, repairs;
   std::vector<std::pair<std::string, double>> locked;
+  std::vector<std::pair<std::string, LinkFrame>> frames;
 };
+
+Eigen::Isometry3d to_isometry(const KDL::Frame& F) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) T.linear()(r, c) = F.M(r, c);
+    T.translation()(r) = F.p(r);
+  }
+  return T;
+}
 
 // The tree below the tip, lumped into one inertia in the tip link's frame, its movable joints locked.
 // The branches carried by the chain's links, each lumped into the link that carries it (in that link's frame),
@@ -446,11 +457,14 @@ std::map<std::string, KDL::RigidBodyInertia> lump_branches(const urdf::ModelInte
   std::map<std::string, KDL::Frame> pose;   // each branch link in the frame of the chain link that carries it
   std::map<std::string, std::string> host;  // ... and that chain link
   std::map<std::string, KDL::RigidBodyInertia> extra;
+  std::map<std::string, int> segment;  // each chain link's segment index
   for (int j : s.path) {
     const std::string& link = t.joints[j].child;
     pose[link] = KDL::Frame::Identity();
     host[link] = link;
     extra[link] = KDL::RigidBodyInertia::Zero();
+    segment[link] = static_cast<int>(b.frames.size());
+    b.frames.emplace_back(link, LinkFrame{segment[link], Eigen::Isometry3d::Identity()});
   }
   std::set<std::string> lockable;
   for (int index : s.below) {
@@ -470,6 +484,7 @@ std::map<std::string, KDL::RigidBodyInertia> lump_branches(const urdf::ModelInte
     KDL::RigidBodyInertia& into = extra[carrier];
     into = into + T * inertia_of(*urdf.getLink(joint->child_link_name), options.repair_inertia, problems, b.repairs);
     b.lumped.push_back(joint->child_link_name);
+    b.frames.emplace_back(joint->child_link_name, LinkFrame{segment.at(carrier), to_isometry(T)});
   }
   for (const auto& kv : options.locked_joints)
     if (!lockable.count(kv.first))
@@ -663,6 +678,10 @@ RobotModel RobotModel::load(const std::string& xml, const std::string& source, c
   impl->lumped_links = std::move(built.lumped);
   impl->locked_joints = std::move(built.locked);
   impl->repairs = std::move(built.repairs);
+  impl->link_frames = std::move(built.frames);
+  const int last_segment = static_cast<int>(impl->chain->getNrOfSegments()) - 1;
+  if (!options.tool.isApprox(Eigen::Isometry3d::Identity(), 0.0))  // the tool has its own segment (build_chain)
+    impl->link_frames.emplace_back("tcp", LinkFrame{last_segment, Eigen::Isometry3d::Identity()});
   impl->options = options;
   impl->options.armature = impl->armature;
   RobotModel model(std::move(impl));
@@ -725,6 +744,27 @@ const Eigen::Vector3d& RobotModel::gravity() const noexcept {
 const Eigen::Isometry3d& RobotModel::tool() const noexcept {
   return impl_->tool;
 }
+LinkFrame RobotModel::link_frame(const std::string& link) const {
+  for (const auto& named : impl_->link_frames)
+    if (named.first == link) return named.second;
+  std::string known;
+  for (const auto& named : impl_->link_frames) known += (known.empty() ? "" : ", ") + named.first;
+  if (link == impl_->base_link)
+    throw InvalidParameter("link", "'" + link +
+                                       "' is the base link: its frame does not move with the joints; links "
+                                       "of the chain: " +
+                                       known);
+  throw InvalidParameter("link", "'" + link + "' is not a link of the chain " + impl_->base_link + " -> " +
+                                     impl_->tip_link + " or lumped into one; links: " + known);
+}
+
+std::vector<std::string> RobotModel::frame_names() const {
+  std::vector<std::string> out;
+  out.reserve(impl_->link_frames.size());
+  for (const auto& named : impl_->link_frames) out.push_back(named.first);
+  return out;
+}
+
 const std::vector<std::string>& RobotModel::lumped_links() const noexcept {
   return impl_->lumped_links;
 }

@@ -20,25 +20,27 @@ void check_margin(double margin, const std::string& field) {
 }  // namespace
 
 Zone Zone::half_space(const Eigen::Vector3d& normal, const Eigen::Vector3d& point, double margin,
-                      std::vector<Eigen::Vector3d> points) {
+                      std::vector<Eigen::Vector3d> points, std::vector<std::string> frames) {
   Zone z;
   z.shape = Shape::half_space;
   z.normal = normal;
   z.point = point;
   z.margin = margin;
   z.points = std::move(points);
+  z.frames = std::move(frames);
   z.validate("zone");
   return z;
 }
 
 Zone Zone::box(const Eigen::Vector3d& lower, const Eigen::Vector3d& upper, double margin,
-               std::vector<Eigen::Vector3d> points) {
+               std::vector<Eigen::Vector3d> points, std::vector<std::string> frames) {
   Zone z;
   z.shape = Shape::box;
   z.lower = lower;
   z.upper = upper;
   z.margin = margin;
   z.points = std::move(points);
+  z.frames = std::move(frames);
   z.validate("zone");
   return z;
 }
@@ -63,6 +65,8 @@ void Zone::validate(const char* field) const {
   for (const Eigen::Vector3d& p : points)
     if (!p.allFinite() || !(p.norm() <= 1e3))
       throw InvalidParameter(f + ".points", "each offset must be finite, within 1000 m of the tip");
+  for (const std::string& name : frames)
+    if (name.empty()) throw InvalidParameter(f + ".frames", "each entry must name a link, got an empty name");
 }
 
 void Zone::face(int i, Eigen::Vector3d& unit_normal, Eigen::Vector3d& boundary_point) const noexcept {
@@ -116,6 +120,25 @@ double joint_limit_barrier(const Eigen::Ref<const Eigen::VectorXd>& q, const Eig
   return V;
 }
 
+double zone_point_barrier(const Zone& zone, const Eigen::Vector3d& x, const Eigen::Vector3d& xd,
+                          const Eigen::Vector3d& lever, double E_max, double period, Eigen::Vector3d& force,
+                          Eigen::Vector3d& moment, bool& active) noexcept {
+  const double k = barrier_stiffness(E_max, zone.margin), b = 2.0 * k * period;
+  double V = 0.0;
+  for (int i = 0; i < zone.faces(); ++i) {
+    Eigen::Vector3d n, p0;
+    zone.face(i, n, p0);
+    const double p = zone.margin - (x - p0).dot(n);  // penetration into the margin
+    if (!(p > 0.0)) continue;
+    active = true;
+    V += 0.5 * k * p * p;
+    const Eigen::Vector3d f = (k * p - b * std::min(0.0, n.dot(xd))) * n;  // damped only toward the boundary
+    force += f;
+    moment += lever.cross(f);
+  }
+  return V;
+}
+
 double zone_barrier(const std::vector<Zone>& zones, const Eigen::Matrix4d& tip_pose, const Vector6d& tip_twist,
                     double E_max, double period, Vector6d& wrench, bool& active) noexcept {
   wrench.setZero();
@@ -123,25 +146,16 @@ double zone_barrier(const std::vector<Zone>& zones, const Eigen::Matrix4d& tip_p
   double V = 0.0;
   const Eigen::Matrix3d R = tip_pose.topLeftCorner<3, 3>();
   const Eigen::Vector3d origin = tip_pose.topRightCorner<3, 1>(), v = tip_twist.head<3>(), w = tip_twist.tail<3>();
+  Eigen::Vector3d force = Eigen::Vector3d::Zero(), moment = Eigen::Vector3d::Zero();
   for (const Zone& zone : zones) {
-    const double k = barrier_stiffness(E_max, zone.margin), b = 2.0 * k * period;
     const std::size_t count = zone.points.empty() ? 1 : zone.points.size();
     for (std::size_t j = 0; j < count; ++j) {
       const Eigen::Vector3d r = zone.points.empty() ? Eigen::Vector3d::Zero() : Eigen::Vector3d(R * zone.points[j]);
-      const Eigen::Vector3d x = origin + r, xd = v + w.cross(r);
-      for (int i = 0; i < zone.faces(); ++i) {
-        Eigen::Vector3d n, p0;
-        zone.face(i, n, p0);
-        const double p = zone.margin - (x - p0).dot(n);  // penetration into the margin
-        if (!(p > 0.0)) continue;
-        active = true;
-        V += 0.5 * k * p * p;
-        const Eigen::Vector3d f = (k * p - b * std::min(0.0, n.dot(xd))) * n;  // damped only toward the boundary
-        wrench.head<3>() += f;
-        wrench.tail<3>() += r.cross(f);
-      }
+      V += zone_point_barrier(zone, origin + r, v + w.cross(r), r, E_max, period, force, moment, active);
     }
   }
+  wrench.head<3>() = force;
+  wrench.tail<3>() = moment;
   return V;
 }
 

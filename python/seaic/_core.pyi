@@ -167,6 +167,10 @@ class RobotModel:
         """
         Tip pose H_t^0 (4x4 homogeneous transform, base frame) at q (rad, m).
         """
+    def frame_names(self) -> list[str]:
+        """
+        The links link_pose() and a Zone's frames can name: the chain's links below the base, base to tip, the lumped links, then 'tcp' if the model has a tool.
+        """
     def gravity_torques(self, q: numpy.typing.ArrayLike) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
         G(q): the joint torques that hold the arm still against gravity (n,), N m.
@@ -174,6 +178,14 @@ class RobotModel:
     def jacobian(self, q: numpy.typing.ArrayLike) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
         """
         Geometric Jacobian (6 x n): rows [linear; angular], base frame, reference point at the tip origin.
+        """
+    def link_point_jacobian(self, q: numpy.typing.ArrayLike, link: str, offset: typing.Any = None) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        Translational Jacobian (3 x n, base frame) of the point at offset (m, in the link's frame; default its origin) carried by link, at q.
+        """
+    def link_pose(self, q: numpy.typing.ArrayLike, link: str) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
+        """
+        Pose of a link's frame (4x4, base frame) at q; link: one of frame_names(). Raises seaic.InvalidParameter naming an unknown link (or the base) and listing the known ones.
         """
     def mass_matrix(self, q: numpy.typing.ArrayLike) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
         """
@@ -324,9 +336,11 @@ class Payload:
         """
 class Zone:
     """
-    A region of base coordinates the TCP (and the points listed, offsets in the tip frame, m) must stay in, with a
-    barrier of width margin (m) inside its boundary: Zone.half_space(normal, point) allows (x - point) . normal >= 0,
-    Zone.box(lower, upper) allows lower <= x <= upper. Give them to ControllerParams(zones=[...]).
+    A region of base coordinates the TCP (or the points listed instead, offsets in the tip frame, m) and the origins of
+    the links listed in frames (RobotModel.frame_names(): a link of the chain or one lumped into it, such as a hand or
+    a finger) must stay in, with a barrier of width margin (m) inside its boundary: Zone.half_space(normal, point)
+    allows (x - point) . normal >= 0, Zone.box(lower, upper) allows lower <= x <= upper. Give them to
+    ControllerParams(zones=[...]); the frames are checked against the model when a Controller takes the params.
     """
     class Shape:
         """
@@ -374,21 +388,26 @@ class Zone:
         def value(self) -> int:
             ...
     @staticmethod
-    def box(lower: numpy.typing.ArrayLike, upper: numpy.typing.ArrayLike, margin: float = 0.05, points: typing.Any | None = None) -> Zone:
+    def box(lower: numpy.typing.ArrayLike, upper: numpy.typing.ArrayLike, margin: float = 0.05, points: typing.Any | None = None, frames: typing.Any | None = None) -> Zone:
         """
-        The box lower <= x <= upper (base coordinates, m; wider than 2 margin on every axis).
+        The box lower <= x <= upper (base coordinates, m; wider than 2 margin on every axis); points and frames as for half_space.
         """
     @staticmethod
-    def half_space(normal: numpy.typing.ArrayLike, point: numpy.typing.ArrayLike, margin: float = 0.05, points: typing.Any | None = None) -> Zone:
+    def half_space(normal: numpy.typing.ArrayLike, point: numpy.typing.ArrayLike, margin: float = 0.05, points: typing.Any | None = None, frames: typing.Any | None = None) -> Zone:
         """
-        The half space (x - point) . normal >= 0 (base coordinates, m). Raises seaic.InvalidParameter.
+        The half space (x - point) . normal >= 0 (base coordinates, m); points: tip-frame offsets that replace the TCP; frames: link names whose frame origins it holds as well. Raises seaic.InvalidParameter.
         """
-    def __getstate__(self) -> tuple[int, typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"], float, list]:
+    def __getstate__(self) -> tuple[int, typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"], float, list, typing.Any]:
         ...
     def __repr__(self) -> str:
         ...
     def __setstate__(self, arg0: tuple) -> None:
         ...
+    @property
+    def frames(self) -> tuple:
+        """
+        the links whose frame origins the zone holds as well (names)
+        """
     @property
     def lower(self) -> numpy.ndarray:
         ...

@@ -399,7 +399,10 @@ def params_from(spec: dict) -> seaic.ControllerParams:
         elif key == "payload":
             value = _payload(value)
         elif key == "zones":
-            value = [seaic.Zone.half_space(z["normal"], z["point"], margin=z["margin"]) for z in value]
+            value = [
+                seaic.Zone.half_space(z["normal"], z["point"], margin=z["margin"], frames=z.get("frames"))
+                for z in value
+            ]
         elif isinstance(value, list):
             value = np.asarray(value, dtype=float)
         setattr(p, key, value)

@@ -3,9 +3,13 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <random>
+
+#include <kdl/chainfksolverpos_recursive.hpp>
+#include <kdl/chainjnttojacsolver.hpp>
 
 #include "../../cpp/src/sin_cos.hpp"
 #include "alloc_counter.hpp"
@@ -392,4 +396,127 @@ TEST(SinCos, AgreesWithLibmToAFewUlp) {
   seaic::fast::sin_cos(zero, 1, s, c);
   EXPECT_EQ(s[0], 0.0);
   EXPECT_EQ(c[0], 1.0);
+}
+
+TEST(RobotModel, LinkFramesAreKdlsSegmentFramesAndTheirPointJacobiansItsOwn) {
+  // Every chain link's frame and the Jacobian of a point it carries, against KDL's recursive solvers (to a segment)
+  // and finite differences of the frame's own position.
+  const RobotModel m = lwr4();
+  RobotData d(m);
+  const KDL::Chain& chain = m.chain();
+  KDL::ChainFkSolverPos_recursive fk(chain);
+  KDL::ChainJntToJacSolver jac(chain);
+  KDL::JntArray qk(chain.getNrOfJoints());
+  KDL::Jacobian J(chain.getNrOfJoints());
+  std::mt19937 rng(5);
+  const std::vector<std::string> names = m.frame_names();
+  ASSERT_EQ(names.size(), chain.getNrOfSegments());  // no lumped links, no tool
+  for (int trial = 0; trial < 20; ++trial) {
+    const Eigen::VectorXd q = random_q(m, rng);
+    for (int i = 0; i < 7; ++i) qk(i) = q(i);
+    ASSERT_TRUE(d.compute_all(q));
+    for (std::size_t s = 0; s < names.size(); ++s) {
+      const seaic::LinkFrame f = m.link_frame(names[s]);
+      ASSERT_EQ(f.segment, static_cast<int>(s)) << names[s];
+      ASSERT_EQ(names[s], chain.getSegment(static_cast<unsigned>(s)).getName());
+      Eigen::Matrix4d H;
+      ASSERT_TRUE(d.frame_pose(f.segment, f.in_segment, H));
+      KDL::Frame F;
+      ASSERT_GE(fk.JntToCart(qk, F, static_cast<int>(s) + 1), 0);
+      for (int r = 0; r < 3; ++r) {
+        EXPECT_NEAR(H(r, 3), F.p(r), 1e-12) << names[s];
+        for (int c = 0; c < 3; ++c) EXPECT_NEAR(H(r, c), F.M(r, c), 1e-12) << names[s];
+      }
+      // A point 5 cm off the frame's origin, carried by the segment: v = v_o + ω × (x − o).
+      const Eigen::Vector3d o = H.topRightCorner<3, 1>();
+      const Eigen::Vector3d x = o + H.topLeftCorner<3, 3>() * Eigen::Vector3d(0.03, -0.04, 0.0);
+      seaic::Matrix3Xd Jp(3, 7);
+      ASSERT_TRUE(d.point_jacobian(f.segment, x, Jp));
+      ASSERT_GE(jac.JntToJac(qk, J, static_cast<int>(s) + 1), 0);
+      for (int j = 0; j < 7; ++j) {
+        const Eigen::Vector3d v(J(0, j), J(1, j), J(2, j)), w(J(3, j), J(4, j), J(5, j));
+        const Eigen::Vector3d expected = v + w.cross(x - o);
+        for (int r = 0; r < 3; ++r) EXPECT_NEAR(Jp(r, j), expected(r), 1e-12) << names[s] << " joint " << j;
+      }
+    }
+    // The tip's: the first three rows of the geometric Jacobian.
+    seaic::Matrix3Xd Jt(3, 7);
+    ASSERT_TRUE(d.point_jacobian(6, d.tip_pose.topRightCorner<3, 1>(), Jt));
+    EXPECT_LT((Jt - d.jacobian.topRows<3>()).cwiseAbs().maxCoeff(), 1e-14);
+  }
+  // Finite differences of the elbow's origin (lwr_4_link) at one q.
+  const Eigen::VectorXd q = seaic_test::elbow_low();
+  const seaic::LinkFrame elbow = m.link_frame("lwr_4_link");
+  auto origin = [&](const Eigen::VectorXd& at) {
+    Eigen::Matrix4d H;
+    d.compute_forward_kinematics(at);
+    d.frame_pose(elbow.segment, elbow.in_segment, H);
+    return Eigen::Vector3d(H.topRightCorner<3, 1>());
+  };
+  const Eigen::Vector3d x = origin(q);
+  seaic::Matrix3Xd Jp(3, 7);
+  ASSERT_TRUE(d.point_jacobian(elbow.segment, x, Jp));
+  for (int j = 0; j < 7; ++j) {
+    Eigen::VectorXd a = q, b = q;
+    a(j) += 1e-6;
+    b(j) -= 1e-6;
+    const Eigen::Vector3d fd = (origin(a) - origin(b)) / 2e-6;
+    for (int r = 0; r < 3; ++r) EXPECT_NEAR(Jp(r, j), fd(r), 1e-8) << "joint " << j;
+  }
+  EXPECT_TRUE(Jp.rightCols<3>().isZero(0.0)) << "joints beyond the elbow do not move it";
+  EXPECT_FALSE(d.point_jacobian(7, x, Jp)) << "a segment out of range";
+  seaic::Matrix3Xd wrong(3, 6);
+  EXPECT_FALSE(d.point_jacobian(3, x, wrong)) << "a Jacobian of the wrong size";
+}
+
+TEST(RobotModel, ALumpedLinksFrameIsWhereTheChainThatEndsThereHasItsTip) {
+  // The Panda cut at panda_link8: its hand and fingers are lumped into link8, each with a fixed pose. The same URDF
+  // cut at the hand (and at a finger, its prismatic joint at 0, where the lumped finger is locked) puts that link at
+  // the tip: two different paths through the loader to one frame.
+  const std::string urdf = SEAIC_PANDA_URDF;
+  const RobotModel m = RobotModel::from_urdf_file(urdf, "panda_link0", "panda_link8");
+  const RobotModel to_hand = RobotModel::from_urdf_file(urdf, "panda_link0", "panda_hand");
+  const RobotModel to_finger = RobotModel::from_urdf_file(urdf, "panda_link0", "panda_leftfinger");
+  ASSERT_EQ(to_finger.dof(), 8);
+  RobotData d(m), dh(to_hand), df(to_finger);
+  std::mt19937 rng(9);
+  for (int trial = 0; trial < 10; ++trial) {
+    const Eigen::VectorXd q = random_q(m, rng);
+    Eigen::VectorXd q8 = Eigen::VectorXd::Zero(8);
+    q8.head<7>() = q;
+    ASSERT_TRUE(d.compute_all(q) && dh.compute_forward_kinematics(q) && df.compute_forward_kinematics(q8));
+    for (const auto& [link, tip] : {std::pair<std::string, const Eigen::Matrix4d*>{"panda_hand", &dh.tip_pose},
+                                    {"panda_leftfinger", &df.tip_pose}}) {
+      const seaic::LinkFrame f = m.link_frame(link);
+      EXPECT_EQ(f.segment, m.link_frame("panda_link8").segment) << link;
+      Eigen::Matrix4d H;
+      ASSERT_TRUE(d.frame_pose(f.segment, f.in_segment, H));
+      EXPECT_LT((H - *tip).cwiseAbs().maxCoeff(), 1e-12) << link;
+    }
+  }
+  const std::vector<std::string> names = m.frame_names();
+  EXPECT_NE(std::find(names.begin(), names.end(), "panda_rightfinger"), names.end());
+  // The base does not move; an unknown name is named, with the links there are.
+  for (const std::string bad : {"panda_link0", "panda_elbow"}) {
+    try {
+      (void)m.link_frame(bad);
+      ADD_FAILURE() << bad << " was accepted";
+    } catch (const seaic::InvalidParameter& e) {
+      EXPECT_EQ(e.parameter(), "link");
+      const std::string what = e.what();
+      EXPECT_NE(what.find("'" + bad + "'"), std::string::npos) << what;
+      EXPECT_NE(what.find("panda_leftfinger"), std::string::npos) << what;
+    }
+  }
+  // With a tool, "tcp" is its frame.
+  Eigen::Isometry3d tool = Eigen::Isometry3d::Identity();
+  tool.translation() = Eigen::Vector3d(0, 0, 0.1);
+  const RobotModel with_tool = m.with_tool(tool);
+  RobotData dt(with_tool);
+  ASSERT_TRUE(dt.compute_forward_kinematics(random_q(m, rng)));
+  const seaic::LinkFrame tcp = with_tool.link_frame("tcp");
+  Eigen::Matrix4d H;
+  ASSERT_TRUE(dt.frame_pose(tcp.segment, tcp.in_segment, H));
+  EXPECT_LT((H - dt.tip_pose).cwiseAbs().maxCoeff(), 1e-15);
+  EXPECT_THROW((void)m.link_frame("tcp"), seaic::InvalidParameter) << "no tool, no tcp segment";
 }

@@ -417,3 +417,118 @@ TEST(SafetyFunctions, TheStepWithEveryFunctionOnAllocatesNothing) {
   EXPECT_EQ(allocations, 0u);
   (void)joint;
 }
+
+TEST(SafetyFunctions, AZoneOnALinkFrameIsTheGradientOfItsPotentialThroughThatPointsJacobian) {
+  // The step's barrier on a link frame, taken apart: its potential V(q) from the frame's position alone, and the
+  // torque J_pᵀ f that the step adds, against −∂V/∂q by finite differences (at rest: no damping term). The step's
+  // own barrier_energy is the same V.
+  const RobotModel m = modelled();
+  seaic::RobotData d(m);
+  const seaic::LinkFrame elbow = m.link_frame("lwr_4_link");
+  const Eigen::VectorXd q = elbow_low();
+  auto position = [&](const Eigen::VectorXd& at) {
+    Eigen::Matrix4d H;
+    d.compute_forward_kinematics(at);
+    d.frame_pose(elbow.segment, elbow.in_segment, H);
+    return Eigen::Vector3d(H.topRightCorner<3, 1>());
+  };
+  const Eigen::Vector3d x0 = position(q);
+  const Zone wall =
+      Zone::half_space(Eigen::Vector3d(-1, 0, 1), x0 + Eigen::Vector3d(0.02, 0, -0.01), 0.05, {}, {"lwr_4_link"});
+  const double E = 1.0;
+  auto energy = [&](const Eigen::VectorXd& at, Eigen::Vector3d* force) {
+    Eigen::Vector3d f = Eigen::Vector3d::Zero(), mo = Eigen::Vector3d::Zero();
+    bool active = false;
+    const double V = seaic::zone_point_barrier(wall, position(at), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), E,
+                                               kDt, f, mo, active);
+    if (force) *force = f;
+    return V;
+  };
+  Eigen::Vector3d f;
+  const double V = energy(q, &f);
+  ASSERT_GT(V, 0.0) << "the elbow is inside the wall's margin";
+  seaic::Matrix3Xd Jp(3, 7);
+  position(q);
+  ASSERT_TRUE(d.point_jacobian(elbow.segment, x0, Jp));
+  const Eigen::VectorXd torque = Jp.transpose() * f;
+  for (int j = 0; j < 7; ++j) {
+    Eigen::VectorXd a = q, b = q;
+    a(j) += 1e-7;
+    b(j) -= 1e-7;
+    EXPECT_NEAR(torque(j), -(energy(a, nullptr) - energy(b, nullptr)) / 2e-7, 1e-5 * torque.norm() + 1e-9)
+        << "joint " << j;
+  }
+  // The controller at rest there, with nothing else in force: its barrier energy is V and its torque less
+  // gravity is the barrier's (the reference at the TCP, no posture spring, B acts on q̇ = 0 only).
+  ControllerParams p = lwr_params();  // the spring at rest at its reference: no wrench, no posture spring
+  p.zones = {wall};
+  Controller c(m, p);
+  c.set_reference(tip_pose(m, q));
+  c.reset(q);
+  c.step(q, Eigen::VectorXd::Zero(7));
+  const seaic::Telemetry& t = c.telemetry();
+  EXPECT_TRUE(t.status.zone_active);
+  EXPECT_NEAR(t.barrier_energy, V, 1e-12 * V);
+  EXPECT_LT((t.torque - t.gravity_torque - torque).cwiseAbs().maxCoeff(), 1e-9 * torque.norm());
+}
+
+TEST(SafetyFunctions, AZoneOnTheElbowKeepsItAboveATableThePostureDrivesItThrough) {
+  // The LWR's elbow (lwr_4_link) driven 8 cm through a table plane by the posture and the reference (the TCP stays
+  // 17 cm above it): with the zone listing the elbow, the elbow stays above the plane, the barrier's energy within
+  // E_max, no allocation in any step; with the zone on the TCP alone, the elbow goes through (the check can fail).
+  const RobotModel m = modelled();
+  seaic::RobotData d(m);
+  const seaic::LinkFrame elbow = m.link_frame("lwr_4_link");
+  auto elbow_z = [&](const Eigen::VectorXd& q) {
+    Eigen::Matrix4d H;
+    d.compute_forward_kinematics(q);
+    d.frame_pose(elbow.segment, elbow.in_segment, H);
+    return H(2, 3);
+  };
+  Eigen::VectorXd target = elbow_low();
+  target(1) += 0.4;
+  const double table = elbow_z(elbow_low()) - 0.06;
+  ASSERT_LT(elbow_z(target), table - 0.07);
+  ASSERT_GT(tip_pose(m, target)(2, 3), table + 0.1);
+  for (bool listed : {true, false}) {
+    ControllerParams p = lwr_params();
+    p.K_q = 20.0 * Eigen::MatrixXd::Identity(7, 7);
+    p.q_rest = target;
+    p.zones = {Zone::half_space(Eigen::Vector3d::UnitZ(), Eigen::Vector3d(0, 0, table), 0.05, {},
+                                listed ? std::vector<std::string>{"lwr_4_link"} : std::vector<std::string>{})};
+    Controller c(m, p);
+    seaic::ExactPlant plant(m, true);
+    plant.q = elbow_low();
+    plant.qd.setZero();
+    c.set_reference(tip_pose(m, target));
+    c.reset(plant.q);
+    seaic::Telemetry out(7);
+    double lowest = 1e9, max_total = 0;
+    std::size_t allocations = 0;
+    int active = 0;
+    for (int k = 0; k < 5000; ++k) {
+      {
+        seaic_test::AllocationCounter counter;
+        c.step(plant.q, plant.qd, out);
+        allocations += counter.count_this_thread();
+      }
+      ASSERT_FALSE(out.status.fault) << "step " << k;
+      lowest = std::min(lowest, elbow_z(plant.q) - table);
+      max_total = std::max(max_total, out.total_energy);
+      active += out.status.zone_active;
+      ASSERT_TRUE(plant.advance(out.torque, kDt, 4, Eigen::VectorXd::Zero(7)));
+    }
+    if (listed) {
+      EXPECT_GT(active, 1000);
+      EXPECT_GT(lowest, 0.0) << "the elbow went through the table";
+      EXPECT_LE(max_total, p.E_max * (1 + 1e-9));
+      EXPECT_EQ(c.tanks().total_deficit(), 0.0);
+      std::cout << "[safety functions/zone on a link] the elbow came within " << 1e3 * lowest << " mm of the table, "
+                << active << " steps active, E_tot <= " << max_total << " J\n";
+    } else {
+      EXPECT_EQ(active, 0);
+      EXPECT_LT(lowest, -0.05) << "without the elbow listed, the posture takes it through";
+    }
+    if (seaic_test::allocation_counting_available()) EXPECT_EQ(allocations, 0u) << "listed: " << listed;
+  }
+}

@@ -377,6 +377,40 @@ def test_the_runner_checks_each_safety_function_on_the_plant():
     )
 
 
+def test_the_runner_holds_a_zones_link_frames_to_it_on_the_plant():
+    """A zone listing the LWR's elbow (lwr_4_link): the runner judges the elbow's frame on the plant's own q like
+    the TCP. A plane with the elbow 2 cm on its far side (the TCP well inside) is a violation at once, which the TCP
+    alone would not be; the plane moved 10 cm the other way keeps the episode clean."""
+    spec = next(
+        s
+        for s in (campaign.draw_spec(i, seed=3, duration=2.0) for i in range(100))
+        if not s["pushes"]
+        and "zones" not in s["params"]
+        and "torque_limit" not in s["params"]
+        and all(campaign.plant_of(s)[1][k] for k in ("plant_gravity_exact", "plant_within_declared"))
+    )
+    m = campaign._robot("lwr4").model
+    q0 = np.asarray(spec["q0"])
+    elbow, tcp = np.asarray(m.link_pose(q0, "lwr_4_link"))[:3, 3], np.asarray(m.forward_kinematics(q0))[:3, 3]
+    n = (tcp - elbow) / np.linalg.norm(tcp - elbow)
+    assert np.linalg.norm(tcp - elbow) > 0.2
+
+    def with_zone(offset: float, frames: list[str]) -> dict:
+        out = json.loads(json.dumps(spec))
+        zone = {"normal": n.tolist(), "point": (elbow + offset * n).tolist(), "margin": 0.05, "frames": frames}
+        out["params"]["zones"] = [zone]
+        return out
+
+    through = campaign.run_episode(with_zone(0.02, ["lwr_4_link"]))
+    assert through["violated"] and through["what"] == "a point more than 5 mm beyond a zone", through
+    assert through["first_violation_s"] == 0.0 and through["zone_excess_m"] >= 0.02 - 1e-9
+    tcp_only = campaign.run_episode(with_zone(0.02, []))
+    assert not tcp_only["violated"] and tcp_only["zone_excess_m"] < -0.1, tcp_only
+    clean = campaign.run_episode(with_zone(-0.1, ["lwr_4_link"]))
+    assert not clean["violated"], clean
+    assert clean["zone_excess_m"] < 0.0
+
+
 @pytest.mark.parametrize("episode", [8244, 6637, 5888, 1709])
 def test_the_pandas_falling_arm_is_not_power_the_controller_delivers(episode):
     """The Panda's 10⁴-episode campaign (seed 1, 2026-12-18) drew torque limits below what holds its shoulder: the

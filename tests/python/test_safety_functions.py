@@ -206,3 +206,158 @@ def test_seaic_run_safety_writes_its_summary(tmp_path):
         assert set(f) == {"limit", "worst", "unit", "episodes"} and f["worst"] <= f["limit"] and f["episodes"] >= 1
     assert (out / "safety.png").stat().st_size > 10_000
     assert "every function within its limit" in proc.stdout
+
+
+def _pybullet_arm(urdf: str, base: str, tip: str, q0):
+    import pybullet_data
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return robots.from_urdf(
+            os.path.join(pybullet_data.getDataPath(), urdf),
+            base,
+            tip,
+            q0=np.array(q0, float),
+            repair_inertia=urdf.startswith("xarm"),  # two of its links' tensors are not physical
+        )
+
+
+def _link_indices(sim) -> dict[str, int]:
+    pb = sim.pb
+    n = pb.getNumJoints(sim.body, physicsClientId=sim.client)
+    return {pb.getJointInfo(sim.body, i, physicsClientId=sim.client)[12].decode(): i for i in range(n)}
+
+
+@pytest.mark.parametrize(
+    "urdf, base, tip, q0",
+    [
+        ("franka_panda/panda.urdf", "panda_link0", "panda_link8", [0, -0.785, 0, -2.8, 0, 1.571, 0.785]),
+        ("kuka_iiwa/model.urdf", "lbr_iiwa_link_0", "lbr_iiwa_link_7", [0, 0.6, 0, -1.8, 0, 1.0, 0]),
+        ("xarm/xarm6_robot.urdf", "link_base", "link6", [0, -0.3, -0.6, 0, 0.9, 0]),
+    ],
+)
+def test_every_link_frame_and_its_point_jacobian_is_pybullets(urdf, base, tip, q0):
+    """What a zone on a link frame stands on, against PyBullet's own kinematics: each name frame_names() lists (the
+    chain's links and, on the Panda, the hand, the fingers and the massless grasp target lumped into link8) at the
+    pose getLinkState gives its URDF frame, and link_point_jacobian at a point off that frame as calculateJacobian
+    gives it (PyBullet's Jacobian spans every movable joint, the locked fingers' included)."""
+    import pybullet as pb
+
+    robot = _pybullet_arm(urdf, base, tip, q0)
+    m = robot.model
+    rng = np.random.default_rng(3)
+    lower, upper = np.asarray(m.lower_limits), np.asarray(m.upper_limits)
+    client = pb.connect(pb.DIRECT)
+    try:
+        body = pb.loadURDF(robot.urdf_path, useFixedBase=True, physicsClientId=client)
+        info = [
+            pb.getJointInfo(body, i, physicsClientId=client)
+            for i in range(pb.getNumJoints(body, physicsClientId=client))
+        ]
+        links = {j[12].decode(): j[0] for j in info}
+        joint = {j[1].decode(): j[0] for j in info}
+        movable = [j[0] for j in info if j[2] in (pb.JOINT_REVOLUTE, pb.JOINT_PRISMATIC)]
+        arm = [movable.index(joint[name]) for name in m.joint_names]
+        for name, value in m.locked_joints:
+            pb.resetJointState(body, joint[name], value, physicsClientId=client)
+        names = m.frame_names()
+        assert names[: len(names) - len(m.lumped_links)] == [n for n in names if n not in m.lumped_links]
+        for _ in range(5):
+            q = rng.uniform(np.maximum(lower, -3), np.minimum(upper, 3))
+            for name, value in zip(m.joint_names, q):
+                pb.resetJointState(body, joint[name], float(value), physicsClientId=client)
+            positions = [pb.getJointState(body, i, physicsClientId=client)[0] for i in movable]
+            for name in names:
+                s = pb.getLinkState(body, links[name], computeForwardKinematics=1, physicsClientId=client)
+                H = np.asarray(m.link_pose(q, name))
+                np.testing.assert_allclose(H[:3, 3], s[4], atol=1e-6, err_msg=name)
+                R = np.array(pb.getMatrixFromQuaternion(s[5])).reshape(3, 3)
+                np.testing.assert_allclose(H[:3, :3], R, atol=1e-6, err_msg=name)
+                offset = np.array([0.02, -0.01, 0.03])
+                x = H[:3, 3] + H[:3, :3] @ offset
+                R_com = np.array(pb.getMatrixFromQuaternion(s[1])).reshape(3, 3)
+                # PyBullet's local position: from the URDF link frame's origin, in the inertial frame's axes (what its
+                # docs call "around its centre of mass"; bullet3 issue #4668 found it by the same comparison).
+                local = R_com.T @ (x - np.asarray(s[4]))
+                zeros = [0.0] * len(movable)
+                J_lin, _ = pb.calculateJacobian(
+                    body, links[name], local.tolist(), positions, zeros, zeros, physicsClientId=client
+                )
+                J = np.asarray(m.link_point_jacobian(q, name, offset))
+                np.testing.assert_allclose(J, np.asarray(J_lin)[:, arm], atol=1e-6, err_msg=name)
+    finally:
+        pb.disconnect(client)
+    with pytest.raises(seaic.InvalidParameter, match=f"'{base}' is the base link"):
+        m.link_pose(np.asarray(robot.q0), base)
+    with pytest.raises(seaic.InvalidParameter, match="'no_such_link'.*links: "):
+        m.link_point_jacobian(np.asarray(robot.q0), "no_such_link")
+
+
+def test_a_zone_on_the_pandas_grasp_target_keeps_the_fingers_above_the_table():
+    """PyBullet's own Panda with its hand lumped into link8 (the TCP at the flange): the reference goes down through
+    a table 0.2 m below the flange at 0.5 m/s. A zone on the TCP alone stops the flange and lets the fingers and the
+    massless grasp target, 5-10 cm further down, into the table; listing them in the zone's frames keeps every one
+    of them above it (PyBullet's link frames, not the model's, are what is measured)."""
+    robot = _pybullet_arm(
+        "franka_panda/panda.urdf", "panda_link0", "panda_link8", [0, -0.785, 0, -2.8, 0, 1.571, 0.785]
+    )
+    m, q0 = robot.model, np.asarray(robot.q0)
+    H0 = np.asarray(m.forward_kinematics(q0))
+    table = H0[2, 3] - 0.2
+    held = ["panda_leftfinger", "panda_rightfinger", "panda_grasptarget"]
+    lowest = {}
+    for frames in ([], held):
+        p = robot.params
+        p.E_max = 10.0  # as the zones scene of `seaic run safety`: a spring that can drive the hand into the table
+        p.zones = [seaic.Zone.half_space([0, 0, 1.0], [0, 0, table], margin=0.05, frames=frames)]
+        c = seaic.Controller(m, p)
+        below, active = -np.inf, 0
+        with Simulation(robot.simulation_config(backend="pybullet")) as sim:
+            pb, links = sim.pb, _link_indices(sim)
+            sim.reset(q0)
+            c.reset(q0)
+            for k in range(3000):
+                H = H0.copy()
+                H[2, 3] -= min(0.5 * k * 1e-3, 0.35)
+                c.set_reference(H)
+                q, qd = sim.joint_state()
+                tau = np.array(c.step(q, qd))
+                t = c.telemetry
+                assert not t.status.fault, t.status.fault_code
+                assert t.total_energy <= p.E_max * (1 + 1e-9)
+                for name in held:
+                    z = pb.getLinkState(sim.body, links[name], computeForwardKinematics=1, physicsClientId=sim.client)[
+                        4
+                    ][2]
+                    below = max(below, table - z)
+                active += t.status.zone_active
+                sim.step(tau)
+        lowest[bool(frames)] = below
+        assert active > 100
+    assert lowest[False] > 0.03, f"with the TCP alone held, the hand went only {lowest[False]} m into the table"
+    assert lowest[True] <= 0.005, f"a listed frame went {lowest[True]} m below the table"
+
+
+def test_zone_frames_from_python():
+    z = seaic.Zone.box([-1, -1, 0], [1, 1, 1], frames=["lwr_4_link", "lwr_6_link"])
+    assert z.frames == ("lwr_4_link", "lwr_6_link") and "2 link frame(s)" in repr(z)
+    again = pickle.loads(pickle.dumps(z))
+    assert again.frames == z.frames and again.points == ()
+    with pytest.raises(seaic.InvalidParameter, match=r"frames.*\['lwr_4_link'\]"):
+        seaic.Zone.half_space([0, 0, 1], [0, 0, 0], frames="lwr_4_link")
+    with pytest.raises(seaic.InvalidParameter, match="zone.frames"):
+        seaic.Zone.half_space([0, 0, 1], [0, 0, 0], frames=[""])
+    model = seaic.lwr4()
+    p = seaic.ControllerParams.paper(7)
+    p.zones = [
+        seaic.Zone.half_space([0, 0, 1], [0, 0, 0]),
+        seaic.Zone.half_space([0, 0, 1], [0, 0, 0], frames=["lwr_elbow"]),
+    ]
+    with pytest.raises(seaic.InvalidParameter, match=r"zones\[1\]\.frames: 'lwr_elbow' is not a link.*lwr_4_link"):
+        seaic.Controller(model, p)
+    with pytest.raises(seaic.InvalidParameter, match=r"zones\[1\]\.frames"):
+        p.validate(model)
+    c = seaic.Controller(model, seaic.ControllerParams.paper(7))
+    with pytest.raises(seaic.InvalidParameter, match=r"zones\[1\]\.frames: 'lwr_base_link' is the base link"):
+        p.zones = [p.zones[0], seaic.Zone.half_space([0, 0, 1], [0, 0, 0], frames=["lwr_base_link"])]
+        c.set_params(p)

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <string>
 
 #include "seaic/robot_data.hpp"
 #include "seaic/robot_model.hpp"
@@ -17,6 +18,16 @@ const Eigen::Matrix4d& forward_kinematics(const RobotModel& model, RobotData& da
 /// Geometric Jacobian (6×n): rows [linear; angular], base frame, reference point at the tip origin.
 /// @throws as forward_kinematics().
 const Matrix6Xd& jacobian(const RobotModel& model, RobotData& data, const Eigen::Ref<const Eigen::VectorXd>& q);
+/// The pose H_l^0 (4×4, base frame) of `link`'s frame at q (RobotModel::link_frame: a link of the chain, one lumped
+/// into it, or "tcp" with a tool).
+/// @throws as forward_kinematics(), and InvalidParameter("link") for a link the model does not have (or its base).
+Eigen::Matrix4d link_pose(const RobotModel& model, RobotData& data, const Eigen::Ref<const Eigen::VectorXd>& q,
+                          const std::string& link);
+/// The translational Jacobian ∂x/∂q (3×n, base frame) at q of the point at `offset` (m, in `link`'s frame) carried
+/// by `link`: the Jacobian a force on that point acts through (τ = J_pᵀ f).
+/// @throws as link_pose(), and InvalidParameter("offset") if it is not finite.
+Matrix3Xd link_point_jacobian(const RobotModel& model, RobotData& data, const Eigen::Ref<const Eigen::VectorXd>& q,
+                              const std::string& link, const Eigen::Vector3d& offset);
 /// Joint-space mass matrix M(q) + diag(armature) (n×n, symmetric positive definite), kg·m² / kg.
 /// @throws as forward_kinematics().
 const Eigen::MatrixXd& mass_matrix(const RobotModel& model, RobotData& data,

@@ -44,7 +44,8 @@ namespace seaic {
 ///               energy, then holds (category 2: the spring at that pose and posture; category 1: τ = Ĝ)
 ///   2. spring:  W_i^t, V_pi from the initial stiffnesses (SpatialSpring), plus the posture spring
 ///               V_q = ½ (q − q_rest)ᵀ K_q (q − q_rest);  T_k = ½ q̇ᵀ M q̇
-///  2c. barriers: the joint ranges' and the zones' potential V_b and torque τ_b (joint_limit_barrier, zone_barrier)
+///  2c. barriers: the joint ranges' and the zones' potential V_b and torque τ_b (joint_limit_barrier; zone_barrier on
+///               the TCP or its points through J, zone_point_barrier on each listed link frame through its own J_p)
 ///   3. energy:  λ = energy_scale(T_k + V_b, V_pi, E_max)   (λ = 1 if T_k + V_pi ≤ E_max, else clamp((E_max −
 ///   T_k)/V_pi, 0, 1))
 ///   4. torque:  τ_s = λ (Jᵀ [R_t^0 f_i; R_t^0 m_i] − K_q (q − q_rest))   (J: base frame, tip origin, rows [v; ω])
@@ -140,7 +141,7 @@ class Controller {
   /// @throws InvalidParameter("H_v0") if check_reference() refuses it (nothing is published).
   void publish_reference(const Eigen::Matrix4d& H_v0);
   /// The parameters in force. The stepping thread only (another thread reads a value the step may replace).
-  const ControllerParams& params() const noexcept { return params_box_.front().value; }
+  const ControllerParams& params() const noexcept { return params_box_.front().value.params; }
   /// Lets a latched contact reaction (retract, stop) go: the spring pulls to set_reference()'s reference again
   /// from the next step on (a contact still detected does not latch again until it has been released by the
   /// hysteresis). noexcept; the stepping thread.
@@ -174,6 +175,20 @@ class Controller {
   double budget_spent() const noexcept { return budget_spent_; }
 
  private:
+  // A zone's link frame, resolved when the params are published (RobotModel::link_frame): which zone, the segment
+  // that carries it and its origin in that segment's frame.
+  struct ZoneFrame {
+    std::size_t zone = 0;
+    int segment = -1;
+    Eigen::Isometry3d in_segment = Eigen::Isometry3d::Identity();
+  };
+  // The params as published, with what the step needs resolved from them against the model.
+  struct Published {
+    ControllerParams params;
+    std::vector<ZoneFrame> zone_frames;
+  };
+  static Published resolved(const ControllerParams& params, const RobotModel& model);
+
   template <typename T>
   struct Stamped {
     T value;
@@ -217,6 +232,8 @@ class Controller {
                     const Eigen::Ref<const Eigen::VectorXd>& qd, StepState& s) noexcept;
   void evaluate_barriers(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& q,
                          const Eigen::Ref<const Eigen::VectorXd>& qd, StepState& s, Telemetry& out) noexcept;
+  double zone_frame_barriers(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd, bool have,
+                             bool& active) noexcept;
   void scale_spring(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd, StepState& s,
                     Telemetry& out) noexcept;
   void limit_speed(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd, StepState& s,
@@ -268,7 +285,7 @@ class Controller {
   std::atomic<std::uint64_t> order_{0};
   std::mutex publishing_;  // orders publications among writer threads (the step never takes it)
   Override energy_limit_override_, power_limit_override_;
-  TripleBuffer<Stamped<ControllerParams>> params_box_;
+  TripleBuffer<Stamped<Published>> params_box_;
   TripleBuffer<Stamped<Eigen::Matrix4d>> reference_box_;
   SpatialSpring spring_;
   RobotData data_;
@@ -320,6 +337,7 @@ class Controller {
   double stop_rest_energy_ = 0.0;  // the last bound's rest energy, J
   Eigen::Matrix4d hold_reference_inverse_ = Eigen::Matrix4d::Identity();
   Eigen::VectorXd barrier_torque_, unfaded_, scratch_, scratch2_, speed_brake_torque_, barrier_stiffness_, hold_q_rest_;
+  Matrix3Xd zone_point_jacobian_;             // evaluate_barriers: a zone frame's point Jacobian (3×n)
   const Eigen::MatrixXd* mass_lo_ = nullptr;  // the M_lo the damping stage factored this step
 };
 

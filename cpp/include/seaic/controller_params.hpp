@@ -139,8 +139,9 @@ struct ControllerParams {
   /// limits, the barrier's peak torque 2√2·E_max/margin within each joint's limit (Controller checks both against the
   /// model).
   double joint_limit_margin = 0.0;
-  /// Zones the TCP and the points each lists must stay in (Zone::half_space, Zone::box; base coordinates), each with
-  /// a barrier of its own margin, the same energy rules as the joint ranges' (zone_barrier). Empty: none.
+  /// Zones the TCP (or the tip-frame points each lists) and the link frames each lists must stay in (Zone::half_space,
+  /// Zone::box; base coordinates), each with a barrier of its own margin, the same energy rules as the joint ranges'
+  /// (zone_barrier, zone_point_barrier). Empty: none.
   std::vector<Zone> zones;
   /// TCP speed limit, m/s (> 0), or none (ISO 10218-1's reduced speed for collaboration is 0.25 m/s): each step the
   /// spring, the posture spring and the feedforward are scaled by the largest σ ∈ [0, 1] that keeps the TCP speed
@@ -163,8 +164,10 @@ struct ControllerParams {
   ///         overdraft_tolerance, position_noise, K_q, q_rest, payload, joint_limit_margin, zones[i].*,
   ///         tcp_speed_limit, stop_rest_speed, and the body region's field) and what is wrong; "dof" if dof < 1.
   void validate(int dof) const;
-  /// validate(model.dof()) and what needs the model: joint_limit_margin against its joint ranges and torque limits.
-  /// @throws InvalidParameter("joint_limit_margin") naming the joint and the least margin that would do.
+  /// validate(model.dof()) and what needs the model: joint_limit_margin against its joint ranges and torque limits,
+  /// the zones' frames against its links.
+  /// @throws InvalidParameter("joint_limit_margin") naming the joint and the least margin that would do;
+  ///         ("zones[i].frames") naming a link the model does not have (or its base) and listing those it has.
   void validate(const RobotModel& model) const;
 
   /// Initial tank energies for `dof` joints (the single value repeated, or the vector as given), written

@@ -56,6 +56,16 @@ class RobotData {
   bool compute_coriolis_transpose_torques(const Eigen::Ref<const Eigen::VectorXd>& q,
                                           const Eigen::Ref<const Eigen::VectorXd>& qd) noexcept;
 
+  /// The pose in frame 0 of a frame fixed on chain segment `segment` (RobotModel::link_frame: its index and the
+  /// frame's pose in it), at the q of the last compute function. False if no pass ran or `segment` is out of range.
+  bool frame_pose(int segment, const Eigen::Isometry3d& in_segment, Eigen::Matrix4d& pose) const noexcept;
+  /// The translational Jacobian ∂x/∂q (3×n, frame 0) of the point at `position` (frame 0) carried by chain segment
+  /// `segment`, at the q of the last compute function: column j is z_j × (x − o_j) for a revolute joint j at or
+  /// before that segment (z_j, o_j its axis and a point on it), z_j for a prismatic one, 0 for joints beyond it.
+  /// False if no pass ran, `segment` is out of range or `point_jacobian` is not 3×n.
+  bool point_jacobian(int segment, const Eigen::Vector3d& position,
+                      Eigen::Ref<Matrix3Xd> point_jacobian) const noexcept;
+
   Eigen::Matrix4d tip_pose = Eigen::Matrix4d::Identity();  ///< H_t^0
   Matrix6Xd jacobian;                                      ///< rows [v; ω], frame 0, reference point at the tip origin
   Eigen::MatrixXd mass_matrix;                             ///< M(q) + diag(armature), kg·m² / kg

@@ -47,6 +47,15 @@ struct LoadOptions {
   Payload payload;
 };
 
+/// Where a link's frame sits on the model's chain (RobotModel::link_frame): the chain segment that carries it (its
+/// index in chain().segments, which RobotData's frame_pose and point_jacobian take) and the link's frame in that
+/// segment's frame (the identity for a link of the chain; a fixed transform for a link lumped into one, its
+/// movable joints at their locked positions).
+struct LinkFrame {
+  int segment = -1;
+  Eigen::Isometry3d in_segment = Eigen::Isometry3d::Identity();
+};
+
 /// A serial chain between a base link and a tip link of a URDF robot, with its joint limits, the inertial
 /// data that the dynamics need, and the drives' reflected rotor inertia (armature).
 ///
@@ -120,6 +129,15 @@ class RobotModel {
   const Eigen::Isometry3d& tool() const noexcept;
   /// Links below the tip lumped into the tip body (the tree of fixed and locked joints), in document order.
   const std::vector<std::string>& lumped_links() const noexcept;
+  /// Where the frame of `link` sits on the chain: a link of the chain below the base, a link lumped into one (a
+  /// hand, a finger, a flange below the tip; LinkFrame::in_segment is then its fixed pose), or "tcp" for the TCP
+  /// when the model has a tool.
+  /// @throws InvalidParameter("link") naming the link and listing those it could be (the base link is refused: its
+  ///         frame does not move with the joints).
+  LinkFrame link_frame(const std::string& link) const;
+  /// Every name link_frame() finds: the chain's links below the base, base to tip, the lumped links in document
+  /// order, then "tcp" if the model has a tool.
+  std::vector<std::string> frame_names() const;
   /// Movable joints below the tip, locked, with the position each was locked at (rad or m).
   const std::vector<std::pair<std::string, double>>& locked_joints() const noexcept;
   /// What LoadOptions::repair_inertia changed, one line per link (empty if nothing).

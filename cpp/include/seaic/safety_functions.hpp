@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 #include <limits>
+#include <string>
 #include <vector>
 
 #include "seaic/types.hpp"
@@ -14,7 +15,8 @@ namespace seaic {
 /// energy bound T_k + V_barrier ≤ E_max a barrier is entered at most d/√barrier_capacity deep (0.71 d).
 inline constexpr double barrier_capacity = 2.0;
 
-/// A region of base coordinates the TCP (and any points listed) must stay in, with a barrier of width `margin`
+/// A region of base coordinates the TCP (or the tip-frame points listed) and the origins of the links listed must
+/// stay in, with a barrier of width `margin`
 /// along its boundary (ControllerParams::zones). A half space allows (x − point)·normal ≥ 0; a box allows
 /// lower ≤ x ≤ upper (each face a half space). Inside the margin a spring-damper along the face's inner normal
 /// (damped only while the point moves toward the boundary, as the joint-range barrier),
@@ -30,13 +32,20 @@ struct Zone {
   double margin = 0.05;                               ///< width of the barrier inside the boundary, m (> 0)
   /// Points the zone applies to, as offsets in the tip frame (m); empty: the TCP (the tip frame's origin) alone.
   std::vector<Eigen::Vector3d> points;
+  /// Links whose frame origins the zone applies to as well (RobotModel::link_frame: a link of the chain, or one
+  /// lumped into it such as a hand or a finger): an elbow, a wrist, a gripper kept out of a table or a wall. Each
+  /// gets the same barrier, its force applied through that point's own Jacobian. Checked against the model when
+  /// the params are given to a Controller (ControllerParams::validate(const RobotModel&)).
+  std::vector<std::string> frames;
 
-  /// @throws InvalidParameter("zone.normal") if `normal` is zero or not finite, ("zone.margin") if margin ≤ 0.
+  /// @throws InvalidParameter("zone.normal") if `normal` is zero or not finite, ("zone.margin") if margin ≤ 0,
+  ///         ("zone.frames") for an empty name.
   static Zone half_space(const Eigen::Vector3d& normal, const Eigen::Vector3d& point, double margin = 0.05,
-                         std::vector<Eigen::Vector3d> points = {});
-  /// @throws InvalidParameter("zone.box") unless upper − lower > 2·margin on every axis (finite corners).
+                         std::vector<Eigen::Vector3d> points = {}, std::vector<std::string> frames = {});
+  /// @throws InvalidParameter("zone.box") unless upper − lower > 2·margin on every axis (finite corners), and as
+  ///         half_space() for the margin, points and frames.
   static Zone box(const Eigen::Vector3d& lower, const Eigen::Vector3d& upper, double margin = 0.05,
-                  std::vector<Eigen::Vector3d> points = {});
+                  std::vector<Eigen::Vector3d> points = {}, std::vector<std::string> frames = {});
   /// @throws InvalidParameter naming `field` and what is wrong.
   void validate(const char* field) const;
   /// Number of half spaces that make it up (1 or 6); face(i, n, p) writes face i's unit normal and a boundary point.
@@ -66,11 +75,19 @@ double joint_limit_barrier(const Eigen::Ref<const Eigen::VectorXd>& q, const Eig
 void joint_barrier_stiffness(double E_max, double margin, const Eigen::VectorXd& torque_limit,
                              Eigen::Ref<Eigen::VectorXd> out) noexcept;
 
-/// The zones' barrier on the tip and its listed points: the wrench at the tip origin [f; m] (base coordinates, KDL's
-/// row order) into `wrench`; @return the potential, J; `active` whether any point is inside a margin.
-/// tip_pose H_t^0, tip_twist [v; ω] at the tip origin, base coordinates.
+/// The zones' barrier on the tip and its listed points (Zone::points; the frames are zone_point_barrier's): the
+/// wrench at the tip origin [f; m] (base coordinates, KDL's row order) into `wrench`; @return the potential, J;
+/// `active` whether any point is inside a margin. tip_pose H_t^0, tip_twist [v; ω] at the tip origin, base
+/// coordinates.
 double zone_barrier(const std::vector<Zone>& zones, const Eigen::Matrix4d& tip_pose, const Vector6d& tip_twist,
                     double E_max, double period, Vector6d& wrench, bool& active) noexcept;
+/// One zone's barrier on one point at x with velocity ẋ (base coordinates): for each face whose margin it is in,
+/// the force f = (k p − b·min(0, n·ẋ)) n (k = barrier_stiffness, b = 2k·period, p the depth into the margin) is
+/// added to `force`, and `lever` × f to `moment` (the moment about a reference point, `lever` = x − that point).
+/// @return the potential ½ k p² summed over the faces, J; `active` is set if the point is inside a margin.
+double zone_point_barrier(const Zone& zone, const Eigen::Vector3d& x, const Eigen::Vector3d& xd,
+                          const Eigen::Vector3d& lever, double E_max, double period, Eigen::Vector3d& force,
+                          Eigen::Vector3d& moment, bool& active) noexcept;
 
 /// The largest σ ∈ [0, 1] with ‖c + σ d‖ ≤ limit (c: the TCP velocity foreseen a period ahead without the spring, d:
 /// the spring's share); 0 if even c is beyond the limit.

@@ -7,6 +7,7 @@ namespace seaic {
 
 using Vector6d = Eigen::Matrix<double, 6, 1>;
 using Matrix6Xd = Eigen::Matrix<double, 6, Eigen::Dynamic>;
+using Matrix3Xd = Eigen::Matrix<double, 3, Eigen::Dynamic>;
 /// One flag per joint.
 using VectorXb = Eigen::Array<bool, Eigen::Dynamic, 1>;
 
