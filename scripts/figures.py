@@ -214,28 +214,41 @@ def campaign(tmp: str) -> dict[str, str]:
     }
 
 
-def _model_error_table(path: str) -> dict[str, str]:
-    """docs/safety.md's model-error table from a campaign's episodes.csv: episodes by plant class (the model itself,
-    within the declared range, lighter than declared on some joint's drives), the inertia fallbacks, the stops, the
-    stop's largest work on the plant and the plant's largest kinetic energy in episodes without pushes."""
+def _judged_rows(path: str, robot: str = "lwr4") -> list[dict]:
+    """A seed-1, 10 s campaign's episodes.csv, each row with what the runner holds it to (from its redrawn spec):
+    ``judged`` (a plant within the declared range with exact gravity), ``pushed``, ``exact_velocity`` (no velocity
+    noise, no torque rate limit: what the runner's speed check needs), ``spec`` and the plant's ``fields``."""
     import csv
 
     from seaic import campaign as seaic_campaign
 
     with open(path, newline="") as f:
         rows = list(csv.DictReader(line for line in f if not line.startswith("#")))
+    for r in rows:
+        spec = seaic_campaign.draw_spec(int(r["episode"]), seed=1, robot=robot, duration=10.0)
+        _, fields = seaic_campaign.plant_of(spec)
+        r["spec"], r["fields"] = spec, fields
+        r["pushed"] = bool(spec["pushes"])
+        r["judged"] = fields["plant_within_declared"] and fields["plant_gravity_exact"]
+        # the rate limit the controller has: the spec's or its preset's (the Panda's always has one)
+        rate_limited = seaic_campaign.params_from(spec).torque_rate_limit is not None
+        r["exact_velocity"] = spec["noise_qd"] == 0.0 and not rate_limited
+    return rows
+
+
+def _model_error_table(path: str) -> dict[str, str]:
+    """docs/safety.md's model-error table from a campaign's episodes.csv: episodes by plant class (the model itself,
+    within the declared range, lighter than declared on some joint's drives), the inertia fallbacks, the stops, the
+    stop's largest work on the plant and the plant's largest kinetic energy in episodes without pushes."""
+    rows = _judged_rows(path)
     out: dict[str, str] = {}
     classes: dict[str, list[dict]] = {"exact": [], "declared": [], "lighter": []}
     for r in rows:
-        spec = seaic_campaign.draw_spec(int(r["episode"]), seed=1, duration=10.0)
-        _, fields = seaic_campaign.plant_of(spec)
+        spec = r["spec"]
         exact = spec["plant"]["armature_ratio"] == [1.0] * len(spec["q0"]) and not spec["plant"]["link_mass_scale"]
         exact = exact and not spec["plant"]["payload"]
-        r["pushed"] = bool(spec["pushes"])
-        r["judged"] = fields["plant_within_declared"] and fields["plant_gravity_exact"]
-        r["exact_velocity"] = spec["noise_qd"] == 0.0 and "torque_rate_limit" not in spec["params"]
-        classes["exact" if exact else "declared" if fields["plant_within_declared"] else "lighter"].append(r)
-    out.update(_safety_function_table(rows))
+        classes["exact" if exact else "declared" if r["fields"]["plant_within_declared"] else "lighter"].append(r)
+    out.update(_safety_function_table(rows, "campaign"))
     for name, group in classes.items():
         unpushed = [float(r["max_plant_kinetic_energy_J"]) for r in group if not r["pushed"]]
         out[f"campaign.{name}.episodes"] = str(len(group))
@@ -246,10 +259,10 @@ def _model_error_table(path: str) -> dict[str, str]:
     return out
 
 
-def _safety_function_table(rows: list[dict]) -> dict[str, str]:
+def _safety_function_table(rows: list[dict], prefix: str) -> dict[str, str]:
     """docs/safety.md's campaign figures for the safety functions (randomization 4): the episodes with each one, the
     worst where the runner holds it (a plant within the declared range with exact gravity; zones and speed: no push;
-    speed: exact velocities and no rate limit) and the worst anywhere."""
+    speed: exact velocities and no rate limit) and the worst anywhere; the zones' episodes that list link frames."""
 
     def worst(key: str, keep, scale: float, unit: str, digits: int = 1) -> str:
         values = [scale * float(r[key]) for r in rows if r[key] != "" and keep(r)]
@@ -261,14 +274,39 @@ def _safety_function_table(rows: list[dict]) -> dict[str, str]:
         ("zone_excess_m", "zones"),
         ("speed_excess_m_per_s", "speed"),
     ):
-        out[f"campaign.{name}.episodes"] = str(sum(1 for r in rows if r[key] != ""))
-    out["campaign.joints.held"] = worst("joint_limit_excess_rad", lambda r: r["judged"], 180.0 / 3.141592653589793, "°")
-    out["campaign.joints.any"] = worst("joint_limit_excess_rad", lambda r: True, 180.0 / 3.141592653589793, "°")
-    out["campaign.zones.held"] = worst("zone_excess_m", lambda r: r["judged"] and not r["pushed"], 1000.0, "mm")
-    out["campaign.zones.any"] = worst("zone_excess_m", lambda r: True, 1000.0, "mm", 0)
+        out[f"{prefix}.{name}.episodes"] = str(sum(1 for r in rows if r[key] != ""))
+    framed = [r for r in rows if any(z.get("frames") for z in r["spec"]["params"].get("zones", []))]
+    out[f"{prefix}.zones.framed"] = str(len(framed))
+    degrees = 180.0 / 3.141592653589793
+    out[f"{prefix}.joints.held"] = worst("joint_limit_excess_rad", lambda r: r["judged"], degrees, "°")
+    out[f"{prefix}.joints.any"] = worst("joint_limit_excess_rad", lambda r: True, degrees, "°")
+    out[f"{prefix}.zones.held"] = worst("zone_excess_m", lambda r: r["judged"] and not r["pushed"], 1000.0, "mm")
+    out[f"{prefix}.zones.any"] = worst("zone_excess_m", lambda r: True, 1000.0, "mm", 0)
     held = lambda r: r["judged"] and not r["pushed"] and r["exact_velocity"]  # noqa: E731
-    out["campaign.speed.held"] = worst("speed_excess_m_per_s", held, 1000.0, "mm/s")
-    out["campaign.speed.any"] = worst("speed_excess_m_per_s", lambda r: True, 1000.0, "mm/s", 0)
+    out[f"{prefix}.speed.held"] = worst("speed_excess_m_per_s", held, 1000.0, "mm/s")
+    out[f"{prefix}.speed.any"] = worst("speed_excess_m_per_s", lambda r: True, 1000.0, "mm/s", 0)
+    return out
+
+
+#: Episodes per preset in the presets group: what CI can afford next to the LWR's 10⁴ (about 2 min each on 2 cores).
+PRESET_EPISODES = 3000
+
+
+def presets(tmp: str) -> dict[str, str]:
+    """The iiwa 14's and the Panda's campaigns (``seaic campaign --robot R --episodes 3000 --seed 1``): violations,
+    the invariants' worst values, faults and the safety functions' table, per robot."""
+    out: dict[str, str] = {"presets.episodes": str(PRESET_EPISODES)}
+    for robot in ("iiwa14", "panda"):
+        cwd = os.path.join(tmp, robot)
+        os.makedirs(cwd)
+        args = ("--episodes", str(PRESET_EPISODES), "--seed", "1", "--duration", "10", "--workers", "2")
+        s = _seaic("campaign", "--robot", robot, *args, cwd=cwd)
+        key = f"presets.{robot}"
+        out[f"{key}.violations"] = str(s["violations"])
+        out[f"{key}.energy_over"] = _g(s["max_energy_over"]["value"])
+        out[f"{key}.power_over"] = _g(s["max_power_over"]["value"])
+        out[f"{key}.faults"] = str(s["faults"])
+        out.update(_safety_function_table(_judged_rows(os.path.join(cwd, "out", "episodes.csv"), robot), key))
     return out
 
 
@@ -332,6 +370,7 @@ GROUPS: dict[str, tuple[bool, Callable[[str], dict[str, str]]]] = {
     "contact": (False, contact),
     "collision": (False, collision),
     "campaign": (False, campaign),
+    "presets": (False, presets),
     "safety": (False, safety),
 }
 

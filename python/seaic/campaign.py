@@ -207,7 +207,8 @@ def _draw_safety_functions(rng, r: robots.Robot, spec: dict) -> None:
     """The safety functions and references that try to break them (randomization 4, a stream of its own): in 30 %
     each, a joint-range barrier (the reference pose and the posture rest 0.2-0.5 rad past a limit of a random
     joint), a zone (a plane 0.05-0.25 m below the start's TCP, tilted up to 30°, a reference step 0.1-0.3 m through
-    it), a TCP speed limit of 0.1-0.5 m/s with a sway that asks up to 3 times it."""
+    it; in half of them one or two link frames held as well, _draw_zone_frames), a TCP speed limit of 0.1-0.5 m/s
+    with a sway that asks up to 3 times it."""
     p, n = spec["params"], r.model.dof
     lo, hi = np.asarray(r.model.lower_limits), np.asarray(r.model.upper_limits)
     q0 = np.asarray(spec["q0"])
@@ -235,6 +236,11 @@ def _draw_safety_functions(rng, r: robots.Robot, spec: dict) -> None:
         point = H0[:3, 3] - float(rng.uniform(0.05, 0.25)) * normal
         margin = float(rng.uniform(0.02, 0.08))
         p["zones"] = [{"normal": normal.tolist(), "point": point.tolist(), "margin": margin}]
+        frames = _draw_zone_frames(
+            np.random.default_rng([int(spec["seed"]), int(spec["episode"]), 4]), r, q0, normal, point, margin
+        )
+        if frames:
+            p["zones"][0]["frames"] = frames
         H = H0.copy()
         H[:3, 3] = point - float(rng.uniform(0.1, 0.3)) * normal
         spec["reference_times"].append(float(rng.uniform(0.0, 0.5 * duration)))
@@ -250,6 +256,25 @@ def _draw_safety_functions(rng, r: robots.Robot, spec: dict) -> None:
     order = np.argsort(spec["reference_times"], kind="stable")  # the schedule stays in time order
     spec["reference_times"] = [spec["reference_times"][i] for i in order]
     spec["reference_poses"] = [spec["reference_poses"][i] for i in order]
+
+
+def _draw_zone_frames(rng, r: robots.Robot, q0, normal, point, margin: float) -> list[str]:
+    """In half the zones (a stream of its own, so that the rest of the episode draws what it drew before), one or
+    two link frames the zone holds as well as the TCP: drawn among the links (the lumped ones included: a hand, a
+    finger) whose origin starts inside the zone beyond its margin, the tip link's own frame (the TCP) left out."""
+    if rng.uniform() >= 0.5:
+        return []
+    m = r.model
+    inside = [
+        name
+        for name in m.frame_names()
+        if name not in (m.tip_link, "tcp")
+        and float((np.asarray(m.link_pose(q0, name))[:3, 3] - point) @ normal) > margin + 0.01
+    ]
+    if not inside:
+        return []
+    count = min(len(inside), int(rng.integers(1, 3)))
+    return [inside[i] for i in sorted(rng.choice(len(inside), size=count, replace=False))]
 
 
 def _draw_model_error(rng, r: robots.Robot, spec: dict) -> None:
