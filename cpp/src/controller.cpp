@@ -717,9 +717,11 @@ void Controller::limit_speed(const ControllerParams& p, const Eigen::Ref<const E
   }
 }
 
-// 5-6 under a protective stop: τ_c = −κ M_lo q̇ with κ = min(r/period, min_n τ̄_n/|(M_lo q̇)_n|), τ̄_n the torque limit
-// less |Ĝ_n| (one factor for every joint: the torque stays along M_lo q̇, so its power −κ q̇ᵀM_lo q̇ ≤ 0), plus the
-// barriers; category 1 at rest: nothing.
+// 5-6 under a protective stop: τ_c = −κ M_lo q̇ with κ = min(r/period, min_n τ̄_n/|(M_lo q̇)_n|), τ̄_n the room
+// between the gravity compensation sent and the torque limit the brake pushes toward (one factor for every joint:
+// the torque stays along M_lo q̇, so its power −κ q̇ᵀM_lo q̇ ≤ 0), plus the barriers; category 1 at rest: nothing.
+// A joint left out of κ (its room below stop_saturated_room) is clipped by limit_output, whose cap keeps the
+// stop's power at 0.
 void Controller::brake(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd,
                        const Eigen::MatrixXd& M_lo, StepState& s, Telemetry& out) noexcept {
   s.scaling = PowerScaling{};
@@ -734,7 +736,13 @@ void Controller::brake(const ControllerParams& p, const Eigen::Ref<const Eigen::
   double kappa = std::min(1.0, p.damping_bound) / p.period;
   if (p.torque_limit.size() == n_) {
     for (int i = 0; i < n_; ++i) {
-      const double room = std::max(0.0, p.torque_limit(i) - std::abs(out.gravity_torque(i)));
+      // The room the brake −κ (M_lo q̇)_i has on joint i: to +lim if it raises the torque, to −lim if it lowers it,
+      // from the gravity compensation sent (|g| ≤ lim). A joint with less than stop_saturated_room of its limit
+      // there (gravity cut by the limit, the brake pushing the same way) is left to the output stage's clip and its
+      // no-power cap instead of holding every other joint's brake at nearly nothing.
+      const double g = out.gravity_torque(i), lim = p.torque_limit(i);
+      const double room = scratch_(i) < 0.0 ? lim - g : lim + g;
+      if (room < stop_saturated_room * lim) continue;
       if (std::abs(scratch_(i)) * kappa > room) kappa = room / std::abs(scratch_(i));
     }
   }

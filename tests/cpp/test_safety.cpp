@@ -490,3 +490,49 @@ TEST(Monitor, BillsAHeldCommandWithTheTauItWasSentWith) {
     EXPECT_LT((monitor.tank_ledger() - expected).cwiseAbs().maxCoeff(), 1e-12) << "held " << held;
   }
 }
+
+TEST(Safety, AProtectiveStopBrakesTheJointsThatHaveRoomWhenGravityIsCutOnAnother) {
+  // A2 limited to half of what holds it (gravity cut there: the arm sags about it) and the wrist thrown at 2 rad/s;
+  // a protective stop at once. A2 has no room for a brake that pushes it the way gravity needs, and a single κ sized
+  // on it would be 0 for every joint: the wrist would never be braked. Left out of κ (clipped, power capped at 0),
+  // the brake stops the wrist within 0.1 s and never delivers power, by the controller's measure and the monitor's
+  // (whose energy check the throw itself breaks: the wrist starts above E_max).
+  const RobotModel m = seaic_test::lwr4().with_armature(seaic_test::lwr4_drive_inertia());
+  ControllerParams p = ControllerParams::paper(7);
+  RobotData d(m);
+  const Eigen::VectorXd q0 = elbow_low();
+  const Eigen::VectorXd G = seaic::gravity_torques(m, d, q0);
+  p.torque_limit = (Eigen::VectorXd(7) << 176, 176, 100, 100, 100, 38, 38).finished();
+  p.torque_limit(1) = 0.5 * std::abs(G(1));
+  Controller c(m, p);
+  seaic_test::ExactPlant plant(m, true);
+  plant.q = q0;
+  plant.qd = Eigen::VectorXd::Zero(7);
+  plant.qd(4) = 2.0;
+  plant.qd(5) = -2.0;
+  c.set_reference(moved(m, q0, Eigen::Vector3d::Zero()));
+  c.reset(plant.q);
+  c.protective_stop(Controller::StopCategory::category_2);
+  seaic::EnergyMonitor monitor(m, seaic::MonitorConfig::from(p));
+  monitor.reset(plant.q);
+  const Eigen::VectorXd none = Eigen::VectorXd::Zero(7);
+  int cut = 0;
+  double wrist = 0.0;
+  for (int k = 0; k < 100; ++k) {
+    const Eigen::VectorXd tau = c.step(plant.q, plant.qd);
+    const seaic::Telemetry& t = c.telemetry();
+    ASSERT_TRUE(t.status.stopping) << "step " << k;
+    cut += t.status.gravity_limited;
+    const double power = (tau - t.gravity_torque).dot(plant.qd);
+    ASSERT_LE(power, 1e-9) << "step " << k;
+    monitor.update(k * p.period, plant.q, plant.qd, tau, t.potential_energy);
+    ASSERT_TRUE(plant.advance(tau, p.period, 4, none));
+    wrist = std::max(std::abs(plant.qd(4)), std::abs(plant.qd(5)));
+  }
+  EXPECT_EQ(cut, 100);
+  EXPECT_LT(wrist, 0.05) << "the wrist was not braked";
+  EXPECT_EQ(monitor.report().power.count + monitor.report().tank.count, 0)
+      << monitor.report().power.count << " " << monitor.report().tank.count << " " << monitor.report().energy.count;
+  EXPECT_LE(monitor.report().max_delivered_power, 1e-9) << "the monitor saw the stop deliver power";
+  std::cout << "[safety/stop with gravity cut] the wrist at " << wrist << " rad/s after 0.1 s\n";
+}

@@ -105,6 +105,11 @@ class Controller {
   static constexpr double mismatch_speed_growth = 2.0;
   /// References farther than this from the base are refused (the spring's energy would overflow), m.
   static constexpr double max_reference_distance = 1e6;
+  /// A protective stop's brake −κ M_lo q̇ is one factor κ for all joints, sized within each joint's room between the
+  /// gravity compensation sent and the torque limit it pushes toward. A joint with less room than this fraction of
+  /// its limit (gravity cut by the limit, the brake pushing the same way) is left out of κ and clipped instead, the
+  /// stop's power still capped at 0: otherwise one saturated joint would hold every other joint's brake at nothing.
+  static constexpr double stop_saturated_room = 0.1;
 
   /// Sets the reference H_v^0 (4×4, base frame). noexcept and allocation-free, for use every cycle.
   /// @return false if check_reference() refuses it; the next step then faults (latched).
