@@ -323,10 +323,11 @@ void bind_controller_step(py::class_<seaic::Controller>& cls) {
               throw py::type_error("protective_stop: category must be the int 1 or 2");
             const int k = category.cast<int>();
             if (k != 1 && k != 2)
-              throw seaic::InvalidParameter("category",
-                                            "must be 1 (brake, then gravity compensation only) or 2 "
-                                            "(brake, then hold the stopped pose), got " +
-                                                std::to_string(k));
+              throw seaic::InvalidParameter(
+                  "category",
+                  "must be 1 (brake, then gravity compensation, damping and the barriers only) or 2 "
+                  "(brake, then hold the stopped pose), got " +
+                      std::to_string(k));
             c.protective_stop(k == 1 ? C::StopCategory::category_1 : C::StopCategory::category_2);
           },
           py::arg("category") = 2,

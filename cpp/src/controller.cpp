@@ -726,10 +726,12 @@ void Controller::brake(const ControllerParams& p, const Eigen::Ref<const Eigen::
                        const Eigen::MatrixXd& M_lo, StepState& s, Telemetry& out) noexcept {
   s.scaling = PowerScaling{};
   s.speed_scale = 1.0;
-  if (s.gravity_only) {
-    out.damping_torque.setZero();
-    out.torque_before_tanks.setZero();
-    s.damping_power = 0.0;
+  if (s.gravity_only) {  // no task torque and no brake: the safe stop's damping −B_a(1) q̇, and the barriers keep the
+    damping_.torque(1.0, out.damping_torque);  // joints and points in range (a push meets them as in motion)
+    out.damping_torque = -out.damping_torque;
+    s.damping_power = damping_.power(1.0);
+    out.torque_before_tanks = out.damping_torque;
+    if (s.barrier) out.torque_before_tanks += barrier_torque_;
     return;
   }
   scratch_.noalias() = M_lo * qd;
@@ -849,7 +851,14 @@ void Controller::bound_stop(const ControllerParams& p, const Eigen::Ref<const Ei
       stop_bound(s.full_kinetic_energy, Phi, rho, a, b, r, p.period, p.stop_rest_speed, ramp, p.P_max);
   out.stop_time_bound = bound.time;
   out.stop_distance_bound = bound.distance;
+  // At rest once ½ q̇ᵀMq̇ ≤ the rest energy; with velocity_noise δ, measured velocities within δ of the true ones
+  // on each joint add at most δ √(½ 1ᵀ|M|1) to √(½ q̇ᵀMq̇): rest is then declared there (below it no measurement can
+  // tell rest from motion, and a brake on the noise would never end).
   stop_rest_energy_ = bound.rest_energy;
+  if (p.velocity_noise > 0.0) {
+    const double noise = p.velocity_noise * std::sqrt(0.5 * data_.mass_matrix.cwiseAbs().sum());
+    stop_rest_energy_ = (std::sqrt(stop_rest_energy_) + noise) * (std::sqrt(stop_rest_energy_) + noise);
+  }
 }
 
 // 9. The collision estimate along the tip's motion (or, at rest, the spring's push), for the body region.

@@ -312,7 +312,7 @@ TEST(SafetyFunctions, TheTcpSpeedStaysWithinItsLimitWithoutLessDamping) {
             << " steps limited)\n";
 }
 
-TEST(SafetyFunctions, AProtectiveStopBringsTheArmToRestWithinItsBoundsThenHoldsOrSendsGravityOnly) {
+TEST(SafetyFunctions, AProtectiveStopBringsTheArmToRestWithinItsBoundsThenHoldsOrSendsGravityAndDamping) {
   const RobotModel m = modelled();
   for (auto category : {Controller::StopCategory::category_2, Controller::StopCategory::category_1}) {
     ControllerParams p = lwr_params();
@@ -350,8 +350,11 @@ TEST(SafetyFunctions, AProtectiveStopBringsTheArmToRestWithinItsBoundsThenHoldsO
         if (t.status.stopping) EXPECT_LE(t.delivered_power, 1e-12) << "braking delivered power at step " << k;
         if (rest_step < 0) farthest = std::max(farthest, (t.tip_pose.topRightCorner<3, 1>() - x0).norm());
         if (rest_step < 0 && t.tip_speed < 1e-3) rest_step = k;
-        if (category == Controller::StopCategory::category_1 && !t.status.stopping)
-          EXPECT_EQ((tau - t.gravity_torque).cwiseAbs().maxCoeff(), 0.0) << "category 1 at rest sends Ĝ only";
+        if (category == Controller::StopCategory::category_1 && !t.status.stopping) {  // Ĝ − B_a(1) q̇ (no barrier)
+          EXPECT_LT((tau - t.gravity_torque - t.damping_torque).cwiseAbs().maxCoeff(), 1e-12)
+              << "category 1 at rest sends Ĝ and the damping only";
+          EXPECT_LE(t.damping_torque.dot(plant.qd), 0.0);
+        }
       }
       ASSERT_TRUE(plant.advance(tau, kDt, 4, Eigen::VectorXd::Zero(7)));
     }

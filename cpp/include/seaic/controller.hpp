@@ -41,7 +41,8 @@ namespace seaic {
 ///               wrench W_ext = (J Jᵀ + μ² I)⁻¹ J τ_ext; detection with hysteresis; the reaction sets the limits
 ///               in force (lower_limits) or the reference the spring pulls to (retract, stop: latched)
 ///  2b. stop:    a protective stop in force (protective_stop) brakes until ½ q̇ᵀMq̇ is within the last bound's rest
-///               energy, then holds (category 2: the spring at that pose and posture; category 1: τ = Ĝ)
+///               energy, then holds (category 2: the spring at that pose and posture; category 1: τ = Ĝ − B_a(1) q̇ +
+///               τ_b)
 ///   2. spring:  W_i^t, V_pi from the initial stiffnesses (SpatialSpring), plus the posture spring
 ///               V_q = ½ (q − q_rest)ᵀ K_q (q − q_rest);  T_k = ½ q̇ᵀ M q̇
 ///  2c. barriers: the joint ranges' and the zones' potential V_b and torque τ_b (joint_limit_barrier; zone_barrier on
@@ -152,17 +153,19 @@ class Controller {
   /// hysteresis). noexcept; the stepping thread.
   void release_contact() noexcept;
   /// The protective stop's categories (IEC 60204-1): both brake the arm to rest, then category 2 holds it there with
-  /// the spring at the stopped pose (power kept) and category 1 sends gravity compensation only.
+  /// the spring at the stopped pose (power kept) and category 1 sends gravity compensation, the damping at its bound
+  /// and the barriers only (the safe stop's output, with the joint ranges and zones held through the stop).
   enum class StopCategory { category_1 = 1, category_2 = 2 };
   /// Starts a protective stop from the next step on: the spring, the posture spring and the feedforward are dropped
   /// and the arm is braked by τ = −κ M_lo q̇, κ = min(r/period, the largest value within the torque limits less
   /// |Ĝ|), r = min(1, damping_bound): dissipative on every plant from M_lo to M (each mode slowed, never reversed),
   /// passed with empty tanks (billed to them, guarded), with the barriers still acting. Once ½ q̇ᵀMq̇ ≤
   /// stop_bound's rest energy (TCP speed ≤ stop_rest_speed) it holds (category 2: a spring at the pose and posture
-  /// of that step, under λ, β and the tanks; category 1: τ = Ĝ(q)). Every step reports the bounds a stop started
-  /// then would keep (Telemetry::stop_time_bound, stop_distance_bound; stop_bound). In force until resume(),
-  /// across reset() (which brakes again). noexcept, allocation-free, from any thread (taken at the next step's
-  /// start; the last call of protective_stop/resume wins).
+  /// of that step, under λ, β and the tanks; category 1: τ = Ĝ(q) − B_a(1) q̇ + τ_b). With velocity_noise δ, rest is
+  /// declared where the measured ½ q̇ᵀMq̇ is within the rest energy plus what δ on each joint can add (a brake on noise
+  /// would never end). Every step reports the bounds a stop started then would keep (Telemetry::stop_time_bound,
+  /// stop_distance_bound; stop_bound). In force until resume(), across reset() (which brakes again). noexcept,
+  /// allocation-free, from any thread (taken at the next step's start; the last call of protective_stop/resume wins).
   void protective_stop(StopCategory category) noexcept;
   /// Ends a protective stop from the next step on: the spring pulls to the reference again (under λ). noexcept,
   /// from any thread.

@@ -58,7 +58,7 @@ struct StepStatus {
   /// a protective stop is braking the arm (Controller::protective_stop), until it is at rest
   bool stopping = false;
   /// a protective stop is in force (braking, then holding: category 2 a spring at the stopped pose, category 1
-  /// gravity compensation only) until Controller::resume()
+  /// gravity compensation, damping and the barriers only) until Controller::resume()
   bool protective_stop = false;
   VectorXb tank_depleted;  ///< per joint: H_n ≤ ε (output fading, eq. 28)
 };
