@@ -21,7 +21,8 @@ ExactPlant::ExactPlant(const RobotModel& model, bool gravity)
       qdd_(Eigen::VectorXd::Zero(model.dof())),
       q_saved_(Eigen::VectorXd::Zero(model.dof())),
       qd_saved_(Eigen::VectorXd::Zero(model.dof())),
-      friction_(Eigen::VectorXd::Zero(model.dof())) {}
+      friction_(Eigen::VectorXd::Zero(model.dof())),
+      slope_(Eigen::VectorXd::Zero(model.dof())) {}
 
 void ExactPlant::set_friction(const Eigen::VectorXd& coulomb, const Eigen::VectorXd& viscous) {
   const Eigen::Index n = q.size();
@@ -51,14 +52,24 @@ bool ExactPlant::advance(const Eigen::Ref<const Eigen::VectorXd>& tau, double dt
   for (int s = 0; s < substeps; ++s) {
     // compute_coriolis_torques runs on compute_all's link poses; both fail only on a wrong size (checked above).
     if (!(factored = data_.compute_all(q) && data_.compute_coriolis_torques(q, qd))) break;
-    for (Eigen::Index i = 0; i < n; ++i)
-      friction_(i) = (coulomb_(i) != 0.0 ? coulomb_(i) * std::tanh(qd(i) / 0.01) : 0.0) + viscous_(i) * qd(i);
+    // Friction c·tanh(q̇/0.01) + b q̇, linearly implicit: its slope F' (up to c/0.01 at rest, 100 c) goes into the
+    // matrix, (M + h F') q̈ = rhs(q̇). Explicit, a light joint with Coulomb friction chattered at rest (h F'/M > 2:
+    // unstable) and fed energy a real friction never does.
+    bool rubbing = false;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const double t = coulomb_(i) != 0.0 ? std::tanh(qd(i) / 0.01) : 0.0;
+      friction_(i) = coulomb_(i) * t + viscous_(i) * qd(i);
+      slope_(i) = coulomb_(i) * (1.0 - t * t) / 0.01 + viscous_(i);
+      rubbing |= slope_(i) != 0.0;
+    }
     rhs_ = tau + tau_ext - data_.coriolis_torques - friction_;
     if (gravity_) rhs_ -= data_.gravity_torques;
     if (pushed) rhs_.noalias() += data_.jacobian.topRows<3>().transpose() * tip_force;
+    if (rubbing) data_.mass_matrix.diagonal() += h * slope_;
     if (!(factored = solve_mass_matrix())) break;
     qd += h * qdd_;
-    friction_work_ += h * friction_.dot(qd);
+    // The work of the friction applied: f(q̇) + F'·(q̇⁺ − q̇) = f(q̇) + h F' q̈, over the step at q̇⁺.
+    for (Eigen::Index i = 0; i < n; ++i) friction_work_ += h * (friction_(i) + h * slope_(i) * qdd_(i)) * qd(i);
     q += h * qd;
   }
   if (!factored || !q.allFinite() || !qd.allFinite()) {

@@ -11,7 +11,8 @@ namespace seaic {
 /// The arm of a RobotModel as a plant: M(q) q̈ + C(q, q̇) q̇ + G(q) = τ + τ_ext − τ_f, with M including the model's
 /// armature, G only when `gravity` is set, and an optional joint friction τ_f = f_c tanh(q̇ / 0.01 rad/s) + f_v q̇.
 /// The torques are held over each call of advance() (a zero-order hold, as a drive holds the controller's command)
-/// and integrated with `substeps` semi-implicit Euler steps. Its energy error per period is of order
+/// and integrated with `substeps` semi-implicit Euler steps, the friction linearly implicit ((M + h τ_f'(q̇)) q̈ =
+/// the rest: the tanh's slope at rest, 100 f_c, is stiff for a light joint). Its energy error per period is of order
 /// (Δt/substeps)·|q̈|·|q̇|·M; the work of friction and of τ_ext is accumulated exactly as held torque × increment.
 /// advance() is noexcept and allocates nothing.
 class ExactPlant {
@@ -51,7 +52,7 @@ class ExactPlant {
   bool gravity_;
   Eigen::MatrixXd factor_;            // M = L Lᵀ of the substep
   Eigen::VectorXd inverse_diagonal_;  // 1/L_ii
-  Eigen::VectorXd coulomb_, viscous_, rhs_, qdd_, q_saved_, qd_saved_, friction_;
+  Eigen::VectorXd coulomb_, viscous_, rhs_, qdd_, q_saved_, qd_saved_, friction_, slope_;
   double friction_work_ = 0.0;
 };
 
