@@ -285,6 +285,17 @@ def _safety_function_table(rows: list[dict], prefix: str) -> dict[str, str]:
     held = lambda r: r["judged"] and not r["pushed"] and r["exact_velocity"]  # noqa: E731
     out[f"{prefix}.speed.held"] = worst("speed_excess_m_per_s", held, 1000.0, "mm/s")
     out[f"{prefix}.speed.any"] = worst("speed_excess_m_per_s", lambda r: True, 1000.0, "mm/s", 0)
+    # The protective stops (randomization 5): drawn, held to their bounds, and the largest share of each bound used.
+    stops = [r for r in rows if r["stop_time_bound_s"] != ""]
+    judged = [r for r in stops if r["stop_judged"] == "True" and r["stop_time_to_rest_s"] != ""]
+    out[f"{prefix}.stop.episodes"] = str(len(stops))
+    out[f"{prefix}.stop.judged"] = str(len(judged))
+    for key, bound, name in (
+        ("stop_time_to_rest_s", "stop_time_bound_s", "time"),
+        ("stop_distance_m", "stop_distance_bound_m", "distance"),
+    ):
+        shares = [float(r[key]) / float(r[bound]) for r in judged if float(r[bound]) > 0.0]
+        out[f"{prefix}.stop.{name}_share"] = f"{max(shares):.2f}" if shares else "none"
     return out
 
 

@@ -30,7 +30,10 @@ const char* const kSpecKeys[] = {"q0",
                                  "plant_payload",
                                  "plant_gravity_exact",
                                  "plant_within_declared",
-                                 "plant_not_heavier"};
+                                 "plant_not_heavier",
+                                 "stop_time",
+                                 "stop_category",
+                                 "resume_time"};
 
 seaic::EpisodeSpec spec_from(const seaic::ControllerParams& params, const py::dict& d) {
   for (auto item : d) {
@@ -86,6 +89,9 @@ seaic::EpisodeSpec spec_from(const seaic::ControllerParams& params, const py::di
   if (auto v = get("plant_gravity_exact")) s.plant_gravity_exact = as_bool(v, "plant_gravity_exact");
   if (auto v = get("plant_within_declared")) s.plant_within_declared = as_bool(v, "plant_within_declared");
   if (auto v = get("plant_not_heavier")) s.plant_not_heavier = as_bool(v, "plant_not_heavier");
+  if (auto v = get("stop_time"); v && !v.is_none()) s.stop_time = as_real(v, "stop_time");
+  if (auto v = get("stop_category")) s.stop_category = static_cast<int>(as_real(v, "stop_category"));
+  if (auto v = get("resume_time"); v && !v.is_none()) s.resume_time = as_real(v, "resume_time");
   return s;
 }
 
@@ -115,6 +121,11 @@ py::dict result_dict(const seaic::EpisodeResult& r) {
   d["joint_limit_excess_rad"] = defined(r.joint_limit_excess);
   d["zone_excess_m"] = defined(r.zone_excess);
   d["speed_excess_m_per_s"] = defined(r.speed_excess);
+  d["stop_time_bound_s"] = defined(r.stop_time_bound);
+  d["stop_distance_bound_m"] = defined(r.stop_distance_bound);
+  d["stop_time_to_rest_s"] = defined(r.stop_time_to_rest);
+  d["stop_distance_m"] = defined(r.stop_distance);
+  d["stop_judged"] = r.stop_judged;
   d["first_fault"] = r.first_fault;
   d["first_fault_s"] = r.first_fault_time;
   d["violated"] = r.violated;

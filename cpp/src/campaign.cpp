@@ -46,6 +46,11 @@ void EpisodeSpec::validate(int dof) const {
     throw InvalidParameter("drop_probability", "must be in [0, 1)");
   if (!(jitter >= 0.0 && jitter < 1.0)) throw InvalidParameter("jitter", "must be in [0, 1)");
   if (!std::isfinite(fault_power)) throw InvalidParameter("fault_power", "must be finite");
+  if (!std::isnan(stop_time) && !(std::isfinite(stop_time) && stop_time >= 0.0))
+    throw InvalidParameter("stop_time", "must be a time >= 0 s, or NaN for none");
+  if (stop_category != 1 && stop_category != 2) throw InvalidParameter("stop_category", "must be 1 or 2");
+  if (!std::isnan(resume_time) && !(std::isfinite(resume_time) && resume_time > stop_time))
+    throw InvalidParameter("resume_time", "must be a time after stop_time, or NaN for never");
 }
 
 namespace {
@@ -101,6 +106,8 @@ class Episode {
       q_true_ = plant_.q;
       const double plant_T = plant_.kinetic_energy();
       r_.max_plant_kinetic_energy = std::max(r_.max_plant_kinetic_energy, plant_T);
+      request_stop(time, dt);
+      measure_stop(time);
       const bool dropped = spec_.drop_probability > 0.0 && u01(rng_) < spec_.drop_probability;
       if (!dropped) {
         controller_.set_reference(reference(time));
@@ -130,6 +137,7 @@ class Episode {
         check(time);
         check_plant(time, plant_T);
         check_safety_functions(time);
+        check_stop(time);
         stretched_ = false;
       } else {
         stretched_ = true;
@@ -141,6 +149,7 @@ class Episode {
         break;
       }
       if (h > dt * (1.0 + 1e-12)) stretched_ = true;
+      if (stop_measuring_) r_.stop_distance += stop_speed_ * h;   // the TCP's path, at the period's initial speed
       gravity_cut_work_ -= gravity_cut_.dot(plant_.q - q_true_);  // the work of −(Ĝ − Ĝ_sent) on the plant
       if (after_fault_) {  // the work of the controller's part of the held torque, on the true increment
         r_.stop_work += tau_o_held_.dot(plant_.q - q_true_);
@@ -159,6 +168,11 @@ class Episode {
     if (r_.monitor_violations > 0 && !r_.violated)
       violate(m.power.count ? m.power.first_time : m.tank.first_time, "the independent monitor counted violations");
     r_.mean_position_error = r_.steps ? error_sum / static_cast<double>(r_.steps) : 0.0;
+    if (stop_measuring_) {  // the episode ended before the TCP came to rest
+      r_.stop_distance = std::numeric_limits<double>::quiet_NaN();
+      if (r_.stop_judged && time - stop_origin_ > r_.stop_time_bound && !r_.violated)
+        violate(time, "the protective stop not at rest within its reported time bound");
+    }
     return r_;
   }
 
@@ -284,6 +298,61 @@ class Episode {
     }
   }
 
+  // The protective stop of the spec: requested (and resumed) at its times; the bounds reported by the last step
+  // before it began are the ones it is held to, from that step's time on.
+  void request_stop(double t, double dt) {
+    if (!stop_requested_ && std::isfinite(spec_.stop_time) && t >= spec_.stop_time - 1e-12) {
+      stop_requested_ = stop_measuring_ = true;
+      controller_.protective_stop(spec_.stop_category == 1 ? Controller::StopCategory::category_1
+                                                           : Controller::StopCategory::category_2);
+      const Telemetry& last = controller_.telemetry();
+      r_.stop_time_bound = last.stop_time_bound;
+      r_.stop_distance_bound = last.stop_distance_bound;
+      r_.stop_distance = 0.0;
+      stop_origin_ = t - dt;
+      r_.stop_judged = spec_.plant_within_declared && spec_.plant_gravity_exact && spec_.noise_q == 0.0 &&
+                       spec_.noise_qd == 0.0 && spec_.drop_probability == 0.0 && spec_.jitter == 0.0 &&
+                       std::isfinite(r_.stop_time_bound) && std::isfinite(r_.stop_distance_bound);
+    }
+    if (stop_requested_ && !resumed_ && std::isfinite(spec_.resume_time) && t >= spec_.resume_time - 1e-12) {
+      controller_.resume();
+      resumed_ = true;
+      if (stop_measuring_) {  // resumed before rest: nothing to hold it to
+        stop_measuring_ = r_.stop_judged = false;
+        r_.stop_distance = std::numeric_limits<double>::quiet_NaN();
+      }
+    }
+  }
+
+  // The plant's TCP speed while the stop is measured: at rest below stop_rest_speed, then held to its bounds.
+  void measure_stop(double t) {
+    if (!stop_measuring_) return;
+    data_.compute_all(plant_.q);
+    stop_speed_ = (data_.jacobian.topRows<3>() * plant_.qd).norm();
+    for (const Push& push : spec_.pushes)
+      if (push.start <= t && push.end > t) r_.stop_judged = false;
+    if (stop_speed_ >= spec_.params.stop_rest_speed) return;
+    stop_measuring_ = false;
+    r_.stop_time_to_rest = t - stop_origin_;
+    if (!r_.stop_judged) return;
+    if (r_.stop_time_to_rest > r_.stop_time_bound * (1.0 + 1e-9))
+      violate(t, "the protective stop came to rest later than its reported time bound");
+    else if (r_.stop_distance > r_.stop_distance_bound * (1.0 + 1e-9))
+      violate(t, "the protective stop travelled farther than its reported distance bound");
+  }
+
+  // While the stop brakes: no power delivered (where the rate limit did not hold the torque), and what takes it
+  // out of its bounds' assumptions.
+  void check_stop(double t) {
+    if (!stop_measuring_) return;
+    const Telemetry& tel = controller_.telemetry();
+    const StepStatus& st = tel.status;
+    if (st.fault || st.gravity_limited || st.joint_limit_active || st.zone_active) r_.stop_judged = false;
+    if (!st.stopping || st.fault || rate_held(st)) return;
+    const double power = (tel.torque - tel.gravity_torque).dot(qd_meas_);
+    if (power > 1e-9 * (1.0 + tel.torque.norm() * qd_meas_.norm())) violate(t, "the protective stop delivered power");
+  }
+
   // A push acts at some time from t on.
   bool push_after(double t) const {
     for (const Push& p : spec_.pushes)
@@ -406,9 +475,11 @@ class Episode {
     tau_o_previous_ = tau_o_;
     has_tau_o_ = true;
     // λ from its closed form: when the energy limit alone scales the spring (no power scaling, no contact
-    // reaction lowering E_max, T below E_max), the scaled total energy is E_max exactly, not below it.
+    // reaction lowering E_max, no protective stop releasing it, T below E_max), the scaled total energy is E_max
+    // exactly, not below it (a category-2 stop's hold is held to it: its spring is under λ).
+    const bool released = st.protective_stop && (st.stopping || spec_.stop_category == 1);
     if (p.energy_limit && st.energy_limit_active && !st.spring_power_limited && !st.speed_limit_active &&
-        !st.contact_reaction_active && !st.contact && tel.kinetic_energy + tel.barrier_energy < p.E_max &&
+        !st.contact_reaction_active && !st.contact && !released && tel.kinetic_energy + tel.barrier_energy < p.E_max &&
         std::abs(tel.total_energy - p.E_max) > 1e-9 * p.E_max)
       violate(t, "the energy limit scaled the spring below what E_max allows");
     // The independent monitor's ledger of delivered energy (the held torque billed over dropped periods) is the
@@ -449,6 +520,9 @@ class Episode {
   bool rate_held_ = false;  // the controller's last step held its torque at the rate limit
   bool overdraft_seen_ = false;
   bool speed_armed_ = false;  // the TCP has been within tcp_speed_limit (the start may be faster)
+  bool stop_requested_ = false, resumed_ = false;
+  bool stop_measuring_ = false;  // the stop began and the TCP is not yet at rest (nor resumed)
+  double stop_origin_ = 0, stop_speed_ = 0;
   VectorXb crossed_guarded_;  // per joint: past its limit since a step where a limit had priority over the barrier
   std::vector<std::pair<std::size_t, LinkFrame>> zone_frames_;  // each zone's link frames, resolved once
   double last_step_time_ = 0;                                   // s, of the controller's last step

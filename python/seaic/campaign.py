@@ -36,7 +36,13 @@ so an episode id replays exactly):
   rest and a reference pose U(0.2, 0.5) rad past a limit of a random joint (K_q U(2, 20) N·m/rad); a zone (a plane
   U(0.05, 0.25) m below the start's TCP, tilted up to 30°, margin U(0.02, 0.08) m) with a reference step
   U(0.1, 0.3) m through it; a TCP speed limit U(0.1, 0.5) m/s with a sway asking U(1, 3) times it. The row records
-  how close each came (``joint_limit_excess_rad``, ``zone_excess_m``, ``speed_excess_m_per_s``; empty when off).
+  how close each came (``joint_limit_excess_rad``, ``zone_excess_m``, ``speed_excess_m_per_s``; empty when off);
+  half the zones hold one or two link frames as well;
+- (randomization 5, a stream of its own) a protective stop in 25 %, at U(0.2, 0.8) of the duration, category 1 or 2,
+  resumed U(0.5, 3) s later in half. ``run_episode`` checks that it delivers no power while it brakes and, where its
+  bounds' assumptions hold (``stop_judged``), that the plant's TCP is at rest no later and no farther than the
+  bounds reported as it began (``stop_time_bound_s``, ``stop_time_to_rest_s``, ``stop_distance_bound_m``,
+  ``stop_distance_m``).
 
 A campaign (``run_campaign``; ``seaic campaign``) draws N episodes, runs them on a ``dask.distributed``
 cluster (a ``LocalCluster`` of worker processes on 127.0.0.1 by default, or a running scheduler, TLS
@@ -99,6 +105,11 @@ COLUMNS = (
     "joint_limit_excess_rad",
     "zone_excess_m",
     "speed_excess_m_per_s",
+    "stop_time_bound_s",
+    "stop_distance_bound_m",
+    "stop_time_to_rest_s",
+    "stop_distance_m",
+    "stop_judged",
     "first_fault",
     "first_fault_s",
     "violated",
@@ -200,7 +211,22 @@ def draw_spec(episode: int, seed: int = 0, robot: str = "lwr4", duration: float 
     _draw_limits(np.random.default_rng([int(seed), int(episode), 1]), r, spec)
     _draw_model_error(np.random.default_rng([int(seed), int(episode), 2]), r, spec)
     _draw_safety_functions(np.random.default_rng([int(seed), int(episode), 3]), r, spec)
+    _draw_stop(np.random.default_rng([int(seed), int(episode), 5]), spec)
     return spec
+
+
+def _draw_stop(rng, spec: dict) -> None:
+    """A protective stop (a stream of its own): in 25 % of the episodes, requested at 20-80 % of the duration in
+    category 1 or 2, and in half of those resumed 0.5-3 s later (within the episode)."""
+    if rng.uniform() >= 0.25:
+        return
+    duration = float(spec["duration"])
+    spec["stop_time"] = float(rng.uniform(0.2, 0.8)) * duration
+    spec["stop_category"] = int(rng.integers(1, 3))
+    if rng.uniform() < 0.5:
+        resume = spec["stop_time"] + float(rng.uniform(0.5, 3.0))
+        if resume < duration:
+            spec["resume_time"] = resume
 
 
 def _draw_safety_functions(rng, r: robots.Robot, spec: dict) -> None:
@@ -456,6 +482,9 @@ _RUNNER_KEYS = (
     "noise_seed",
     "fault_power",
     "monitor",
+    "stop_time",
+    "stop_category",
+    "resume_time",
 )
 
 
@@ -788,7 +817,7 @@ def _rows(path: str) -> list[dict]:
         for k in COLUMNS:
             if k in ("what", "first_fault"):
                 continue
-            if k == "violated":
+            if k in ("violated", "stop_judged"):
                 r[k] = r[k] == "True"
             else:
                 r[k] = float(r[k]) if r[k] != "" else float("nan")  # "": a safety function that was off

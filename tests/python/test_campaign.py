@@ -54,13 +54,13 @@ def _without_model_error(spec: dict) -> dict:
 
 def _randomization_3(episode: int, **draw) -> dict:
     """The episode as randomization 2 drew it (the spec these regression episodes were found with): without
-    randomization 3's model error and randomization 4's safety functions."""
-    original = campaign._draw_safety_functions
-    campaign._draw_safety_functions = lambda *args: None
+    randomization 3's model error, randomization 4's safety functions and randomization 5's stop."""
+    original, stop = campaign._draw_safety_functions, campaign._draw_stop
+    campaign._draw_safety_functions = campaign._draw_stop = lambda *args: None
     try:
         return _without_model_error(campaign.draw_spec(episode, **draw))
     finally:
-        campaign._draw_safety_functions = original
+        campaign._draw_safety_functions, campaign._draw_stop = original, stop
 
 
 @pytest.mark.parametrize("episode", [5247, 9562])
@@ -439,3 +439,37 @@ def test_a_joint_pushed_past_its_limit_where_the_torque_limit_had_priority_is_no
     outside["pushes"] = []
     started = campaign.run_episode(outside)
     assert started["violated"] and started["what"] == "a joint past its URDF limit", started
+
+
+def test_a_drawn_protective_stop_is_held_to_the_bounds_it_reported():
+    """Randomization 5 draws a protective stop in a quarter of the episodes. Where the bound's assumptions hold
+    (stop_judged: a plant within the declared range with exact gravity, exact measurements, nominal periods, no push,
+    barrier, cut gravity or fault while it brakes), the plant's TCP is at rest no later and no farther than the bounds
+    reported as it began; a stop resumed before rest, or pushed, is not judged. The same episode told its stop came
+    at a time the bound was reported for a slower arm would not be held to a tighter one: the row keeps the bound of
+    the step before the stop."""
+    specs = [campaign.draw_spec(i, seed=1, duration=4.0) for i in range(400)]
+    stopped = [s for s in specs if "stop_time" in s]
+    assert 60 < len(stopped) < 140
+    assert {s["stop_category"] for s in stopped} == {1, 2} and any("resume_time" in s for s in stopped)
+    judged = 0
+    for s in stopped[:60]:
+        row = campaign.run_episode(s)
+        assert not row["violated"], row
+        assert row["stop_time_bound_s"] is not None and row["stop_time_bound_s"] > 0.0
+        if row["stop_judged"]:
+            judged += 1
+            assert row["stop_time_to_rest_s"] <= row["stop_time_bound_s"] * (1 + 1e-9)
+            assert row["stop_distance_m"] <= row["stop_distance_bound_m"] * (1 + 1e-9)
+            assert all(
+                not (p[0] <= s["stop_time"] + row["stop_time_to_rest_s"] and p[1] > s["stop_time"]) for p in s["pushes"]
+            )
+    assert judged >= 3
+    with pytest.raises(seaic.InvalidParameter, match="stop_category"):
+        seaic._core.run_episode(
+            seaic.lwr4(), seaic.ControllerParams.paper(7), {"q0": [0.0] * 7, "stop_time": 1.0, "stop_category": 3}
+        )
+    with pytest.raises(seaic.InvalidParameter, match="resume_time"):
+        seaic._core.run_episode(
+            seaic.lwr4(), seaic.ControllerParams.paper(7), {"q0": [0.0] * 7, "stop_time": 1.0, "resume_time": 0.5}
+        )

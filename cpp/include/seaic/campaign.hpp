@@ -44,6 +44,11 @@ struct EpisodeSpec {
   Eigen::VectorXd coulomb, viscous;  ///< plant friction, N·m and N·m·s/rad (empty, 1 or n values)
   bool gravity = true;               ///< the plant has gravity (off: the host compensates it, as the controller)
   std::uint64_t noise_seed = 1;      ///< the episode's random stream (noise, drops, jitter)
+  /// A protective stop (Controller::protective_stop) requested at `stop_time` (s; NaN: none) in `stop_category` (1
+  /// or 2), resumed at `resume_time` (s, after stop_time; NaN: never).
+  double stop_time = std::numeric_limits<double>::quiet_NaN();
+  int stop_category = 2;
+  double resume_time = std::numeric_limits<double>::quiet_NaN();
   /// Test only: a broken drive that adds a torque along q̇ delivering this much power, W (0 in every real spec),
   /// so that a campaign can be shown to find a violation.
   double fault_power = 0.0;
@@ -101,6 +106,16 @@ struct EpisodeResult {
   double zone_excess = std::numeric_limits<double>::quiet_NaN();
   /// max over steps of the TCP speed less tcp_speed_limit, m/s, from the first step within the limit on
   double speed_excess = std::numeric_limits<double>::quiet_NaN();
+  /// The protective stop (NaN: none, or not reached): the bounds reported on the last step before it began (a stop
+  /// started then: Telemetry::stop_time_bound, stop_distance_bound), s and m; the time from that step until the
+  /// plant's TCP speed first fell below params.stop_rest_speed, s, and the TCP's path until then, m
+  double stop_time_bound = std::numeric_limits<double>::quiet_NaN();
+  double stop_distance_bound = std::numeric_limits<double>::quiet_NaN();
+  double stop_time_to_rest = std::numeric_limits<double>::quiet_NaN();
+  double stop_distance = std::numeric_limits<double>::quiet_NaN();
+  /// The stop was held to its bounds: the plant within the declared range with exact gravity, exact measurements,
+  /// nominal periods, and neither a push, a barrier, gravity cut by a torque limit nor a fault while it braked
+  bool stop_judged = false;
   std::string first_fault;           ///< the first latched fault's name (to_string(Fault)), "" if none
   double first_fault_time = -1;      ///< s (−1: none)
   bool violated = false;             ///< any invariant broken (see what)
@@ -125,7 +140,10 @@ struct EpisodeResult {
 /// guard nor the torque limit cut (both have priority over the barriers): no joint past its URDF limit (pushes
 /// included); where no push acts in the episode, no point more than 5 mm beyond a zone and, where the velocities are
 /// exact and no torque rate limit holds the torque, the TCP speed within tcp_speed_limit + 5 mm/s once it has been
-/// within it (each on a plant within the declared range whose gravity the model knows).
+/// within it (each on a plant within the declared range whose gravity the model knows). A protective stop
+/// (stop_time): no power delivered while it brakes (τ_oᵀq̇ ≤ 0, on steps the torque rate limit did not hold); where
+/// judged (EpisodeResult::stop_judged), the plant's TCP below stop_rest_speed no later and no farther than the bounds
+/// reported on the step before it began.
 /// @throws InvalidParameter if the spec is invalid or `plant` has another number of joints (nothing is run).
 EpisodeResult run_episode(const RobotModel& model, const EpisodeSpec& spec);
 EpisodeResult run_episode(const RobotModel& model, const EpisodeSpec& spec, const RobotModel& plant);
