@@ -336,6 +336,9 @@ std::vector<std::string> zone_frames(const std::optional<py::object>& frames) {
     throw seaic::InvalidParameter("frames", "expected a list of link names, got the string '" +
                                                 frames->cast<std::string>() + "' (write ['" +
                                                 frames->cast<std::string>() + "'])");
+  if (!py::isinstance<py::sequence>(*frames))
+    throw seaic::InvalidParameter(
+        "frames", "expected a list of link names, got " + std::string(py::str(py::type::of(*frames).attr("__name__"))));
   for (py::handle f : frames->cast<py::sequence>()) {
     if (!py::isinstance<py::str>(f)) throw seaic::InvalidParameter("frames", "every entry must be a link name (str)");
     out.push_back(f.cast<std::string>());

@@ -719,9 +719,9 @@ void Controller::limit_speed(const ControllerParams& p, const Eigen::Ref<const E
 
 // 5-6 under a protective stop: τ_c = −κ M_lo q̇ with κ = min(r/period, min_n τ̄_n/|(M_lo q̇)_n|), τ̄_n the room
 // between the gravity compensation sent and the torque limit the brake pushes toward (one factor for every joint:
-// the torque stays along M_lo q̇, so its power −κ q̇ᵀM_lo q̇ ≤ 0), plus the barriers; category 1 at rest: nothing.
-// A joint left out of κ (its room below stop_saturated_room) is clipped by limit_output, whose cap keeps the
-// stop's power at 0.
+// the torque stays along M_lo q̇, so its power −κ q̇ᵀM_lo q̇ ≤ 0), plus the barriers; category 1 at rest: −B_a(1) q̇ and
+// the barriers. A joint left out of κ (its room below stop_saturated_room) is clipped by limit_output, whose cap keeps
+// the stop's power at 0.
 void Controller::brake(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd,
                        const Eigen::MatrixXd& M_lo, StepState& s, Telemetry& out) noexcept {
   s.scaling = PowerScaling{};

@@ -345,6 +345,8 @@ def test_zone_frames_from_python():
     assert again.frames == z.frames and again.points == ()
     with pytest.raises(seaic.InvalidParameter, match=r"frames.*\['lwr_4_link'\]"):
         seaic.Zone.half_space([0, 0, 1], [0, 0, 0], frames="lwr_4_link")
+    with pytest.raises(seaic.InvalidParameter, match="frames: expected a list of link names, got dict"):
+        seaic.Zone.half_space([0, 0, 1], [0, 0, 0], frames={"lwr_4_link": 1})
     with pytest.raises(seaic.InvalidParameter, match="zone.frames"):
         seaic.Zone.half_space([0, 0, 1], [0, 0, 0], frames=[""])
     model = seaic.lwr4()
