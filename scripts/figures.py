@@ -10,8 +10,10 @@ are deterministic, so a fresh run gives the quoted text to the digit.
     python scripts/figures.py --list             the groups and their figures
 
 tests/python/test_figures.py runs the fast groups' check (and checks that every marker names a known figure);
-``scripts/test.sh --full`` runs the slow ones. Wall times and speeds are not quoted through markers: they are the
-machine's, measured by the benchmarks (bench/README.md), and differ from run to run.
+``scripts/test.sh --full`` runs the slow ones. The figures the Python suite measures itself (the PyBullet invariant
+episodes, fault injection, ...) are checked by the test that measures them, through the ``quote`` fixture of
+tests/python/conftest.py; ``--write`` runs those tests to collect them. Wall times and speeds are not quoted
+through markers: they are the machine's, measured by the benchmarks (bench/README.md), and differ from run to run.
 """
 
 from __future__ import annotations
@@ -34,6 +36,11 @@ MARK = re.compile(r"<!--fig:([a-z0-9_.]+)-->(.*?)<!--/fig-->", re.S)
 def _g(x: float, digits: int = 2) -> str:
     """A small relative figure as the docs write it: 2 significant digits, e.g. 1.8e-15."""
     return f"{x:.{digits}g}"
+
+
+def _spaced(n: int) -> str:
+    """A count as the docs write it, thousands apart by a space: 1 200 000."""
+    return f"{n:,}".replace(",", " ")
 
 
 def _seaic(*args: str, cwd: str) -> dict:
@@ -79,10 +86,20 @@ def invariants(tmp: str) -> dict[str, str]:
     grab = _grabber(line, "the invariant suite's summary")
 
     steps = int(grab(r"(\d+) steps: max"))
+
+    def share(pattern: str) -> str:
+        return f"{100 * int(grab(pattern)) / steps:.2g} %"
+
     return {
+        "invariants.contact_episodes": grab(r"(\d+) with contact detection"),
+        "invariants.contact_steps": _spaced(int(grab(r"(\d+) steps in contact"))),
+        "invariants.energy_share": share(r"energy limit acting (\d+)"),
+        "invariants.power_share": share(r"power limit (\d+)"),
+        "invariants.damping_share": share(r"damping bound (\d+)"),
+        "invariants.depleted_share": share(r"a tank depleted (\d+)"),
         "invariants.episodes": grab(r"episodes (\d+)"),
         "invariants.light": grab(r"(\d+) on bare links"),
-        "invariants.steps": f"{steps:,}".replace(",", " "),
+        "invariants.steps": _spaced(steps),
         "invariants.energy_over": _g(float(grab(r"max \(E_tot-E_max\)/E_max = (\S+)"))),
         "invariants.energy_seed": grab(r"max \(E_tot-E_max\)/E_max = \S+ \(seed (\d+)\)"),
         "invariants.power_over": _g(float(grab(r"max \(P-P_max\)/P_max = (\S+)"))),
@@ -100,16 +117,81 @@ def fig7(tmp: str) -> dict[str, str]:
         out[f"fig7.{key}.et"] = f"{part['position_error_mean_m']:.3f} ({part['position_error_sd_m']:.3f})"
         out[f"fig7.{key}.eo"] = f"{part['orientation_error_mean_rad']:.3f} ({part['orientation_error_sd_rad']:.3f})"
         energy, power = part["max_total_energy_J"], part["max_controller_power_W"]
-        out[f"fig7.{key}.E"] = f"{energy:.1f} J" if key == "off" else f"{energy:.3f} J"
-        out[f"fig7.{key}.P"] = f"{power:.1f} W" if key == "off" else f"{power:.3g} W"
+        out[f"fig7.{key}.energy"] = f"{energy:.1f} J" if key == "off" else f"{energy:.3f} J"
+        out[f"fig7.{key}.power"] = f"{power:.1f} W" if key == "off" else f"{power:.3f} W"
     return out
 
 
 def budget(tmp: str) -> dict[str, str]:
     """``seaic.tanks.budget_for`` on the figures the README gives it."""
+    import numpy as np
+
+    import seaic
     from seaic import tanks
 
-    return {"budget.example": f"{tanks.budget_for(600, 0.247, 0.25):.2f}"}
+    # The spring energy of the paper's Fig. 7 tracking errors (2.9 cm; 0.299 rad) at its gains, by the corrected
+    # energies (docs: design/equations.md): what λ has to cancel to keep E_max = 1 J.
+    spring = seaic.SpatialSpring(K_t=1000 * np.eye(3), K_o=100 * np.eye(3), K_c=np.zeros((3, 3)))
+    shifted, turned = np.eye(4), np.eye(4)
+    shifted[0, 3] = 0.029
+    c, s_ = np.cos(0.299), np.sin(0.299)
+    turned[:2, :2] = [[c, -s_], [s_, c]]
+    return {
+        "budget.example": f"{tanks.budget_for(600, 0.247, 0.25):.2f}",
+        "budget.paper_translation": f"{spring.energy(shifted):.2f} J",
+        "budget.paper_rotation": f"{spring.energy(turned):.1f} J",
+    }
+
+
+def _csv_columns(path: pathlib.Path, names: list[str]) -> dict[str, list[float]]:
+    """The named columns of a run's CSV time series (its ``#`` header lines skipped)."""
+    import csv
+
+    with path.open() as f:
+        rows = (r for r in csv.reader(f) if r and not r[0].startswith("#"))
+        header = next(rows)
+        index = [header.index(n) for n in names]
+        data: dict[str, list[float]] = {n: [] for n in names}
+        for r in rows:
+            for n, i in zip(names, index):
+                data[n].append(float(r[i]))
+    return data
+
+
+def fig8(tmp: str) -> dict[str, str]:
+    """Fig. 8 of the paper: ``seaic run tanks`` (30 s, PyBullet), without and with 1 N·m of joint friction: each tank's
+    change across the force pulse (15-16 s), and with friction what the tanks paid by the end."""
+    out: dict[str, str] = {}
+    for key, extra in (("frictionless", ()), ("friction", ("--joint-friction", "1.0"))):
+        cwd = os.path.join(tmp, key)
+        s = _seaic("run", "tanks", *extra, cwd=cwd)["tanks"]
+        c = _csv_columns(pathlib.Path(cwd, "out", "tanks.csv"), ["time"] + [f"tank_energy_{j}" for j in range(7)])
+        before = next(i for i, t in enumerate(c["time"]) if t >= 15.0)
+        after = next(i for i, t in enumerate(c["time"]) if t >= 16.0)
+        gain = [c[f"tank_energy_{j}"][after] - c[f"tank_energy_{j}"][before] for j in range(7)]
+        out[f"fig8.{key}.pulse"] = f"+{gain[0]:.2f} J and +{gain[2]:.2f} J"
+        initial, final = s["gains"]["tank_initial_energy_J"], s["tanks"]["final_tank_energy_J"]
+        if key == "frictionless":
+            out["fig8.frictionless.joint2"] = f"{final[1]:.0f} J"
+        else:
+            out["fig8.friction.paid"] = f"{initial - final[0]:.1f} J and {initial - final[2]:.1f} J"
+            out["fig8.friction.joint2"] = f"{initial - final[1]:.1f} J"
+    return out
+
+
+def crosscheck(tmp: str) -> dict[str, str]:
+    """``seaic run crosscheck``: Fig. 7 and Fig. 8 on PyBullet and on MuJoCo side by side (about a minute)."""
+    c = _seaic("run", "crosscheck", cwd=tmp)["crosscheck"]
+    out: dict[str, str] = {}
+    for sim, key in (("pybullet", "pb"), ("mujoco", "mj")):
+        off, on = c["comanipulation / limits off"][sim], c["comanipulation / limits on"][sim]
+        out[f"crosscheck.{key}.power_off"] = f"{off['max_controller_power_W']:.2f} W"
+        out[f"crosscheck.{key}.energy_on"] = f"{on['max_plant_kinetic_energy_J']:.3f} J"
+    parts = ("limits off", "limits on", "limits on + hand")
+    out["crosscheck.mj.tracking"] = " / ".join(
+        f"{c[f'comanipulation / {p}']['mujoco']['position_error_mean_m']:.4f}" for p in parts
+    )
+    return out
 
 
 def autonomy(tmp: str) -> dict[str, str]:
@@ -129,8 +211,8 @@ def autonomy(tmp: str) -> dict[str, str]:
         out[f"autonomy.{name}.errors"] = f"{before:.4f} m" if after is None else f"{before:.4f} / {after:.4f} m"
         out[f"autonomy.{name}.initial"] = f"{p['initial_tank_energy_J']:.0f} J"
         out[f"autonomy.{name}.balance"] = f"{p['tank_balance_error_J']:.1e} J"
-        out[f"autonomy.{name}.E"] = f"{p['max_total_energy_J']:.3f} J"
-        out[f"autonomy.{name}.P"] = f"{p['max_controller_power_W']:.3f} W"
+        out[f"autonomy.{name}.energy"] = f"{p['max_total_energy_J']:.3f} J"
+        out[f"autonomy.{name}.power"] = f"{p['max_controller_power_W']:.3f} W"
     out["autonomy.budgeted.spent"] = f"{a['policies']['budgeted']['budget_spent_J']:.1f}"
     return out
 
@@ -161,7 +243,8 @@ def contact(tmp: str) -> dict[str, str]:
 
 
 def collision(tmp: str) -> dict[str, str]:
-    """``seaic run collision``: the ISO/TS 15066 bench, every body region in the three cases (about a minute)."""
+    """``seaic run collision`` on PyBullet and on MuJoCo: the ISO/TS 15066 bench, every body region in the three
+    cases (about two minutes)."""
     c = _seaic("run", "collision", cwd=tmp)["collision"]
     out: dict[str, str] = {}
 
@@ -196,6 +279,35 @@ def collision(tmp: str) -> dict[str, str]:
     out["collision.off.impacts"] = (
         f"{sk['peak_force_N']:.0f} / {fa['peak_force_N']:.0f} N against "
         f"{sk['permissible_transient_N']:.0f} / {fa['permissible_transient_N']:.0f} N"
+    )
+    small = [c[r]["limits_with_armature"]["E_max_J"] for r in ("skull", "face")]
+    out["collision.small_emax"] = f"{1e3 * min(small):.0f}-{1e3 * max(small):.0f} mJ"
+
+    def ratios(runs: dict, case: str) -> str:  # the arm's kinetic energy over the controller's, before contact
+        r = [
+            cases[case]["arm_kinetic_energy_at_contact_J"] / cases[case]["controller_kinetic_energy_at_contact_J"]
+            for cases in runs.values()
+            if cases[case]["contact"] and cases[case]["controller_kinetic_energy_at_contact_J"] > 0
+        ]
+        return f"{min(r):.1f}-{max(r):.1f}"
+
+    out["collision.ratio.pybullet_link_only"] = ratios(c, "limits_link_only")
+    out["collision.ratio.pybullet_armature"] = ratios(c, "limits_with_armature")
+    m = _seaic("run", "collision", "--sim", "mujoco", cwd=os.path.join(tmp, "mujoco"))["collision"]
+    out["collision.ratio.mujoco_link_only"] = ratios(m, "limits_link_only")
+    out["collision.mujoco.arrival"] = (
+        f"{m['chest']['limits_off']['arm_kinetic_energy_at_contact_J']:.2f} J at contact with the limits off against "
+        f"PyBullet's {c['chest']['limits_off']['arm_kinetic_energy_at_contact_J']:.2f} J"
+    )
+    msk, mfa = m["skull"]["limits_off"], m["face"]["limits_off"]
+    out["collision.mujoco.impacts"] = f"skull {msk['peak_force_N']:.0f} N, face {mfa['peak_force_N']:.0f} N"
+    offs = [cases["limits_off"] for cases in m.values()]
+    over = sum(o["quasi_static_force_N"] > o["permissible_quasi_static_N"] for o in offs)
+    clamps = [o["quasi_static_force_N"] for o in offs]
+    out["collision.mujoco.clamping"] = f"{over} regions ({min(clamps):.0f}-{max(clamps):.0f} N)"
+    limited = {r: m[r]["limits_with_armature"] for r in ("hand", "chest")}
+    out["collision.mujoco.limited"] = ", ".join(
+        f"{r} {x['peak_force_N']:.1f} / {x['quasi_static_force_N']:.1f} N" for r, x in limited.items()
     )
     return out
 
@@ -342,6 +454,22 @@ def mismatch(tmp: str) -> dict[str, str]:
     }
 
 
+def units(tmp: str) -> dict[str, str]:
+    """C++ unit tests that measure what the docs quote: the observer on the exact plant, the LWR's bare links."""
+    observer = _grabber(_gtest("MomentumObserver.FollowsTheFirstOrderLagOnTheExactPlant"), "the observer test's output")
+    bare = _gtest("Safety.BareLinksOfTheLwrWithThePapersGainsStayBoundedWithoutDeficit")
+    on = _grabber(next(x for x in bare.splitlines() if "limits on:" in x), "the bare links test (limits on)")
+    off = _grabber(next(x for x in bare.splitlines() if "limits off:" in x), "the bare links test (limits off)")
+    error = max(float(on(r"final error (\S+) m")), float(off(r"final error (\S+) m")))
+    energy_on, energy_off = (float(g(r"max kinetic energy (\S+) J")) for g in (on, off))
+    return {
+        "units.observer_lag": _g(float(observer(r"closed-form lag (\S+) of")), 2),
+        "units.bare_links.energy_on": f"{energy_on:.2f} J",
+        "units.bare_links.energy_off": f"{energy_off:.2f} J",
+        "units.bare_links.error": f"{error:.0e} m",
+    }
+
+
 def safety(tmp: str) -> dict[str, str]:
     """``seaic run safety``: the scripted scene of each safety function on the LWR 4+ (PyBullet, MuJoCo), the iiwa 14
     and the Panda (MuJoCo), about 40 s."""
@@ -371,19 +499,53 @@ def safety(tmp: str) -> dict[str, str]:
     return out
 
 
-#: group -> (fast?, run). Fast groups run in the test suite; the slow ones in scripts/test.sh --full.
-GROUPS: dict[str, tuple[bool, Callable[[str], dict[str, str]]]] = {
-    "budget": (True, budget),
-    "invariants": (True, invariants),
-    "fig7": (True, fig7),
-    "mismatch": (True, mismatch),
-    "autonomy": (False, autonomy),
-    "contact": (False, contact),
-    "collision": (False, collision),
-    "campaign": (False, campaign),
-    "presets": (False, presets),
-    "safety": (False, safety),
+def _suite(test_file: str, select: str | None = None) -> Callable[[str], dict[str, str]]:
+    """A group the Python suite measures: its tests hand each figure to the ``quote`` fixture
+    (tests/python/conftest.py), which checks the docs' quote wherever the suite runs; this runs ``test_file``
+    (the tests ``select`` picks, a pytest ``-k`` expression) to collect the figures for ``--write``."""
+
+    def run(tmp: str) -> dict[str, str]:
+        out = os.path.join(tmp, "figures.json")
+        cmd = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", test_file]
+        if select:
+            cmd += ["-k", select]
+        env = dict(os.environ, SEAIC_FIGURES_OUT=out)
+        proc = subprocess.run(cmd, cwd=ROOT / "tests" / "python", env=env, capture_output=True, text=True)
+        if proc.returncode != 0:
+            raise RuntimeError(f"pytest {test_file} exited {proc.returncode}: {proc.stdout[-3000:]}")
+        return json.loads(pathlib.Path(out).read_text())
+
+    run.__doc__ = f"measured by tests/python/{test_file}" + (f" (-k {select!r})" if select else "")
+    return run
+
+
+# A group's kind: "fast" (tests/python/test_figures.py runs it), "slow" (scripts/test.sh --full: figures.py --slow),
+# "suite" (the Python suite's own tests check it as they run, through the quote fixture; never run twice).
+GROUPS: dict[str, tuple[str, Callable[[str], dict[str, str]]]] = {
+    "budget": ("fast", budget),
+    "invariants": ("fast", invariants),
+    "fig7": ("fast", fig7),
+    "mismatch": ("fast", mismatch),
+    "fig8": ("fast", fig8),
+    "units": ("fast", units),
+    "crosscheck": ("slow", crosscheck),
+    "autonomy": ("slow", autonomy),
+    "contact": ("slow", contact),
+    "collision": ("slow", collision),
+    "campaign": ("slow", campaign),
+    "presets": ("slow", presets),
+    "safety": ("slow", safety),
 }
+# The groups the Python suite measures: group -> (its test file in tests/python, the -k expression of the tests).
+SUITES: dict[str, tuple[str, str | None]] = {
+    "pybullet_invariants": ("test_invariants.py", "random_episodes"),
+    "faults": ("test_faults.py", None),
+    "any_arm": ("test_safety_any_arm.py", None),
+    "model_error": ("test_model_error.py", "each_preset or identify_recovers"),
+    "observer": ("test_contact.py", "applied_pulse or model_error_reads"),
+    "runner": ("test_campaign.py", "agrees_with"),
+}
+GROUPS.update({g: ("suite", _suite(test_file, select)) for g, (test_file, select) in SUITES.items()})
 
 
 # ------------------------------------------------------------------------------------------------ the docs
@@ -394,6 +556,20 @@ def quoted() -> dict[str, list[tuple[str, str]]]:
         for m in MARK.finditer((ROOT / doc).read_text()):
             found.setdefault(m.group(1), []).append((doc, m.group(2)))
     return found
+
+
+def malformed() -> list[str]:
+    """Every ``<!--fig:`` in the docs that does not open a well-formed marker (a name of lower-case letters, digits,
+    ``_`` and ``.``, then its text and ``<!--/fig-->``): such a marker is invisible to the check, its text unchecked."""
+    problems = []
+    for doc in DOCS:
+        text = (ROOT / doc).read_text()
+        good = {m.start() for m in MARK.finditer(text)}
+        for m in re.finditer(re.escape("<!--fig:"), text):
+            if m.start() not in good:
+                line = text.count("\n", 0, m.start()) + 1
+                problems.append(f"{doc}:{line}: a malformed marker {text[m.start() : m.start() + 40]!r}")
+    return problems
 
 
 def group_of(name: str) -> str:
@@ -411,7 +587,7 @@ def fresh(groups: list[str]) -> dict[str, str]:
 def check(groups: list[str]) -> list[str]:
     """What differs between the docs and fresh runs of ``groups`` (empty: every figure is current), and every
     marker that names no known figure."""
-    problems = []
+    problems = malformed()
     docs = quoted()
     for name in docs:
         if group_of(name) not in GROUPS:
@@ -464,12 +640,13 @@ def main(argv: list[str] | None = None) -> int:
         if unknown:
             parser.error(f"--groups: {', '.join(unknown)} not of {', '.join(GROUPS)}")
     else:
-        groups = [g for g, (fast, _) in GROUPS.items() if args.all or (fast != args.slow)]
+        wanted = {"slow"} if args.slow else {"fast"}
+        groups = [g for g, (kind, _) in GROUPS.items() if args.all or kind in wanted]
     if args.list:
         docs = quoted()
-        for g, (fast, run) in GROUPS.items():
+        for g, (kind, run) in GROUPS.items():
             names = sorted(n for n in docs if group_of(n) == g)
-            print(f"{g} ({'fast' if fast else 'slow'}): {run.__doc__}\n  " + ", ".join(names))
+            print(f"{g} ({kind}): {run.__doc__}\n  " + ", ".join(names))
         return 0
     if args.write:
         print(f"rewrote figures in {write(groups)} files")

@@ -39,18 +39,40 @@ stage "setup (scripts/setup.sh)"
 bash scripts/setup.sh
 venv="${SEAIC_VENV:-.venv}"
 
-stage "lint: ruff, mypy, stubs, clang-format, clang-tidy (scripts/lint.sh)"
-lint_status=0
-bash scripts/lint.sh 2> >(grep -v "warnings generated" >&2) || lint_status=$?
+# The Python suite needs only the installed package, so it runs beside lint and the C++ build (the two cores are
+# shared; pytest is mostly one process). Its output streams here; lint's and the C++ side's go to a log that is
+# printed when both are done.
+mkdir -p build
+cpp_log=build/test-lint-and-cpp.log
+rm -f build/test-lint-and-cpp.status
+stage "lint (scripts/lint.sh), then C++ configure, build, ctest (into $cpp_log) beside the Python suite (pytest)"
+(
+  lint_status=0 cpp_status=0
+  lint_start=$SECONDS
+  echo "== lint: ruff, mypy, stubs, clang-format, clang-tidy (scripts/lint.sh)"
+  bash scripts/lint.sh 2> >(grep -v "warnings generated" >&2) || lint_status=$?
+  echo "== lint: $((SECONDS - lint_start)) s; C++: configure, build, ctest"
+  cpp_start=$SECONDS
+  { cmake -S . -B build/cpp -G Ninja -DCMAKE_BUILD_TYPE=Release -DSEAIC_BUILD_TESTS=ON > /dev/null &&
+    cmake --build build/cpp; } || cpp_status=$?
+  if [ "$cpp_status" -eq 0 ]; then
+    (cd build/cpp && ctest --output-on-failure) || cpp_status=$?
+  fi
+  echo "== C++: $((SECONDS - cpp_start)) s"
+  echo "$lint_status $cpp_status" > build/test-lint-and-cpp.status
+) > "$cpp_log" 2>&1 &
+cpp_pid=$!
+py_status=0
+(cd tests/python && "../../$venv/bin/python" -m pytest -q -rP -p no:cacheprovider "${pytest_args[@]}") || py_status=$?
+echo "== pytest done; waiting for lint and the C++ build"
+wait "$cpp_pid" || true
+cat "$cpp_log"
+lint_status=1 cpp_status=1
+[ -f build/test-lint-and-cpp.status ] && read -r lint_status cpp_status < build/test-lint-and-cpp.status
 
-stage "C++: configure, build, ctest"
-cpp_status=0
-{ cmake -S . -B build/cpp -G Ninja -DCMAKE_BUILD_TYPE=Release -DSEAIC_BUILD_TESTS=ON > /dev/null &&
-  cmake --build build/cpp; } || cpp_status=$?
-if [ "$cpp_status" -eq 0 ]; then
-  (cd build/cpp && ctest --output-on-failure) || cpp_status=$?
-  build/cpp/seaic_tests --gtest_filter='Invariants.*' | grep '^\[invariants' || true
-fi
+stage "figures the docs quote from fast runs (scripts/figures.py --check: the C++ suites' summaries, Fig. 7, Fig. 8)"
+figures_status=0
+"$venv/bin/python" scripts/figures.py --check || figures_status=$?
 
 consumer_status=0 sanitizer_status=0 tsan_status=0
 if [ "$full" -eq 1 ]; then
@@ -87,24 +109,19 @@ if [ "$full" -eq 1 ]; then
   fi
 fi
 
-figures_status=0
 if [ "$full" -eq 1 ]; then
   stage "figures the docs quote from slow runs (scripts/figures.py --check --slow: the tank policies, the campaign)"
   "$venv/bin/python" scripts/figures.py --check --slow || figures_status=$?
 fi
 
-stage "Python: pytest"
-py_status=0
-(cd tests/python && "../../$venv/bin/python" -m pytest -q -rP -p no:cacheprovider "${pytest_args[@]}") || py_status=$?
 stage "done"
 
 echo "== time per stage: $(IFS=';'; echo "${timings[*]}" | sed 's/;/; /g'); in all $((SECONDS - start)) s"
-statuses=("$lint_status" "$cpp_status" "$py_status")
-summary="lint exit $lint_status, ctest exit $cpp_status"
+statuses=("$lint_status" "$cpp_status" "$py_status" "$figures_status")
+summary="lint exit $lint_status, ctest exit $cpp_status, figures exit $figures_status"
 if [ "$full" -eq 1 ]; then
-  statuses+=("$consumer_status" "$sanitizer_status" "$tsan_status" "$figures_status")
+  statuses+=("$consumer_status" "$sanitizer_status" "$tsan_status")
   summary+=", examples exit $consumer_status, sanitizers exit $sanitizer_status, thread sanitizer exit $tsan_status"
-  summary+=", slow figures exit $figures_status"
 fi
 echo "== summary: $summary, pytest exit $py_status"
 passed=0 failed=0

@@ -119,10 +119,10 @@ def _sway_on_runner_and_harness(model, params, cfg):
     return runner, np.array(errors), np.array(tanks), np.array(kinetic)
 
 
-def test_runner_agrees_with_the_mujoco_harness_on_the_same_episode():
+def test_runner_agrees_with_the_mujoco_harness_on_the_same_episode(quote):
     """The sway with the limits on, 8 s, on the LWR 4+ with its drives: the runner's plant against MuJoCo's
     (armature exact, 1 ms steps). Both integrators are first order: the tracking error and the tanks agree to
-    2 % (measured: 8e-4 at most)."""
+    2 % (measured: docs/safety.md)."""
     from seaic import robots
     from seaic.experiments import lwr4_paper_setup
     from seaic.sim import SimulationConfig
@@ -140,12 +140,19 @@ def test_runner_agrees_with_the_mujoco_harness_on_the_same_episode():
     assert runner["mean_position_error_m"] == pytest.approx(errors.mean(), rel=0.02)
     assert runner["max_position_error_m"] == pytest.approx(errors.max(), rel=0.02)
     assert runner["lowest_tank_J"] == pytest.approx(tanks.min(), rel=0.02)
+    agreement = max(
+        abs(runner["mean_position_error_m"] / errors.mean() - 1),
+        abs(runner["max_position_error_m"] / errors.max() - 1),
+        abs(runner["lowest_tank_J"] / tanks.min() - 1),
+    )
+    quote("runner.mujoco.agreement", f"{agreement:.0e}")
+    quote("runner.mujoco.mean", f"{runner['mean_position_error_m']:.5f} / {errors.mean():.5f} m")
 
 
-def test_runner_agrees_with_the_pybullet_harness_on_the_same_episode():
+def test_runner_agrees_with_the_pybullet_harness_on_the_same_episode(quote):
     """The same sway on the bare links (PyBullet has no armature, and rotor inertia added to its links is not
     the model's armature exactly): the runner's plant against PyBullet's (1 ms steps, no joint or link damping).
-    The tracking error, the kinetic energy and the tanks agree to 0.5 % (measured: 3e-4 at most)."""
+    The tracking error, the kinetic energy and the tanks agree to 0.5 % (measured: docs/safety.md)."""
     from seaic import robots
     from seaic.sim import SimulationConfig
 
@@ -162,6 +169,15 @@ def test_runner_agrees_with_the_pybullet_harness_on_the_same_episode():
     assert runner["max_position_error_m"] == pytest.approx(errors.max(), rel=5e-3)
     assert runner["max_kinetic_energy_J"] == pytest.approx(kinetic.max(), rel=5e-3)
     assert runner["lowest_tank_J"] == pytest.approx(tanks.min(), rel=5e-3)
+    agreement = max(
+        abs(runner["mean_position_error_m"] / errors.mean() - 1),
+        abs(runner["max_position_error_m"] / errors.max() - 1),
+        abs(runner["max_kinetic_energy_J"] / kinetic.max() - 1),
+        abs(runner["lowest_tank_J"] / tanks.min() - 1),
+    )
+    quote("runner.pybullet.agreement", f"{agreement:.0e}")
+    quote("runner.pybullet.mean", f"{runner['mean_position_error_m']:.5f} / {errors.mean():.5f} m")
+    quote("runner.pybullet.energy", f"{runner['max_kinetic_energy_J']:.5f} / {kinetic.max():.5f} J")
 
 
 def test_campaign_on_a_local_cluster_resumes_and_finds_a_planted_violation(tmp_path):

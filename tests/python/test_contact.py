@@ -31,7 +31,7 @@ def _pulse_run(backend: str, drive_inertia_scale: float):
 @pytest.mark.parametrize(
     "backend, scale", [("pybullet", 0.0), ("mujoco", 1.0)], ids=["pybullet-bare-links", "mujoco-with-drives"]
 )
-def test_estimated_tip_force_matches_the_applied_pulse(backend, scale):
+def test_estimated_tip_force_matches_the_applied_pulse(backend, scale, quote):
     """Where the simulated arm is the controller's model (PyBullet's bare links; MuJoCo with the drives as
     armature), the TCP force estimate is within 5 % of the applied −10 N after 5 time constants, and zero
     mean without contact."""
@@ -44,6 +44,19 @@ def test_estimated_tip_force_matches_the_applied_pulse(backend, scale):
     print(f"\n{backend}: pulse error <= {100 * error:.2f} % of 10 N; no contact: mean {mean_quiet:.4f} N")
     assert error < 0.05
     assert mean_quiet < 0.05  # N: zero mean (0.5 % of the pulse)
+    quote(f"observer.pulse_{backend}", f"{100 * error:.1f} %")
+    quote(f"observer.quiet_{backend}", f"{mean_quiet:.0e} N")
+
+
+def test_model_error_reads_as_an_external_force(quote):
+    """On PyBullet with the drives as rotor tensors (heavier than the model, which carries them as armature), the
+    free-motion estimate is model error: it scatters by newtons where the exact plants read zero."""
+    t, f = _pulse_run("pybullet", 1.0)
+    quiet = (t > 6.0) & (t < 15.0)
+    scatter = float(np.sqrt(np.mean(np.sum((f[quiet] - f[quiet].mean(axis=0)) ** 2, axis=1))))
+    print(f"\npybullet with the drives: free-motion estimate scatters by {scatter:.2f} N (RMS about its mean)")
+    assert scatter > 0.5  # the drive approximation shows; the exact plants' mean stays below 0.05 N
+    quote("observer.scatter_pybullet_drives", f"{scatter:.0f} N")
 
 
 @pytest.fixture(scope="module", params=["pybullet", "mujoco"])

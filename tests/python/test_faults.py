@@ -50,7 +50,7 @@ def plant_model(tmp_path_factory):
     return seaic.RobotModel.from_urdf_file(path, "lwr_base_link", "lwr_7_link")
 
 
-def test_dropped_cycles(model):
+def test_dropped_cycles(model, quote):
     """1-50 consecutive cycles lost (the drive holds the last torque), every ~0.2 s for 6 s."""
     rng = np.random.default_rng(11)
     sim, ctrl, _ = _setup(model)
@@ -79,9 +79,12 @@ def test_dropped_cycles(model):
     assert dropped > 100 and longest >= 40
     assert ctrl.tank_deficit.sum() == 0.0 and tracker.monitor.report.ok
     assert tracker.balance_error < 1e-9
+    quote("faults.dropped.cycles", f"{dropped} cycles dropped (longest {longest})")
+    quote("faults.dropped.lowest_tank", f"{tracker.lowest_tank:.4g} J")
+    quote("faults.dropped.balance", f"{tracker.balance_error:.1g} J")
 
 
-def test_time_step_jitter(model):
+def test_time_step_jitter(model, quote):
     """Periods of 0.5-1.5 ms, with spikes to 10 ms on 1 % of the cycles; the controller assumes 1 ms."""
     rng = np.random.default_rng(12)
     sim, ctrl, _ = _setup(model, offset=(0.1, 0.1, -0.05))
@@ -108,9 +111,11 @@ def test_time_step_jitter(model):
     )
     assert spikes > 10
     assert ctrl.tank_deficit.sum() == 0.0 and tracker.monitor.report.ok
+    quote("faults.jitter.cycles", f"{k} cycles, {spikes} spikes")
+    quote("faults.jitter.balance", f"{tracker.balance_error:.1g} J")
 
 
-def test_sensor_noise_drains_the_tanks_as_predicted(model):
+def test_sensor_noise_drains_the_tanks_as_predicted(model, quote):
     """At rest on the reference, white noise on q (σ_q) and q̇ (σ_qd). Each cycle a tank is charged with
     −τ(k−1)·(q(k) − q(k−1)); with τ = −K_q n_q − B n_qd (K_q the controller's joint stiffness) and independent
     noise samples, its expectation is −σ_q² K_q,nn per cycle: the noise drains the tanks at a predictable rate."""
@@ -147,10 +152,12 @@ def test_sensor_noise_drains_the_tanks_as_predicted(model):
     big = np.abs(predicted) > 0.05
     assert np.all(np.abs(measured[big] - predicted[big]) < 0.25 * np.abs(predicted[big])), (measured, predicted)
     assert np.sum(measured) < 0
+    quote("faults.noise.measured", ", ".join(f"{x:.2f}".replace("-", "−") for x in measured))
+    quote("faults.noise.predicted", ", ".join(f"{x:.2f}".replace("-", "−") for x in predicted))
 
 
 @pytest.mark.parametrize("where", ["q", "qd", "reference"])
-def test_nan_bursts(model, where):
+def test_nan_bursts(model, where, quote):
     """Bursts of 1-20 NaN/Inf samples: a latched fault whose torque is the safe stop — gravity compensation plus
     damping that removes energy when q and q̇ are finite, gravity compensation alone when q̇ is not, zero when q
     itself is NaN (G(q) is then unknown) — never NaN, never an exception; the host resets on the first good
@@ -206,6 +213,7 @@ def test_nan_bursts(model, where):
     )
     assert bursts > 5 and faults >= bursts
     assert worst_g < 1e-12
+    quote(f"faults.nan_{where}.bursts", str(bursts))
 
 
 def _wall(sim, face_x, stiffness=2e4, damping=50.0):
@@ -258,7 +266,7 @@ def _press(model, plant_model, limits, release_at=None, duration=3.0):
     return out
 
 
-def test_stiff_wall_contact(model, plant_model):
+def test_stiff_wall_contact(model, plant_model, quote):
     on, off = _press(model, plant_model, True), _press(model, plant_model, False)
     print(
         f"[fault/stiff wall] limits on: energy into the wall {on['wall_work']:.3g} J, kinetic energy at contact "
@@ -272,9 +280,15 @@ def test_stiff_wall_contact(model, plant_model):
     assert on["wall_work"] < off["wall_work"]
     assert on["max_force"] < off["max_force"]
     assert on["max_force"] < 60.0  # λ caps the spring at E_max: F ≤ sqrt(2 K_t E_max) ≈ 45 N plus transients
+    for name, run in (("on", on), ("off", off)):
+        quote(
+            f"faults.wall.{name}",
+            f"{run['wall_work']:.3g} J into the wall, kinetic energy at contact {run['ke_at_contact']:.2g} J, "
+            f"peak force {run['max_force']:.3g} N",
+        )
 
 
-def test_loss_of_contact_while_pressing(model, plant_model):
+def test_loss_of_contact_while_pressing(model, plant_model, quote):
     on = _press(model, plant_model, True, release_at=2.0, duration=3.5)
     off = _press(model, plant_model, False, release_at=2.0, duration=3.5)
     print(
@@ -285,6 +299,8 @@ def test_loss_of_contact_while_pressing(model, plant_model):
     assert on["max_total_after_release"] <= 1.0 * (1 + 1e-9)
     assert on["max_ke_after_release"] <= 1.0  # the plant's, links and rotors, against E_max
     assert on["max_ke_after_release"] < 0.5 * off["max_ke_after_release"]
+    quote("faults.release.on", f"{on['max_ke_after_release']:.2g} J")
+    quote("faults.release.off", f"{off['max_ke_after_release']:.2g} J")
 
 
 @pytest.mark.parametrize(
@@ -294,7 +310,7 @@ def test_loss_of_contact_while_pressing(model, plant_model):
         ("wrist aligned", ELBOW_LOW * np.array([1, 1, 1, 1, 1, 0, 1])),
     ],
 )
-def test_singular_configurations(model, name, q0):
+def test_singular_configurations(model, name, q0, quote):
     J = model.jacobian(q0)
     smallest = np.linalg.svd(J, compute_uv=False)[-1]
     sim, ctrl, _ = _setup(model, q0=q0, offset=(0.1, -0.1, 0.05))
@@ -321,9 +337,12 @@ def test_singular_configurations(model, name, q0):
     assert peak_qd < 1.0 and peak_tau < 50.0
     assert ctrl.telemetry.position_error < 0.9 * np.linalg.norm([0.1, -0.1, 0.05])
     assert ctrl.tank_deficit.sum() == 0.0
+    key = name.replace(" ", "_")
+    quote(f"faults.{key}.torque", f"{peak_tau:.2g} N·m")
+    quote(f"faults.{key}.speed", f"{peak_qd:.2g} rad/s")
 
 
-def test_joint_limits(model):
+def test_joint_limits(model, quote):
     """From A1 = 160°, a reference turned a further 30° round the base: A1 must run into its 170° limit."""
     q0 = ELBOW_LOW.copy()
     q0[0] = np.deg2rad(160.0)
@@ -350,3 +369,6 @@ def test_joint_limits(model):
         f"{tracker.counts['energy']} steps"
     )
     assert np.rad2deg(max_q1) > 165
+    assert np.rad2deg(max_q1) < 170.5  # PyBullet's joint limit stops it, with the energy limit acting throughout
+    assert tracker.counts["energy"] > 0
+    quote("faults.joint_limit.reached", f"{np.rad2deg(max_q1):.2f}°")

@@ -1,19 +1,16 @@
-"""The figures README.md and docs/safety.md quote (between <!--fig:NAME--> markers) equal what a fresh run gives
-(scripts/figures.py): the fast groups here, the slow ones (the tank policies over 600 s, the 10⁴-episode campaign) in
-scripts/test.sh --full."""
+"""The figure markers of README.md and docs/safety.md (<!--fig:NAME-->text<!--/fig-->, scripts/figures.py) and the check
+that compares them with fresh runs. The check itself runs in scripts/test.sh after the C++ build (the fast groups,
+some of which run the C++ suites), in scripts/test.sh --full (the slow ones), and in the tests that measure a figure
+(the quote fixture of conftest.py)."""
 
 from __future__ import annotations
 
-import importlib.util
 import pathlib
 
 import pytest
+from conftest import figures
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-spec = importlib.util.spec_from_file_location("figures", ROOT / "scripts" / "figures.py")
-assert spec is not None and spec.loader is not None
-figures = importlib.util.module_from_spec(spec)
-spec.loader.exec_module(figures)
 
 pytest.importorskip("pybullet")
 
@@ -26,15 +23,23 @@ def test_every_marker_names_a_figure_of_a_known_group_and_every_group_is_quoted(
     assert {figures.group_of(n) for n in docs} == set(figures.GROUPS)
 
 
+def test_every_marker_is_well_formed():
+    """A marker whose name the pattern does not take (an upper-case letter, say) is invisible to the check: its text
+    went unchecked and stale (the README's Fig. 7 table quoted '0' for the largest energy and power)."""
+    assert not figures.malformed()
+
+
+def test_a_malformed_marker_is_caught(monkeypatch, tmp_path):
+    bad = "ok <!--fig:budget.example-->1<!--/fig--> bad <!--fig:fig7.off.E-->0<!--/fig-->"
+    (tmp_path / "README.md").write_text(bad)
+    monkeypatch.setattr(figures, "ROOT", tmp_path)
+    monkeypatch.setattr(figures, "DOCS", ("README.md",))
+    problems = figures.malformed()
+    assert len(problems) == 1 and "README.md:1" in problems[0] and "fig7.off.E" in problems[0], problems
+
+
 def test_a_changed_figure_is_caught(monkeypatch):
     """The check can fail: a doc whose quoted figure differs from the run's is reported."""
     monkeypatch.setattr(figures, "quoted", lambda: {"budget.example": [("README.md", "185.6")]})
     problems = figures.check(["budget"])
     assert len(problems) == 1 and "'185.6'" in problems[0] and "'185.25'" in problems[0], problems
-
-
-@pytest.mark.skipif(not (ROOT / "build" / "cpp" / "seaic_tests").exists(), reason="scripts/test.sh builds it first")
-def test_the_quoted_figures_of_the_fast_groups_are_what_a_fresh_run_gives():
-    fast = [g for g, (is_fast, _) in figures.GROUPS.items() if is_fast]
-    problems = figures.check(fast)
-    assert not problems, "\n".join(problems) + "\n(python scripts/figures.py --write rewrites them)"

@@ -185,7 +185,7 @@ def run_episode(seed, tmp_path):
     return label, tracker
 
 
-def test_random_episodes_on_pybullet(episode_seeds, tmp_path):
+def test_random_episodes_on_pybullet(episode_seeds, tmp_path, quote):
     runs = [(seed,) + run_episode(seed, tmp_path) for seed in episode_seeds]
     e = max(runs, key=lambda r: r[2].energy_over)
     pw = max(runs, key=lambda r: r[2].power_over)
@@ -223,6 +223,20 @@ def test_random_episodes_on_pybullet(episode_seeds, tmp_path):
         assert counts["energy"] > 0 and counts["power"] > 0 and counts["depleted"] > 0 and counts["capped"] > 0
         assert len(robots) == 3 and posture > 0 and payload > 0 and shared > 0 and refilled > 0
         assert contact_steps > 0 and len(reactions) == 4
+    if episode_seeds == list(range(1, 61)):  # the default episodes: the ones docs/safety.md quotes
+        steps = 2000 * len(runs)
+        quote("pybullet_invariants.episodes", str(len(runs)))
+        quote("pybullet_invariants.robots", ", ".join(f"{v} {k}" for k, v in robots.items()))
+        quote("pybullet_invariants.steps", f"{steps:,}".replace(",", " "))
+        quote("pybullet_invariants.energy_over", f"{e[2].energy_over:.2g} (seed {e[0]})")
+        quote("pybullet_invariants.power_over", f"{pw[2].power_over:.2g} (seed {pw[0]})")
+        quote("pybullet_invariants.lowest_tank", f"{lo[2].lowest_tank:.2g} J (seed {lo[0]})")
+        quote("pybullet_invariants.balance", f"{max(r[2].balance_error for r in runs):.2g} J")
+        quote("pybullet_invariants.contact_episodes", str(sensing))
+        quote("pybullet_invariants.contact_steps", f"{contact_steps:,}".replace(",", " "))
+        for name in ("energy", "power", "depleted"):
+            quote(f"pybullet_invariants.{name}_share", f"{100 * counts[name] / steps:.2g} %")
+        quote("pybullet_invariants.damping_share", f"{100 * counts['capped'] / steps:.2g} %")
 
 
 class _Mutant:

@@ -36,7 +36,7 @@ def _run(name, ratio, certainty=None, duration=4.0, latch_at=None, tolerance=Non
         p.inertia_mismatch_tolerance = tolerance
     config = r.simulation_config(backend="mujoco")
     config.drive_inertia = {k: ratio * a for k, a in zip(r.model.joint_names, r.armature)}
-    out = {"T": [], "fault": None, "fault_k": None, "fallback_k": None, "tau_over": 0.0}
+    out = {"T": [], "fault": None, "fault_k": None, "fallback_k": None, "tau_over": 0.0, "tau_share": 0.0}
     limits = np.asarray(p.torque_limit)
     H0 = np.asarray(r.model.forward_kinematics(r.q0))
     with Simulation(config) as sim:
@@ -54,6 +54,7 @@ def _run(name, ratio, certainty=None, duration=4.0, latch_at=None, tolerance=Non
             t = c.telemetry
             out["T"].append(0.5 * qd @ sim.mass_matrix(q) @ qd)
             out["tau_over"] = max(out["tau_over"], float(np.max(np.abs(tau) - limits)))
+            out["tau_share"] = max(out["tau_share"], float(np.max(np.abs(tau) / limits)))
             if t.status.fault and out["fault"] is None:
                 out["fault"], out["fault_k"] = t.status.fault_code, k
             if t.status.inertia_fallback and out["fallback_k"] is None:
@@ -76,7 +77,8 @@ def _after_fault_ok(run) -> tuple[bool, str]:
 
 
 @pytest.mark.parametrize("name", ["lwr4", "iiwa14", "panda"])
-def test_each_preset_keeps_its_promises_with_its_drives_at_0_to_2_times_the_model(name):
+def test_each_preset_keeps_its_promises_with_its_drives_at_0_to_2_times_the_model(name, quote):
+    energies, shares, bare = [], [], None
     for ratio in RATIOS:
         declared = _run(name, ratio, certainty=min(ratio, 1.0))  # the certainty at the plant's ratio
         assert declared["fault"] is None, (ratio, declared["fault"])
@@ -87,6 +89,16 @@ def test_each_preset_keeps_its_promises_with_its_drives_at_0_to_2_times_the_mode
         ok, why = _after_fault_ok(default)
         assert ok, (ratio, why)
         assert default["tau_over"] <= 1e-9, (ratio, default["tau_over"])
+        energies.append(declared["T"].max())
+        shares.append(max(declared["tau_share"], default["tau_share"]))
+        bare = default if ratio == 0.0 else bare
+    low, high = f"{min(energies):.2g}", f"{max(energies):.2g}"
+    quote(f"model_error.{name}.energy", low if low == high else f"{low}-{high}")
+    quote(f"model_error.{name}.command", f"{100 * max(shares):.0f} %")
+    if name != "panda":  # the Panda's model has no drives: nothing for a lighter plant to miss
+        assert bare is not None and bare["fallback_k"] is not None and bare["fault"] is None
+        quote(f"model_error.{name}.fallback_step", str(bare["fallback_k"]))
+        quote(f"model_error.{name}.fallback_energy", f"{bare['T'].max():.2g} J")
 
 
 def test_the_issue_case_iiwa_without_drives_no_longer_pumps():
@@ -193,7 +205,7 @@ def test_the_regressor_is_the_payloads_gravity_torque():
 
 
 @pytest.mark.parametrize("name", ["lwr4", "iiwa14", "panda"])
-def test_identify_recovers_a_payload_on_the_simulator(name):
+def test_identify_recovers_a_payload_on_the_simulator(name, quote):
     load = seaic.Payload(mass=1.5, com=np.array([0.01, -0.02, 0.05]))
     est, samples = payload.identify_on_simulator(name, load)
     assert est.mass == pytest.approx(1.5, rel=0.05)
@@ -201,6 +213,9 @@ def test_identify_recovers_a_payload_on_the_simulator(name):
     declared = est.payload()
     assert declared.mass == pytest.approx(est.mass)
     assert len(samples) == est.poses == 6
+    mass_error = abs(est.mass - 1.5) / 1.5
+    com_error = np.linalg.norm(np.asarray(est.com) - np.asarray(load.com))
+    quote(f"model_error.{name}.identified", f"{100 * mass_error:.1g} %, {1e3 * com_error:.1g} mm")
 
 
 def test_identify_names_what_is_wrong():

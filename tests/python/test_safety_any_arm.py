@@ -25,7 +25,7 @@ IIWA = os.path.join(pybullet_data.getDataPath(), "kuka_iiwa", "model.urdf")
 
 
 @pytest.mark.parametrize("limits", [True, False])
-def test_iiwa_with_the_readme_gains(limits):
+def test_iiwa_with_the_readme_gains(limits, quote):
     """Start pose + 10 cm along base y, then y + 0.3 sin(2πt/4) for 20 s, then 2 s of hold."""
     model = seaic.RobotModel.from_urdf_file(IIWA, "lbr_iiwa_link_0", "lbr_iiwa_link_7")
     p = seaic.ControllerParams(
@@ -76,10 +76,14 @@ def test_iiwa_with_the_readme_gains(limits):
     assert max_effort < 1.0 and max_speed < 3.0  # bounded motion, torques within the URDF's effort limits
     if limits:
         assert max_T <= 1.02 * p.E_max
+    case = "on" if limits else "off"
+    quote(f"any_arm.iiwa_{case}.energy", f"{max_T:.3g} J")
+    quote(f"any_arm.iiwa_{case}.effort", f"{max_effort:.2g}×")
+    quote(f"any_arm.iiwa_{case}.error", f"{1e3 * error:.2g} mm")
 
 
 @pytest.mark.parametrize("scale", ["0.01", "0"])
-def test_lwr_with_small_or_no_drive_inertia_runs_clean(tmp_path, scale):
+def test_lwr_with_small_or_no_drive_inertia_runs_clean(tmp_path, scale, quote):
     out = tmp_path / "out"
     proc = subprocess.run(
         [
@@ -105,9 +109,10 @@ def test_lwr_with_small_or_no_drive_inertia_runs_clean(tmp_path, scale):
     assert s["tank_deficit_J"] == 0.0 and s["tank_balance_error_J"] < 1e-9 and s["faults"] == 0
     assert s["monitor"]["ok"] and s["monitor"]["steps"] == 12000
     assert s["damping_capped_steps"] > 1000  # on links this light the sampled-data bound is what acts
+    quote("any_arm.lwr_scaled.steps", f"{s['monitor']['steps']:,}".replace(",", " "))
 
 
-def test_monitor_flags_a_planted_violation_and_the_cli_check_fails(capsys):
+def test_monitor_flags_a_planted_violation_and_the_cli_check_fails(capsys, quote):
     """A test double sends 60 N·m more on joint 1, in the direction of its motion, from step 1500 (the limits
     are on from t = 1 s): the monitor's power check fires at that step, and the CLI's check exits 1."""
     planted = 1500
@@ -127,3 +132,4 @@ def test_monitor_flags_a_planted_violation_and_the_cli_check_fails(capsys):
     assert line.startswith("VIOLATION: comanipulation: the monitor saw") and "step 1500" in line
     clean = ex.run_comanipulation(duration=3.0)
     assert _verdict([clean]) == 0
+    quote("any_arm.planted.step", str(power["first_step"]))
