@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Runs the tests. Default (the README's test command): the setup (scripts/setup.sh: an incremental build of the
-# package into .venv), lint (scripts/lint.sh), one Release build of the library and its C++ units (ctest), and the
-# Python suite (pytest, against the package in .venv). About 12 minutes from a fresh clone on a 2-core machine,
-# about 8 once built; --full about 35 (README.md, "Two commands").
+# package into .venv); then, beside the Python suite (pytest, against the package in .venv), lint (scripts/lint.sh),
+# one Release build of the library and its C++ units (ctest) and the check of the fast figures the docs quote
+# (scripts/figures.py --check). About 11-12 minutes from a fresh clone on a 2-core machine; --full about 40
+# (README.md, "Two commands").
 #   --full        also the install/consumer examples, the sanitizer builds (ASan+UBSan, TSan) and the figures the
 #                 docs quote from slow runs (scripts/figures.py --check --slow); .ci/run uses it
 #   --under-load  the same with both cores kept busy by another process for the whole run (flakiness check)
@@ -45,7 +46,7 @@ venv="${SEAIC_VENV:-.venv}"
 mkdir -p build
 cpp_log=build/test-lint-and-cpp.log
 rm -f build/test-lint-and-cpp.status
-stage "lint (scripts/lint.sh), then C++ configure, build, ctest (into $cpp_log) beside the Python suite (pytest)"
+stage "lint, C++ build and ctest, fast figures (into $cpp_log) beside the Python suite (pytest)"
 (
   lint_status=0 cpp_status=0
   lint_start=$SECONDS
@@ -59,20 +60,22 @@ stage "lint (scripts/lint.sh), then C++ configure, build, ctest (into $cpp_log) 
     (cd build/cpp && ctest --output-on-failure) || cpp_status=$?
   fi
   echo "== C++: $((SECONDS - cpp_start)) s"
-  echo "$lint_status $cpp_status" > build/test-lint-and-cpp.status
+  # Some of the fast figures come from the C++ suites: checked here, once the build is done.
+  echo "== figures the docs quote from fast runs (scripts/figures.py --check: the C++ suites' summaries, Fig. 7, Fig. 8)"
+  figures_start=$SECONDS figures_status=0
+  "$venv/bin/python" scripts/figures.py --check || figures_status=$?
+  echo "== figures: $((SECONDS - figures_start)) s"
+  echo "$lint_status $cpp_status $figures_status" > build/test-lint-and-cpp.status
 ) > "$cpp_log" 2>&1 &
 cpp_pid=$!
 py_status=0
-(cd tests/python && "../../$venv/bin/python" -m pytest -q -rP -p no:cacheprovider "${pytest_args[@]}") || py_status=$?
-echo "== pytest done; waiting for lint and the C++ build"
+(cd tests/python && "../../$venv/bin/python" -m pytest -q -rP --durations=12 -p no:cacheprovider "${pytest_args[@]}") ||
+  py_status=$?
+echo "== pytest done; waiting for lint, the C++ build and the fast figures"
 wait "$cpp_pid" || true
 cat "$cpp_log"
-lint_status=1 cpp_status=1
-[ -f build/test-lint-and-cpp.status ] && read -r lint_status cpp_status < build/test-lint-and-cpp.status
-
-stage "figures the docs quote from fast runs (scripts/figures.py --check: the C++ suites' summaries, Fig. 7, Fig. 8)"
-figures_status=0
-"$venv/bin/python" scripts/figures.py --check || figures_status=$?
+lint_status=1 cpp_status=1 figures_status=1
+[ -f build/test-lint-and-cpp.status ] && read -r lint_status cpp_status figures_status < build/test-lint-and-cpp.status
 
 consumer_status=0 sanitizer_status=0 tsan_status=0
 if [ "$full" -eq 1 ]; then
