@@ -1,9 +1,8 @@
 #!/usr/bin/env bash
 # Runs the tests. Default (the README's test command): the setup (scripts/setup.sh: an incremental build of the
-# package into .venv); then, beside the Python suite (pytest, against the package in .venv), lint (scripts/lint.sh),
-# one Release build of the library and its C++ units (ctest) and the check of the fast figures the docs quote
-# (scripts/figures.py --check). About 11-12 minutes from a fresh clone on a 2-core machine; --full about 40
-# (README.md, "Two commands").
+# package into .venv), lint (scripts/lint.sh), one Release build of the library and its C++ units (ctest), the check
+# of the fast figures the docs quote (scripts/figures.py --check) and the Python suite (pytest, against the package
+# in .venv). About 12 minutes from a fresh clone on a 2-core machine; --full about 43 (README.md, "Two commands").
 #   --full        also the install/consumer examples, the sanitizer builds (ASan+UBSan, TSan) and the figures the
 #                 docs quote from slow runs (scripts/figures.py --check --slow); .ci/run uses it
 #   --under-load  the same with both cores kept busy by another process for the whole run (flakiness check)
@@ -40,42 +39,22 @@ stage "setup (scripts/setup.sh)"
 bash scripts/setup.sh
 venv="${SEAIC_VENV:-.venv}"
 
-# The Python suite needs only the installed package, so it runs beside lint and the C++ build (the two cores are
-# shared; pytest is mostly one process). Its output streams here; lint's and the C++ side's go to a log that is
-# printed when both are done.
-mkdir -p build
-cpp_log=build/test-lint-and-cpp.log
-rm -f build/test-lint-and-cpp.status
-stage "lint, C++ build and ctest, fast figures (into $cpp_log) beside the Python suite (pytest)"
-(
-  lint_status=0 cpp_status=0
-  lint_start=$SECONDS
-  echo "== lint: ruff, mypy, stubs, clang-format, clang-tidy (scripts/lint.sh)"
-  bash scripts/lint.sh 2> >(grep -v "warnings generated" >&2) || lint_status=$?
-  echo "== lint: $((SECONDS - lint_start)) s; C++: configure, build, ctest"
-  cpp_start=$SECONDS
-  { cmake -S . -B build/cpp -G Ninja -DCMAKE_BUILD_TYPE=Release -DSEAIC_BUILD_TESTS=ON > /dev/null &&
-    cmake --build build/cpp; } || cpp_status=$?
-  if [ "$cpp_status" -eq 0 ]; then
-    (cd build/cpp && ctest --output-on-failure) || cpp_status=$?
-  fi
-  echo "== C++: $((SECONDS - cpp_start)) s"
-  # Some of the fast figures come from the C++ suites: checked here, once the build is done.
-  echo "== figures the docs quote from fast runs (scripts/figures.py --check: the C++ suites' summaries, Fig. 7, Fig. 8)"
-  figures_start=$SECONDS figures_status=0
-  "$venv/bin/python" scripts/figures.py --check || figures_status=$?
-  echo "== figures: $((SECONDS - figures_start)) s"
-  echo "$lint_status $cpp_status $figures_status" > build/test-lint-and-cpp.status
-) > "$cpp_log" 2>&1 &
-cpp_pid=$!
-py_status=0
-(cd tests/python && "../../$venv/bin/python" -m pytest -q -rP --durations=12 -p no:cacheprovider "${pytest_args[@]}") ||
-  py_status=$?
-echo "== pytest done; waiting for lint, the C++ build and the fast figures"
-wait "$cpp_pid" || true
-cat "$cpp_log"
-lint_status=1 cpp_status=1 figures_status=1
-[ -f build/test-lint-and-cpp.status ] && read -r lint_status cpp_status figures_status < build/test-lint-and-cpp.status
+stage "lint: ruff, mypy, stubs, clang-format, clang-tidy (scripts/lint.sh)"
+lint_status=0
+bash scripts/lint.sh 2> >(grep -v "warnings generated" >&2) || lint_status=$?
+
+stage "C++: configure, build, ctest"
+cpp_status=0
+{ cmake -S . -B build/cpp -G Ninja -DCMAKE_BUILD_TYPE=Release -DSEAIC_BUILD_TESTS=ON > /dev/null &&
+  cmake --build build/cpp; } || cpp_status=$?
+if [ "$cpp_status" -eq 0 ]; then
+  (cd build/cpp && ctest --output-on-failure) || cpp_status=$?
+fi
+
+# Some of the fast figures come from the C++ suites (their summaries): checked once the build is done.
+stage "figures the docs quote from fast runs (scripts/figures.py --check: the C++ suites' summaries, Fig. 7, Fig. 8)"
+figures_status=0
+"$venv/bin/python" scripts/figures.py --check || figures_status=$?
 
 consumer_status=0 sanitizer_status=0 tsan_status=0
 if [ "$full" -eq 1 ]; then
@@ -117,6 +96,10 @@ if [ "$full" -eq 1 ]; then
   "$venv/bin/python" scripts/figures.py --check --slow || figures_status=$?
 fi
 
+stage "Python: pytest"
+py_status=0
+(cd tests/python && "../../$venv/bin/python" -m pytest -q -rP --durations=12 -p no:cacheprovider "${pytest_args[@]}") ||
+  py_status=$?
 stage "done"
 
 echo "== time per stage: $(IFS=';'; echo "${timings[*]}" | sed 's/;/; /g'); in all $((SECONDS - start)) s"

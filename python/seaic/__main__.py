@@ -688,7 +688,9 @@ def _identify_payload(args) -> int:
     return 0
 
 
-def main(argv: list[str] | None = None) -> int:
+def parser() -> argparse.ArgumentParser:
+    """The command line's parser (every subcommand and option; ``main`` runs what it parses). A bad argument exits 2
+    with one line naming it."""
     parser = _Parser(prog="seaic", description="Safety- and Energy-Aware Impedance Controller")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     sub.add_parser("demo", help="load the LWR 4+ and print its pose, mass matrix and gravity torques")
@@ -759,7 +761,11 @@ def main(argv: list[str] | None = None) -> int:
         default=None,
         help="start configuration for --urdf, rad, comma separated (default: joints at 0 clamped into limits)",
     )
-    args = parser.parse_args(argv)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parser().parse_args(argv)
     if args.command == "demo":
         return _demo()
     if args.command == "campaign":
