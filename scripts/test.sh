@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # Runs the tests. Default (the README's test command): the setup (scripts/setup.sh: an incremental build of the
-# package into .venv), lint (scripts/lint.sh), one Release build of the library and its C++ units (ctest), the check
+# package into .venv), lint (scripts/lint.sh --no-tidy), one Release build of the library and its C++ units (ctest), the check
 # of the fast figures the docs quote (scripts/figures.py --check) and the Python suite (pytest, against the package
 # in .venv). About 12 minutes from a fresh clone on a 2-core machine; --full about 43 (README.md, "Two commands").
-#   --full        also the install/consumer examples, the sanitizer builds (ASan+UBSan, TSan) and the figures the
-#                 docs quote from slow runs (scripts/figures.py --check --slow); .ci/run uses it
+#   --full        also clang-tidy, the install/consumer examples, the sanitizer builds (ASan+UBSan, TSan) and the
+#                 figures the docs quote from slow runs (scripts/figures.py --check --slow); .ci/run uses it
 #   --under-load  the same with both cores kept busy by another process for the whole run (flakiness check)
 # Any other argument is passed to pytest (e.g. -k campaign).
 set -euo pipefail
@@ -39,9 +39,11 @@ stage "setup (scripts/setup.sh)"
 bash scripts/setup.sh
 venv="${SEAIC_VENV:-.venv}"
 
-stage "lint: ruff, mypy, stubs, clang-format, clang-tidy (scripts/lint.sh)"
+lint_args=(--no-tidy)
+[ "$full" -eq 1 ] && lint_args=()
+stage "lint: ruff, mypy, stubs, clang-format$([ "$full" -eq 1 ] && echo ", clang-tidy") (scripts/lint.sh ${lint_args[*]:-})"
 lint_status=0
-bash scripts/lint.sh 2> >(grep -v "warnings generated" >&2) || lint_status=$?
+bash scripts/lint.sh "${lint_args[@]}" 2> >(grep -v "warnings generated" >&2) || lint_status=$?
 
 stage "C++: configure, build, ctest"
 cpp_status=0
