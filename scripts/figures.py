@@ -111,7 +111,10 @@ def invariants(tmp: str) -> dict[str, str]:
 
 def fig7(tmp: str) -> dict[str, str]:
     """Fig. 7 of the paper: ``seaic run comanipulation`` (60 s in PyBullet, three parts of 20 s)."""
-    s = _seaic("run", "comanipulation", cwd=tmp)["comanipulation"]["parts"]
+    from seaic import experiments
+
+    # The experiment's own summary (what `seaic run comanipulation` writes, without its CSV and figure).
+    s = experiments.run_comanipulation().summary["parts"]
     out: dict[str, str] = {}
     for key, part in zip(("off", "on", "hand"), s.values()):
         out[f"fig7.{key}.et"] = f"{part['position_error_mean_m']:.3f} ({part['position_error_sd_m']:.3f})"
@@ -143,32 +146,19 @@ def budget(tmp: str) -> dict[str, str]:
     }
 
 
-def _csv_columns(path: pathlib.Path, names: list[str]) -> dict[str, list[float]]:
-    """The named columns of a run's CSV time series (its ``#`` header lines skipped)."""
-    import csv
-
-    with path.open() as f:
-        rows = (r for r in csv.reader(f) if r and not r[0].startswith("#"))
-        header = next(rows)
-        index = [header.index(n) for n in names]
-        data: dict[str, list[float]] = {n: [] for n in names}
-        for r in rows:
-            for n, i in zip(names, index):
-                data[n].append(float(r[i]))
-    return data
-
-
 def fig8(tmp: str) -> dict[str, str]:
     """Fig. 8 of the paper: ``seaic run tanks`` (30 s, PyBullet), without and with 1 N·m of joint friction: each tank's
     change across the force pulse (15-16 s), and with friction what the tanks paid by the end."""
+    from seaic import experiments
+
     out: dict[str, str] = {}
-    for key, extra in (("frictionless", ()), ("friction", ("--joint-friction", "1.0"))):
-        cwd = os.path.join(tmp, key)
-        s = _seaic("run", "tanks", *extra, cwd=cwd)["tanks"]
-        c = _csv_columns(pathlib.Path(cwd, "out", "tanks.csv"), ["time"] + [f"tank_energy_{j}" for j in range(7)])
-        before = next(i for i, t in enumerate(c["time"]) if t >= 15.0)
-        after = next(i for i, t in enumerate(c["time"]) if t >= 16.0)
-        gain = [c[f"tank_energy_{j}"][after] - c[f"tank_energy_{j}"][before] for j in range(7)]
+    for key, friction in (("frictionless", 0.0), ("friction", 1.0)):
+        # What `seaic run tanks [--joint-friction 1.0]` runs and writes, without its CSV and figure.
+        r = experiments.run_tanks(joint_friction=friction)
+        s, time, tanks = r.summary, list(r.columns["time"]), r.columns["tank_energy"]
+        before = next(i for i, t in enumerate(time) if t >= 15.0)
+        after = next(i for i, t in enumerate(time) if t >= 16.0)
+        gain = [tanks[after][j] - tanks[before][j] for j in range(7)]
         out[f"fig8.{key}.pulse"] = f"+{gain[0]:.2f} J and +{gain[2]:.2f} J"
         initial, final = s["gains"]["tank_initial_energy_J"], s["tanks"]["final_tank_energy_J"]
         if key == "frictionless":

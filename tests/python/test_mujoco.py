@@ -139,10 +139,24 @@ def test_the_tip_force_and_the_phantom_on_mujoco():
 
 
 def test_cli_runs_on_mujoco_with_the_exact_drives(tmp_path):
-    """Fig. 7 on MuJoCo: close to the exact-armature plant (part 1 ≈ 0.052 m, part 2 ≈ 0.154 m), limits exact."""
+    """Fig. 7 on MuJoCo through the command line, 6 s (three parts of 2 s): the exact-armature plant, the limits exact,
+    the monitor clean. The full 60 s figures (part 1 ≈ 0.052 m, part 2 ≈ 0.154 m) are quoted in the README and
+    checked by scripts/figures.py's crosscheck group (scripts/test.sh --full)."""
     out = tmp_path / "mj"
     proc = subprocess.run(
-        [sys.executable, "-m", "seaic", "run", "comanipulation", "--sim", "mujoco", "--out", str(out)],
+        [
+            sys.executable,
+            "-m",
+            "seaic",
+            "run",
+            "comanipulation",
+            "--sim",
+            "mujoco",
+            "--duration",
+            "6",
+            "--out",
+            str(out),
+        ],
         capture_output=True,
         text=True,
         timeout=900,
@@ -151,20 +165,16 @@ def test_cli_runs_on_mujoco_with_the_exact_drives(tmp_path):
     s = json.loads((out / "summary.json").read_text())["comanipulation"]
     parts = s["parts"]
     print(
-        f"[mujoco/cli] Fig. 7 on MuJoCo: |e_t| {parts['limits off']['position_error_mean_m']:.4f} / "
+        f"[mujoco/cli] Fig. 7 on MuJoCo, 6 s: |e_t| {parts['limits off']['position_error_mean_m']:.4f} / "
         f"{parts['limits on']['position_error_mean_m']:.4f} / "
-        f"{parts['limits on + hand']['position_error_mean_m']:.4f} m, "
-        f"max P_c (limits off) {parts['limits off']['max_controller_power_W']:.2f} W, lowest tank "
+        f"{parts['limits on + hand']['position_error_mean_m']:.4f} m, lowest tank "
         f"{min(v['min_tank_energy_J'] for v in parts.values()):.3f} J"
     )
-    assert s["simulator"] == "mujoco" and s["faults"] == 0 and s["monitor"]["ok"]
-    assert parts["limits off"]["position_error_mean_m"] == pytest.approx(0.052, abs=0.002)
-    assert parts["limits on"]["position_error_mean_m"] == pytest.approx(0.154, abs=0.005)
-    assert (
-        parts["limits on"]["max_total_energy_J"] <= 1.0 + 1e-9
-        and parts["limits on"]["max_controller_power_W"] <= 2.0 + 1e-9
-    )
-    assert min(v["min_tank_energy_J"] for v in parts.values()) == pytest.approx(11.5, abs=0.1)
+    assert s["simulator"] == "mujoco" and s["faults"] == 0 and s["monitor"]["ok"] and s["monitor"]["steps"] == 6000
+    assert s["drive_inertia_kgm2"] == pytest.approx([2.0, 2.0, 2.01, 1.92, 0.776, 0.391, 0.399])
+    for part in ("limits on", "limits on + hand"):
+        assert parts[part]["max_total_energy_J"] <= 1.0 + 1e-9 and parts[part]["max_controller_power_W"] <= 2.0 + 1e-9
+    assert parts["limits on"]["max_total_energy_J"] > 0.5  # the limit acts: the spring is pulling
 
 
 def test_crosscheck_prints_both_simulators(tmp_path):
