@@ -31,7 +31,7 @@ pip=("$venv/bin/python" -m pip install --disable-pip-version-check)
 # so the build folder (pyproject.toml: build-dir = build/{wheel_tag}) keeps its CMake cache from run to run and
 # a second setup recompiles only what changed.
 "${pip[@]}" -q "scikit-build-core>=0.10" "pybind11>=2.12" cmake ninja
-"${pip[@]}" -q -r <("$venv/bin/python" - <<'PY'
+"${pip[@]}" -q -c scripts/constraints.txt -r <("$venv/bin/python" - <<'PY'
 import tomllib
 project = tomllib.load(open("pyproject.toml", "rb"))["project"]
 extras = project["optional-dependencies"]
