@@ -75,7 +75,9 @@ if [ "$full" -eq 1 ]; then
     echo "-- rt_host: 2 s of the 1 kHz loop" && build/rt_host/rt_host 2; } || consumer_status=$?
 
   stage "C++: the unit tests once more with AddressSanitizer and UndefinedBehaviorSanitizer"
+  # -O1 with line tables only (the sanitizers ask for -O1 or more): about half the build time of -O2 -g.
   cmake -S . -B build/asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSEAIC_BUILD_TESTS=ON \
+    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
     -DCMAKE_CXX_FLAGS="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer" > /dev/null
   cmake --build build/asan > /dev/null || sanitizer_status=$?
   if [ "$sanitizer_status" -eq 0 ]; then
@@ -85,6 +87,7 @@ if [ "$full" -eq 1 ]; then
 
   stage "C++: the threaded tests (triple buffer, publish paths) with ThreadSanitizer"
   cmake -S . -B build/tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSEAIC_BUILD_TESTS=ON \
+    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
     -DCMAKE_CXX_FLAGS="-fsanitize=thread -fno-omit-frame-pointer" > /dev/null
   cmake --build build/tsan --target seaic_tests > /dev/null || tsan_status=$?
   if [ "$tsan_status" -eq 0 ]; then
