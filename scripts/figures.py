@@ -509,7 +509,7 @@ def _suite(test_file: str, select: str | None = None) -> Callable[[str], dict[st
     return run
 
 
-# A group's kind: "fast" (tests/python/test_figures.py runs it), "slow" (scripts/test.sh --full: figures.py --slow),
+# A group's kind: "fast" (scripts/test.sh: figures.py --check), "slow" (scripts/test.sh --full: figures.py --slow),
 # "suite" (the Python suite's own tests check it as they run, through the quote fixture; never run twice).
 GROUPS: dict[str, tuple[str, Callable[[str], dict[str, str]]]] = {
     "budget": ("fast", budget),

@@ -84,19 +84,26 @@ def quote():
 
 
 _deselected: list[str] = []
+_skipped: list[str] = []
 
 
 def pytest_deselected(items):
     _deselected.extend(item.nodeid for item in items)
 
 
+def pytest_runtest_logreport(report):
+    if report.skipped:
+        _skipped.append(report.nodeid)
+
+
 def _unmeasured(session) -> list[str]:
     """The quoted figures of the suite's groups that no test measured, when every test of their files ran and passed
-    (a quote whose test was removed or renamed would otherwise go unchecked)."""
-    if session.testsfailed or _deselected:
+    (a quote whose test was removed or renamed would otherwise go unchecked; a skipped test measured nothing)."""
+    files = {test_file for test_file, _ in figures.SUITES.values()}
+    if session.testsfailed or _deselected or any(nodeid.split("::")[0].split("/")[-1] in files for nodeid in _skipped):
         return []
     ran = {pathlib.Path(str(item.path)).name for item in session.items}
-    if not {test_file for test_file, _ in figures.SUITES.values()} <= ran:
+    if not files <= ran:
         return []
     return sorted(n for n in figures.quoted() if figures.group_of(n) in figures.SUITES and n not in _measured)
 

@@ -74,9 +74,8 @@ def test_every_quoted_command_parses(doc, command, capsys):
 
     try:
         parser().parse_args(shlex.split(command))
-    except SystemExit as e:
+    except SystemExit:
         pytest.fail(f"{doc} quotes `seaic {command}`, which the command line refuses: {capsys.readouterr().err}")
-        raise AssertionError from e
 
 
 PATH = re.compile(r"(?<![\w/.-])((?:tests|python|scripts|bench|examples|cpp|docs|urdf|\.ci)/[\w./-]*\w)")
