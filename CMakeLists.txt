@@ -24,43 +24,65 @@ endif()
 # made here, and made again by seaicConfig.cmake on the consumer's side (so that no path is baked into the export).
 include(cmake/seaicDependencies.cmake)
 
-# ---------------------------------------------------------------- the core library
-add_library(seaic STATIC
-  cpp/src/robot_model.cpp
-  cpp/src/robot_data.cpp
-  cpp/src/kdl_dynamics.cpp
-  cpp/src/algorithms.cpp
-  cpp/src/spatial_spring.cpp
-  cpp/src/safety_layer.cpp
-  cpp/src/safety_functions.cpp
-  cpp/src/controller_params.cpp
-  cpp/src/campaign.cpp
-  cpp/src/contact.cpp
-  cpp/src/energy_tanks.cpp
-  cpp/src/controller.cpp
-  cpp/src/energy_monitor.cpp
-  cpp/src/iso15066.cpp
-  cpp/src/exact_plant.cpp
-  cpp/src/one_dof_controller.cpp
+# ---------------------------------------------------------------- the libraries
+# seaic::core is what a robot's host links: the model (URDF, kinematics, dynamics), the control law (spring, safety
+# layer, tanks, contact, safety functions, the 1-DOF and arm controllers) and the independent safety checks
+# (monitor, ISO/TS 15066). seaic::sim adds what only simulations use: the exact plant and the episode runner.
+# seaic::seaic is both (what find_package(seaic) users linked before the split).
+function(seaic_library target export_name)
+  add_library(${target} STATIC ${ARGN})
+  add_library(seaic::${export_name} ALIAS ${target})
+  set_target_properties(${target} PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME ${export_name}
+                                             CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON CXX_EXTENSIONS OFF)
+  target_compile_features(${target} PUBLIC cxx_std_17)
+  target_include_directories(${target} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include>
+    $<INSTALL_INTERFACE:include>
+    PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src)
+  target_compile_options(${target} PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)
+  # seaic never reads errno: the square roots of the step compile to one instruction instead of a call path.
+  target_compile_options(${target} PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errno>)
+endfunction()
+
+seaic_library(seaic_core core
+  cpp/src/model/urdf.cpp
+  cpp/src/model/robot_model.cpp
+  cpp/src/model/robot_data.cpp
+  cpp/src/model/kdl_dynamics.cpp
+  cpp/src/model/algorithms.cpp
+  cpp/src/model/reflected_mass.cpp
+  cpp/src/control/spatial_spring.cpp
+  cpp/src/control/safety_layer.cpp
+  cpp/src/control/safety_functions.cpp
+  cpp/src/control/controller_params.cpp
+  cpp/src/control/contact.cpp
+  cpp/src/control/energy_tanks.cpp
+  cpp/src/control/controller.cpp
+  cpp/src/control/one_dof_controller.cpp
+  cpp/src/control/monitor_config.cpp
+  cpp/src/safety/energy_monitor.cpp
+  cpp/src/safety/iso15066.cpp
+  cpp/src/safety/invariants.cpp
 )
+target_link_libraries(seaic_core PUBLIC Eigen3::Eigen seaic::orocos_kdl
+                                 PRIVATE urdfdom::urdfdom_model console_bridge::console_bridge seaic::tinyxml)
+
+seaic_library(seaic_sim sim
+  cpp/src/sim/exact_plant.cpp
+  cpp/src/sim/campaign.cpp
+)
+target_link_libraries(seaic_sim PUBLIC seaic_core)
+
+add_library(seaic INTERFACE)
 add_library(seaic::seaic ALIAS seaic)
-set_target_properties(seaic PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME seaic)
-target_compile_features(seaic PUBLIC cxx_std_17)
-set_target_properties(seaic PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON CXX_EXTENSIONS OFF)
-target_include_directories(seaic PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include>
-  $<INSTALL_INTERFACE:include>)
-target_link_libraries(seaic PUBLIC Eigen3::Eigen seaic::orocos_kdl
-                            PRIVATE urdfdom::urdfdom_model console_bridge::console_bridge seaic::tinyxml)
-target_compile_options(seaic PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)
-# seaic never reads errno: the square roots of the step compile to one instruction instead of a call path.
-target_compile_options(seaic PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errno>)
+set_target_properties(seaic PROPERTIES EXPORT_NAME seaic)
+target_link_libraries(seaic INTERFACE seaic_core seaic_sim)
 
 # ---------------------------------------------------------------- install + find_package(seaic)
 if(NOT SKBUILD AND SEAIC_TOP_LEVEL)
   include(GNUInstallDirs)
   include(CMakePackageConfigHelpers)
-  install(TARGETS seaic EXPORT seaicTargets
+  install(TARGETS seaic_core seaic_sim seaic EXPORT seaicTargets
           ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
           LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
   install(DIRECTORY cpp/include/seaic DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
@@ -81,7 +103,8 @@ if(SEAIC_BUILD_PYTHON)
   find_package(pybind11 CONFIG REQUIRED)
   pybind11_add_module(_core MODULE cpp/bindings/module.cpp cpp/bindings/conversions.cpp
                       cpp/bindings/robot_model.cpp cpp/bindings/params.cpp cpp/bindings/controller.cpp
-                      cpp/bindings/monitor.cpp cpp/bindings/iso15066.cpp cpp/bindings/campaign.cpp)
+                      cpp/bindings/monitor.cpp cpp/bindings/iso15066.cpp cpp/bindings/campaign.cpp
+                      cpp/bindings/invariants.cpp)
   target_link_libraries(_core PRIVATE seaic::seaic)
   set_target_properties(_core PROPERTIES CXX_STANDARD 17 CXX_EXTENSIONS OFF)
   install(TARGETS _core LIBRARY DESTINATION seaic)
@@ -100,6 +123,7 @@ if(SEAIC_BUILD_TESTS)
     tests/cpp/test_controller.cpp
     tests/cpp/test_params_tanks_onedof.cpp
     tests/cpp/test_invariants.cpp
+    tests/cpp/test_invariant_functions.cpp
     tests/cpp/test_safety_layer.cpp
     tests/cpp/test_safety.cpp
     tests/cpp/test_plant_mismatch.cpp

@@ -7,10 +7,10 @@
 
 #include <Eigen/LU>
 
-#include "seaic/kdl_dynamics.hpp"
-#include "seaic/lwr4.hpp"
-#include "seaic/robot_data.hpp"
-#include "seaic/robot_model.hpp"
+#include "seaic/model/kdl_dynamics.hpp"
+#include "seaic/model/lwr4.hpp"
+#include "seaic/model/robot_data.hpp"
+#include "seaic/model/robot_model.hpp"
 
 namespace seaic_bench {
 

@@ -18,8 +18,8 @@
 #include <vector>
 
 #include "bench_common.hpp"
-#include "seaic/controller.hpp"
-#include "seaic/lwr4.hpp"
+#include "seaic/control/controller.hpp"
+#include "seaic/model/lwr4.hpp"
 
 namespace {
 

@@ -6,9 +6,9 @@
 #include <random>
 
 #include "bench_common.hpp"
-#include "seaic/campaign.hpp"
-#include "seaic/controller.hpp"
-#include "seaic/one_dof_controller.hpp"
+#include "seaic/control/controller.hpp"
+#include "seaic/control/one_dof_controller.hpp"
+#include "seaic/sim/campaign.hpp"
 
 namespace {
 

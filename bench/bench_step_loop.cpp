@@ -8,7 +8,7 @@
 #include <memory>
 
 #include "bench_common.hpp"
-#include "seaic/controller.hpp"
+#include "seaic/control/controller.hpp"
 
 namespace {
 

@@ -1,4 +1,4 @@
-"""The figures README.md and docs/safety.md quote, each from the run that makes it, so that none can go stale.
+"""The figures README.md and the pages of docs/ quote, each from the run that makes it, so that none can go stale.
 
 A quoted figure is written between markers, ``<!--fig:NAME-->1.8e-15<!--/fig-->``; NAME belongs to a group, and
 a group is one run (a test suite, an experiment, a campaign) whose output gives its figures as text. Seeded runs
@@ -29,7 +29,8 @@ import tempfile
 from typing import Callable
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
-DOCS = ("README.md", "docs/safety.md")
+# Every page that quotes figures: the README and the documentation site's pages (docs/).
+DOCS = ("README.md", *sorted(str(p.relative_to(ROOT)) for p in (ROOT / "docs").glob("*.md")))
 MARK = re.compile(r"<!--fig:([a-z0-9_.]+)-->(.*?)<!--/fig-->", re.S)
 
 
@@ -126,7 +127,7 @@ def fig7(tmp: str) -> dict[str, str]:
 
 
 def budget(tmp: str) -> dict[str, str]:
-    """``seaic.tanks.budget_for`` on the figures the README gives it."""
+    """``seaic.tanks.budget_for`` on the figures docs/experiments.md gives it."""
     import numpy as np
 
     import seaic

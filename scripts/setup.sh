@@ -35,7 +35,7 @@ pip=("$venv/bin/python" -m pip install --disable-pip-version-check)
 import tomllib
 project = tomllib.load(open("pyproject.toml", "rb"))["project"]
 extras = project["optional-dependencies"]
-print("\n".join(project["dependencies"] + extras["test"] + extras["dev"]))
+print("\n".join(project["dependencies"] + extras["test"] + extras["dev"] + extras["docs"]))
 PY
 )
 echo "== building and installing seaic (incremental: build/, one line per compiled file)"

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Runs the tests. Default (the README's test command): the setup (scripts/setup.sh: an incremental build of the
-# package into .venv), lint (scripts/lint.sh --no-tidy), one Release build of the library and its C++ units
+# package into .venv), lint (scripts/lint.sh --no-tidy), the documentation site (mkdocs --strict), one Release build of the library and its C++ units
 # (ctest), the check of the fast figures the docs quote (scripts/figures.py --check) and the Python suite (pytest,
 # against the package in .venv). About 11-12 minutes from a fresh clone on a 2-core machine; --full about 41
 # (README.md, "Two commands").
@@ -45,6 +45,10 @@ lint_args=(--no-tidy)
 stage "lint: ruff, mypy, stubs, clang-format$([ "$full" -eq 1 ] && echo ", clang-tidy") (scripts/lint.sh ${lint_args[*]:-})"
 lint_status=0
 bash scripts/lint.sh "${lint_args[@]}" 2> >(grep -v "warnings generated" >&2) || lint_status=$?
+
+stage "docs site: mkdocs build --strict (warnings are errors; build/site)"
+docs_status=0
+NO_MKDOCS_2_WARNING=1 "$venv/bin/mkdocs" build --strict --quiet || docs_status=$?
 
 stage "C++: configure, build, ctest"
 cpp_status=0
@@ -109,8 +113,8 @@ py_status=0
 stage "done"
 
 echo "== time per stage: $(IFS=';'; echo "${timings[*]}" | sed 's/;/; /g'); in all $((SECONDS - start)) s"
-statuses=("$lint_status" "$cpp_status" "$py_status" "$figures_status")
-summary="lint exit $lint_status, ctest exit $cpp_status, figures exit $figures_status"
+statuses=("$lint_status" "$docs_status" "$cpp_status" "$py_status" "$figures_status")
+summary="lint exit $lint_status, docs site exit $docs_status, ctest exit $cpp_status, figures exit $figures_status"
 if [ "$full" -eq 1 ]; then
   statuses+=("$consumer_status" "$sanitizer_status" "$tsan_status")
   summary+=", examples exit $consumer_status, sanitizers exit $sanitizer_status, thread sanitizer exit $tsan_status"

@@ -10,10 +10,10 @@
 #include <sstream>
 #include <string>
 
-#include "seaic/energy_tanks.hpp"
+#include "seaic/control/energy_tanks.hpp"
 #include "seaic/errors.hpp"
-#include "seaic/robot_data.hpp"
-#include "seaic/robot_model.hpp"
+#include "seaic/model/robot_data.hpp"
+#include "seaic/model/robot_model.hpp"
 
 namespace seaic_py {
 
@@ -145,5 +145,6 @@ void bind_one_dof(py::module_& m);
 void bind_monitor(py::module_& m);
 void bind_iso15066(py::module_& m);
 void bind_campaign(py::module_& m);
+void bind_invariants(py::module_& m);
 
 }  // namespace seaic_py

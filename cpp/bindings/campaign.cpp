@@ -3,7 +3,7 @@
 
 #include "bindings.hpp"
 #include "fields.hpp"
-#include "seaic/campaign.hpp"
+#include "seaic/sim/campaign.hpp"
 
 namespace seaic_py {
 namespace {

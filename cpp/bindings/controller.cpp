@@ -1,9 +1,9 @@
 // seaic.SpatialSpring, seaic.Telemetry, seaic.Controller, seaic.OneDofController.
-#include "seaic/controller.hpp"
+#include "seaic/control/controller.hpp"
 #include "fields.hpp"
 #include "seaic/checks.hpp"
-#include "seaic/one_dof_controller.hpp"
-#include "seaic/spatial_spring.hpp"
+#include "seaic/control/one_dof_controller.hpp"
+#include "seaic/control/spatial_spring.hpp"
 
 namespace seaic_py {
 

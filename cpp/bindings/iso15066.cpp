@@ -1,5 +1,5 @@
 // seaic._core: ISO/TS 15066 body regions and limits (seaic/iso15066.hpp); the Python API is seaic.iso15066.
-#include "seaic/iso15066.hpp"
+#include "seaic/safety/iso15066.hpp"
 
 #include <string>
 

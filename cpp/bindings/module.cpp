@@ -1,7 +1,7 @@
 // seaic._core: the Python bindings. Thin: every computation is the C++ library's; these files only convert
 // numpy arrays to Eigen views (zero copy for float64), check types and shapes, and map errors.
 #include "bindings.hpp"
-#include "seaic/lwr4.hpp"
+#include "seaic/model/lwr4.hpp"
 
 PYBIND11_MODULE(_core, m) {
   m.doc() = "seaic core: robot model, spatial spring, safety- and energy-aware impedance controller, monitor";
@@ -14,6 +14,7 @@ PYBIND11_MODULE(_core, m) {
   seaic_py::bind_controller(m);
   seaic_py::bind_one_dof(m);
   seaic_py::bind_monitor(m);
+  seaic_py::bind_invariants(m);
   seaic_py::bind_campaign(m);
   // The LWR 4+ figures of include/seaic/lwr4.hpp: one source for C++ and Python (seaic.robots).
   m.attr("LWR4_BASE_LINK") = seaic::lwr4::base_link;

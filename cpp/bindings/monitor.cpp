@@ -1,6 +1,7 @@
 // seaic.EnergyMonitor, seaic.MonitorConfig, seaic.MonitorReport.
 #include "fields.hpp"
-#include "seaic/energy_monitor.hpp"
+#include "seaic/control/monitor_config.hpp"
+#include "seaic/safety/energy_monitor.hpp"
 
 namespace seaic_py {
 
@@ -120,9 +121,10 @@ py::dict report_dict(const seaic::MonitorReport& r) {
 void bind_monitor(py::module_& m) {
   bind_fields<MC>(m, "MonitorConfig", monitor_fields(), "What the EnergyMonitor is told (keyword arguments only).",
                   &default_config)
-      .def_static("from_params", &MC::from, py::arg("params"), "The configuration matching a controller's parameters.")
+      .def_static("from_params", &seaic::monitor_config, py::arg("params"),
+                  "The configuration matching a controller's parameters.")
       .def_static(
-          "from_params", [](const Snapshot<seaic::ControllerParams>& s) { return MC::from(s.value); },
+          "from_params", [](const Snapshot<seaic::ControllerParams>& s) { return seaic::monitor_config(s.value); },
           py::arg("params"))
       .def("validate", &MC::validate, py::arg("dof"));
 

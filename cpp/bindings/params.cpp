@@ -1,7 +1,7 @@
 // seaic.ControllerParams and seaic.OneDofParams (and their read-only snapshots).
 #include "fields.hpp"
-#include "seaic/controller_params.hpp"
-#include "seaic/one_dof_controller.hpp"
+#include "seaic/control/controller_params.hpp"
+#include "seaic/control/one_dof_controller.hpp"
 
 namespace seaic_py {
 namespace {

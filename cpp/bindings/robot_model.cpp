@@ -2,9 +2,9 @@
 #include <memory>
 
 #include "bindings.hpp"
-#include "seaic/algorithms.hpp"
-#include "seaic/robot_data.hpp"
-#include "seaic/robot_model.hpp"
+#include "seaic/model/algorithms.hpp"
+#include "seaic/model/robot_data.hpp"
+#include "seaic/model/robot_model.hpp"
 
 namespace seaic_py {
 

@@ -1,7 +1,7 @@
 // Loads the installed LWR 4+ URDF and prints M(q) and G(q) at the well-conditioned posture.
-#include <seaic/lwr4.hpp>
-#include <seaic/robot_data.hpp>
-#include <seaic/robot_model.hpp>
+#include <seaic/model/lwr4.hpp>
+#include <seaic/model/robot_data.hpp>
+#include <seaic/model/robot_model.hpp>
 
 #include <cmath>
 #include <iostream>

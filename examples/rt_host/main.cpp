@@ -27,10 +27,11 @@
 #include <thread>
 #include <vector>
 
-#include <seaic/controller.hpp>
-#include <seaic/energy_monitor.hpp>
-#include <seaic/exact_plant.hpp>
-#include <seaic/lwr4.hpp>
+#include <seaic/control/controller.hpp>
+#include <seaic/control/monitor_config.hpp>
+#include <seaic/model/lwr4.hpp>
+#include <seaic/safety/energy_monitor.hpp>
+#include <seaic/sim/exact_plant.hpp>
 
 namespace {
 
@@ -95,7 +96,7 @@ Setup setup(const Options& o) {
   s.params = seaic::ControllerParams::paper(s.model->dof());
   s.params.kinetic_energy_includes_armature = false;  // the paper's link-only energy
   s.ctrl = std::make_unique<seaic::Controller>(s.model, s.params);
-  seaic::MonitorConfig envelope = seaic::MonitorConfig::from(s.params);
+  seaic::MonitorConfig envelope = seaic::monitor_config(s.params);
   envelope.P_max = 4.0;  // the monitor holds the envelope: the operator thread switches P_max between 2 and 4 W
   s.monitor = std::make_unique<seaic::EnergyMonitor>(s.model, envelope);
   s.plant = std::make_unique<seaic::ExactPlant>(*s.model, true);

@@ -8,9 +8,9 @@ PyBullet experiments.
 
 from __future__ import annotations
 
-import os as _os
 from importlib import metadata as _metadata
 
+from . import _lwr4
 from ._core import (  # noqa: F401
     BodyRegion,
     ContactParams,
@@ -76,6 +76,7 @@ __all__ = [
     "LWR4_URDF",
     "lwr4",
     "robots",
+    "invariants",
     "iso15066",
     "tanks",
 ]
@@ -85,7 +86,7 @@ except _metadata.PackageNotFoundError:  # not installed (a source tree on sys.pa
     __version__ = "0.0.0"
 
 #: Path of the KUKA LWR 4+ URDF shipped with the package (links only, no drive inertia).
-LWR4_URDF: str = _os.path.join(_os.path.dirname(__file__), "urdf", "kuka_lwr4plus.urdf")
+LWR4_URDF: str = _lwr4.LWR4_URDF
 
 
 def lwr4(gravity=(0.0, 0.0, -9.81)) -> RobotModel:
@@ -93,4 +94,4 @@ def lwr4(gravity=(0.0, 0.0, -9.81)) -> RobotModel:
     return RobotModel.from_urdf_file(LWR4_URDF, "lwr_base_link", "lwr_7_link", gravity)
 
 
-from . import iso15066, robots, tanks  # noqa: E402  (seaic.iso15066.limits_for(...); seaic.robots.get("panda"))
+from . import invariants, iso15066, robots, tanks  # noqa: E402  (seaic.iso15066.limits_for(...); seaic.robots.get("panda"))

@@ -25,9 +25,6 @@ from typing import NoReturn
 
 import numpy as np
 
-EXPERIMENTS = ("comanipulation", "tanks", "onedof")
-DEFAULT_DURATION = {"comanipulation": 60.0, "tanks": 30.0, "onedof": 20.0}
-
 
 def _demo() -> int:
     import seaic
@@ -41,55 +38,6 @@ def _demo() -> int:
     print("mass matrix M(q) (kg m^2):\n", model.mass_matrix(q))
     print("gravity torques G(q) (N m):", model.gravity_torques(q))
     return 0
-
-
-def _table(results) -> str:
-    """Ours against the paper's numbers, one row per part."""
-    lines = []
-    head = (
-        f"{'experiment / part':<42} {'|e_t| mean (SD) m':>22} {'paper':>18} {'|e_o| mean (SD) rad':>22} "
-        f"{'paper':>18} {'max E J':>8} {'max P W':>8} {'min tank J':>10}"
-    )
-    lines.append(head)
-    lines.append("-" * len(head))
-    for r in results:
-        for label, s in r.summary["parts"].items():
-            et = f"{s['position_error_mean_m']:.4f} ({s['position_error_sd_m']:.4f})"
-            eo = (
-                f"{s['orientation_error_mean_rad']:.4f} ({s['orientation_error_sd_rad']:.4f})"
-                if "orientation_error_mean_rad" in s
-                else "-"
-            )
-            pet = (
-                f"{s['paper_position_error_mean_m']:.4f} ({s['paper_position_error_sd_m']:.4f})"
-                if "paper_position_error_mean_m" in s
-                else "-"
-            )
-            peo = (
-                f"{s['paper_orientation_error_mean_rad']:.4f} ({s['paper_orientation_error_sd_rad']:.4f})"
-                if "paper_orientation_error_mean_rad" in s
-                else "-"
-            )
-            lines.append(
-                f"{r.name + ' / ' + label:<42} {et:>22} {pet:>18} {eo:>22} {peo:>18} "
-                f"{s['max_total_energy_J']:>8.3f} {s['max_controller_power_W']:>8.3f} {s['min_tank_energy_J']:>10.3f}"
-            )
-    lines.append("")
-    for r in results:
-        s = r.summary
-        extra = ""
-        if "monitor" in s:
-            m = s["monitor"]
-            extra = (
-                f", tank deficit {s['tank_deficit_J']:.1e} J, monitor violations "
-                f"{m['energy']['count']}/{m['power']['count']}/{m['tank']['count']} (energy/power/tank)"
-            )
-        lines.append(
-            f"{r.name}: {s['duration_s']:.1f} s simulated in {s['wall_time_s']:.2f} s "
-            f"(real-time factor {s['real_time_factor']:.1f}), tank balance error "
-            f"{s['tank_balance_error_J']:.1e} J, faults {s['faults']}{extra}"
-        )
-    return "\n".join(lines)
 
 
 #: Recorded columns per control step, bytes (about 180 float64 values for a 7-joint arm, with margin).
@@ -188,16 +136,16 @@ def _outputs(out: str):
 
 def _add_to_summary(path: str, extra: dict) -> None:
     """Adds ``extra``'s entries to the summary.json at ``path``."""
-    from .experiments import _json_default
+    from .harness import json_default
 
     with open(path) as f:
         content = json.load(f)
     content.update(extra)
     with open(path, "w") as f:
-        json.dump(content, f, indent=2, default=_json_default)
+        json.dump(content, f, indent=2, default=json_default)
 
 
-def _report(problems: list[str], ok: str) -> int:
+def report(problems: list[str], ok: str) -> int:
     """Prints the first broken guarantee (exit 1) or ``ok`` (exit 0)."""
     if problems:
         more = f" (and {len(problems) - 1} more, see summary.json)" if len(problems) > 1 else ""
@@ -207,182 +155,71 @@ def _report(problems: list[str], ok: str) -> int:
     return 0
 
 
-def _run_collision(args) -> int:
-    """seaic run collision: the ISO/TS 15066 bench (seaic.collision), one set of outputs."""
-    from . import collision, iso15066
-    from .experiments import write_summary
-
-    if args.urdf is not None:
-        _fail("collision runs on a preset (--robot); --urdf is not supported here")
-    regions = None if args.body_region == "all" else [args.body_region]
-    if regions is not None and regions[0] not in iso15066.body_regions():
-        _fail(f"--body-region {args.body_region}: not one of all, {', '.join(iso15066.body_regions())}")
-    config = collision.CollisionConfig(robot=_robot(args), backend=args.sim)
-    if args.duration is not None:
-        config.duration = args.duration
-        _check_duration(args.duration)
-    outputs = _outputs(args.out)
-    t0 = time.perf_counter()
-    with outputs:
-        results = collision.run_collisions(regions, config, progress=lambda label: print(f"  {label}", file=sys.stderr))
-        staged = collision.write_outputs(results, outputs.staging)
-        _add_to_summary(write_summary([], outputs.staging, files=staged), collision.summary(results, config))
-        written = outputs.commit([os.path.basename(p) for p in staged] + ["summary.json"])
-    print(collision.table(results))
-    print(f"\nwrote {len(written)} files to {args.out} in {time.perf_counter() - t0:.1f} s")
-    return _report(
-        collision.verdict(results),
-        "collision: with the limits from the region, every contact stayed within the permissible forces",
-    )
+#: ``seaic run`` options by their Python names (the experiments' ``options``) and the arguments that give them.
+_OPTION_FLAGS = {
+    "duration": "--duration",
+    "backend": "--sim",
+    "robot": "--robot",
+    "urdf": "--urdf",
+    "gui": "--gui",
+    "drive_inertia_scale": "--drive-inertia-scale",
+    "joint_friction": "--joint-friction",
+    "tank_policy": "--tank-policy",
+    "tank_budget": "--tank-budget",
+    "tank_refill_power": "--tank-refill-power",
+    "body_region": "--body-region",
+}
 
 
-def _run_crosscheck(args) -> int:
-    """seaic run crosscheck: Fig. 7 and Fig. 8 on PyBullet and MuJoCo, side by side."""
-    from . import experiments as ex
-
-    outputs = _outputs(args.out)
-    scale = 1.0 if args.duration is None else args.duration / 60.0
-    with outputs:
-        results = ex.run_crosscheck(scale, progress=True)
-        table, numbers = ex.crosscheck_table(results)
-        flat = [r for by_backend in results.values() for r in by_backend.values()]
-        for r in flat:
-            r.name = f"{r.name}_{r.summary['simulator']}"
-        _add_to_summary(ex.write_summary(flat, outputs.staging, files=[]), {"crosscheck": numbers})
-        outputs.commit(["summary.json"])
-    print(table)
-    print(f"\nwrote {os.path.join(args.out, 'summary.json')}")
-    return _verdict(flat)
-
-
-def _run_autonomy(args) -> int:
-    """seaic run autonomy: the three tank policies on the paper's task with joint friction (seaic.autonomy)."""
-    from . import autonomy
-    from .experiments import write_csv, write_summary
-
-    if args.urdf is not None:
-        _fail("autonomy runs on a preset (--robot); --urdf is not supported here")
-    if args.tank_policy is not None or args.tank_budget is not None or args.tank_refill_power is not None:
-        _fail(
-            "autonomy compares every policy and sizes the budget itself: "
-            "no --tank-policy, --tank-budget or --tank-refill-power"
-        )
-    config = autonomy.AutonomyConfig(robot=_robot(args), backend=args.sim, progress=True)
-    if args.duration is not None:
-        _check_duration(args.duration)
-        config.duration = args.duration
-        config.calibration = min(config.calibration, max(args.duration, 20.0))
-    if args.joint_friction is not None:
-        config.joint_friction = args.joint_friction
-    outputs = _outputs(args.out)
-    t0 = time.perf_counter()
-    with outputs:
-        out = autonomy.run_autonomy(config)
-        results = list(out["policies"].values())
-        staged = [os.path.join(outputs.staging, f"{r.name}.csv") for r in results]
-        for r, path in zip(results, staged):
-            write_csv(r, path)
-        staged.append(autonomy.figure(out, os.path.join(outputs.staging, "autonomy.png")))
-        _add_to_summary(write_summary(results, outputs.staging, files=staged), {"autonomy": autonomy.summary(out)})
-        written = outputs.commit([os.path.basename(p) for p in staged] + ["summary.json"])
-    print(autonomy.table(out))
-    print(f"\nwrote {len(written)} files to {args.out} in {time.perf_counter() - t0:.1f} s")
-    return _report(
-        autonomy.verdict(out),
-        "autonomy: E_tot <= E_max, P_c <= P_max, tank balance <= 1e-9 J and no monitor violation, every policy",
-    )
-
-
-def _run_scenes(args, name: str, make_config, run, figure, summary, table, verdict, ok: str) -> int:
-    """One scripted-scene experiment on a preset (contact, safety): config from the arguments, one figure,
-    summary.json, the table and the verdict. ``summary(out)`` gives the entries added to summary.json."""
-    from .experiments import write_summary
-
-    if args.urdf is not None:
-        _fail(f"{name} runs on a preset (--robot); --urdf is not supported here")
-    config = make_config(robot=_robot(args), backend=args.sim)
-    if args.duration is not None:
-        _check_duration(args.duration)
-        config.duration = args.duration
-    outputs = _outputs(args.out)
-    t0 = time.perf_counter()
-    with outputs:
-        out = run(config)
-        staged = [figure(out, os.path.join(outputs.staging, f"{name}.png"))]
-        _add_to_summary(write_summary([], outputs.staging, files=staged), summary(out))
-        written = outputs.commit([os.path.basename(p) for p in staged] + ["summary.json"])
-    print(table(out))
-    print(f"\nwrote {len(written)} files to {args.out} in {time.perf_counter() - t0:.1f} s")
-    return _report(verdict(out), ok)
-
-
-def _run_contact(args) -> int:
-    """seaic run contact: detection and each reaction at a collision, and a push with W_ff (seaic.contact)."""
-    from . import contact
-
-    return _run_scenes(
-        args,
-        "contact",
-        contact.ContactConfig,
-        lambda config: contact.run_contact(config, progress=lambda label: print(f"  {label}", file=sys.stderr)),
-        contact.figure,
-        lambda out: {"contact": contact.summary(out)},
-        contact.table,
-        contact.verdict,
-        "contact: detected within 20 ms by every reaction, no false detection, no fault, E_tot <= E_max, P_c <= P_max",
-    )
-
-
-def _run_safety(args) -> int:
-    """seaic run safety: a scripted scene per safety function (seaic.safety)."""
-    from . import safety
-
-    return _run_scenes(
-        args,
-        "safety",
-        safety.SafetyConfig,
-        safety.run_safety,
-        safety.figure,
-        safety.summary,
-        safety.table,
-        safety.verdict,
-        "safety: every function within its limit, every stop within its reported bounds, no fault, no monitor "
-        "violation",
-    )
+def _given(args) -> dict:
+    """The ``seaic run`` options given on the command line, by their Python names (the arm as a Robot)."""
+    given = {}
+    for name in _OPTION_FLAGS:
+        if name in ("robot", "urdf"):
+            continue
+        value = getattr(args, "sim" if name == "backend" else name)
+        if value is not None and value is not False:
+            given[name] = value
+    return given
 
 
 def _run(args) -> int:
-    if args.experiment == "safety":
-        return _run_safety(args)
-    if args.experiment == "contact":
-        return _run_contact(args)
-    if args.experiment == "collision":
-        return _run_collision(args)
-    if args.experiment == "autonomy":
-        return _run_autonomy(args)
-    if args.experiment == "crosscheck":
-        return _run_crosscheck(args)
-    from . import experiments as ex
+    """seaic run NAME: the experiment's protocol (seaic.experiments.registry) from configuration to verdict."""
+    from .experiments import registry, write_summary
 
-    names = EXPERIMENTS if args.experiment == "all" else (args.experiment,)
-    for name in names:
-        _check_duration(args.duration if args.duration is not None else DEFAULT_DURATION[name])
-    robot = _robot(args) if names != ("onedof",) else None
-    _check_tank_args(args, robot.params.P_max if robot is not None else float("inf"))
+    experiment = registry.get(args.experiment)
+    options = _given(args)
+    refused = [_OPTION_FLAGS[k] for k in options if k not in experiment.options]
+    if args.urdf is not None and "urdf" not in experiment.options:
+        refused.append("--urdf (it runs on a preset: --robot)")
+    if (args.robot is not None or args.base is not None) and "robot" not in experiment.options:
+        refused.append("--robot")
+    if refused:
+        _fail(f"{args.experiment} does not take {', '.join(refused)}")
+    if "robot" in experiment.options:
+        options["robot"] = _robot(args)
+    _check_duration(options.get("duration", experiment.default_duration))
+    if "tank_policy" in experiment.options:
+        _check_tank_args(args, options["robot"].params.P_max)
+    try:
+        config = experiment.configure(**options)
+    except ValueError as e:
+        _fail(str(e))
     outputs = _outputs(args.out)
+    t0 = time.perf_counter()
     with outputs:
-        results, staged = [], []
-        t0 = time.perf_counter()
-        for name in names:
-            results.append(_experiment(ex, name, args, robot))
-            staged += ex.write_outputs(results[-1], outputs.staging)
-        ex.write_summary(results, outputs.staging, files=staged)
+        out = experiment.run(config)
+        staged = experiment.files(out, outputs.staging)
+        summary = write_summary(experiment.results(out), outputs.staging, files=staged)
+        extra = experiment.summary(out, config)
+        if extra:
+            _add_to_summary(summary, extra)
         written = outputs.commit([os.path.basename(p) for p in staged] + ["summary.json"])
-    print(_table(results))
+    print(experiment.table(out))
     print(f"\nwrote {len(written)} files to {args.out} in {time.perf_counter() - t0:.1f} s:")
     for p in written:
         print("  " + p)
-    return _verdict(results)
+    return report(experiment.verdict(out), experiment.ok(out))
 
 
 def _check_tank_args(args, P_max: float) -> None:
@@ -427,42 +264,6 @@ def _robot(args):
     for w in caught:
         print(f"seaic run: note: {w.message}", file=sys.stderr)
     return robot
-
-
-def _experiment(ex, name: str, args, robot):
-    duration = args.duration if args.duration is not None else DEFAULT_DURATION[name]
-    if name == "onedof":
-        return ex.run_onedof(duration, progress=True)
-    cfg = ex.RunConfig(
-        backend=args.sim,
-        robot=robot,
-        duration=duration,
-        gui=args.gui,
-        drive_inertia_scale=args.drive_inertia_scale,
-        joint_friction=args.joint_friction or 0.0,
-        progress=True,
-        tank_policy=args.tank_policy,
-        tank_budget=args.tank_budget,
-        tank_refill_power=args.tank_refill_power,
-    )
-    return ex.run_comanipulation(cfg) if name == "comanipulation" else ex.run_tanks(cfg)
-
-
-def _verdict(results) -> int:
-    """Prints the monitor's verdict; 1 (with one line saying what broke) if a guarantee broke, else 0."""
-    from . import experiments as ex
-
-    problems = ex.verdict(results)
-    if problems:
-        more = f" (and {len(problems) - 1} more, see summary.json)" if len(problems) > 1 else ""
-        print("\nVIOLATION: " + problems[0] + more)
-        return 1
-    steps = sum(r.summary["monitor"]["steps"] for r in results if "monitor" in r.summary)
-    print(
-        f"\nmonitor: no violation in {steps} monitored steps (energy, power, tank ledger); tank balance <= 1e-9 J, "
-        "no deficit, no fault"
-    )
-    return 0
 
 
 def _campaign(args) -> int:
@@ -691,15 +492,22 @@ def _identify_payload(args) -> int:
 def parser() -> argparse.ArgumentParser:
     """The command line's parser (every subcommand and option; ``main`` runs what it parses). A bad argument exits 2
     with one line naming it."""
+    # Longer than 60 lines: the command line declared in one place, subcommand by subcommand, as argparse reads it.
     parser = _Parser(prog="seaic", description="Safety- and Energy-Aware Impedance Controller")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     sub.add_parser("demo", help="load the LWR 4+ and print its pose, mass matrix and gravity torques")
     _campaign_parser(sub)
     _identify_payload_parser(sub)
-    run = sub.add_parser("run", help="run the paper's experiments in PyBullet and write CSV, PNG and summary.json")
-    run.add_argument(
-        "experiment", choices=EXPERIMENTS + ("all", "collision", "crosscheck", "autonomy", "contact", "safety")
+    from .experiments import registry
+
+    run = sub.add_parser(
+        "run",
+        help="run an experiment in simulation and write its CSVs, figures and summary.json",
+        epilog="experiments: "
+        + "; ".join(f"{n}: {registry.get(n).help}" for n in registry.names())
+        + ". An option an experiment does not take is refused.",
     )
+    run.add_argument("experiment", choices=registry.names())
     run.add_argument("--out", default="seaic-results", help="output directory (default: %(default)s)")
     run.add_argument(
         "--duration",
@@ -711,13 +519,13 @@ def parser() -> argparse.ArgumentParser:
     run.add_argument(
         "--sim",
         choices=("pybullet", "mujoco"),
-        default="pybullet",
+        default=None,
         help="the simulator (default pybullet; mujoco simulates the drives' inertia exactly, as joint armature)",
     )
     run.add_argument(
         "--drive-inertia-scale",
         type=_plant("drive_inertia_scale"),
-        default=1.0,
+        default=None,
         help="scale of the drives' rotor inertia, in the simulated arm and the model (default 1: "
         "identified values; 0: the bare links)",
     )
@@ -750,7 +558,7 @@ def parser() -> argparse.ArgumentParser:
     arm.add_argument("--robot", choices=robots.names(), default=None, help="a preset (default lwr4)")
     run.add_argument(
         "--body-region",
-        default="all",
+        default=None,
         help="collision: the ISO/TS 15066 body region of the phantom, or all (default)",
     )
     arm.add_argument("--urdf", default=None, help="any URDF instead of a preset (with --base and --tip)")

@@ -8,7 +8,7 @@ import numpy
 import numpy.typing
 import os
 import typing
-__all__: list[str] = ['BodyRegion', 'ContactParams', 'ContactParamsSnapshot', 'ContactReaction', 'Controller', 'ControllerParams', 'ControllerParamsSnapshot', 'EnergyMonitor', 'Error', 'Fault', 'FileNotFoundError', 'InvalidParameter', 'InvalidParameterError', 'Iso15066Limits', 'LWR4_BASE_LINK', 'LWR4_TIP_LINK', 'ModelError', 'MonitorConfig', 'MonitorConfigSnapshot', 'MonitorReport', 'OneDofController', 'OneDofParams', 'OneDofParamsSnapshot', 'OneDofTelemetry', 'Payload', 'RobotModel', 'SpatialSpring', 'StepStatus', 'TankPolicy', 'Telemetry', 'ViolationRecord', 'Zone', 'iso15066_contact_force', 'iso15066_limits_for', 'iso15066_max_relative_speed', 'iso15066_permissible_force', 'iso15066_reduced_mass', 'iso15066_region', 'iso15066_table', 'iso15066_transferred_energy_limit', 'lwr4_drive_inertia', 'lwr4_elbow_low', 'lwr4_paper_reference', 'run_episode']
+__all__: list[str] = ['BodyRegion', 'ContactParams', 'ContactParamsSnapshot', 'ContactReaction', 'Controller', 'ControllerParams', 'ControllerParamsSnapshot', 'EnergyMonitor', 'EnergyVerdict', 'Error', 'Fault', 'FileNotFoundError', 'InvalidParameter', 'InvalidParameterError', 'Iso15066Limits', 'LWR4_BASE_LINK', 'LWR4_TIP_LINK', 'ModelError', 'MonitorConfig', 'MonitorConfigSnapshot', 'MonitorReport', 'OneDofController', 'OneDofParams', 'OneDofParamsSnapshot', 'OneDofTelemetry', 'Payload', 'PowerVerdict', 'RobotModel', 'SpatialSpring', 'StepStatus', 'TankPolicy', 'Telemetry', 'ViolationRecord', 'Zone', 'invariants_check_energy', 'invariants_check_power', 'invariants_exceeds', 'invariants_tank_balance_error', 'invariants_tank_ledger_error', 'invariants_tolerance', 'iso15066_contact_force', 'iso15066_limits_for', 'iso15066_max_relative_speed', 'iso15066_permissible_force', 'iso15066_reduced_mass', 'iso15066_region', 'iso15066_table', 'iso15066_transferred_energy_limit', 'lwr4_drive_inertia', 'lwr4_elbow_low', 'lwr4_paper_reference', 'run_episode']
 class Error(RuntimeError):
     """
     Base of every error seaic raises.
@@ -2422,9 +2422,67 @@ class EnergyMonitor:
     @property
     def total_energy(self) -> float:
         ...
+class EnergyVerdict:
+    """
+    One sample against the energy limit (check_energy).
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def below_limit(self) -> bool:
+        """
+        T + V_b < E_max: E_tot is held to E_max
+        """
+    @property
+    def energy_excess(self) -> float:
+        """
+        (E_tot - E_max) / E_max, or -inf
+        """
+    @property
+    def injected_power(self) -> float:
+        """
+        tau_o^T qd at the limit, W, or -inf
+        """
+    @property
+    def ok(self) -> bool:
+        ...
+class PowerVerdict:
+    """
+    One sample against the power limit (check_power).
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def ok(self) -> bool:
+        ...
+    @property
+    def power_excess(self) -> float:
+        """
+        (P - P_max) / P_max
+        """
 class FileNotFoundError(Error, builtins.FileNotFoundError):
     """
     A file does not exist, cannot be read, or is not a regular file.
+    """
+def invariants_check_energy(kinetic_energy: typing.SupportsFloat | typing.SupportsIndex, barrier_energy: typing.SupportsFloat | typing.SupportsIndex, total_energy: typing.SupportsFloat | typing.SupportsIndex, delivered_power: typing.SupportsFloat | typing.SupportsIndex, E_max: typing.SupportsFloat | typing.SupportsIndex, tol: typing.SupportsFloat | typing.SupportsIndex = 1e-09) -> EnergyVerdict:
+    """
+    While T + V_b < E_max: E_tot <= E_max (1 + tol); from T + V_b >= E_max on: delivered power <= tol W.
+    """
+def invariants_check_power(delivered_power: typing.SupportsFloat | typing.SupportsIndex, P_max: typing.SupportsFloat | typing.SupportsIndex, tol: typing.SupportsFloat | typing.SupportsIndex = 1e-09) -> PowerVerdict:
+    """
+    tau_o^T qd <= P_max (1 + tol).
+    """
+def invariants_exceeds(value: typing.SupportsFloat | typing.SupportsIndex, limit: typing.SupportsFloat | typing.SupportsIndex, relative_tolerance: typing.SupportsFloat | typing.SupportsIndex) -> bool:
+    """
+    True if value > limit (1 + relative_tolerance); NaN counts as above.
+    """
+def invariants_tank_balance_error(stored: typing.SupportsFloat | typing.SupportsIndex, initial: typing.SupportsFloat | typing.SupportsIndex, delivered: typing.SupportsFloat | typing.SupportsIndex, discarded: typing.SupportsFloat | typing.SupportsIndex, deficit: typing.SupportsFloat | typing.SupportsIndex, refilled: typing.SupportsFloat | typing.SupportsIndex) -> float:
+    """
+    |stored - (initial - delivered - discarded + deficit + refilled)|, J (sums over the tanks).
+    """
+def invariants_tank_ledger_error(policy: TankPolicy, capped: bool, tank_energy: typing.Any, ledger: typing.Any, refilled: typing.Any, stored_total: typing.SupportsFloat | typing.SupportsIndex, initial_total: typing.SupportsFloat | typing.SupportsIndex, delivered: typing.SupportsFloat | typing.SupportsIndex, discarded_total: typing.SupportsFloat | typing.SupportsIndex) -> float:
+    """
+    The tanks against the monitor's ledger, J: per_joint and shared entry by entry; budgeted with the refills, or with a cap the totals. @throws InvalidParameter naming an array of the wrong shape.
     """
 def iso15066_contact_force(region: BodyRegion, energy: typing.SupportsFloat | typing.SupportsIndex) -> float:
     """
@@ -2476,4 +2534,5 @@ def run_episode(model: RobotModel, params: typing.Any, spec: dict, plant: typing
     """
 LWR4_BASE_LINK: str = 'lwr_base_link'
 LWR4_TIP_LINK: str = 'lwr_7_link'
+invariants_tolerance: float = 1e-09
 InvalidParameterError = InvalidParameter

@@ -24,7 +24,7 @@ from typing import Optional, Union
 
 import numpy as np
 
-from . import robots, tanks
+from . import invariants, robots, tanks
 from .experiments import REFERENCE_PERIOD, ExperimentResult, RunConfig, run_tanks
 
 POLICIES = ("per_joint", "shared", "budgeted")
@@ -154,7 +154,7 @@ def verdict(out: dict) -> list[str]:
         a, g = r.summary["autonomy"], r.summary["gains"]
         if a["monitor_violations"]:
             problems.append(f"{name}: {a['monitor_violations']} monitor violations")
-        if not a["tank_balance_error_J"] <= 1e-9:
+        if not a["tank_balance_error_J"] <= invariants.TOLERANCE:
             problems.append(f"{name}: tank balance error {a['tank_balance_error_J']:.3g} J > 1e-9 J")
         if a["max_total_energy_J"] > g["E_max_J"] * (1 + 1e-9):
             problems.append(f"{name}: E_tot {a['max_total_energy_J']} J > E_max")
@@ -166,9 +166,9 @@ def verdict(out: dict) -> list[str]:
 def figure(out: dict, path: str) -> str:
     """Tank levels per policy (the shared reservoir as one line; the budget left on the budgeted panel) and
     the tracking error."""
-    from .plots import _figure, _save
+    from .plots import figure_grid, save_figure
 
-    plt, fig, ax = _figure(4)
+    plt, fig, ax = figure_grid(4)
     for i, name in enumerate(POLICIES):
         c = out["policies"][name].columns
         if name == "shared":
@@ -189,7 +189,7 @@ def figure(out: dict, path: str) -> str:
     ax[3].set_xlabel("time (s)")
     ax[3].legend(fontsize=7, loc="upper right")
     fig.suptitle("tank autonomy with joint friction: per_joint, shared, budgeted", y=0.995)
-    return _save(plt, fig, ax, path)
+    return save_figure(plt, fig, ax, path)
 
 
 def summary(out: dict) -> dict:

@@ -129,6 +129,8 @@ def _rotation(rng, max_angle: float) -> np.ndarray:
 
 def draw_spec(episode: int, seed: int = 0, robot: str = "lwr4", duration: float = 10.0) -> dict:
     """Episode ``episode`` of campaign ``seed`` on preset ``robot`` (the randomization in the module's doc)."""
+    # Longer than 60 lines: the draws in the order the stream makes them, which is what a seed means (split up, a
+    # reordering would silently change every campaign), written out as the module's docstring lists them.
     if robot not in robots.names():
         raise ValueError(f"robot: '{robot}' is not one of {', '.join(robots.names())}")
     rng = np.random.default_rng([int(seed), int(episode)])

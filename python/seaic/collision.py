@@ -38,7 +38,8 @@ import numpy as np
 import seaic
 
 from . import iso15066, robots
-from .experiments import ExperimentResult, _Recorder, lwr4_paper_setup
+from .experiments import experiment_params
+from .harness import ExperimentResult, Recorder
 from .sim import Phantom, Simulation
 
 CASES = ("limits_off", "limits_link_only", "limits_with_armature")
@@ -71,10 +72,7 @@ def _robot(cfg: CollisionConfig) -> robots.Robot:
 
 
 def _case_params(robot: robots.Robot, case: str, limits: Optional[iso15066.Limits], region) -> seaic.ControllerParams:
-    if robot.name == "lwr4":
-        params = lwr4_paper_setup()[1]  # the paper's gains
-    else:
-        params = robot.params
+    params = experiment_params(robot)
     params.body_region = region
     if case == "limits_off":
         params.energy_limit = params.power_limit = False
@@ -111,21 +109,10 @@ def run_collision(region_name: str, case: str, config: Optional[CollisionConfig]
     steps = int(round(cfg.duration / dt))
     H0 = robot.model.forward_kinematics(robot.q0)
     d = np.asarray(cfg.direction, dtype=float) / np.linalg.norm(cfg.direction)
-    rec = _Recorder(steps)
+    rec = Recorder(steps)
     sim_config = robot.simulation_config(collider_radius=cfg.collider_radius, time_step=dt, backend=cfg.backend)
-    with Simulation(sim_config) as probe:  # the tool's frontmost point along d, before the phantom is there
-        probe.reset(robot.q0)
-        reach = probe.distance_to_robot(H0[:3, 3], d)
+    phantom = _phantom(robot, region, cfg, sim_config, H0[:3, 3], d)
     approach = cfg.gap  # the tool's front is `gap` from the face: the reference travel that touches it
-    phantom = Phantom(
-        face_center=H0[:3, 3] + d * (reach + cfg.gap),
-        direction=d,
-        stiffness=region.k * 1e3,
-        mass=region.m_H,
-        damping=2.0 * PHANTOM_DAMPING_RATIO * np.sqrt(region.k * 1e3 * region.m_H),
-        half_size=cfg.plate_half_size,
-        thickness=cfg.plate_thickness,
-    )
     dissipated = 0.0
     with Simulation(sim_config, phantom=phantom) as sim:
         sim.reset(robot.q0)
@@ -141,27 +128,7 @@ def run_collision(region_name: str, case: str, config: Optional[CollisionConfig]
             tau = ctrl.step(q, qd)
             tel = ctrl.telemetry
             x, v = sim.phantom_state()
-            rec.put("time", t)
-            rec.put("plate_position", x)
-            rec.put("plate_speed", v)
-            rec.put("spring_force", phantom.stiffness * x)
-            rec.put("plate_energy", 0.5 * phantom.stiffness * x * x + 0.5 * phantom.mass * v * v + dissipated)
-            rec.put("arm_kinetic_energy", 0.5 * qd @ sim.mass_matrix(q) @ qd)
-            for key in (
-                "kinetic_energy",
-                "total_energy",
-                "energy_scale",
-                "damping_scale",
-                "controller_power",
-                "tip_speed",
-                "reflected_mass",
-                "collision_energy",
-                "collision_force",
-                "position_error",
-            ):
-                rec.put(key, getattr(tel, key))
-            rec.put("fault", tel.status.fault)
-            rec.next()
+            _record(rec, t, phantom, x, v, dissipated, sim.mass_matrix(q), qd, tel)
             dissipated += phantom.damping * v * v * dt
             sim.step(tau)
         wall = time.perf_counter() - wall0
@@ -169,6 +136,53 @@ def run_collision(region_name: str, case: str, config: Optional[CollisionConfig]
     result = ExperimentResult(f"collision_{region_name}_{case}", cols, [(case, 0.0, cfg.duration)], None)
     result.summary = _summary(region, case, cfg, params, limits, cols, wall)
     return result
+
+
+def _phantom(robot, region, cfg: CollisionConfig, sim_config, tip, d) -> Phantom:
+    """The measuring plate of ``region`` along ``d``, its face ``cfg.gap`` in front of the tool's frontmost point
+    (found in a scene without the plate: the tool's collision shapes, from ``tip`` along ``d``)."""
+    with Simulation(sim_config) as probe:
+        probe.reset(robot.q0)
+        reach = probe.distance_to_robot(tip, d)
+    return Phantom(
+        face_center=tip + d * (reach + cfg.gap),
+        direction=d,
+        stiffness=region.k * 1e3,
+        mass=region.m_H,
+        damping=2.0 * PHANTOM_DAMPING_RATIO * np.sqrt(region.k * 1e3 * region.m_H),
+        half_size=cfg.plate_half_size,
+        thickness=cfg.plate_thickness,
+    )
+
+
+#: The controller's telemetry the bench records at every step.
+_TELEMETRY = (
+    "kinetic_energy",
+    "total_energy",
+    "energy_scale",
+    "damping_scale",
+    "controller_power",
+    "tip_speed",
+    "reflected_mass",
+    "collision_energy",
+    "collision_force",
+    "position_error",
+)
+
+
+def _record(rec: Recorder, t, phantom: Phantom, x, v, dissipated, M_sim, qd, tel) -> None:
+    """One step of the bench: the plate (position, speed, spring force, its energy with what its damper took), the
+    arm's kinetic energy from the simulator's mass matrix, the controller's telemetry."""
+    rec.put("time", t)
+    rec.put("plate_position", x)
+    rec.put("plate_speed", v)
+    rec.put("spring_force", phantom.stiffness * x)
+    rec.put("plate_energy", 0.5 * phantom.stiffness * x * x + 0.5 * phantom.mass * v * v + dissipated)
+    rec.put("arm_kinetic_energy", 0.5 * qd @ M_sim @ qd)
+    for key in _TELEMETRY:
+        rec.put(key, getattr(tel, key))
+    rec.put("fault", tel.status.fault)
+    rec.next()
 
 
 def _before(column: np.ndarray, i, steps: int = 20) -> Optional[float]:
@@ -276,7 +290,7 @@ def write_outputs(results: dict[str, dict[str, ExperimentResult]], out_dir: str)
     import os
 
     from . import plots
-    from .experiments import write_csv
+    from .harness import write_csv
 
     paths = []
     for region, cases in results.items():

@@ -30,7 +30,8 @@ import seaic
 
 from . import iso15066, robots
 from .collision import PHANTOM_DAMPING_RATIO
-from .experiments import ExperimentResult, _Recorder, lwr4_paper_setup
+from .experiments import experiment_params
+from .harness import ExperimentResult, Recorder
 from .sim import Phantom, Simulation
 
 REACTIONS = ("none", "lower_limits", "retract", "stop")
@@ -65,7 +66,7 @@ def _robot(cfg: ContactConfig) -> robots.Robot:
 
 
 def _params(robot: robots.Robot, cfg: ContactConfig, reaction: str) -> seaic.ControllerParams:
-    params = lwr4_paper_setup()[1] if robot.name == "lwr4" else robot.params
+    params = experiment_params(robot)
     params.contact = seaic.ContactParams(
         observer_gain=cfg.observer_gain,
         force_threshold=cfg.force_threshold,
@@ -104,7 +105,7 @@ def _loop(robot, params, cfg, duration, reference, name) -> ExperimentResult:
     approach = cfg.gap  # the tool's front is `gap` from the face: this much reference travel touches it
     ctrl = seaic.Controller(robot.model, params)
     steps = int(round(duration / dt))
-    rec = _Recorder(steps)
+    rec = Recorder(steps)
     with Simulation(sim_config, phantom=phantom) as sim:
         sim.reset(robot.q0)
         ctrl.set_reference(reference(0.0, H0, d, approach))
@@ -294,9 +295,9 @@ def verdict(out: dict) -> list[str]:
 
 def figure(out: dict, path: str) -> str:
     """The plate's force per reaction (detection marked), and the push's force against W_ff."""
-    from .plots import _figure, _save
+    from .plots import figure_grid, save_figure
 
-    plt, fig, ax = _figure(2)
+    plt, fig, ax = figure_grid(2)
     for name, r in out["reactions"].items():
         c = r.columns
         (line,) = ax[0].plot(c["time"], c["spring_force"], lw=0.9, label=name)
@@ -312,4 +313,4 @@ def figure(out: dict, path: str) -> str:
     ax[1].set_ylabel("force (N)")
     ax[1].set_xlabel("time (s)")
     ax[1].legend(fontsize=7)
-    return _save(plt, fig, ax, path)
+    return save_figure(plt, fig, ax, path)

@@ -9,7 +9,8 @@ import numpy as np
 PART_COLOURS = ["#dddddd", "#cfe3f5", "#f8dcc4", "#d9f0d3"]
 
 
-def _figure(rows):
+def figure_grid(rows):
+    """A matplotlib figure (Agg) of ``rows`` axes stacked on one time axis: ``(plt, fig, axes)``."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -19,7 +20,7 @@ def _figure(rows):
     return plt, fig, axes
 
 
-def _save(plt, fig, axes, path: str) -> str:
+def save_figure(plt, fig, axes, path: str) -> str:
     """Grid on every axis, tight layout, written to ``path`` (110 dpi) and closed; returns ``path``."""
     for ax in axes:
         ax.grid(alpha=0.3)
@@ -57,7 +58,7 @@ def plot(result, out_dir: str) -> list[str]:
 def _fig7(result, path):
     c, E_max, P_max = result.columns, result.summary["gains"]["E_max_J"], result.summary["gains"]["P_max_W"]
     t = c["time"]
-    plt, fig, ax = _figure(4)
+    plt, fig, ax = figure_grid(4)
     ax[0].plot(t, c["total_energy"], lw=0.8, label="total energy")
     ax[0].axhline(E_max, color="r", ls="--", lw=1, label="E_max")
     ax[0].set_ylabel("E_tot (J)")
@@ -86,7 +87,7 @@ def _fig7(result, path):
 def _fig8(result, path):
     c, P_max = result.columns, result.summary["gains"]["P_max_W"]
     t = c["time"]
-    plt, fig, ax = _figure(4)
+    plt, fig, ax = figure_grid(4)
     ax[0].plot(t, c["controller_power"], lw=0.8)
     ax[0].axhline(P_max, color="r", ls="--", lw=1, label="P_max")
     ax[0].set_ylabel("P_c (W)")
@@ -116,7 +117,7 @@ def _fig8(result, path):
 def _onedof(result, path):
     c, s = result.columns, result.summary["setup"]
     t = c["time"]
-    plt, fig, ax = _figure(5)
+    plt, fig, ax = figure_grid(5)
     ax[0].plot(t, c["reference"], "k--", lw=0.8, label="x_d")
     ax[0].plot(t, c["x"], lw=0.9, label="x")
     ax[0].set_ylabel("x (m)")
@@ -148,7 +149,7 @@ def _onedof(result, path):
 def collision_figure(region: str, cases: dict, path: str) -> str:
     """The collision bench for one body region: the phantom's spring force against the permissible transient
     and quasi-static forces, and the energy the phantom took and the arm's true kinetic energy, per case."""
-    plt, fig, ax = _figure(2)
+    plt, fig, ax = figure_grid(2)
     colours = {"limits_off": "#c0392b", "limits_link_only": "#e69f00", "limits_with_armature": "#0072b2"}
     any_summary = next(iter(cases.values())).summary
     for case, r in cases.items():
@@ -164,4 +165,4 @@ def collision_figure(region: str, cases: dict, path: str) -> str:
     ax[1].set_ylabel("energy (J)")
     ax[1].set_xlabel("time (s)")
     ax[1].legend(fontsize=6, loc="upper right", ncol=2)
-    return _save(plt, fig, ax, path)
+    return save_figure(plt, fig, ax, path)

@@ -19,13 +19,14 @@ import numpy as np
 
 from . import _core
 from ._core import ControllerParams, Payload, RobotModel
+from ._lwr4 import LWR4_DRIVE_INERTIA
 
 _URDF_DIR = os.path.join(os.path.dirname(__file__), "urdf")
 
-#: Reflected rotor inertia of the LWR 4+ drives, kg m², joints 1-7 (one source: seaic/lwr4.hpp; Jubien, Gautier,
-#: Janot 2014, identified base parameters; A1 and A2 are not separable there and are taken as 2.0).
-LWR4_DRIVE_INERTIA: tuple[float, ...] = tuple(float(v) for v in _core.lwr4_drive_inertia())
-#: The well-conditioned elbow-low solution of the paper's reference (30) at y = 0, rad (seaic/lwr4.hpp).
+#: LWR4_DRIVE_INERTIA (imported above, re-exported): the reflected rotor inertia of the LWR 4+ drives, kg m²,
+#: joints 1-7 (one source: seaic/model/lwr4.hpp; Jubien, Gautier, Janot 2014, identified base parameters; A1 and A2
+#: are not separable there and are taken as 2.0).
+#: The well-conditioned elbow-low solution of the paper's reference (30) at y = 0, rad (seaic/model/lwr4.hpp).
 ELBOW_LOW: np.ndarray = np.asarray(_core.lwr4_elbow_low())
 
 #: Reflected rotor inertia r² J of the LBR iiwa 14's drives, kg m², joints 1-7: RobotLocomotion/drake,
@@ -64,6 +65,9 @@ class Robot:
     _params: ControllerParams = field(repr=False)
     #: True: the paper's reference (30) is absolute (the LWR's start pose is on it); False: relative to q0's pose
     absolute_reference: bool = False
+    #: True: the paper's own arm. The experiments then run it as the paper did (``experiments.lwr4_paper_setup``:
+    #: the Section V gains, no posture spring, the links' energy only) and compare with the paper's figures.
+    paper_arm: bool = False
 
     @property
     def params(self) -> ControllerParams:
@@ -139,6 +143,7 @@ def _lwr4() -> Robot:
         np.asarray(model.effort_limits),
         params,
         absolute_reference=True,
+        paper_arm=True,
     )
 
 

@@ -30,7 +30,7 @@ import numpy as np
 
 from . import _core as seaic
 from . import robots
-from .experiments import _reference_for
+from .experiments import reference_for
 from .sim import Simulation, SimulationConfig
 
 #: The functions a scene measures, with the limit each is held to in the scene and UR e-Series' tolerance for the
@@ -179,7 +179,7 @@ def _stop_scenes(robot: robots.Robot, backend: str, duration: float) -> list[_Sc
     category starts there."""
     p = robot.params
     p.energy_limit = p.power_limit = False
-    reference = _reference_for(robot, robot.model)
+    reference = reference_for(robot, robot.model)
     dry = _Scene("dry", p, reference, int(round(duration / p.period)))
     _loop(robot, backend, dry)
     speed = dry.columns["tip_speed"]
@@ -237,6 +237,20 @@ def run_safety(config: Optional[SafetyConfig] = None) -> dict:
     _loop(fresh(), cfg.backend, speed)
     stops = _stop_scenes(fresh(), cfg.backend, cfg.duration)
     stop = [_stop_result(s) for s in stops]
+    scenes = _scenes(joint, zone, plane, speed, stop)
+    functions = _functions(name, scenes, stop)
+    return {
+        "robot": name,
+        "backend": cfg.backend,
+        "scenes": scenes,
+        "safety_functions": functions,
+        "_runs": {"joint": joint, "zone": zone, "speed": speed, "stops": stops},
+    }
+
+
+def _scenes(joint: _Scene, zone: _Scene, plane: float, speed: _Scene, stop: list[dict]) -> dict[str, Any]:
+    """What each scene measured: the worst excursion past each limit, how often each function acted, the faults and
+    the monitor's violations."""
     below = plane - zone.columns["tip_position"][:, 2]
     z_speed = -np.diff(zone.columns["tip_position"][:, 2]) / zone.params.period
     entered = np.flatnonzero(below > -zone.params.zones[0].margin)
@@ -264,6 +278,12 @@ def run_safety(config: Optional[SafetyConfig] = None) -> dict:
     for key, s in (("joint_limits", joint), ("zones", zone), ("tcp_speed", speed)):
         scenes[key]["faults"] = s.faults
         scenes[key]["monitor_violations"] = _violations(s.monitor)
+    return scenes
+
+
+def _functions(name: str, scenes: dict[str, Any], stop: list[dict]) -> dict[str, dict]:
+    """Each safety function's limit, its worst measured value and the episodes that measured it. On a robot other
+    than STOP_TARGET_ROBOT the stop's limits are the bounds the stop reported."""
     times = [r["time_to_rest_s"] if r["time_to_rest_s"] is not None else np.inf for r in stop]
     worst = {
         "joint_limits": max(0.0, scenes["joint_limits"]["worst_past_limit_deg"]),
@@ -282,13 +302,7 @@ def run_safety(config: Optional[SafetyConfig] = None) -> dict:
         functions["stop_time"]["unit"] += " (limit: the bound reported)"
         functions["stop_distance"]["unit"] += " (limit: the bound reported)"
     functions["stop_time"]["episodes"] = functions["stop_distance"]["episodes"] = len(stop)
-    return {
-        "robot": name,
-        "backend": cfg.backend,
-        "scenes": scenes,
-        "safety_functions": functions,
-        "_runs": {"joint": joint, "zone": zone, "speed": speed, "stops": stops},
-    }
+    return functions
 
 
 def verdict(out: dict) -> list[str]:

@@ -9,8 +9,10 @@
 #include <sstream>
 #include <string>
 
-#include "seaic/controller.hpp"
-#include "seaic/energy_monitor.hpp"
+#include "seaic/control/controller.hpp"
+#include "seaic/control/monitor_config.hpp"
+#include "seaic/safety/energy_monitor.hpp"
+#include "seaic/safety/invariants.hpp"
 
 namespace seaic_test {
 
@@ -19,7 +21,7 @@ struct InvariantChecker {
 
   InvariantChecker(std::shared_ptr<const seaic::RobotModel> model, const seaic::ControllerParams& p,
                    const Eigen::VectorXd& q0)
-      : monitor(model, seaic::MonitorConfig::from(p)) {
+      : monitor(model, seaic::monitor_config(p)) {
     monitor.reset(q0);
     Eigen::VectorXd H0(model->dof());
     p.initial_tank_energies(H0);
@@ -43,18 +45,19 @@ struct InvariantChecker {
       fail << "kinetic energy " << t.kinetic_energy << " J, the arm's " << T << " J; ";
     const double P = monitor.delivered_power();
     if (p.energy_limit) {
-      if (T < p.E_max) {
-        energy_over = std::max(energy_over, (monitor.total_energy() - p.E_max) / p.E_max);
-        if (monitor.total_energy() > p.E_max * (1 + tol)) fail << "E_tot " << monitor.total_energy() << " J > E_max; ";
-      } else {
-        injected_above = std::max(injected_above, P);
-        if (P > tol) fail << "power " << P << " W injected with T_k = " << T << " J >= E_max; ";
-      }
+      const seaic::invariants::EnergyVerdict energy =
+          seaic::invariants::check_energy(T, 0.0, monitor.total_energy(), P, p.E_max, tol);
+      energy_over = std::max(energy_over, energy.energy_excess);
+      injected_above = std::max(injected_above, energy.injected_power);
+      if (!energy.ok && energy.below_limit) fail << "E_tot " << monitor.total_energy() << " J > E_max; ";
+      if (!energy.ok && !energy.below_limit) fail << "power " << P << " W injected with T_k = " << T << " J >= E_max; ";
     }
     if (p.power_limit) {
-      power_over = std::max(power_over, (P - p.P_max) / p.P_max);
-      if (P > p.P_max * (1 + tol)) fail << "delivered power " << P << " W > P_max; ";
-      if (t.controller_power > p.P_max * (1 + tol)) fail << "P_c " << t.controller_power << " W > P_max; ";
+      const seaic::invariants::PowerVerdict power = seaic::invariants::check_power(P, p.P_max, tol);
+      power_over = std::max(power_over, power.power_excess);
+      if (!power.ok) fail << "delivered power " << P << " W > P_max; ";
+      if (!seaic::invariants::check_power(t.controller_power, p.P_max, tol).ok)
+        fail << "P_c " << t.controller_power << " W > P_max; ";
     }
     // Tanks: the monitor's ledger (initial energy less Σ τ_o·Δq of what was sent, capped like a tank) is each
     // tank's energy; no tank below zero; no deficit at all.
@@ -89,16 +92,15 @@ struct InvariantChecker {
   // Σ H = Σ H(0) − Σ τ·Δq − discarded + refilled. Then the budget: spent ≤ tank_budget, refill ≤ its power.
   double tank_balance_error(const seaic::Controller& c, const seaic::Telemetry& t) {
     const seaic::ControllerParams& p = c.params();
-    if (p.tank_policy != seaic::TankPolicy::budgeted)
-      return (t.tank_energy - monitor.tank_ledger()).cwiseAbs().maxCoeff();
+    const double error = seaic::invariants::tank_ledger_error(
+        p.tank_policy, p.tank_max_energy.has_value(), t.tank_energy, monitor.tank_ledger(), c.tanks().refilled(),
+        t.total_tank_energy, initial_total, monitor.report().delivered_energy, c.tanks().discarded().sum());
+    if (p.tank_policy != seaic::TankPolicy::budgeted) return error;
     refill_seen = std::max(refill_seen, c.tanks().refilled().sum());
     if (c.budget_spent() > p.tank_budget * (1 + 1e-12) + 1e-12) budget_fail = true;
     if (t.refill_power > p.tank_refill_power * (1 + 1e-12)) budget_fail = true;
     if (std::abs(c.budget_spent() - c.tanks().refilled().sum()) > tol) budget_fail = true;
-    if (!p.tank_max_energy) return (t.tank_energy - monitor.tank_ledger() - c.tanks().refilled()).cwiseAbs().maxCoeff();
-    const double expected =
-        initial_total - monitor.report().delivered_energy - c.tanks().discarded().sum() + c.tanks().refilled().sum();
-    return std::abs(t.total_tank_energy - expected);
+    return error;
   }
 
   seaic::EnergyMonitor monitor;

@@ -1,7 +1,7 @@
-// The test plant is the library's: the model's own dynamics with its armature (seaic/exact_plant.hpp).
+// The test plant is the library's: the model's own dynamics with its armature (seaic/sim/exact_plant.hpp).
 #pragma once
 
-#include "seaic/exact_plant.hpp"
+#include "seaic/sim/exact_plant.hpp"
 
 namespace seaic_test {
 using ExactPlant = seaic::ExactPlant;

@@ -9,11 +9,11 @@
 #include <utility>
 
 #include "alloc_counter.hpp"
-#include "seaic/algorithms.hpp"
-#include "seaic/campaign.hpp"
-#include "seaic/controller.hpp"
-#include "seaic/exact_plant.hpp"
-#include "seaic/kdl_dynamics.hpp"
+#include "seaic/control/controller.hpp"
+#include "seaic/model/algorithms.hpp"
+#include "seaic/model/kdl_dynamics.hpp"
+#include "seaic/sim/campaign.hpp"
+#include "seaic/sim/exact_plant.hpp"
 #include "test_util.hpp"
 
 namespace {

@@ -8,9 +8,9 @@
 #include <kdl/chainexternalwrenchestimator.hpp>
 
 #include "plant.hpp"
-#include "seaic/algorithms.hpp"
-#include "seaic/contact.hpp"
-#include "seaic/controller.hpp"
+#include "seaic/control/contact.hpp"
+#include "seaic/control/controller.hpp"
+#include "seaic/model/algorithms.hpp"
 #include "test_util.hpp"
 
 using seaic::ContactParams;

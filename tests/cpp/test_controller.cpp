@@ -10,10 +10,11 @@
 
 #include "alloc_counter.hpp"
 #include "plant.hpp"
-#include "seaic/algorithms.hpp"
-#include "seaic/controller.hpp"
-#include "seaic/energy_monitor.hpp"
+#include "seaic/control/controller.hpp"
+#include "seaic/control/monitor_config.hpp"
 #include "seaic/errors.hpp"
+#include "seaic/model/algorithms.hpp"
+#include "seaic/safety/energy_monitor.hpp"
 #include "test_util.hpp"
 
 using seaic::Controller;
@@ -371,7 +372,7 @@ TEST(Controller, StepAllocatesNothingOnAnyPath) {
   overdrawn.reset(q);
   const Eigen::VectorXd jumped =
       q + 0.5 * (overdrawn.step(q, zero) - overdrawn.telemetry().gravity_torque).normalized();
-  seaic::EnergyMonitor monitor(m, seaic::MonitorConfig::from(p));
+  seaic::EnergyMonitor monitor(m, seaic::monitor_config(p));
   // Model error: a model with drives whose damping bound counts on 30 % of them (M_lo formed every step).
   ControllerParams p_uncertain = ControllerParams::paper(7);
   p_uncertain.armature_certainty = 0.3;

@@ -16,8 +16,8 @@
 
 #include "invariant_checker.hpp"
 #include "plant.hpp"
-#include "seaic/algorithms.hpp"
-#include "seaic/controller.hpp"
+#include "seaic/control/controller.hpp"
+#include "seaic/model/algorithms.hpp"
 #include "test_util.hpp"
 
 using seaic::Controller;

@@ -5,8 +5,8 @@
 #include <cmath>
 #include <random>
 
-#include "seaic/algorithms.hpp"
-#include "seaic/iso15066.hpp"
+#include "seaic/model/algorithms.hpp"
+#include "seaic/safety/iso15066.hpp"
 #include "test_util.hpp"
 
 namespace iso = seaic::iso15066;

@@ -10,11 +10,11 @@
 #include <random>
 #include <sstream>
 
-#include "seaic/algorithms.hpp"
 #include "seaic/errors.hpp"
-#include "seaic/kdl_dynamics.hpp"
-#include "seaic/robot_data.hpp"
-#include "seaic/robot_model.hpp"
+#include "seaic/model/algorithms.hpp"
+#include "seaic/model/kdl_dynamics.hpp"
+#include "seaic/model/robot_data.hpp"
+#include "seaic/model/robot_model.hpp"
 #include "test_util.hpp"
 
 using seaic::LoadOptions;

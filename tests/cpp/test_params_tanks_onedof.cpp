@@ -5,10 +5,10 @@
 #include <functional>
 #include <limits>
 
-#include "seaic/controller_params.hpp"
-#include "seaic/energy_tanks.hpp"
+#include "seaic/control/controller_params.hpp"
+#include "seaic/control/energy_tanks.hpp"
+#include "seaic/control/one_dof_controller.hpp"
 #include "seaic/errors.hpp"
-#include "seaic/one_dof_controller.hpp"
 
 using seaic::ControllerParams;
 using seaic::InvalidParameter;

@@ -9,9 +9,9 @@
 #include <limits>
 
 #include "plant.hpp"
-#include "seaic/algorithms.hpp"
-#include "seaic/controller.hpp"
+#include "seaic/control/controller.hpp"
 #include "seaic/errors.hpp"
+#include "seaic/model/algorithms.hpp"
 #include "test_util.hpp"
 
 using seaic::Controller;

@@ -11,13 +11,13 @@
 #include <kdl/chainfksolverpos_recursive.hpp>
 #include <kdl/chainjnttojacsolver.hpp>
 
-#include "../../cpp/src/sin_cos.hpp"
+#include "../../cpp/src/detail/sin_cos.hpp"
 #include "alloc_counter.hpp"
-#include "seaic/algorithms.hpp"
 #include "seaic/errors.hpp"
-#include "seaic/kdl_dynamics.hpp"
-#include "seaic/robot_data.hpp"
-#include "seaic/robot_model.hpp"
+#include "seaic/model/algorithms.hpp"
+#include "seaic/model/kdl_dynamics.hpp"
+#include "seaic/model/robot_data.hpp"
+#include "seaic/model/robot_model.hpp"
 #include "test_util.hpp"
 
 using seaic::RobotData;
@@ -367,7 +367,7 @@ TEST(RobotModel, CoriolisTransposeAndEnergyTermsMatchKdl) {
   EXPECT_LT(worst_ct, 1e-6);
 }
 
-// The passes' sin/cos (cpp/src/sin_cos.hpp) against libm's, which is within an ulp: on random angles over three
+// The passes' sin/cos (cpp/src/detail/sin_cos.hpp) against libm's, which is within an ulp: on random angles over three
 // ranges, next to the multiples of π/4 where the quadrant changes, and on the inputs it hands to libm.
 TEST(SinCos, AgreesWithLibmToAFewUlp) {
   std::mt19937_64 rng(7);

@@ -12,11 +12,12 @@
 #include "alloc_counter.hpp"
 #include "invariant_checker.hpp"
 #include "plant.hpp"
-#include "seaic/algorithms.hpp"
-#include "seaic/controller.hpp"
-#include "seaic/energy_monitor.hpp"
-#include "seaic/kdl_dynamics.hpp"
-#include "seaic/spatial_spring.hpp"
+#include "seaic/control/controller.hpp"
+#include "seaic/control/monitor_config.hpp"
+#include "seaic/control/spatial_spring.hpp"
+#include "seaic/model/algorithms.hpp"
+#include "seaic/model/kdl_dynamics.hpp"
+#include "seaic/safety/energy_monitor.hpp"
 #include "test_util.hpp"
 
 using seaic::Controller;
@@ -256,7 +257,7 @@ TEST(Monitor, FlagsAPlantedViolationAtTheRightStep) {
   ControllerParams p = ControllerParams::paper(7);
   p.tank_initial_energy = Eigen::VectorXd::Constant(1, 1.0);
   Controller c(m, p);
-  seaic::EnergyMonitor monitor(m, seaic::MonitorConfig::from(p));
+  seaic::EnergyMonitor monitor(m, seaic::monitor_config(p));
   seaic_test::ExactPlant plant(m, true);
   plant.q = elbow_low();
   plant.qd = Eigen::VectorXd::Zero(7);
@@ -293,7 +294,7 @@ TEST(Monitor, AgreesWithACleanRunAndCountsBadInput) {
   const RobotModel m = seaic_test::lwr4().with_armature(seaic_test::lwr4_drive_inertia());
   const ControllerParams p = ControllerParams::paper(7);
   Controller c(m, p);
-  seaic::EnergyMonitor monitor(m, seaic::MonitorConfig::from(p));
+  seaic::EnergyMonitor monitor(m, seaic::monitor_config(p));
   seaic_test::ExactPlant plant(m, true);
   plant.q = elbow_low();
   plant.qd = Eigen::VectorXd::Zero(7);
@@ -316,7 +317,7 @@ TEST(Monitor, AgreesWithACleanRunAndCountsBadInput) {
   EXPECT_FALSE(monitor.update(3.0, bad, plant.qd, Eigen::VectorXd::Zero(7), 0.0));
   EXPECT_EQ(monitor.report().energy.count, 1);
   EXPECT_FALSE(monitor.update(3.001, plant.q.head(6), plant.qd, Eigen::VectorXd::Zero(7), 0.0));
-  seaic::MonitorConfig bad_config = seaic::MonitorConfig::from(p);
+  seaic::MonitorConfig bad_config = seaic::monitor_config(p);
   bad_config.P_max = -1;
   EXPECT_THROW(seaic::EnergyMonitor(m, bad_config), seaic::InvalidParameter);
 }
@@ -513,7 +514,7 @@ TEST(Safety, AProtectiveStopBrakesTheJointsThatHaveRoomWhenGravityIsCutOnAnother
   c.set_reference(moved(m, q0, Eigen::Vector3d::Zero()));
   c.reset(plant.q);
   c.protective_stop(Controller::StopCategory::category_2);
-  seaic::EnergyMonitor monitor(m, seaic::MonitorConfig::from(p));
+  seaic::EnergyMonitor monitor(m, seaic::monitor_config(p));
   monitor.reset(plant.q);
   const Eigen::VectorXd none = Eigen::VectorXd::Zero(7);
   int cut = 0;

@@ -9,10 +9,10 @@
 
 #include "alloc_counter.hpp"
 #include "plant.hpp"
-#include "seaic/algorithms.hpp"
-#include "seaic/controller.hpp"
+#include "seaic/control/controller.hpp"
+#include "seaic/control/safety_functions.hpp"
 #include "seaic/errors.hpp"
-#include "seaic/safety_functions.hpp"
+#include "seaic/model/algorithms.hpp"
 #include "test_util.hpp"
 
 using seaic::Controller;

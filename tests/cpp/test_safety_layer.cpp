@@ -8,9 +8,9 @@
 #include <limits>
 #include <random>
 
-#include "../../cpp/src/small_dense.hpp"
+#include "../../cpp/src/detail/small_dense.hpp"
 #include "alloc_counter.hpp"
-#include "seaic/safety_layer.hpp"
+#include "seaic/control/safety_layer.hpp"
 
 using seaic::SampledDamping;
 
@@ -228,7 +228,7 @@ TEST(SafetyLayer, AllocatesNothing) {
   EXPECT_EQ(counter.count(), 0u);
 }
 
-// The small dense kernels (cpp/src/small_dense.hpp) against Eigen's own factorization and products, at the
+// The small dense kernels (cpp/src/detail/small_dense.hpp) against Eigen's own factorization and products, at the
 // compile-time size 7 and at run-time sizes 1-9 (7 included), on matrices stored with a leading dimension larger
 // than n (a block of a bigger matrix, as an Eigen::Ref may hand them over).
 template <int N>

@@ -8,8 +8,8 @@
 #include <string>
 #include <unsupported/Eigen/MatrixFunctions>
 
+#include "seaic/control/spatial_spring.hpp"
 #include "seaic/errors.hpp"
-#include "seaic/spatial_spring.hpp"
 
 using seaic::SpatialSpring;
 using seaic::Vector6d;

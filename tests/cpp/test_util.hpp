@@ -7,8 +7,8 @@
 #include <sstream>
 #include <string>
 
-#include "seaic/lwr4.hpp"
-#include "seaic/robot_model.hpp"
+#include "seaic/model/lwr4.hpp"
+#include "seaic/model/robot_model.hpp"
 
 namespace seaic_test {
 

@@ -60,7 +60,7 @@ def episode_seeds(request):
 
 @pytest.fixture(scope="session")
 def quote():
-    """``quote(name, text)``: this test measured the figure README.md or docs/safety.md quotes as
+    """``quote(name, text)``: this test measured the figure README.md or a page of docs/ quotes as
     ``<!--fig:name-->text<!--/fig-->`` (scripts/figures.py). The test fails where a quote differs from ``text`` or
     no doc quotes ``name``: the suite that measures a figure is the one that keeps its quote current, at no extra
     run. With ``SEAIC_FIGURES_OUT=FILE`` (``scripts/figures.py --write``) nothing is checked; the session writes

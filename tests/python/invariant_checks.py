@@ -13,8 +13,9 @@ from __future__ import annotations
 import numpy as np
 
 import seaic
+from seaic import invariants
 
-TOL = 1e-9
+TOL = invariants.TOLERANCE
 
 
 class InvariantTracker:
@@ -83,40 +84,47 @@ class InvariantTracker:
             assert abs(T_plant - T) <= 1e-9 * max(1.0, T), f"{where}: plant kinetic energy {T_plant} J, monitor {T} J"
         P = self.monitor.delivered_power
         if p.energy_limit:
-            if T < p.E_max:
-                E = self.monitor.total_energy
-                assert E <= p.E_max * (1 + TOL), f"{where}: E_tot = {E} J > E_max"
-                self.energy_over = max(self.energy_over, (E - p.E_max) / p.E_max)
+            E = self.monitor.total_energy
+            energy = invariants.check_energy(T, 0.0, E, P, p.E_max, TOL)
+            if energy.below_limit:
+                assert energy.ok, f"{where}: E_tot = {E} J > E_max"
             else:
-                assert P <= TOL, f"{where}: {P} W delivered while T = {T} J >= E_max"
-                self.injected_above = max(self.injected_above, P)
+                assert energy.ok, f"{where}: {P} W delivered while T = {T} J >= E_max"
+            self.energy_over = max(self.energy_over, energy.energy_excess)
+            self.injected_above = max(self.injected_above, energy.injected_power)
         if p.power_limit:
-            assert P <= p.P_max * (1 + TOL), f"{where}: delivered power {P} W > P_max"
-            assert t["controller_power"] <= p.P_max * (1 + TOL), f"{where}: P_c = {t['controller_power']} W > P_max"
-            self.power_over = max(self.power_over, (P - p.P_max) / p.P_max)
+            power = invariants.check_power(P, p.P_max, TOL)
+            assert power.ok, f"{where}: delivered power {P} W > P_max"
+            assert invariants.check_power(t["controller_power"], p.P_max, TOL).ok, (
+                f"{where}: P_c = {t['controller_power']} W > P_max"
+            )
+            self.power_over = max(self.power_over, power.power_excess)
 
     def tank_balance_error(self, p, t) -> float:
         """The tanks against the monitor's ledger: entry by entry (under a shared reservoir both show it in
         every entry); budgeted, the ledger plus the controller's record of the refills (H_n = L_n + refilled_n
         while no tank is capped; with a cap, the totals Σ H = Σ H(0) − Σ τ·Δq − discarded + refilled), with
         the budget spent ≤ tank_budget and the refill power ≤ tank_refill_power."""
-        if p.tank_policy != seaic.TankPolicy.budgeted:
-            return float(np.max(np.abs(t["tank_energy"] - self.monitor.tank_ledger)))
         refilled = np.asarray(self.ctrl.tank_refilled)
+        error = invariants.tank_ledger_error(
+            p.tank_policy,
+            p.tank_max_energy is not None,
+            t["tank_energy"],
+            self.monitor.tank_ledger,
+            refilled,
+            t["total_tank_energy"],
+            self.initial_total,
+            self.monitor.report.delivered_energy,
+            float(np.sum(self.ctrl.tank_discarded)),
+        )
+        if p.tank_policy != seaic.TankPolicy.budgeted:
+            return error
         self.refill_seen = max(self.refill_seen, float(refilled.sum()))
         spent = self.ctrl.budget_spent
         assert spent <= p.tank_budget * (1 + 1e-12) + 1e-12, f"budget: spent {spent} J of {p.tank_budget} J"
         assert abs(spent - refilled.sum()) <= TOL, f"budget: spent {spent} J, refilled {refilled.sum()} J"
         assert t["refill_power"] <= p.tank_refill_power * (1 + 1e-12), f"refill power {t['refill_power']} W"
-        if p.tank_max_energy is None:
-            return float(np.max(np.abs(t["tank_energy"] - self.monitor.tank_ledger - refilled)))
-        expected = (
-            self.initial_total
-            - self.monitor.report.delivered_energy
-            - float(np.sum(self.ctrl.tank_discarded))
-            + float(refilled.sum())
-        )
-        return abs(t["total_tank_energy"] - expected)
+        return error
 
     def _check_tanks(self, where, p, t):
         if p.tanks:

@@ -1,5 +1,5 @@
-"""The figure markers of README.md and docs/safety.md (<!--fig:NAME-->text<!--/fig-->, scripts/figures.py) and the check
-that compares them with fresh runs. The check itself runs in scripts/test.sh after the C++ build (the fast groups,
+"""The figure markers of README.md and the pages of docs/ (<!--fig:NAME-->text<!--/fig-->, scripts/figures.py) and the
+check that compares them with fresh runs. The check itself runs in scripts/test.sh after the C++ build (the fast groups,
 some of which run the C++ suites), in scripts/test.sh --full (the slow ones), and in the tests that measure a figure
 (the quote fixture of conftest.py)."""
 

@@ -140,7 +140,7 @@ def test_the_tip_force_and_the_phantom_on_mujoco():
 
 def test_cli_runs_on_mujoco_with_the_exact_drives(tmp_path):
     """Fig. 7 on MuJoCo through the command line, 6 s (three parts of 2 s): the exact-armature plant, the limits exact,
-    the monitor clean. The full 60 s figures (part 1 ≈ 0.052 m, part 2 ≈ 0.154 m) are quoted in the README and
+    the monitor clean. The full 60 s figures (part 1 ≈ 0.052 m, part 2 ≈ 0.154 m) are quoted in docs/experiments.md and
     checked by scripts/figures.py's crosscheck group (scripts/test.sh --full)."""
     out = tmp_path / "mj"
     proc = subprocess.run(

@@ -18,7 +18,8 @@ from invariant_checks import InvariantTracker  # noqa: E402
 
 import seaic  # noqa: E402
 from seaic import experiments as ex  # noqa: E402
-from seaic.__main__ import _verdict  # noqa: E402
+from seaic.__main__ import report  # noqa: E402
+from seaic.experiments import registry  # noqa: E402
 from seaic.sim import Simulation  # noqa: E402
 
 IIWA = os.path.join(pybullet_data.getDataPath(), "kuka_iiwa", "model.urdf")
@@ -127,9 +128,10 @@ def test_monitor_flags_a_planted_violation_and_the_cli_check_fails(capsys, quote
     assert power["count"] > 0 and power["first_step"] == planted
     assert power["first_time"] == pytest.approx(planted * 1e-3)
     assert not r.columns["monitor_violation"][:planted].any() and r.columns["monitor_violation"][planted]
-    assert _verdict([r]) == 1
+    cli = registry.get("comanipulation")
+    assert report(cli.verdict([r]), cli.ok([r])) == 1
     line = capsys.readouterr().out.strip().splitlines()[-1]
     assert line.startswith("VIOLATION: comanipulation: the monitor saw") and "step 1500" in line
     clean = ex.run_comanipulation(duration=3.0)
-    assert _verdict([clean]) == 0
+    assert report(cli.verdict([clean]), cli.ok([clean])) == 0
     quote("any_arm.planted.step", str(power["first_step"]))

@@ -2,6 +2,8 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/LU>
+#include <cmath>
 
 namespace seaic {
 
@@ -16,6 +18,16 @@ inline Eigen::Matrix3d skew(const Eigen::Vector3d& v) noexcept {
   Eigen::Matrix3d S;
   S << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
   return S;
+}
+
+/// True if the finite 4×4 H is a rigid transform: its rotation R orthonormal (max |RᵀR − I| < rotation_tolerance),
+/// proper (|det R − 1| < rotation_tolerance), and its bottom row [0 0 0 1] to within bottom_tolerance (0: exactly).
+/// Precondition: H is finite (the callers check it first). noexcept.
+inline bool is_rigid_transform(const Eigen::Matrix4d& H, double rotation_tolerance, double bottom_tolerance) noexcept {
+  const Eigen::Matrix3d R = H.topLeftCorner<3, 3>();
+  return (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() < rotation_tolerance &&
+         std::abs(R.determinant() - 1.0) < rotation_tolerance &&
+         (H.bottomRows<1>() - Eigen::RowVector4d(0, 0, 0, 1)).cwiseAbs().maxCoeff() <= bottom_tolerance;
 }
 
 }  // namespace seaic
