@@ -29,7 +29,6 @@ measurement (docs/safety.md).
 from __future__ import annotations
 
 import dataclasses
-import time
 from dataclasses import dataclass
 from typing import Optional, Union
 
@@ -39,7 +38,7 @@ import seaic
 
 from . import iso15066, robots
 from .experiments import experiment_params
-from .harness import ExperimentResult, Recorder
+from .harness import ExperimentResult, LoopStep, Recorder, closed_loop
 from .sim import Phantom, Simulation
 
 CASES = ("limits_off", "limits_link_only", "limits_with_armature")
@@ -113,25 +112,24 @@ def run_collision(region_name: str, case: str, config: Optional[CollisionConfig]
     sim_config = robot.simulation_config(collider_radius=cfg.collider_radius, time_step=dt, backend=cfg.backend)
     phantom = _phantom(robot, region, cfg, sim_config, H0[:3, 3], d)
     approach = cfg.gap  # the tool's front is `gap` from the face: the reference travel that touches it
-    dissipated = 0.0
+    dissipated = [0.0]  # J, what the plate's damper took so far
+
+    def reference(t: float) -> np.ndarray:
+        H = H0.copy()
+        H[:3, 3] += d * _reference_travel(t, approach, cfg)
+        return H
+
     with Simulation(sim_config, phantom=phantom) as sim:
         sim.reset(robot.q0)
         ctrl.set_reference(H0)
         ctrl.reset(robot.q0)
-        wall0 = time.perf_counter()
-        for k in range(steps):
-            t = k * dt
-            H = H0.copy()
-            H[:3, 3] += d * _reference_travel(t, approach, cfg)
-            ctrl.set_reference(H)
-            q, qd = sim.joint_state()
-            tau = ctrl.step(q, qd)
-            tel = ctrl.telemetry
+
+        def record(step: LoopStep) -> None:
             x, v = sim.phantom_state()
-            _record(rec, t, phantom, x, v, dissipated, sim.mass_matrix(q), qd, tel)
-            dissipated += phantom.damping * v * v * dt
-            sim.step(tau)
-        wall = time.perf_counter() - wall0
+            _record(rec, step.t, phantom, x, v, dissipated[0], sim.mass_matrix(step.q), step.qd, ctrl.telemetry)
+            dissipated[0] += phantom.damping * v * v * dt
+
+        wall = closed_loop(sim, ctrl, steps, dt, reference, record)
     cols = rec.columns()
     result = ExperimentResult(f"collision_{region_name}_{case}", cols, [(case, 0.0, cfg.duration)], None)
     result.summary = _summary(region, case, cfg, params, limits, cols, wall)

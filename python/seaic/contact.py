@@ -20,8 +20,7 @@ steady drain rate is reported, and over the whole push the tanks paid what the a
 from __future__ import annotations
 
 import dataclasses
-import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Optional, Union
 
 import numpy as np
@@ -31,7 +30,7 @@ import seaic
 from . import iso15066, robots
 from .collision import PHANTOM_DAMPING_RATIO
 from .experiments import experiment_params
-from .harness import ExperimentResult, Recorder
+from .harness import ExperimentResult, LoopStep, Recorder, closed_loop
 from .sim import Phantom, Simulation
 
 REACTIONS = ("none", "lower_limits", "retract", "stop")
@@ -50,11 +49,12 @@ class ContactConfig:
     push_through: float = 0.1  #: m behind the face, then held
     gap: float = 0.05  #: m between the tool and the plate at the start
     collider_radius: float = 0.01  #: m, a sphere at the TCP
-    observer_gain: float = 100.0  #: 1/s: time constant 10 ms
-    force_threshold: float = 15.0  #: N on the estimated TCP force
-    contact_E_max: float = 0.1  #: J, lower_limits
-    contact_P_max: float = 0.5  #: W, lower_limits
-    retract_distance: float = 0.05  #: m
+    #: detection and reaction (``seaic.ContactParams``; each run sets the reaction, and lower_limits' limits are at
+    #: most the arm's): the observer at 100 1/s (time constant 10 ms), a contact from 15 N on the estimated TCP
+    #: force, the rest ContactParams' own defaults
+    contact: seaic.ContactParams = field(
+        default_factory=lambda: seaic.ContactParams(observer_gain=100.0, force_threshold=15.0)
+    )
     push_force: float = 10.0  #: N, the force task's W_ff
     push_duration: float = 5.0  #: s
     #: N/m, the force task's translational stiffness along the push (soft: the force is W_ff's, not the spring's)
@@ -67,14 +67,11 @@ def _robot(cfg: ContactConfig) -> robots.Robot:
 
 def _params(robot: robots.Robot, cfg: ContactConfig, reaction: str) -> seaic.ControllerParams:
     params = experiment_params(robot)
-    params.contact = seaic.ContactParams(
-        observer_gain=cfg.observer_gain,
-        force_threshold=cfg.force_threshold,
-        reaction=seaic.ContactReaction.__members__[reaction],
-        contact_E_max=min(cfg.contact_E_max, params.E_max),
-        contact_P_max=min(cfg.contact_P_max, params.P_max),
-        retract_distance=cfg.retract_distance,
-    )
+    contact = cfg.contact.copy()
+    contact.reaction = seaic.ContactReaction.__members__[reaction]
+    contact.contact_E_max = min(contact.contact_E_max, params.E_max)
+    contact.contact_P_max = min(contact.contact_P_max, params.P_max)
+    params.contact = contact
     return params
 
 
@@ -110,16 +107,12 @@ def _loop(robot, params, cfg, duration, reference, name) -> ExperimentResult:
         sim.reset(robot.q0)
         ctrl.set_reference(reference(0.0, H0, d, approach))
         ctrl.reset(robot.q0)
-        wall0 = time.perf_counter()
-        for k in range(steps):
-            t = k * dt
-            ctrl.set_reference(reference(t, H0, d, approach))
-            q, qd = sim.joint_state()
-            tau = ctrl.step(q, qd)
+
+        def record(step: LoopStep) -> None:
             tel = ctrl.telemetry
             x, v = sim.phantom_state()
             R = tel.tip_pose[:3, :3]
-            rec.put("time", t)
+            rec.put("time", step.t)
             rec.put("spring_force", phantom.stiffness * max(x, 0.0))
             rec.put("plate_position", x)
             rec.put("estimated_force", R @ np.asarray(tel.external_wrench)[3:])  # base frame
@@ -131,8 +124,8 @@ def _loop(robot, params, cfg, duration, reference, name) -> ExperimentResult:
                 rec.put(key, getattr(tel, key))
             rec.put("fault", tel.status.fault)
             rec.next()
-            sim.step(tau)
-        wall = time.perf_counter() - wall0
+
+        wall = closed_loop(sim, ctrl, steps, dt, lambda t: reference(t, H0, d, approach), record)
     result = ExperimentResult(name, rec.columns(), [(name, 0.0, duration)], None)
     result.summary = {"wall_time_s": wall, "phantom_stiffness_N_per_m": phantom.stiffness}
     return result
@@ -190,7 +183,7 @@ def run_push(config: Optional[ContactConfig] = None) -> ExperimentResult:
     cfg = dataclasses.replace(config) if config is not None else ContactConfig()
     robot = _robot(cfg)
     params = _params(robot, cfg, "none")
-    params.contact = seaic.ContactParams(observer_gain=cfg.observer_gain)  # estimate, no reaction
+    params.contact = seaic.ContactParams(observer_gain=cfg.contact.observer_gain)  # estimate, no reaction
     R0 = robot.model.forward_kinematics(robot.q0)[:3, :3]
     d = np.array([0.0, 1.0, 0.0])
     params.wrench_feedforward = np.concatenate([np.zeros(3), R0.T @ (cfg.push_force * d)])  # [m; f], tip frame

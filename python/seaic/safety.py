@@ -31,6 +31,7 @@ import numpy as np
 from . import _core as seaic
 from . import robots
 from .experiments import reference_for
+from .harness import LoopStep, closed_loop
 from .sim import Simulation, SimulationConfig
 
 #: The functions a scene measures, with the limit each is held to in the scene and UR e-Series' tolerance for the
@@ -103,24 +104,23 @@ def _loop(robot: robots.Robot, backend: str, scene: _Scene) -> None:
         ctrl.set_reference(scene.reference(0.0))
         ctrl.reset(q0)
         monitor.reset(q0)
-        for k in range(scene.steps):
-            t = k * scene.params.period
+
+        def before(k: int, t: float) -> None:
             if k == scene.stop_at:
                 ctrl.protective_stop(scene.category)
-            q, qd = sim.joint_state()
-            ctrl.set_reference(scene.reference(t))
-            tau = np.array(ctrl.step(q, qd))
-            tel = ctrl.telemetry
-            monitor.update(t, q, qd, tau, tel.potential_energy)
+
+        def record(step: LoopStep) -> None:
+            tel, q = ctrl.telemetry, step.q
             scene.faults += int(tel.status.fault)
-            cols["time"].append(t)
+            cols["time"].append(step.t)
             cols["q_past_limit"].append(float(np.max(np.maximum(q - upper, lower - q))))
             cols["tip_position"].append(np.asarray(tel.tip_pose)[:3, 3].copy())
             for key in ("tip_speed", "stop_time_bound", "stop_distance_bound", "barrier_energy", "speed_scale"):
                 cols[key].append(getattr(tel, key))
             for flag in flags:
                 cols[flag].append(getattr(tel.status, flag))
-            sim.step(tau)
+
+        closed_loop(sim, ctrl, scene.steps, scene.params.period, scene.reference, record, monitor, before)
     scene.columns = {k: np.asarray(v) for k, v in cols.items()}
     scene.monitor = monitor.report_dict()
 

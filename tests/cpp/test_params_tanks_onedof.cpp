@@ -156,6 +156,24 @@ TEST(TaskEnergyRate, SlidingWindowAgainstClosedForms) {
   EXPECT_NEAR(rate.rate(false), 3.0, 1e-12);
 }
 
+TEST(EnergyTanks, TheBudgetPaysAtMostItselfAndIsClearedByReset) {
+  // Two tanks 1 J and 1.5 J below their 3 J targets; a 1 J budget paid out at most 0.4 J per call: 0.4, 0.4, then
+  // the 0.2 J left, then nothing. reset() gives the budget back.
+  seaic::EnergyTanks tanks(2);
+  const Eigen::Vector2d target(3.0, 3.0);
+  tanks.reset(Eigen::Vector2d(2.0, 1.5), seaic::TankPolicy::budgeted);
+  EXPECT_NEAR(tanks.refill_from_budget(target, 1.0, 0.4), 0.4, 1e-15);
+  EXPECT_NEAR(tanks.refill_from_budget(target, 1.0, 0.4), 0.4, 1e-15);
+  EXPECT_NEAR(tanks.refill_from_budget(target, 1.0, 0.4), 0.2, 1e-15);
+  EXPECT_EQ(tanks.refill_from_budget(target, 1.0, 0.4), 0.0);
+  EXPECT_NEAR(tanks.budget_spent(), 1.0, 1e-15);
+  EXPECT_NEAR(tanks.refilled().sum(), 1.0, 1e-15);
+  EXPECT_NEAR(tanks.total_energy(), 4.5, 1e-15);
+  tanks.reset(Eigen::Vector2d(2.0, 1.5), seaic::TankPolicy::budgeted);
+  EXPECT_EQ(tanks.budget_spent(), 0.0);
+  EXPECT_NEAR(tanks.refill_from_budget(target, 1.0, 0.4), 0.4, 1e-15);
+}
+
 TEST(EnergyTanks, GuardForeseesTheHeldTorquesOwnMotion) {
   // A joint at rest on a light link (1e-4 kg·m²): a held 10 N·m moves it by ½ τ Δt²/m and draws ½ τ² Δt²/m =
   // 0.5 J in one period, five times what the tank holds. The guard foresees that draw (over two periods) and

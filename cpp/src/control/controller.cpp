@@ -230,7 +230,7 @@ void Controller::reset(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept {
   tanks_.reset(initial_tank_energy_, params().tank_policy);
   task_rate_.reset();
   observer_.reset();
-  delivered_energy_ = budget_spent_ = refill_ = 0.0;
+  delivered_energy_ = refill_ = 0.0;
   contact_ = reaction_latched_ = false;
   latch_armed_ = true;
   contact_time_ = kNaN;
@@ -364,9 +364,7 @@ bool Controller::prepare_damping(const Eigen::MatrixXd& M, const Eigen::Ref<cons
 // 1b. Budgeted tanks: topped up toward their initial energy by at most tank_refill_power·period from what is
 // left of the budget.
 void Controller::refill_budget(const ControllerParams& p) noexcept {
-  const double left = std::max(0.0, p.tank_budget - budget_spent_);
-  refill_ = tanks_.refill(initial_tank_energy_, std::min(p.tank_refill_power * p.period, left));
-  budget_spent_ += refill_;
+  refill_ = tanks_.refill_from_budget(initial_tank_energy_, p.tank_budget, p.tank_refill_power * p.period);
 }
 
 double Controller::full_kinetic_energy(const Eigen::Ref<const Eigen::VectorXd>& qd) const noexcept {
@@ -988,7 +986,8 @@ void Controller::record(const Eigen::Ref<const Eigen::VectorXd>& q, Telemetry& o
   out.total_tank_deficit = tanks_.total_deficit();
   out.total_tank_energy = tanks_.total_energy();
   out.task_energy_rate = task_rate_.rate(p.tank_policy == TankPolicy::shared);
-  out.budget_remaining = p.tank_policy == TankPolicy::budgeted ? std::max(0.0, p.tank_budget - budget_spent_) : 0.0;
+  out.budget_remaining =
+      p.tank_policy == TankPolicy::budgeted ? std::max(0.0, p.tank_budget - tanks_.budget_spent()) : 0.0;
   out.refill_power = refill_ / p.period;
   out.delivered_energy = delivered_energy_;
   out.unforeseen_work = unforeseen_work_;

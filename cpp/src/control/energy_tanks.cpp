@@ -87,6 +87,15 @@ void EnergyTanks::reset(const Eigen::Ref<const Eigen::VectorXd>& initial, TankPo
   discarded_.setZero();
   deficit_.setZero();
   refilled_.setZero();
+  budget_spent_ = 0.0;
+}
+
+double EnergyTanks::refill_from_budget(const Eigen::Ref<const Eigen::VectorXd>& target, double budget,
+                                       double most) noexcept {
+  const double left = std::max(0.0, budget - budget_spent_);
+  const double added = refill(target, std::min(most, left));
+  budget_spent_ += added;
+  return added;
 }
 
 void EnergyTanks::set_policy(TankPolicy policy, const Eigen::Ref<const Eigen::VectorXd>& initial) noexcept {

@@ -4,7 +4,6 @@ the closed loop (controller, independent monitor, simulator, recorder), the summ
 from __future__ import annotations
 
 import dataclasses
-import time
 from dataclasses import dataclass
 from typing import Callable, Optional, Union
 
@@ -13,7 +12,7 @@ import numpy as np
 import seaic
 
 from .. import _core, invariants, robots
-from ..harness import ExperimentResult, Recorder, part_stats, progress_bar
+from ..harness import ExperimentResult, LoopStep, Recorder, closed_loop, part_stats, progress_bar
 from ..robots import LWR4_DRIVE_INERTIA
 from ..sim import Simulation, SimulationConfig, check_plant_value
 
@@ -152,7 +151,46 @@ def run_arm(
     if every < 1:
         raise ValueError(f"record_every: must be >= 1 (got {cfg.record_every})")
     q0 = setup.robot.q0
-    sim = Simulation(
+    sim = _simulation(setup, cfg, dt)
+    hand = hand_factory(setup.reference) if hand_factory is not None else None
+    rec = Recorder((steps + every - 1) // every)
+    try:
+        sim.reset(q0)
+        ctrl.set_reference(setup.reference(0.0))
+        ctrl.reset(q0)
+        monitor.reset(q0)
+        phase: dict = {}
+
+        def before(k: int, t: float) -> None:  # the plant's own energy, then the schedule's limits and forces
+            if cfg.record_plant_energy:
+                q, qd = sim.joint_state()
+                rec.put("plant_kinetic_energy", 0.5 * qd @ sim.mass_matrix(q) @ qd)
+            phase.clear()
+            phase.update(schedule(t))
+            ctrl.set_energy_limit(phase["energy_limit"])
+            ctrl.set_power_limit(phase["power_limit"])
+            monitor.arm(phase["energy_limit"], phase["power_limit"])
+            sim.set_tip_force(phase.get("tip_force", np.zeros(3)))
+            sim.attach_hand(hand if phase.get("hand", False) else None)
+
+        def record(step: LoopStep) -> None:  # every ``every``-th period
+            if step.k % every == 0:
+                _record_arm(rec, step, phase, ctrl.telemetry_dict(), ctrl, monitor, sim)
+
+        with progress_bar(name, steps, cfg.progress) as bar:
+            wall = closed_loop(
+                sim, ctrl, steps, dt, setup.reference, record, monitor, before, cfg.torque_filter, progress=bar
+            )
+    finally:
+        sim.close()
+    result = ExperimentResult(name, rec.columns(), parts, force_window)
+    result.summary = _arm_summary(name, cfg, setup, result, monitor, wall, dt)
+    return result
+
+
+def _simulation(setup: _Setup, cfg: RunConfig, dt: float):
+    """The simulated arm of ``setup``: its URDF with the drives, the params' payload, the run's friction and backend."""
+    return Simulation(
         SimulationConfig.for_model(
             setup.model,
             setup.robot.urdf_path,
@@ -165,52 +203,10 @@ def run_arm(
             backend=cfg.backend,
         )
     )
-    hand = hand_factory(setup.reference) if hand_factory is not None else None
-    rec = Recorder((steps + every - 1) // every)
-    try:
-        sim.reset(q0)
-        ctrl.set_reference(setup.reference(0.0))
-        ctrl.reset(q0)
-        monitor.reset(q0)
-        wall0 = time.perf_counter()
-        with progress_bar(name, steps, cfg.progress) as bar:
-            for k in range(steps):
-                if cfg.record_plant_energy:
-                    q, qd = sim.joint_state()
-                    rec.put("plant_kinetic_energy", 0.5 * qd @ sim.mass_matrix(q) @ qd)
-                _arm_step(k, k * dt, sim, ctrl, monitor, schedule, setup.reference, hand, cfg.torque_filter, rec, every)
-                bar.update(1)
-        wall = time.perf_counter() - wall0
-    finally:
-        sim.close()
-    result = ExperimentResult(name, rec.columns(), parts, force_window)
-    result.summary = _arm_summary(name, cfg, setup, result, monitor, wall, dt)
-    return result
 
 
-def _arm_step(k, t, sim, ctrl, monitor, schedule, reference, hand, torque_filter, rec, every=1) -> None:
-    """One control period: schedule, measurement, controller, monitor, record (every ``every`` steps), plant."""
-    phase = schedule(t)
-    ctrl.set_energy_limit(phase["energy_limit"])
-    ctrl.set_power_limit(phase["power_limit"])
-    monitor.arm(phase["energy_limit"], phase["power_limit"])
-    sim.set_tip_force(phase.get("tip_force", np.zeros(3)))
-    sim.attach_hand(hand if phase.get("hand", False) else None)
-    q, qd = sim.joint_state()
-    H_ref = reference(t)
-    ctrl.set_reference(H_ref)
-    tau = ctrl.step(q, qd)
-    if torque_filter is not None:
-        tau = np.asarray(torque_filter(k, tau.copy(), q, qd), dtype=float)
-    tel = ctrl.telemetry_dict()
-    clean = monitor.update(t, q, qd, tau, tel["potential_energy"])
-    f_ext = sim.external_force()
-    if k % every == 0:
-        _record_arm(rec, t, phase, q, qd, tau, tel, ctrl, monitor, clean, f_ext, sim, H_ref)
-    sim.step(tau, external_force=f_ext)
-
-
-def _record_arm(rec, t, phase, q, qd, tau, tel, ctrl, monitor, clean, f_ext, sim, H_ref) -> None:
+def _record_arm(rec: Recorder, step: LoopStep, phase: dict, tel: dict, ctrl, monitor, sim) -> None:
+    t, q, qd, tau, H_ref = step.t, step.q, step.qd, step.tau, step.reference
     rec.put("time", t)
     rec.put("part", phase["part"])
     rec.put("q", q)
@@ -226,8 +222,8 @@ def _record_arm(rec, t, phase, q, qd, tau, tel, ctrl, monitor, clean, f_ext, sim
     rec.put("tank_refilled", ctrl.tank_refilled)
     rec.put("tank_discarded", ctrl.tank_discarded)
     rec.put("budget_spent", ctrl.budget_spent)
-    rec.put("monitor_violation", not clean)
-    rec.put("external_force", f_ext)
+    rec.put("monitor_violation", not step.clean)
+    rec.put("external_force", step.external_force)
     rec.put("hand_force", sim.last_hand_force)
     rec.put("reference_position", H_ref[:3, 3])
     rec.put("tip_position", tel["tip_pose"][:3, 3])

@@ -180,7 +180,7 @@ class Controller {
   /// Tank energies now, J.
   const EnergyTanks& tanks() const noexcept { return tanks_; }
   /// What the budgeted tanks received from tank_budget since reset, J.
-  double budget_spent() const noexcept { return budget_spent_; }
+  double budget_spent() const noexcept { return tanks_.budget_spent(); }
 
  private:
   // A zone's link frame, resolved when the params are published (RobotModel::link_frame): which zone, the segment
@@ -313,7 +313,6 @@ class Controller {
   bool has_previous_ = false;   // q_previous_ and output_previous_ describe the period just ended
   bool bill_previous_ = false;  // the tanks were on when output_previous_ was sent: they pay for it
   double delivered_energy_ = 0.0;
-  double budget_spent_ = 0.0;      // what the budgeted tanks received since reset, J
   double refill_ = 0.0;            // this step's refill, J
   bool contact_ = false;           // a contact is detected (with hysteresis)
   bool reaction_latched_ = false;  // retract/stop hold their own reference until release_contact() or reset()

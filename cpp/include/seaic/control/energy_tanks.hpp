@@ -74,7 +74,7 @@ class EnergyTanks {
   TankPolicy policy() const noexcept { return policy_; }
 
   /// Starts the tanks under `policy` from `initial` (size n; the reservoir holds its sum under shared) and
-  /// clears the discarded, deficit and refilled records.
+  /// clears the discarded, deficit and refilled records and the budget spent.
   void reset(const Eigen::Ref<const Eigen::VectorXd>& initial, TankPolicy policy = TankPolicy::per_joint) noexcept;
 
   /// Changes the policy keeping the total energy: to shared, the reservoir gets the tanks' sum; from shared,
@@ -94,6 +94,12 @@ class EnergyTanks {
   /// their target in proportion to their shortfall; never above the target. Per-joint policies only (the
   /// reservoir is not refilled: returns 0). @return the energy added, J (≥ 0, ≤ most).
   double refill(const Eigen::Ref<const Eigen::VectorXd>& target, double most) noexcept;
+
+  /// TankPolicy::budgeted: refill() toward `target` by at most `most` J and at most what is left of `budget` J after
+  /// what it paid since reset (budget_spent()). @return the energy added, J (≥ 0).
+  double refill_from_budget(const Eigen::Ref<const Eigen::VectorXd>& target, double budget, double most) noexcept;
+  /// What refill_from_budget() added since reset, J (≤ the budget).
+  double budget_spent() const noexcept { return budget_spent_; }
 
   /// Gates the torque τ_c into τ_o (written into `out`, size n); `depleted` per joint: its tank H_n ≤ ε (under
   /// shared, every joint: the reservoir's H ≤ ε).
@@ -129,6 +135,7 @@ class EnergyTanks {
 
   TankPolicy policy_ = TankPolicy::per_joint;
   Eigen::VectorXd energy_, discarded_, deficit_, refilled_;
+  double budget_spent_ = 0.0;
 };
 
 /// The energy rate a task draws, averaged over a sliding window (ControllerParams::task_energy_window): what
