@@ -1,5 +1,6 @@
 // seaic._core.run_episode: the C++ closed-loop episode runner behind seaic.campaign.
 #include <cmath>
+#include <type_traits>
 
 #include "bindings.hpp"
 #include "fields.hpp"
@@ -97,46 +98,31 @@ seaic::EpisodeSpec spec_from(const seaic::ControllerParams& params, const py::di
 
 py::dict result_dict(const seaic::EpisodeResult& r) {
   py::dict d;
-  d["steps"] = r.steps;
-  d["energy_over"] = r.energy_over;
-  d["power_over"] = r.power_over;
-  d["injected_above_W"] = r.injected_above;
-  d["rate_held_excess_W"] = r.rate_held_excess;
-  d["lowest_tank_J"] = r.lowest_tank;
-  d["balance_error_J"] = r.balance_error;
-  d["deficit_J"] = r.deficit;
-  d["faults"] = r.faults;
-  d["contact_steps"] = r.contact_steps;
-  d["monitor_violations"] = r.monitor_violations;
-  d["max_kinetic_energy_J"] = r.max_kinetic_energy;
-  d["mean_position_error_m"] = r.mean_position_error;
-  d["max_position_error_m"] = r.max_position_error;
-  d["max_plant_kinetic_energy_J"] = r.max_plant_kinetic_energy;
-  d["stop_work_J"] = r.stop_work;
-  d["kinetic_rise_after_fault_J"] = r.kinetic_rise_after_fault;
-  d["kinetic_2s_after_fault_J"] = r.kinetic_2s_after_fault;
-  d["inertia_fallback_s"] = r.inertia_fallback_time;
-  // None where the function was off (a NaN would make two equal results compare unequal)
-  auto defined = [](double x) -> py::object { return std::isnan(x) ? py::none() : py::cast(x); };
-  d["joint_limit_excess_rad"] = defined(r.joint_limit_excess);
-  d["zone_excess_m"] = defined(r.zone_excess);
-  d["speed_excess_m_per_s"] = defined(r.speed_excess);
-  d["stop_time_bound_s"] = defined(r.stop_time_bound);
-  d["stop_distance_bound_m"] = defined(r.stop_distance_bound);
-  d["stop_time_to_rest_s"] = defined(r.stop_time_to_rest);
-  d["stop_distance_m"] = defined(r.stop_distance);
-  d["stop_judged"] = r.stop_judged;
-  d["first_fault"] = r.first_fault;
-  d["first_fault_s"] = r.first_fault_time;
-  d["violated"] = r.violated;
-  d["first_violation_s"] = r.first_violation_time;
-  d["what"] = r.what;
+  seaic::for_each_result_field(r, [&d](const char* name, const auto& value, seaic::Reported reported) {
+    using T = std::decay_t<decltype(value)>;
+    if constexpr (std::is_same_v<T, double>) {
+      // None where the function was off (a NaN would make two equal results compare unequal)
+      d[name] = reported == seaic::Reported::none_if_nan && std::isnan(value) ? py::none() : py::cast(value);
+    } else {
+      d[name] = value;
+    }
+  });
   return d;
 }
 
 }  // namespace
 
 void bind_campaign(py::module_& m) {
+  m.def(
+      "episode_result_fields",
+      [] {
+        py::list names;
+        seaic::EpisodeResult r;
+        seaic::for_each_result_field(r,
+                                     [&names](const char* name, const auto&, seaic::Reported) { names.append(name); });
+        return names;
+      },
+      "The result row's fields in order (seaic.campaign.COLUMNS without the episode id and the plant's columns).");
   m.def(
       "run_episode",
       [](const PyRobotModel& model, py::handle params, const py::dict& spec, py::object plant) {

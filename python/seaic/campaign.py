@@ -75,47 +75,20 @@ import seaic
 from . import _core, robots
 from .outputs import deferred_interrupt
 
-#: The result columns of episodes.csv, in order.
-COLUMNS = (
-    "episode",
-    "steps",
-    "energy_over",
-    "power_over",
-    "injected_above_W",
-    "rate_held_excess_W",
-    "lowest_tank_J",
-    "balance_error_J",
-    "deficit_J",
-    "faults",
-    "contact_steps",
-    "monitor_violations",
-    "max_kinetic_energy_J",
-    "mean_position_error_m",
-    "max_position_error_m",
+#: The plant's model error, recorded from the spec (here, not by the C++ runner), after the position errors.
+PLANT_COLUMNS = (
     "armature_certainty",
     "armature_ratio_min",
     "armature_ratio_max",
     "link_mass_error",
     "payload_error_kg",
-    "max_plant_kinetic_energy_J",
-    "stop_work_J",
-    "kinetic_rise_after_fault_J",
-    "kinetic_2s_after_fault_J",
-    "inertia_fallback_s",
-    "joint_limit_excess_rad",
-    "zone_excess_m",
-    "speed_excess_m_per_s",
-    "stop_time_bound_s",
-    "stop_distance_bound_m",
-    "stop_time_to_rest_s",
-    "stop_distance_m",
-    "stop_judged",
-    "first_fault",
-    "first_fault_s",
-    "violated",
-    "first_violation_s",
-    "what",
 )
+#: The runner's result fields, in its order (seaic/sim/campaign.hpp, for_each_result_field: the one list of them).
+_RESULT_FIELDS = tuple(_core.episode_result_fields())
+_AFTER = _RESULT_FIELDS.index("max_position_error_m") + 1
+#: The result columns of episodes.csv, in order: the episode id, the runner's fields with the plant's columns
+#: after the position errors.
+COLUMNS = ("episode", *_RESULT_FIELDS[:_AFTER], *PLANT_COLUMNS, *_RESULT_FIELDS[_AFTER:])
 
 
 # ---------------------------------------------------------------------------- episodes as data

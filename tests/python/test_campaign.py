@@ -33,6 +33,19 @@ def test_draw_spec_is_seeded_plain_data_and_replays_exactly():
         campaign.draw_spec(0, robot="ur5")
 
 
+def test_the_result_row_comes_from_the_runners_field_list():
+    """The runner's dict, the list it publishes (for_each_result_field) and episodes.csv's columns agree: a row has
+    every column, the C++ fields in the C++ order, the plant's columns after the position errors."""
+    fields = seaic._core.episode_result_fields()
+    raw = seaic._core.run_episode(seaic.lwr4(), seaic.ControllerParams.paper(7), {"q0": list(seaic.robots.ELBOW_LOW)})
+    assert list(raw) == fields and len(fields) == 32
+    assert [c for c in campaign.COLUMNS if c not in campaign.PLANT_COLUMNS][1:] == fields
+    cols = list(campaign.COLUMNS)
+    assert cols.index("max_position_error_m") + 1 == cols.index(campaign.PLANT_COLUMNS[0])
+    row = campaign.run_episode(campaign.draw_spec(1, seed=2, duration=0.5))
+    assert set(campaign.COLUMNS) - {"episode"} <= set(row)
+
+
 def test_random_episodes_keep_every_invariant_and_the_books_exact():
     specs = [campaign.draw_spec(i, seed=1, duration=3.0) for i in range(12)]
     rows = [campaign.run_episode(s) for s in specs]

@@ -82,7 +82,7 @@ struct EpisodeResult {
   /// hold on every other step (the two maxima above), not on these (≤ 0: none exceeded)
   double rate_held_excess = 0;
   double lowest_tank = 0;          ///< J
-  double balance_error = 0;        ///< max |Σ H − (Σ H(0) − Σ τ_o·Δq − discarded + refilled)|, J
+  double balance_error = 0;        ///< max of invariants::tank_balance_error over the steps, J
   double deficit = 0;              ///< J: > 0 only when a period outlasts the tank guard's horizon (a dropped cycle)
   std::int64_t faults = 0;         ///< steps in a fault state
   std::int64_t contact_steps = 0;  ///< steps with status.contact
@@ -122,6 +122,51 @@ struct EpisodeResult {
   double first_violation_time = -1;  ///< s
   std::string what;                  ///< the first broken invariant, "" if none
 };
+
+/// How a result field is reported in the result row.
+enum class Reported : std::uint8_t {
+  as_is,        ///< the value
+  none_if_nan,  ///< NaN (the function was off, or not reached) is reported as no value (None, an empty cell)
+};
+
+/// EpisodeResult's fields as the result row names them (seaic.campaign.COLUMNS; the units are in the names), in the
+/// row's order: f(name, value, reported) for each (value: std::int64_t, double, bool or std::string). The one list
+/// of them: the bindings' result dict and the campaign's CSV columns come from it.
+template <typename Result, typename F>
+void for_each_result_field(Result& r, F&& f) {
+  f("steps", r.steps, Reported::as_is);
+  f("energy_over", r.energy_over, Reported::as_is);
+  f("power_over", r.power_over, Reported::as_is);
+  f("injected_above_W", r.injected_above, Reported::as_is);
+  f("rate_held_excess_W", r.rate_held_excess, Reported::as_is);
+  f("lowest_tank_J", r.lowest_tank, Reported::as_is);
+  f("balance_error_J", r.balance_error, Reported::as_is);
+  f("deficit_J", r.deficit, Reported::as_is);
+  f("faults", r.faults, Reported::as_is);
+  f("contact_steps", r.contact_steps, Reported::as_is);
+  f("monitor_violations", r.monitor_violations, Reported::as_is);
+  f("max_kinetic_energy_J", r.max_kinetic_energy, Reported::as_is);
+  f("mean_position_error_m", r.mean_position_error, Reported::as_is);
+  f("max_position_error_m", r.max_position_error, Reported::as_is);
+  f("max_plant_kinetic_energy_J", r.max_plant_kinetic_energy, Reported::as_is);
+  f("stop_work_J", r.stop_work, Reported::as_is);
+  f("kinetic_rise_after_fault_J", r.kinetic_rise_after_fault, Reported::as_is);
+  f("kinetic_2s_after_fault_J", r.kinetic_2s_after_fault, Reported::as_is);
+  f("inertia_fallback_s", r.inertia_fallback_time, Reported::as_is);
+  f("joint_limit_excess_rad", r.joint_limit_excess, Reported::none_if_nan);
+  f("zone_excess_m", r.zone_excess, Reported::none_if_nan);
+  f("speed_excess_m_per_s", r.speed_excess, Reported::none_if_nan);
+  f("stop_time_bound_s", r.stop_time_bound, Reported::none_if_nan);
+  f("stop_distance_bound_m", r.stop_distance_bound, Reported::none_if_nan);
+  f("stop_time_to_rest_s", r.stop_time_to_rest, Reported::none_if_nan);
+  f("stop_distance_m", r.stop_distance, Reported::none_if_nan);
+  f("stop_judged", r.stop_judged, Reported::as_is);
+  f("first_fault", r.first_fault, Reported::as_is);
+  f("first_fault_s", r.first_fault_time, Reported::as_is);
+  f("violated", r.violated, Reported::as_is);
+  f("first_violation_s", r.first_violation_time, Reported::as_is);
+  f("what", r.what, Reported::as_is);
+}
 
 /// Runs one episode on `model`. Checked at every controller step (the first broken one is EpisodeResult::what):
 /// E_tot ≤ E_max while T < E_max and no power delivered while T ≥ E_max (energy limit on); τ_oᵀq̇ ≤ P_max (power
