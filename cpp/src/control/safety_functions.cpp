@@ -190,7 +190,8 @@ StopBound stop_bound(double kinetic_energy, double Phi, double rho, double a, do
   if (std::isfinite(c2)) add((c2 / c1) * (c2 / c1));
   if (std::isfinite(c3)) add(std::pow(c3 / c1, 4.0));
   if (std::isfinite(c2) && std::isfinite(c3)) add(std::pow(c2 / c3, 4.0));
-  std::sort(cuts, cuts + count);
+  for (int i = 1; i < count; ++i)  // insertion sort of at most five (std::sort here trips GCC 12's -Warray-bounds)
+    for (int j = i; j > 0 && cuts[j] < cuts[j - 1]; --j) std::swap(cuts[j], cuts[j - 1]);
   const double root = std::sqrt(2.0 * Phi);
   for (int i = 0; i + 1 < count; ++i) {
     const double lo = cuts[i], hi = cuts[i + 1], mid = std::sqrt(lo * hi);
