@@ -43,9 +43,9 @@ FUNCTIONS: dict[str, dict] = {
     "stop_time": {"limit": 0.050, "unit": "s to rest", "ur_tolerance": 0.050},
     "stop_distance": {"limit": 0.020, "unit": "m to rest", "ur_tolerance": 0.040},
 }
-#: The stop's limits above are issue 26's targets for the paper's arm (the LWR 4+ with its drives); on any other arm
-#: a stop is held to the bounds the controller reported as it began (Telemetry.stop_time_bound, stop_distance_bound).
-STOP_TARGET_ROBOT = "lwr4"
+#: The stop's limits above are issue 26's targets for the paper's arm (``Robot.paper_arm``: the LWR 4+ with its
+#: drives); on any other arm a stop is held to the bounds the controller reported as it began
+#: (Telemetry.stop_time_bound, stop_distance_bound).
 SPEED_LIMIT = 0.25  # m/s, ISO 10218-1's reduced speed for collaboration
 REST_SPEED = 1e-3  # m/s: "at rest"
 
@@ -238,7 +238,7 @@ def run_safety(config: Optional[SafetyConfig] = None) -> dict:
     stops = _stop_scenes(fresh(), cfg.backend, cfg.duration)
     stop = [_stop_result(s) for s in stops]
     scenes = _scenes(joint, zone, plane, speed, stop)
-    functions = _functions(name, scenes, stop)
+    functions = _functions(fresh().paper_arm, scenes, stop)
     return {
         "robot": name,
         "backend": cfg.backend,
@@ -281,9 +281,9 @@ def _scenes(joint: _Scene, zone: _Scene, plane: float, speed: _Scene, stop: list
     return scenes
 
 
-def _functions(name: str, scenes: dict[str, Any], stop: list[dict]) -> dict[str, dict]:
+def _functions(paper_arm: bool, scenes: dict[str, Any], stop: list[dict]) -> dict[str, dict]:
     """Each safety function's limit, its worst measured value and the episodes that measured it. On a robot other
-    than STOP_TARGET_ROBOT the stop's limits are the bounds the stop reported."""
+    than the paper's (``paper_arm`` False) the stop's limits are the bounds the stop reported."""
     times = [r["time_to_rest_s"] if r["time_to_rest_s"] is not None else np.inf for r in stop]
     worst = {
         "joint_limits": max(0.0, scenes["joint_limits"]["worst_past_limit_deg"]),
@@ -296,7 +296,7 @@ def _functions(name: str, scenes: dict[str, Any], stop: list[dict]) -> dict[str,
         k: {"limit": FUNCTIONS[k]["limit"], "worst": worst[k], "unit": FUNCTIONS[k]["unit"], "episodes": 1}
         for k in FUNCTIONS
     }
-    if name != STOP_TARGET_ROBOT:
+    if not paper_arm:
         functions["stop_time"]["limit"] = min(r["time_bound_s"] for r in stop)
         functions["stop_distance"]["limit"] = min(r["distance_bound_m"] for r in stop)
         functions["stop_time"]["unit"] += " (limit: the bound reported)"

@@ -183,3 +183,38 @@ def test_clang_tidy_holds_cpp_functions_to_60_lines():
                 reason = "\n".join(lines[max(0, i - 3) : i])
                 assert f"// {LONG}" in reason, f"{path.relative_to(ROOT)}:{i + 1}: a size exception without its reason"
     assert exceptions > 0, "the scan finds the exceptions (it would find none if it were broken)"
+
+
+# ---------------------------------------------------------------- behaviour by a robot's name
+PRESETS = {"lwr4", "iiwa14", "panda"}
+
+
+def test_no_behaviour_is_keyed_on_a_presets_name():
+    """No comparison with a preset's name outside the presets' own module: what differs between arms is a property
+    of the Robot (``paper_arm``, ``absolute_reference``, its gains), so that a user's arm gets the same treatment."""
+    keyed = []
+    for path in sorted(PACKAGE.rglob("*.py")):
+        if path.name == "robots.py":
+            continue
+        tree = ast.parse(path.read_text(), str(path))
+        aliases = {  # module-level names bound to a preset's name (STOP_TARGET_ROBOT = "lwr4")
+            target.id
+            for node in tree.body
+            if isinstance(node, ast.Assign) and isinstance(node.value, ast.Constant) and node.value.value in PRESETS
+            for target in node.targets
+            if isinstance(target, ast.Name)
+        }
+        for node in ast.walk(tree):
+            if isinstance(node, ast.Compare):
+                for operand in [node.left, *node.comparators]:
+                    literal = isinstance(operand, ast.Constant) and operand.value in PRESETS
+                    if literal or (isinstance(operand, ast.Name) and operand.id in aliases):
+                        keyed.append(f"{path.relative_to(ROOT)}:{node.lineno}")
+    assert keyed == []
+
+
+def test_the_name_check_can_fail():
+    tree = ast.parse('if robot.name == "lwr4":\n    pass\n')
+    compares = [n for n in ast.walk(tree) if isinstance(n, ast.Compare)]
+    assert compares and isinstance(compares[0].comparators[0], ast.Constant)
+    assert compares[0].comparators[0].value in PRESETS
