@@ -945,7 +945,19 @@ void Controller::limit_output(const ControllerParams& p, const Eigen::Ref<const 
   StepStatus& s = out.status;
   s.torque_rate_limit_active = s.torque_limit_active = s.delivered_power_limited =
       false;  // gravity_limited: send_gravity
-  const bool rate = p.torque_rate_limit.has_value(), torque = p.torque_limit.size() == n_;
+  clip_to_limits(p, p.torque_rate_limit.has_value(), out);
+  double cap = kInf;
+  if (p.power_limit) cap = P_max;
+  if (p.energy_limit && T_k >= E_max) cap = std::min(cap, 0.0);  // λ = 0: no power into the arm
+  if (braking) cap = std::min(cap, 0.0);                         // a protective stop never delivers power
+  if (cap < kInf) s.delivered_power_limited = limit_delivered_power(out.torque, qd, lower_, upper_, cap).acted;
+}
+
+// The box of τ_o per joint, into lower_ and upper_, and τ_o clipped to it (flagging which limit clipped): the rate
+// limit around the last τ_o sent (when `rate`), and the torque limit less the gravity compensation sent.
+void Controller::clip_to_limits(const ControllerParams& p, bool rate, Telemetry& out) noexcept {
+  StepStatus& s = out.status;
+  const bool torque = p.torque_limit.size() == n_;
   const double step_max = rate ? *p.torque_rate_limit * p.period : kInf;
   for (int i = 0; i < n_; ++i) {
     // The box of τ_o: the rate limit around the last τ_o sent, and the torque limit less gravity compensation.
@@ -972,11 +984,6 @@ void Controller::limit_output(const ControllerParams& p, const Eigen::Ref<const 
     lower_(i) = lo;
     upper_(i) = hi;
   }
-  double cap = kInf;
-  if (p.power_limit) cap = P_max;
-  if (p.energy_limit && T_k >= E_max) cap = std::min(cap, 0.0);  // λ = 0: no power into the arm
-  if (braking) cap = std::min(cap, 0.0);                         // a protective stop never delivers power
-  if (cap < kInf) s.delivered_power_limited = limit_delivered_power(out.torque, qd, lower_, upper_, cap).acted;
 }
 
 void Controller::record(const Eigen::Ref<const Eigen::VectorXd>& q, Telemetry& out) noexcept {
@@ -1077,14 +1084,7 @@ void Controller::fault_step(const Eigen::Ref<const Eigen::VectorXd>& q, const Ei
     limit_output(p, qd, 0.0, p.E_max, p.P_max, false,
                  out);  // not latched (q̇ was checked before): the rate limit still holds
   } else if (p.torque_limit.size() == n_) {
-    for (int i = 0; i < n_; ++i) {  // latched: the torque limit only (the controller's part drops at once)
-      const double g = out.gravity_torque(i), lim = p.torque_limit(i);  // |g| ≤ lim: the box holds 0
-      lower_(i) = -lim - g;
-      upper_(i) = lim - g;
-      const double limited = std::clamp(out.torque(i), lower_(i), upper_(i));
-      s.torque_limit_active |= limited != out.torque(i);
-      out.torque(i) = limited;
-    }
+    clip_to_limits(p, false, out);  // latched: the torque limit only (the controller's part drops at once)
     // A joint clipped out of the coupled brake −B_a q̇ can leave the rest delivering power: the stop delivers none.
     if (qd_ok && s.torque_limit_active)
       s.delivered_power_limited = limit_delivered_power(out.torque, qd, lower_, upper_, 0.0).acted;

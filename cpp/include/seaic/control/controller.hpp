@@ -266,6 +266,7 @@ class Controller {
   double kinetic_energy(double full, const Eigen::Ref<const Eigen::VectorXd>& qd) const noexcept;  // T_k
   void limit_output(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& qd, double T_k, double E_max,
                     double P_max, bool braking, Telemetry& out) noexcept;
+  void clip_to_limits(const ControllerParams& p, bool rate, Telemetry& out) noexcept;
   void check_payload(const ControllerParams& p, Telemetry& out) noexcept;
   void record(const Eigen::Ref<const Eigen::VectorXd>& q, Telemetry& out) noexcept;
   void fault_step(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& qd, Fault why,
