@@ -310,3 +310,54 @@ TEST(MomentumObserver, AgainstKdlsExternalWrenchEstimator) {
     if (drives) EXPECT_GT(theirs, 10 * ours);  // the reason: KDL's chain does not know the armature
   }
 }
+
+// The contact unit on its own: detection with hysteresis, the retract latched at detection with its reference, held
+// through the contact's end, released, and not latched again by the same contact.
+TEST(ContactReactionState, DetectsWithHysteresisLatchesAndReleases) {
+  seaic::ContactParams c;
+  c.force_threshold = 10.0;
+  c.release_ratio = 0.5;
+  c.reaction = seaic::ContactReaction::retract;
+  c.retract_distance = 0.05;
+  seaic::ContactReactionState state;
+  state.reset();
+  const Eigen::VectorXd tau = Eigen::VectorXd::Zero(2), qd = Eigen::VectorXd::Zero(2);
+  const seaic::Matrix3Xd J_v = seaic::Matrix3Xd::Zero(3, 2);
+  Eigen::Matrix4d tip = Eigen::Matrix4d::Identity();
+  tip(0, 3) = 0.3;
+  seaic::Vector6d wrench = seaic::Vector6d::Zero();
+  double E_max = 1.0, P_max = 2.0;
+  wrench(5) = 12.0;  // 12 N along the tip's z (= base z here): a contact
+  state.detect(c, tau, wrench, 0.25);
+  EXPECT_TRUE(state.contact());
+  EXPECT_DOUBLE_EQ(state.contact_time(), 0.25);
+  EXPECT_FALSE(state.react(c, tip, J_v, qd, wrench, E_max, P_max));  // retract does not release the spring
+  ASSERT_TRUE(state.latched());
+  // The reference backs off 5 cm along the force on the robot: the inverse moves the tip's origin to −0.05 z.
+  const Eigen::Vector4d origin = state.reference_inverse() * Eigen::Vector4d(0.3, 0.0, 0.0, 1.0);
+  EXPECT_NEAR(origin(2), -0.05, 1e-15);
+  EXPECT_EQ(E_max, 1.0);  // retract leaves the limits alone
+  wrench(5) = 6.0;        // above release_ratio × 10 N: still in contact
+  state.detect(c, tau, wrench, 0.26);
+  EXPECT_TRUE(state.contact());
+  EXPECT_DOUBLE_EQ(state.contact_time(), 0.25);
+  state.release();  // released during the contact: no second latch until it ends
+  state.react(c, tip, J_v, qd, wrench, E_max, P_max);
+  EXPECT_FALSE(state.latched());
+  wrench(5) = 4.0;  // below 5 N: the contact ends
+  state.detect(c, tau, wrench, 0.27);
+  EXPECT_FALSE(state.contact());
+  state.react(c, tip, J_v, qd, wrench, E_max, P_max);
+  wrench(5) = 11.0;  // a new contact latches again
+  state.detect(c, tau, wrench, 0.30);
+  state.react(c, tip, J_v, qd, wrench, E_max, P_max);
+  EXPECT_TRUE(state.latched());
+  EXPECT_DOUBLE_EQ(state.contact_time(), 0.30);
+  // lower_limits lowers E_max and P_max while the contact lasts.
+  c.reaction = seaic::ContactReaction::lower_limits;
+  state.reset();
+  state.detect(c, tau, wrench, 0.0);
+  state.react(c, tip, J_v, qd, wrench, E_max, P_max);
+  EXPECT_EQ(E_max, c.contact_E_max);
+  EXPECT_EQ(P_max, c.contact_P_max);
+}

@@ -20,6 +20,15 @@ inline Eigen::Matrix3d skew(const Eigen::Vector3d& v) noexcept {
   return S;
 }
 
+/// The inverse of a rigid transform H = [R p; 0 1]: [Rᵀ −Rᵀp; 0 1]. noexcept.
+inline Eigen::Matrix4d rigid_inverse(const Eigen::Matrix4d& H) noexcept {
+  Eigen::Matrix4d inverse = Eigen::Matrix4d::Identity();
+  const Eigen::Matrix3d R = H.topLeftCorner<3, 3>();
+  inverse.topLeftCorner<3, 3>() = R.transpose();
+  inverse.topRightCorner<3, 1>() = -R.transpose() * H.topRightCorner<3, 1>();
+  return inverse;
+}
+
 /// True if the finite 4×4 H is a rigid transform: its rotation R orthonormal (max |RᵀR − I| < rotation_tolerance),
 /// proper (|det R − 1| < rotation_tolerance), and its bottom row [0 0 0 1] to within bottom_tolerance (0: exactly).
 /// Precondition: H is finite (the callers check it first). noexcept.

@@ -1,6 +1,7 @@
 #include "seaic/control/contact.hpp"
 
 #include <Eigen/Cholesky>
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -132,6 +133,59 @@ Vector6d tip_wrench_from_torque(const Matrix6Xd& jacobian, const Eigen::Matrix4d
   out.head<3>() = Rt * W.tail<3>();
   out.tail<3>() = Rt * W.head<3>();
   return out;
+}
+
+void ContactReactionState::reset() noexcept {
+  contact_ = latched_ = false;
+  armed_ = true;
+  time_ = std::numeric_limits<double>::quiet_NaN();
+}
+
+void ContactReactionState::detect(const ContactParams& c, const Eigen::Ref<const Eigen::VectorXd>& external_torque,
+                                  const Vector6d& external_wrench, double time) noexcept {
+  if (!c.detects()) {
+    contact_ = false;
+    return;
+  }
+  const double ratio = contact_ ? c.release_ratio : 1.0;
+  bool over = false;
+  if (c.torque_threshold.size() == external_torque.size())
+    over = (external_torque.array().abs() > ratio * c.torque_threshold.array()).any();
+  if (c.force_threshold) over |= external_wrench.tail<3>().norm() > ratio * *c.force_threshold;
+  if (over && !contact_) time_ = time;
+  contact_ = over;
+}
+
+bool ContactReactionState::react(const ContactParams& c, const Eigen::Matrix4d& tip_pose,
+                                 const Eigen::Ref<const Matrix3Xd>& J_v, const Eigen::Ref<const Eigen::VectorXd>& qd,
+                                 const Vector6d& external_wrench, double& E_max, double& P_max) noexcept {
+  const bool latching = c.reaction == ContactReaction::retract || c.reaction == ContactReaction::stop;
+  if (!contact_) armed_ = true;  // the contact ended: the next one may latch again
+  if (latching && contact_ && !latched_ && armed_) {
+    Eigen::Matrix4d H = tip_pose;
+    if (c.reaction == ContactReaction::retract) {  // back off along the force the contact exerts on the robot
+      const Eigen::Vector3d f = tip_pose.topLeftCorner<3, 3>() * external_wrench.tail<3>();
+      const Eigen::Vector3d v = J_v * qd;
+      Eigen::Vector3d away = Eigen::Vector3d::Zero();
+      if (f.norm() > 1e-9)
+        away = f.normalized();
+      else if (v.norm() > 1e-9)
+        away = -v.normalized();
+      H.topRightCorner<3, 1>() += c.retract_distance * away;
+    }
+    reference_inverse_ = rigid_inverse(H);
+    latched_ = true;
+  }
+  if (c.reaction == ContactReaction::lower_limits && contact_) {
+    E_max = std::min(E_max, c.contact_E_max);
+    P_max = std::min(P_max, c.contact_P_max);
+  }
+  return latched_ && c.reaction == ContactReaction::stop;
+}
+
+void ContactReactionState::release() noexcept {
+  latched_ = false;
+  armed_ = !contact_;  // a contact still detected does not latch again until the hysteresis releases it
 }
 
 }  // namespace seaic

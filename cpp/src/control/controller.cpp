@@ -55,13 +55,6 @@ const ControllerParams& validated(const ControllerParams& p, const RobotModel& m
 double max_energy_of(const ControllerParams& p) {
   return p.tank_max_energy ? *p.tank_max_energy : kInf;
 }
-Eigen::Matrix4d rigid_inverse(const Eigen::Matrix4d& H) noexcept {
-  Eigen::Matrix4d inverse = Eigen::Matrix4d::Identity();
-  const Eigen::Matrix3d R = H.topLeftCorner<3, 3>();
-  inverse.topLeftCorner<3, 3>() = R.transpose();
-  inverse.topRightCorner<3, 1>() = -R.transpose() * H.topRightCorner<3, 1>();
-  return inverse;
-}
 // Rotation angle of R ∈ SO(3), robust near 0 and π.
 double rotation_angle(const Eigen::Matrix3d& R) noexcept {
   const double s = 0.5 * Eigen::Vector3d(R(2, 1) - R(1, 2), R(0, 2) - R(2, 0), R(1, 0) - R(0, 1)).norm();
@@ -127,7 +120,7 @@ void Controller::apply_params() noexcept {
   data_.set_payload(p.payload);
   damping_.set_damping(p.B);  // validated: n×n
   if (p.contact.reaction != ContactReaction::retract && p.contact.reaction != ContactReaction::stop)
-    reaction_latched_ = false;  // a reaction that is no longer configured lets go
+    contact_reaction_.unlatch();  // a reaction that is no longer configured lets go
   if (p.q_rest.size() == n_) q_rest_ = p.q_rest;
   if (p.joint_limit_margin > 0.0)
     joint_barrier_stiffness(p.E_max, p.joint_limit_margin, p.torque_limit, barrier_stiffness_);
@@ -231,9 +224,7 @@ void Controller::reset(const Eigen::Ref<const Eigen::VectorXd>& q) noexcept {
   task_rate_.reset();
   observer_.reset();
   delivered_energy_ = refill_ = 0.0;
-  contact_ = reaction_latched_ = false;
-  latch_armed_ = true;
-  contact_time_ = kNaN;
+  contact_reaction_.reset();
   steps_since_reset_ = 0;
   latched_ = Fault::none;
   has_previous_ = bill_previous_ = false;
@@ -434,56 +425,14 @@ void Controller::observe_contact(const ControllerParams& p, const Eigen::Ref<con
     out.external_torque.setZero();
     out.external_wrench.setZero();
   }
-  detect_contact(c, out);
-  react(c, qd, s, out);
-}
-
-// Detection: any joint's |τ_ext| or the TCP force above its threshold starts a contact; it ends when every one
-// is below release_ratio × its threshold.
-void Controller::detect_contact(const ContactParams& c, const Telemetry& out) noexcept {
-  if (!c.detects()) {
-    contact_ = false;
-    return;
-  }
-  const double ratio = contact_ ? c.release_ratio : 1.0;
-  bool over = false;
-  if (c.torque_threshold.size() == n_)
-    over = (out.external_torque.array().abs() > ratio * c.torque_threshold.array()).any();
-  if (c.force_threshold) over |= out.external_wrench.tail<3>().norm() > ratio * *c.force_threshold;
-  if (over && !contact_) contact_time_ = static_cast<double>(steps_since_reset_) * params().period;
-  contact_ = over;
-}
-
-// The reaction: lower limits while in contact; retract or stop latched at detection (a reference of its own).
-void Controller::react(const ContactParams& c, const Eigen::Ref<const Eigen::VectorXd>& qd, StepState& s,
-                       const Telemetry& out) noexcept {
-  const bool latching = c.reaction == ContactReaction::retract || c.reaction == ContactReaction::stop;
-  if (!contact_) latch_armed_ = true;  // the contact ended: the next one may latch again
-  if (latching && contact_ && !reaction_latched_ && latch_armed_) {
-    Eigen::Matrix4d H = data_.tip_pose;
-    if (c.reaction == ContactReaction::retract) {  // back off along the force the contact exerts on the robot
-      const Eigen::Vector3d f = data_.tip_pose.topLeftCorner<3, 3>() * out.external_wrench.tail<3>();
-      const Eigen::Vector3d v = data_.jacobian.topRows<3>() * qd;
-      Eigen::Vector3d away = Eigen::Vector3d::Zero();
-      if (f.norm() > 1e-9)
-        away = f.normalized();
-      else if (v.norm() > 1e-9)
-        away = -v.normalized();
-      H.topRightCorner<3, 1>() += c.retract_distance * away;
-    }
-    reaction_reference_inverse_ = rigid_inverse(H);
-    reaction_latched_ = true;
-  }
-  if (c.reaction == ContactReaction::lower_limits && contact_) {
-    s.E_max = std::min(s.E_max, c.contact_E_max);
-    s.P_max = std::min(s.P_max, c.contact_P_max);
-  }
-  s.spring_released = reaction_latched_ && c.reaction == ContactReaction::stop;
+  contact_reaction_.detect(c, out.external_torque, out.external_wrench,
+                           static_cast<double>(steps_since_reset_) * p.period);
+  s.spring_released = contact_reaction_.react(c, data_.tip_pose, data_.jacobian.topRows<3>(), qd, out.external_wrench,
+                                              s.E_max, s.P_max);
 }
 
 void Controller::release_contact() noexcept {
-  reaction_latched_ = false;
-  latch_armed_ = !contact_;  // a contact still detected does not latch again until the hysteresis releases it
+  contact_reaction_.release();
 }
 
 // The gravity compensation sent: Ĝ(q), each joint's within ±torque_limit (a drive sends no more). What a limit cuts
@@ -512,9 +461,9 @@ void Controller::evaluate_spring(const ControllerParams& p, const Eigen::Ref<con
                                  const Eigen::Ref<const Eigen::VectorXd>& qd, StepState& s, Telemetry& out) noexcept {
   send_gravity(p, out);
   const bool holding = stop_phase_ == StopPhase::holding;  // category 2 holds the stopped pose and posture
-  s.H_tv = (reaction_latched_ ? reaction_reference_inverse_
-            : holding         ? hold_reference_inverse_
-                              : reference_inverse_) *
+  s.H_tv = (contact_reaction_.latched() ? contact_reaction_.reference_inverse()
+            : holding                   ? hold_reference_inverse_
+                                        : reference_inverse_) *
            data_.tip_pose;
   spring_.evaluate(s.H_tv, s.W_initial, s.V_initial);
   s.V_posture = 0.0;
@@ -1006,10 +955,11 @@ void Controller::record(const Eigen::Ref<const Eigen::VectorXd>& q, Telemetry& o
   output_previous_ = out.torque - out.gravity_torque;
   sent_previous_ = out.torque;
   ++steps_since_reset_;
-  out.status.contact = contact_;
+  out.status.contact = contact_reaction_.contact();
   out.status.contact_reaction_active =
-      reaction_latched_ || (contact_ && p.contact.reaction == ContactReaction::lower_limits);
-  out.contact_time = contact_time_;
+      contact_reaction_.latched() ||
+      (contact_reaction_.contact() && p.contact.reaction == ContactReaction::lower_limits);
+  out.contact_time = contact_reaction_.contact_time();
   q_previous_ = q;
   has_previous_ = true;
   bill_previous_ = p.tanks && !out.status.fault;

@@ -3,6 +3,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <limits>
 #include <optional>
 
 #include "seaic/model/robot_data.hpp"
@@ -96,5 +97,44 @@ class MomentumObserver {
 /// Telemetry::spring_wrench). noexcept, allocation-free.
 Vector6d tip_wrench_from_torque(const Matrix6Xd& jacobian, const Eigen::Matrix4d& tip_pose,
                                 const Eigen::Ref<const Eigen::VectorXd>& external_torque, double damping) noexcept;
+
+/// Contact detection with hysteresis and the reaction it latches (ControllerParams::contact), the state they keep
+/// from step to step. Detection: any joint's |τ_ext| or the TCP force above its threshold starts a contact; it ends
+/// when every one is below release_ratio × its threshold. Reaction: lower_limits lowers E_max and P_max to
+/// contact_E_max and contact_P_max while the contact lasts; retract and stop latch at detection a reference of their
+/// own (the tip pose then; retract moves it retract_distance along the force the contact exerts on the robot, or
+/// against the TCP velocity if the force is 0), held until release() or reset(); stop also releases the spring.
+/// Allocation-free; every function noexcept.
+class ContactReactionState {
+ public:
+  /// No contact, nothing latched, armed.
+  void reset() noexcept;
+  /// One step's detection from the estimated τ_ext (n) and TCP wrench [m; f] (tip frame) at `time` (s since reset).
+  void detect(const ContactParams& c, const Eigen::Ref<const Eigen::VectorXd>& external_torque,
+              const Vector6d& external_wrench, double time) noexcept;
+  /// One step's reaction at the tip pose H_t^0 and its linear Jacobian rows J_v (3×n) at q̇: `E_max`, `P_max` lowered
+  /// (lower_limits), the reference latched (retract, stop); @return true if the spring is released (stop).
+  bool react(const ContactParams& c, const Eigen::Matrix4d& tip_pose, const Eigen::Ref<const Matrix3Xd>& J_v,
+             const Eigen::Ref<const Eigen::VectorXd>& qd, const Vector6d& external_wrench, double& E_max,
+             double& P_max) noexcept;
+  /// Lets the latched reaction go; a contact still detected does not latch again until the hysteresis releases it.
+  void release() noexcept;
+  /// A reaction no longer configured lets go (the parameters changed).
+  void unlatch() noexcept { latched_ = false; }
+
+  bool contact() const noexcept { return contact_; }
+  bool latched() const noexcept { return latched_; }
+  /// s since reset at the detection in force (NaN: none since reset).
+  double contact_time() const noexcept { return time_; }
+  /// (H_v^0)⁻¹ of the latched reaction's reference.
+  const Eigen::Matrix4d& reference_inverse() const noexcept { return reference_inverse_; }
+
+ private:
+  bool contact_ = false;  // a contact is detected (with hysteresis)
+  bool latched_ = false;  // retract/stop hold their own reference until release() or reset()
+  bool armed_ = true;     // false after release() until the contact in force has ended
+  double time_ = std::numeric_limits<double>::quiet_NaN();
+  Eigen::Matrix4d reference_inverse_ = Eigen::Matrix4d::Identity();
+};
 
 }  // namespace seaic

@@ -230,9 +230,6 @@ class Controller {
   bool charge_tanks(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& qd) noexcept;
   void observe_contact(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& q,
                        const Eigen::Ref<const Eigen::VectorXd>& qd, StepState& s, Telemetry& out) noexcept;
-  void detect_contact(const ContactParams& c, const Telemetry& out) noexcept;
-  void react(const ContactParams& c, const Eigen::Ref<const Eigen::VectorXd>& qd, StepState& s,
-             const Telemetry& out) noexcept;
   void refill_budget(const ControllerParams& p) noexcept;
   void evaluate_spring(const ControllerParams& p, const Eigen::Ref<const Eigen::VectorXd>& q,
                        const Eigen::Ref<const Eigen::VectorXd>& qd, StepState& s, Telemetry& out) noexcept;
@@ -314,13 +311,9 @@ class Controller {
   bool has_previous_ = false;   // q_previous_ and output_previous_ describe the period just ended
   bool bill_previous_ = false;  // the tanks were on when output_previous_ was sent: they pay for it
   double delivered_energy_ = 0.0;
-  double refill_ = 0.0;            // this step's refill, J
-  bool contact_ = false;           // a contact is detected (with hysteresis)
-  bool reaction_latched_ = false;  // retract/stop hold their own reference until release_contact() or reset()
-  bool latch_armed_ = true;        // false after release_contact() until the contact in force has ended
-  double contact_time_ = std::numeric_limits<double>::quiet_NaN();  // s since reset, at the detection in force
+  double refill_ = 0.0;                    // this step's refill, J
+  ContactReactionState contact_reaction_;  // detection with hysteresis, the latched reaction and its reference
   std::int64_t steps_since_reset_ = 0;
-  Eigen::Matrix4d reaction_reference_inverse_ = Eigen::Matrix4d::Identity();
   Eigen::VectorXd initial_tank_energy_, q_previous_, output_previous_, dq_, sent_previous_, port_energy_, inertia_,
       lower_, upper_;
   Eigen::VectorXd q_rest_, posture_torque_;  // the posture's rest configuration, −K_q (q − q_rest)
