@@ -2,7 +2,7 @@
 # Runs the tests. Default (the README's test command): the setup (scripts/setup.sh: an incremental build of the
 # package into .venv), lint (scripts/lint.sh --no-tidy), the documentation site (mkdocs --strict), one Release build of the library and its C++ units
 # (ctest), the check of the fast figures the docs quote (scripts/figures.py --check) and the Python suite (pytest,
-# against the package in .venv). About 11-12 minutes from a fresh clone on a 2-core machine; --full about 41
+# against the package in .venv). About 12 minutes from a fresh clone on a 2-core machine; --full about 38
 # (README.md, "Two commands").
 #   --full        also clang-tidy, the install/consumer examples, the sanitizer builds (ASan+UBSan, TSan) and the
 #                 figures the docs quote from slow runs (scripts/figures.py --check --slow); .ci/run uses it
