@@ -198,7 +198,9 @@ def _run(args) -> int:
         _fail(f"{args.experiment} does not take {', '.join(refused)}")
     if "robot" in experiment.options:
         options["robot"] = _robot(args)
-    _check_duration(options.get("duration", experiment.default_duration))
+    duration = options.get("duration", experiment.default_duration)
+    if duration is not None:
+        _check_duration(duration)
     if "tank_policy" in experiment.options:
         _check_tank_args(args, options["robot"].params.P_max)
     try:

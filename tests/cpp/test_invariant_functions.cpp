@@ -62,3 +62,11 @@ TEST(InvariantFunctions, TheLedgerComparisonFollowsThePolicy) {
   EXPECT_TRUE(std::isnan(inv::tank_ledger_error(seaic::TankPolicy::per_joint, false, tanks, Eigen::Vector3d::Zero(),
                                                 refilled, 0, 0, 0, 0)));
 }
+
+TEST(InvariantFunctions, ANaNEnergyOrPowerIsNotOk) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(inv::check_energy(nan, 0.0, 0.5, 0.0, 1.0).ok);
+  EXPECT_FALSE(inv::check_energy(0.4, 0.0, nan, 0.0, 1.0).ok);
+  EXPECT_FALSE(inv::check_energy(1.5, 0.0, 2.0, nan, 1.0).ok);
+  EXPECT_FALSE(inv::check_power(nan, 2.0).ok);
+}

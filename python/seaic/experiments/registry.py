@@ -16,7 +16,7 @@ from __future__ import annotations
 import os
 import sys
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Any, Callable, Optional
 
 from ..harness import ExperimentResult
 from .comanipulation import run_comanipulation
@@ -74,7 +74,9 @@ class Experiment:
     files: Callable[[Any, str], list[str]] = field(default=_none)
     results: Callable[[Any], list[ExperimentResult]] = field(default=_no_results)
     summary: Callable[[Any, Any], dict] = field(default=_no_summary)
-    default_duration: float = 60.0  #: s, the longest run's when ``duration`` is not given (for the memory check)
+    #: s, the longest run's when ``duration`` is not given, checked against the memory its time series take; None:
+    #: only a given duration is checked (the experiment records less than every step, or little)
+    default_duration: Optional[float] = None
 
 
 def _progress(label: str) -> None:
@@ -213,7 +215,6 @@ def _collision() -> Experiment:
         table=collision.table,
         verdict=collision.verdict,
         ok=lambda out: "collision: with the limits from the region, every contact stayed within the permissible forces",
-        default_duration=collision.CollisionConfig().duration,
     )
 
 
@@ -253,7 +254,6 @@ def _autonomy() -> Experiment:
         ok=lambda out: (
             "autonomy: E_tot <= E_max, P_c <= P_max, tank balance <= 1e-9 J and no monitor violation, every policy"
         ),
-        default_duration=autonomy.AutonomyConfig().duration,
     )
 
 
@@ -279,7 +279,6 @@ def _scenes(name: str, module, make_config, run, summary, help: str, ok: str) ->
         table=module.table,
         verdict=module.verdict,
         ok=lambda out: ok,
-        default_duration=make_config().duration,
     )
 
 

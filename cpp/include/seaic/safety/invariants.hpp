@@ -32,17 +32,19 @@ struct EnergyVerdict {
 };
 
 /// @param kinetic_energy T, J; barrier_energy V_b, J (0 without barriers); total_energy E_tot, J;
-/// delivered_power τ_oᵀq̇, W; E_max > 0, J; tol: relative for E_tot, W for the power. noexcept.
+/// delivered_power τ_oᵀq̇, W; E_max > 0, J; tol: relative for E_tot, W for the power. A NaN energy or power is
+/// not ok. noexcept.
 inline EnergyVerdict check_energy(double kinetic_energy, double barrier_energy, double total_energy,
                                   double delivered_power, double E_max, double tol = tolerance) noexcept {
   EnergyVerdict v;
-  v.below_limit = kinetic_energy + barrier_energy < E_max;
+  const double stored = kinetic_energy + barrier_energy;
+  v.below_limit = stored < E_max;
   if (v.below_limit) {
     v.energy_excess = (total_energy - E_max) / E_max;
     v.ok = !exceeds(total_energy, E_max, tol);
   } else {
     v.injected_power = delivered_power;
-    v.ok = !(delivered_power > tol);
+    v.ok = stored >= E_max && delivered_power <= tol;  // a NaN energy or power is no proof: not ok
   }
   return v;
 }
