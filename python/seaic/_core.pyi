@@ -8,7 +8,7 @@ import numpy
 import numpy.typing
 import os
 import typing
-__all__: list[str] = ['BodyRegion', 'ContactParams', 'ContactParamsSnapshot', 'ContactReaction', 'Controller', 'ControllerParams', 'ControllerParamsSnapshot', 'EnergyMonitor', 'EnergyVerdict', 'Error', 'Fault', 'FileNotFoundError', 'InvalidParameter', 'InvalidParameterError', 'Iso15066Limits', 'LWR4_BASE_LINK', 'LWR4_TIP_LINK', 'ModelError', 'MonitorConfig', 'MonitorConfigSnapshot', 'MonitorReport', 'OneDofController', 'OneDofParams', 'OneDofParamsSnapshot', 'OneDofTelemetry', 'Payload', 'PowerVerdict', 'RobotModel', 'SpatialSpring', 'StepStatus', 'TankPolicy', 'Telemetry', 'ViolationRecord', 'Zone', 'episode_result_fields', 'invariants_check_energy', 'invariants_check_power', 'invariants_exceeds', 'invariants_tank_balance_error', 'invariants_tank_ledger_error', 'invariants_tolerance', 'iso15066_contact_force', 'iso15066_limits_for', 'iso15066_max_relative_speed', 'iso15066_permissible_force', 'iso15066_reduced_mass', 'iso15066_region', 'iso15066_table', 'iso15066_transferred_energy_limit', 'lwr4_drive_inertia', 'lwr4_elbow_low', 'lwr4_paper_reference', 'run_episode']
+__all__: list[str] = ['BodyRegion', 'ContactParams', 'ContactParamsSnapshot', 'ContactReaction', 'Controller', 'ControllerParams', 'ControllerParamsSnapshot', 'EnergyMonitor', 'EnergyVerdict', 'Error', 'Fault', 'FileNotFoundError', 'InvalidParameter', 'InvalidParameterError', 'Iso15066Limits', 'LWR4_BASE_LINK', 'LWR4_TIP_LINK', 'ModelError', 'MonitorConfig', 'MonitorConfigSnapshot', 'MonitorReport', 'OneDofController', 'OneDofParams', 'OneDofParamsSnapshot', 'OneDofTelemetry', 'Payload', 'PowerVerdict', 'RobotModel', 'SpatialSpring', 'StepStatus', 'TankPolicy', 'Telemetry', 'ViolationRecord', 'Zone', 'episode_result_fields', 'episode_spec_fields', 'invariants_check_energy', 'invariants_check_power', 'invariants_exceeds', 'invariants_tank_balance_error', 'invariants_tank_ledger_error', 'invariants_tolerance', 'iso15066_contact_force', 'iso15066_limits_for', 'iso15066_max_relative_speed', 'iso15066_permissible_force', 'iso15066_reduced_mass', 'iso15066_region', 'iso15066_table', 'iso15066_transferred_energy_limit', 'lwr4_drive_inertia', 'lwr4_elbow_low', 'lwr4_paper_reference', 'run_episode']
 class Error(RuntimeError):
     """
     Base of every error seaic raises.
@@ -2467,6 +2467,10 @@ class FileNotFoundError(Error, builtins.FileNotFoundError):
 def episode_result_fields() -> list:
     """
     The result row's fields in order (seaic.campaign.COLUMNS without the episode id and the plant's columns).
+    """
+def episode_spec_fields() -> list:
+    """
+    The episode spec's fields (the keys of run_episode's spec dict) in order.
     """
 def invariants_check_energy(kinetic_energy: typing.SupportsFloat | typing.SupportsIndex, barrier_energy: typing.SupportsFloat | typing.SupportsIndex, total_energy: typing.SupportsFloat | typing.SupportsIndex, delivered_power: typing.SupportsFloat | typing.SupportsIndex, E_max: typing.SupportsFloat | typing.SupportsIndex, tol: typing.SupportsFloat | typing.SupportsIndex = 1e-09) -> EnergyVerdict:
     """

@@ -439,28 +439,8 @@ def params_from(spec: dict) -> seaic.ControllerParams:
     return p
 
 
-_RUNNER_KEYS = (
-    "q0",
-    "qd0",
-    "duration",
-    "substeps",
-    "reference_times",
-    "reference_poses",
-    "sway_amplitude",
-    "sway_period",
-    "pushes",
-    "noise_q",
-    "noise_qd",
-    "drop_probability",
-    "jitter",
-    "coulomb",
-    "noise_seed",
-    "fault_power",
-    "monitor",
-    "stop_time",
-    "stop_category",
-    "resume_time",
-)
+#: The keys of the C++ runner's spec (seaic::for_each_spec_field, the one list of them) in a spec dict.
+_RUNNER_KEYS = tuple(_core.episode_spec_fields())
 
 
 def run_episode(spec: dict) -> dict:

@@ -46,6 +46,26 @@ def test_the_result_row_comes_from_the_runners_field_list():
     assert set(campaign.COLUMNS) - {"episode"} <= set(row)
 
 
+def test_the_spec_keys_come_from_the_runners_field_list():
+    """Every field the C++ spec has (for_each_spec_field) reaches the runner from a spec dict, the plant's friction
+    too (a hand-edited spec's "viscous" is not dropped); a key it lacks, or a count that is not whole, is refused
+    by name."""
+    fields = seaic._core.episode_spec_fields()
+    assert len(fields) == len(set(fields)) == 26 and {"viscous", "gravity", "plant_payload"} <= set(fields)
+    model, params = seaic.lwr4(), seaic.ControllerParams.paper(7)
+    base = {"q0": list(seaic.robots.ELBOW_LOW), "duration": 1.0, "sway_amplitude": [0.0, 0.1, 0.0], "sway_period": 1.0}
+    free = seaic._core.run_episode(model, params, base)
+    damped = seaic._core.run_episode(model, params, {**base, "viscous": [5.0]})
+    # the plant's friction takes energy from the motion (0.127 J against 0.169 J when this was written)
+    assert damped["max_kinetic_energy_J"] < 0.9 * free["max_kinetic_energy_J"]
+    spec = campaign.draw_spec(2, seed=3, duration=1.0)
+    again = campaign.run_episode({**spec, "viscous": [5.0] * 7})
+    assert again != campaign.run_episode(spec)
+    for bad, match in (({"q0": base["q0"], "substeps": 2.5}, "substeps"), ({"q0": base["q0"], "noise": 1.0}, "noise")):
+        with pytest.raises(seaic.InvalidParameter, match=match):
+            seaic._core.run_episode(model, params, bad)
+
+
 def test_random_episodes_keep_every_invariant_and_the_books_exact():
     specs = [campaign.draw_spec(i, seed=1, duration=3.0) for i in range(12)]
     rows = [campaign.run_episode(s) for s in specs]

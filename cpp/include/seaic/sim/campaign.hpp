@@ -71,6 +71,39 @@ struct EpisodeSpec {
   void validate(int dof) const;
 };
 
+/// EpisodeSpec's fields but `params` (given apart), by the names seaic.campaign's spec dict uses, in declaration
+/// order: f(name, member) for each. The one list of them: the bindings' spec dict (every key checked against it)
+/// and seaic.campaign's runner keys come from it.
+template <typename Spec, typename F>
+void for_each_spec_field(Spec& s, F&& f) {
+  f("q0", s.q0);
+  f("qd0", s.qd0);
+  f("duration", s.duration);
+  f("substeps", s.substeps);
+  f("reference_times", s.reference_times);
+  f("reference_poses", s.reference_poses);
+  f("sway_amplitude", s.sway_amplitude);
+  f("sway_period", s.sway_period);
+  f("pushes", s.pushes);
+  f("noise_q", s.noise_q);
+  f("noise_qd", s.noise_qd);
+  f("drop_probability", s.drop_probability);
+  f("jitter", s.jitter);
+  f("coulomb", s.coulomb);
+  f("viscous", s.viscous);
+  f("gravity", s.gravity);
+  f("noise_seed", s.noise_seed);
+  f("stop_time", s.stop_time);
+  f("stop_category", s.stop_category);
+  f("resume_time", s.resume_time);
+  f("fault_power", s.fault_power);
+  f("monitor", s.monitor);
+  f("plant_payload", s.plant_payload);
+  f("plant_gravity_exact", s.plant_gravity_exact);
+  f("plant_within_declared", s.plant_within_declared);
+  f("plant_not_heavier", s.plant_not_heavier);
+}
+
 /// What an episode measured. Maxima are over every period; "over" values are relative (≤ 0: within).
 struct EpisodeResult {
   std::int64_t steps = 0;
