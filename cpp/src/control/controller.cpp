@@ -269,16 +269,11 @@ bool Controller::charge_tanks(const Eigen::Ref<const Eigen::VectorXd>& q,
                               const Eigen::Ref<const Eigen::VectorXd>& qd) noexcept {
   if (!has_previous_) return true;
   const ControllerParams& p = params();
-  double delivered = 0.0;
-  for (int i = 0; i < n_; ++i) {
-    dq_(i) = q(i) - q_previous_(i);
-    port_energy_(i) = output_previous_(i) * dq_(i);
-    delivered += port_energy_(i);
-  }
+  dq_ = q - q_previous_;
+  const double delivered = tanks_.bill(output_previous_, dq_, bill_previous_, max_energy_of(p), port_energy_);
   delivered_energy_ += delivered;
   task_rate_.add(port_energy_, p.period, p.task_energy_window);
   check_foresight(p, delivered, qd);
-  if (bill_previous_) tanks_.absorb(output_previous_, dq_, max_energy_of(p));
   if (!(tanks_.total_deficit() > p.overdraft_tolerance)) {
     if (p.tanks && p.tank_policy == TankPolicy::budgeted) refill_budget(p);
     return true;

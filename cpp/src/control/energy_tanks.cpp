@@ -129,6 +129,18 @@ void EnergyTanks::absorb(const Eigen::Ref<const Eigen::VectorXd>& torque_held,
   }
 }
 
+double EnergyTanks::bill(const Eigen::Ref<const Eigen::VectorXd>& torque_held,
+                         const Eigen::Ref<const Eigen::VectorXd>& dq, bool billed, double max_energy,
+                         Eigen::Ref<Eigen::VectorXd> port_energy) noexcept {
+  double delivered = 0.0;
+  for (Eigen::Index n = 0; n < energy_.size(); ++n) {
+    port_energy(n) = torque_held(n) * dq(n);
+    delivered += port_energy(n);
+  }
+  if (billed) absorb(torque_held, dq, max_energy);
+  return delivered;
+}
+
 void EnergyTanks::cap(double max_energy) noexcept {
   if (policy_ == TankPolicy::shared) {
     const TankCharge c = charge_one(energy_(0), 0.0, 0.0, max_energy * energy_.size());

@@ -32,7 +32,11 @@ OneDofController::OneDofController(const OneDofParams& params)
       mass_(Eigen::MatrixXd::Zero(1, 1)),
       damping_gain_(Eigen::MatrixXd::Zero(1, 1)),
       velocity_(Eigen::VectorXd::Zero(1)),
-      force_(Eigen::VectorXd::Zero(1)) {
+      force_(Eigen::VectorXd::Zero(1)),
+      tank_(1),
+      held_force_(Eigen::VectorXd::Zero(1)),
+      dx_(Eigen::VectorXd::Zero(1)),
+      port_energy_(Eigen::VectorXd::Zero(1)) {
   params_.validate();
   reset(0.0);
   has_previous_ = false;
@@ -45,20 +49,19 @@ double OneDofController::max_energy() const noexcept {
 void OneDofController::set_params(const OneDofParams& params) {
   params.validate();
   params_ = params;
-  const TankCharge c = charge_tank(tank_, 0.0, 0.0, max_energy());  // a lowered bound applies at once
-  tank_ = c.energy;
+  tank_.cap(max_energy());  // a lowered bound applies at once
 }
 
 void OneDofController::reset(double x) noexcept {
-  tank_ = params_.tank_initial_energy;
-  deficit_ = delivered_ = 0.0;
+  tank_.reset(Eigen::Matrix<double, 1, 1>::Constant(params_.tank_initial_energy));
+  delivered_ = 0.0;
   latched_ = !std::isfinite(x);
   telemetry_.fault = latched_;
   telemetry_.fault_code = latched_ ? Fault::nonfinite_state : Fault::none;
   x_previous_ = x;
   has_previous_ = !latched_;
   bill_previous_ = false;
-  telemetry_.tank_energy = tank_;
+  telemetry_.tank_energy = tank_.total_energy();
 }
 
 double OneDofController::fault_step(Fault why) noexcept {
@@ -67,10 +70,10 @@ double OneDofController::fault_step(Fault why) noexcept {
   t = OneDofTelemetry{};
   t.fault = true;
   t.fault_code = why;
-  t.tank_energy = tank_;
-  t.tank_deficit = deficit_;
+  t.tank_energy = tank_.total_energy();
+  t.tank_deficit = tank_.total_deficit();
   t.delivered_energy = delivered_;
-  t.tank_depleted = !(tank_ > params_.tank_epsilon);
+  t.tank_depleted = !(tank_.total_energy() > params_.tank_epsilon);
   force_previous_ = 0.0;
   has_previous_ = bill_previous_ = false;
   return 0.0;
@@ -89,8 +92,8 @@ void OneDofController::record(double T_k, double V_i, double x_e, double xd, dou
   t.damping = b;
   t.damping_scale = beta;
   t.controller_power = F_c * xd;
-  t.tank_energy = tank_;
-  t.tank_deficit = deficit_;
+  t.tank_energy = tank_.total_energy();
+  t.tank_deficit = tank_.total_deficit();
   t.delivered_energy = delivered_;
   t.force_before_tank = F_c;
   t.force = F;
@@ -113,13 +116,10 @@ double OneDofController::step(double x, double xd) noexcept {
 
   // 1. tank: the exact port energy of the last period
   if (has_previous_) {
-    delivered_ += force_previous_ * (x - x_previous_);
-    if (bill_previous_) {
-      const TankCharge c = charge_tank(tank_, force_previous_, x - x_previous_, max_energy());
-      tank_ = c.energy;
-      deficit_ += c.deficit;
-      if (deficit_ > p.overdraft_tolerance) return fault_step(Fault::energy_overdraft);
-    }
+    held_force_(0) = force_previous_;
+    dx_(0) = x - x_previous_;
+    delivered_ += tank_.bill(held_force_, dx_, bill_previous_, max_energy(), port_energy_);
+    if (bill_previous_ && tank_.total_deficit() > p.overdraft_tolerance) return fault_step(Fault::energy_overdraft);
   }
 
   // 2-3. energies and the energy limit (2)
@@ -146,10 +146,10 @@ double OneDofController::step(double x, double xd) noexcept {
   double F = F_c;
   TankGate gate;
   if (p.tank) {
-    gate = gate_tank(tank_, F_c, xd, m, p.tank_epsilon, p.period, DepletedLaw::decouple);
+    gate = gate_tank(tank_.total_energy(), F_c, xd, m, p.tank_epsilon, p.period, DepletedLaw::decouple);
     F = gate.torque;
   } else {
-    gate.depleted = !(tank_ > p.tank_epsilon);
+    gate.depleted = !(tank_.total_energy() > p.tank_epsilon);
   }
 
   // A state so large that an energy or the force overflowed (ẋ = 1e200: T_k = inf) has no safe force.

@@ -87,6 +87,12 @@ class EnergyTanks {
   void absorb(const Eigen::Ref<const Eigen::VectorXd>& torque_held, const Eigen::Ref<const Eigen::VectorXd>& dq,
               double max_energy) noexcept;
 
+  /// Stage 1 of both controllers' steps (the arm's Controller and the OneDofController): the port energy of the
+  /// period just ended, port_energy_n = torque_held_n·dq_n, J, written into `port_energy` (size n), and charged to
+  /// the tanks (absorb()) when that torque was `billed` (the tanks were on). @return Σ_n port_energy_n, J.
+  double bill(const Eigen::Ref<const Eigen::VectorXd>& torque_held, const Eigen::Ref<const Eigen::VectorXd>& dq,
+              bool billed, double max_energy, Eigen::Ref<Eigen::VectorXd> port_energy) noexcept;
+
   /// Lowers every tank above `max_energy` (the reservoir above n·max_energy) to it; the excess is discarded.
   void cap(double max_energy) noexcept;
 

@@ -62,7 +62,7 @@ struct OneDofTelemetry {
 
 /// The 1-DOF controller of the paper (eqs. 1-5) with its energy tank (eqs. 24-26), on the arm's safety layer
 /// and tank core:
-///   1. tank: H ← H − F(k−1)(x(k) − x(k−1))  (charge_tank: the exact port energy)
+///   1. tank: H ← H − F(k−1)(x(k) − x(k−1))  (EnergyTanks::bill, the arm's stage 1: the exact port energy)
 ///   2. x_e = x_d − x;  T_k = ½ m ẋ²;  V_i = ½ k0 x_e²
 ///   3. k = λ k0, λ = energy_scale(T_k, V_i, E_max): k0 if T_k + V_i ≤ E_max, else clamp((2 E_max − m ẋ²)/x_e², 0, k0)
 ///   (2)
@@ -101,7 +101,9 @@ class OneDofController {
   Eigen::MatrixXd mass_, damping_gain_;  // 1×1: m and b0 for SampledDamping
   Eigen::VectorXd velocity_, force_;     // size 1
   OneDofTelemetry telemetry_;
-  double tank_ = 0.0, deficit_ = 0.0, delivered_ = 0.0;
+  EnergyTanks tank_;                               // one tank, billed and capped as the arm's (EnergyTanks::bill)
+  Eigen::VectorXd held_force_, dx_, port_energy_;  // size 1: F(k−1), x(k) − x(k−1) and their product for bill()
+  double delivered_ = 0.0;
   double reference_ = 0.0;
   double x_previous_ = 0.0;
   double force_previous_ = 0.0;
