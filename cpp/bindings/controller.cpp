@@ -1,5 +1,8 @@
 // seaic.SpatialSpring, seaic.Telemetry, seaic.Controller, seaic.OneDofController.
 #include "seaic/control/controller.hpp"
+
+#include <type_traits>
+
 #include "fields.hpp"
 #include "seaic/checks.hpp"
 #include "seaic/control/one_dof_controller.hpp"
@@ -67,73 +70,21 @@ coordinates (the paper's order), energy() in J (0 at H_tv = I).)doc")
 
 namespace {
 
+// A telemetry value as Python sees it: numbers as they are, vectors and matrices as read-only arrays.
+template <typename V>
+auto python_value(const V& v) {
+  if constexpr (std::is_base_of_v<Eigen::EigenBase<V>, V>)
+    return read_only(v);
+  else
+    return v;
+}
+
 py::dict telemetry_dict(const seaic::Telemetry& t) {
   py::dict d;
-  d["kinetic_energy"] = t.kinetic_energy;
-  d["initial_potential_energy"] = t.initial_potential_energy;
-  d["potential_energy"] = t.potential_energy;
-  d["posture_energy"] = t.posture_energy;
-  d["total_energy"] = t.total_energy;
-  d["energy_scale"] = t.energy_scale;
-  d["controller_power"] = t.controller_power;
-  d["damping_scale"] = t.damping_scale;
-  d["damping_power"] = t.damping_power;
-  d["damping_cap_ratio"] = t.damping_cap_ratio;
-  d["delivered_power"] = t.delivered_power;
-  d["delivered_energy"] = t.delivered_energy;
-  d["total_tank_deficit"] = t.total_tank_deficit;
-  d["unforeseen_work"] = t.unforeseen_work;
-  d["payload_error_N"] = t.payload_error_N;
-  d["inertia_mismatch_joint"] = t.inertia_mismatch_joint;
-  d["overdraft_joint"] = t.overdraft_joint;
-  d["total_tank_energy"] = t.total_tank_energy;
-  d["task_energy_rate"] = t.task_energy_rate;
-  d["budget_remaining"] = t.budget_remaining;
-  d["refill_power"] = t.refill_power;
-  d["position_error"] = t.position_error;
-  d["orientation_error"] = t.orientation_error;
-  d["tip_speed"] = t.tip_speed;
-  d["reflected_mass"] = t.reflected_mass;
-  d["collision_energy"] = t.collision_energy;
-  d["collision_force"] = t.collision_force;
-  d["barrier_energy"] = t.barrier_energy;
-  d["speed_scale"] = t.speed_scale;
-  d["stop_time_bound"] = t.stop_time_bound;
-  d["stop_distance_bound"] = t.stop_distance_bound;
-  d["tank_energy"] = read_only(t.tank_energy);
-  d["tank_deficit"] = read_only(t.tank_deficit);
-  d["damping_torque"] = read_only(t.damping_torque);
-  d["torque_before_tanks"] = read_only(t.torque_before_tanks);
-  d["gravity_torque"] = read_only(t.gravity_torque);
-  d["torque"] = read_only(t.torque);
-  d["spring_wrench"] = read_only(t.spring_wrench);
-  d["tip_pose"] = read_only(t.tip_pose);
-  d["external_torque"] = read_only(t.external_torque);
-  d["external_wrench"] = read_only(t.external_wrench);
-  d["contact_time"] = t.contact_time;
-  const seaic::StepStatus& s = t.status;
-  d["energy_limit_active"] = s.energy_limit_active;
-  d["power_limit_active"] = s.power_limit_active;
-  d["damping_capped"] = s.damping_capped;
-  d["spring_power_limited"] = s.spring_power_limited;
-  d["delivered_power_limited"] = s.delivered_power_limited;
-  d["tank_guard_active"] = s.tank_guard_active;
-  d["torque_limit_active"] = s.torque_limit_active;
-  d["torque_rate_limit_active"] = s.torque_rate_limit_active;
-  d["gravity_limited"] = s.gravity_limited;
-  d["fault"] = s.fault;
-  d["fault_code"] = s.fault_code;
-  d["tank_depleted"] = read_only(s.tank_depleted);
-  d["contact"] = s.contact;
-  d["contact_reaction_active"] = s.contact_reaction_active;
-  d["rotational_saddle"] = s.rotational_saddle;
-  d["inertia_fallback"] = s.inertia_fallback;
-  d["payload_mismatch"] = s.payload_mismatch;
-  d["joint_limit_active"] = s.joint_limit_active;
-  d["zone_active"] = s.zone_active;
-  d["speed_limit_active"] = s.speed_limit_active;
-  d["stopping"] = s.stopping;
-  d["protective_stop"] = s.protective_stop;
+  seaic::for_each_telemetry_field(
+      [&](const char* name, auto member, const char*) { d[name] = python_value(t.*member); });
+  seaic::for_each_status_flag(
+      [&](const char* name, auto member, const char*) { d[name] = python_value(t.status.*member); });
   return d;
 }
 
@@ -152,92 +103,19 @@ void bind_telemetry(py::module_& m) {
       .value("energy_overdraft", seaic::Fault::energy_overdraft);
 
   using SS = seaic::StepStatus;
-  py::class_<SS>(m, "StepStatus", "Status flags of one step (see docs/controller.md).")
-      .def_readonly("energy_limit_active", &SS::energy_limit_active)
-      .def_readonly("power_limit_active", &SS::power_limit_active)
-      .def_readonly("damping_capped", &SS::damping_capped)
-      .def_readonly("spring_power_limited", &SS::spring_power_limited)
-      .def_readonly("delivered_power_limited", &SS::delivered_power_limited)
-      .def_readonly("tank_guard_active", &SS::tank_guard_active)
-      .def_readonly("torque_limit_active", &SS::torque_limit_active)
-      .def_readonly("torque_rate_limit_active", &SS::torque_rate_limit_active)
-      .def_readonly("gravity_limited", &SS::gravity_limited)
-      .def_readonly("fault", &SS::fault)
-      .def_readonly("fault_code", &SS::fault_code)
-      .def_readonly("contact", &SS::contact, "a contact is detected (with hysteresis)")
-      .def_readonly("rotational_saddle", &SS::rotational_saddle,
-                    "the rotation error is pi about an eigen-axis of G_o: the spring has no moment (unstable)")
-      .def_readonly("contact_reaction_active", &SS::contact_reaction_active, "the configured reaction acts")
-      .def_readonly("payload_mismatch", &SS::payload_mismatch,
-                    "at rest, the observer's force along gravity exceeds contact.payload_threshold")
-      .def_readonly("inertia_fallback", &SS::inertia_fallback,
-                    "the step counts on the links only: a period proved the plant lighter than declared (to reset)")
-      .def_readonly("joint_limit_active", &SS::joint_limit_active,
-                    "a joint is inside params.joint_limit_margin of a limit: its barrier acts")
-      .def_readonly("zone_active", &SS::zone_active, "the TCP or a listed point is inside a zone's margin")
-      .def_readonly("speed_limit_active", &SS::speed_limit_active,
-                    "the spring was scaled to keep the TCP within params.tcp_speed_limit")
-      .def_readonly("stopping", &SS::stopping, "a protective stop is braking the arm, until it is at rest")
-      .def_readonly("protective_stop", &SS::protective_stop, "a protective stop is in force (until resume())")
-      .def_property_readonly("tank_depleted", [](const SS& s) { return read_only(s.tank_depleted); });
+  py::class_<SS> status(m, "StepStatus", "Status flags of one step (see docs/controller.md).");
+  seaic::for_each_status_flag([&status](const char* name, auto member, const char* doc) {
+    status.def_property_readonly(
+        name, [member](const SS& s) { return python_value(s.*member); }, doc);
+  });
 
   using T = seaic::Telemetry;
-  auto vec = [](Eigen::VectorXd T::*field) { return [field](const T& t) { return read_only(t.*field); }; };
-  py::class_<T>(m, "Telemetry", "A snapshot of what one Controller step computed (J, W, N m, m, rad).")
-      .def_readonly("kinetic_energy", &T::kinetic_energy)
-      .def_readonly("initial_potential_energy", &T::initial_potential_energy)
-      .def_readonly("potential_energy", &T::potential_energy)
-      .def_readonly("posture_energy", &T::posture_energy)
-      .def_readonly("total_energy", &T::total_energy)
-      .def_readonly("energy_scale", &T::energy_scale)
-      .def_readonly("controller_power", &T::controller_power)
-      .def_readonly("damping_scale", &T::damping_scale)
-      .def_readonly("damping_power", &T::damping_power)
-      .def_readonly("damping_cap_ratio", &T::damping_cap_ratio)
-      .def_readonly("delivered_power", &T::delivered_power)
-      .def_readonly("delivered_energy", &T::delivered_energy)
-      .def_readonly("total_tank_deficit", &T::total_tank_deficit)
-      .def_readonly("payload_error_N", &T::payload_error_N,
-                    "N: the observer's tip force along gravity, the weight carried beyond the declared payload")
-      .def_readonly("unforeseen_work", &T::unforeseen_work,
-                    "J: the last period's work beyond the most it could do on the declared plant (<= 0; NaN: none)")
-      .def_readonly("inertia_mismatch_joint", &T::inertia_mismatch_joint,
-                    "the joint that set off the inertia fallback, or -1")
-      .def_readonly("overdraft_joint", &T::overdraft_joint, "the joint overdrawn when energy_overdraft latched, or -1")
-      .def_readonly("total_tank_energy", &T::total_tank_energy, "J: the sum of the tanks (shared: the reservoir)")
-      .def_readonly("task_energy_rate", &T::task_energy_rate,
-                    "W: the energy rate the task draws, averaged over params.task_energy_window")
-      .def_readonly("budget_remaining", &T::budget_remaining, "J: what is left of params.tank_budget (budgeted)")
-      .def_readonly("refill_power", &T::refill_power, "W: this step's refill from the budget")
-      .def_readonly("position_error", &T::position_error)
-      .def_readonly("orientation_error", &T::orientation_error)
-      .def_readonly("tip_speed", &T::tip_speed, "m/s")
-      .def_readonly("reflected_mass", &T::reflected_mass, "kg, along the tip's velocity (or the spring's force)")
-      .def_readonly("collision_energy", &T::collision_energy, "1/2 mu v^2 for params.body_region, J")
-      .def_readonly("collision_force", &T::collision_force, "sqrt(2 k E): predicted transient contact force, N")
-      .def_readonly("barrier_energy", &T::barrier_energy,
-                    "J: the joint-range and zone barriers' stored energy (part of total_energy)")
-      .def_readonly("speed_scale", &T::speed_scale, "sigma in [0, 1]: the share of the spring the speed limit passed")
-      .def_readonly("stop_time_bound", &T::stop_time_bound,
-                    "s: the most a protective stop started now needs until the TCP is below params.stop_rest_speed")
-      .def_readonly("stop_distance_bound", &T::stop_distance_bound,
-                    "m: the most the TCP travels in a protective stop started now")
-      .def_property_readonly("spring_wrench", [](const T& t) { return read_only(t.spring_wrench); })
-      .def_property_readonly("tip_pose", [](const T& t) { return read_only(t.tip_pose); })
-      .def_property_readonly(
-          "external_torque", [](const T& t) { return read_only(t.external_torque); },
-          "The momentum observer's tau_ext estimate, N m (n,)")
-      .def_property_readonly(
-          "external_wrench", [](const T& t) { return read_only(t.external_wrench); },
-          "The estimated external wrench [m; f] at the tip, tip coordinates (6,)")
-      .def_readonly("contact_time", &T::contact_time, "s since reset when the contact in force was detected (NaN)")
-      .def_property_readonly("tank_energy", vec(&T::tank_energy))
-      .def_property_readonly("tank_deficit", vec(&T::tank_deficit))
-      .def_property_readonly("damping_torque", vec(&T::damping_torque))
-      .def_property_readonly("torque_before_tanks", vec(&T::torque_before_tanks))
-      .def_property_readonly("gravity_torque", vec(&T::gravity_torque))
-      .def_property_readonly("torque", vec(&T::torque))
-      .def_readonly("status", &T::status)
+  py::class_<T> cls(m, "Telemetry", "A snapshot of what one Controller step computed (J, W, N m, m, rad).");
+  seaic::for_each_telemetry_field([&cls](const char* name, auto member, const char* doc) {
+    cls.def_property_readonly(
+        name, [member](const T& t) { return python_value(t.*member); }, doc);
+  });
+  cls.def_readonly("status", &T::status)
       .def("as_dict", &telemetry_dict, "Every field (and status flag) in a dict, for logging.");
 }
 

@@ -1591,22 +1591,34 @@ class StepStatus:
         """
     @property
     def damping_capped(self) -> bool:
-        ...
+        """
+        the sampled-data bound held some damping mode below beta B
+        """
     @property
     def delivered_power_limited(self) -> bool:
-        ...
+        """
+        after the tanks and output limits, joints delivering power were lowered
+        """
     @property
     def energy_limit_active(self) -> bool:
-        ...
+        """
+        lambda < 1: the spring was scaled for E_max (or P_max)
+        """
     @property
     def fault(self) -> bool:
-        ...
+        """
+        the step is in its fault state
+        """
     @property
     def fault_code(self) -> Fault:
-        ...
+        """
+        why, when fault is set
+        """
     @property
     def gravity_limited(self) -> bool:
-        ...
+        """
+        the torque limit is below |G(q)| on some joint: gravity was cut
+        """
     @property
     def inertia_fallback(self) -> bool:
         """
@@ -1615,7 +1627,7 @@ class StepStatus:
     @property
     def joint_limit_active(self) -> bool:
         """
-        a joint is inside params.joint_limit_margin of a limit: its barrier acts
+        a joint is inside params.joint_limit_margin of a limit
         """
     @property
     def payload_mismatch(self) -> bool:
@@ -1624,7 +1636,9 @@ class StepStatus:
         """
     @property
     def power_limit_active(self) -> bool:
-        ...
+        """
+        beta > 1: the damping was scaled up for P_max
+        """
     @property
     def protective_stop(self) -> bool:
         """
@@ -1638,11 +1652,13 @@ class StepStatus:
     @property
     def speed_limit_active(self) -> bool:
         """
-        the spring was scaled to keep the TCP within params.tcp_speed_limit
+        the spring was scaled to keep the TCP within tcp_speed_limit
         """
     @property
     def spring_power_limited(self) -> bool:
-        ...
+        """
+        even the bounded damping could not hold P_max: spring scaled
+        """
     @property
     def stopping(self) -> bool:
         """
@@ -1650,16 +1666,24 @@ class StepStatus:
         """
     @property
     def tank_depleted(self) -> numpy.ndarray:
-        ...
+        """
+        per joint: H_n <= epsilon (eq. 28) (n,)
+        """
     @property
     def tank_guard_active(self) -> bool:
-        ...
+        """
+        a tank's foreseen draw was capped
+        """
     @property
     def torque_limit_active(self) -> bool:
-        ...
+        """
+        the output was clamped to +-torque_limit
+        """
     @property
     def torque_rate_limit_active(self) -> bool:
-        ...
+        """
+        tau_o's change was limited to torque_rate_limit
+        """
     @property
     def zone_active(self) -> bool:
         """
@@ -1676,7 +1700,7 @@ class Telemetry:
     @property
     def barrier_energy(self) -> float:
         """
-        J: the joint-range and zone barriers' stored energy (part of total_energy)
+        J: the joint-range and zone barriers' stored energy (in total_energy)
         """
     @property
     def budget_remaining(self) -> float:
@@ -1686,55 +1710,73 @@ class Telemetry:
     @property
     def collision_energy(self) -> float:
         """
-        1/2 mu v^2 for params.body_region, J
+        J: 1/2 mu v^2 for params.body_region
         """
     @property
     def collision_force(self) -> float:
         """
-        sqrt(2 k E): predicted transient contact force, N
+        N: sqrt(2 k E), the predicted transient contact force
         """
     @property
     def contact_time(self) -> float:
         """
-        s since reset when the contact in force was detected (NaN)
+        s since reset when the contact in force was detected (NaN: none)
         """
     @property
     def controller_power(self) -> float:
-        ...
+        """
+        W: P_c after scaling (21), gravity excluded, held to P_max
+        """
     @property
     def damping_cap_ratio(self) -> float:
-        ...
+        """
+        damping_power / (beta qd^T B qd) in (0, 1]: 1 when uncapped
+        """
     @property
     def damping_power(self) -> float:
-        ...
+        """
+        W: qd^T B_a qd, what the applied damping removes
+        """
     @property
     def damping_scale(self) -> float:
-        ...
+        """
+        beta >= 1 (22), on the damping applied
+        """
     @property
     def damping_torque(self) -> numpy.ndarray:
-        ...
+        """
+        N m: -B_a qd, the applied damping (n,)
+        """
     @property
     def delivered_energy(self) -> float:
-        ...
+        """
+        J: sum of tau_o(k-1) dq since reset
+        """
     @property
     def delivered_power(self) -> float:
-        ...
+        """
+        W: tau_o^T qd, what was sent less gravity compensation
+        """
     @property
     def energy_scale(self) -> float:
-        ...
+        """
+        lambda in [0, 1] (19, corrected)
+        """
     @property
     def external_torque(self) -> numpy.ndarray:
         """
-        The momentum observer's tau_ext estimate, N m (n,)
+        N m: the momentum observer's tau_ext estimate (n,)
         """
     @property
     def external_wrench(self) -> numpy.ndarray:
         """
-        The estimated external wrench [m; f] at the tip, tip coordinates (6,)
+        The estimated external wrench [m; f] at the tip, tip coordinates, N m and N (6,)
         """
     @property
     def gravity_torque(self) -> numpy.ndarray:
-        ...
+        """
+        N m: G(q) added to the output, within the torque limit (n,)
+        """
     @property
     def inertia_mismatch_joint(self) -> int:
         """
@@ -1742,13 +1784,19 @@ class Telemetry:
         """
     @property
     def initial_potential_energy(self) -> float:
-        ...
+        """
+        J: V_pi, the spring energy at the initial gains (17)
+        """
     @property
     def kinetic_energy(self) -> float:
-        ...
+        """
+        J: T_k = 1/2 qd^T M(q) qd (15)
+        """
     @property
     def orientation_error(self) -> float:
-        ...
+        """
+        rad in [0, pi]: the tip's rotation from the reference
+        """
     @property
     def overdraft_joint(self) -> int:
         """
@@ -1761,13 +1809,19 @@ class Telemetry:
         """
     @property
     def position_error(self) -> float:
-        ...
+        """
+        m: the tip's distance from the reference
+        """
     @property
     def posture_energy(self) -> float:
-        ...
+        """
+        J: lambda V_q, the posture spring's part of potential_energy
+        """
     @property
     def potential_energy(self) -> float:
-        ...
+        """
+        J: lambda V_pi, in the scaled springs (spatial and posture)
+        """
     @property
     def refill_power(self) -> float:
         """
@@ -1785,7 +1839,9 @@ class Telemetry:
         """
     @property
     def spring_wrench(self) -> numpy.ndarray:
-        ...
+        """
+        The scaled spring's wrench [m; f] on the tip, tip coordinates (6,)
+        """
     @property
     def status(self) -> StepStatus:
         ...
@@ -1801,35 +1857,49 @@ class Telemetry:
         """
     @property
     def tank_deficit(self) -> numpy.ndarray:
-        ...
+        """
+        J: what each tank delivered beyond what it held since reset (n,)
+        """
     @property
     def tank_energy(self) -> numpy.ndarray:
-        ...
+        """
+        J: each tank after this step (shared: the reservoir in every entry) (n,)
+        """
     @property
     def task_energy_rate(self) -> float:
         """
-        W: the energy rate the task draws, averaged over params.task_energy_window
+        W: the energy rate the task draws, over params.task_energy_window
         """
     @property
     def tip_pose(self) -> numpy.ndarray:
-        ...
+        """
+        H_t^0, the tip's pose in the base frame (4, 4)
+        """
     @property
     def tip_speed(self) -> float:
         """
-        m/s
+        m/s: |J_v qd| at the tip origin
         """
     @property
     def torque(self) -> numpy.ndarray:
-        ...
+        """
+        N m: what is sent, tau_o + G(q) (n,)
+        """
     @property
     def torque_before_tanks(self) -> numpy.ndarray:
-        ...
+        """
+        N m: tau_c, spring plus damping before the tanks (n,)
+        """
     @property
     def total_energy(self) -> float:
-        ...
+        """
+        J: T_k + lambda V_pi (20) + barrier_energy, held to E_max
+        """
     @property
     def total_tank_deficit(self) -> float:
-        ...
+        """
+        J: the sum of tank_deficit
+        """
     @property
     def total_tank_energy(self) -> float:
         """

@@ -138,4 +138,91 @@ struct Telemetry {
   StepStatus status;
 };
 
+/// Telemetry's fields (status apart) in the order of Telemetry.as_dict() and the experiments' CSV columns:
+/// f(name, member pointer, doc) for each, the doc the one line Python shows (the law is in the field's comment
+/// above). The one list of them: the bindings' properties and as_dict come from it.
+template <typename F>
+void for_each_telemetry_field(F&& f) {
+  using T = Telemetry;
+  f("kinetic_energy", &T::kinetic_energy, "J: T_k = 1/2 qd^T M(q) qd (15)");
+  f("initial_potential_energy", &T::initial_potential_energy, "J: V_pi, the spring energy at the initial gains (17)");
+  f("potential_energy", &T::potential_energy, "J: lambda V_pi, in the scaled springs (spatial and posture)");
+  f("posture_energy", &T::posture_energy, "J: lambda V_q, the posture spring's part of potential_energy");
+  f("total_energy", &T::total_energy, "J: T_k + lambda V_pi (20) + barrier_energy, held to E_max");
+  f("energy_scale", &T::energy_scale, "lambda in [0, 1] (19, corrected)");
+  f("controller_power", &T::controller_power, "W: P_c after scaling (21), gravity excluded, held to P_max");
+  f("damping_scale", &T::damping_scale, "beta >= 1 (22), on the damping applied");
+  f("damping_power", &T::damping_power, "W: qd^T B_a qd, what the applied damping removes");
+  f("damping_cap_ratio", &T::damping_cap_ratio, "damping_power / (beta qd^T B qd) in (0, 1]: 1 when uncapped");
+  f("delivered_power", &T::delivered_power, "W: tau_o^T qd, what was sent less gravity compensation");
+  f("delivered_energy", &T::delivered_energy, "J: sum of tau_o(k-1) dq since reset");
+  f("total_tank_deficit", &T::total_tank_deficit, "J: the sum of tank_deficit");
+  f("unforeseen_work", &T::unforeseen_work,
+    "J: the last period's work beyond the most it could do on the declared plant (<= 0; NaN: none)");
+  f("payload_error_N", &T::payload_error_N,
+    "N: the observer's tip force along gravity, the weight carried beyond the declared payload");
+  f("inertia_mismatch_joint", &T::inertia_mismatch_joint, "the joint that set off the inertia fallback, or -1");
+  f("overdraft_joint", &T::overdraft_joint, "the joint overdrawn when energy_overdraft latched, or -1");
+  f("total_tank_energy", &T::total_tank_energy, "J: the sum of the tanks (shared: the reservoir)");
+  f("task_energy_rate", &T::task_energy_rate, "W: the energy rate the task draws, over params.task_energy_window");
+  f("budget_remaining", &T::budget_remaining, "J: what is left of params.tank_budget (budgeted)");
+  f("refill_power", &T::refill_power, "W: this step's refill from the budget");
+  f("position_error", &T::position_error, "m: the tip's distance from the reference");
+  f("orientation_error", &T::orientation_error, "rad in [0, pi]: the tip's rotation from the reference");
+  f("tip_speed", &T::tip_speed, "m/s: |J_v qd| at the tip origin");
+  f("reflected_mass", &T::reflected_mass, "kg, along the tip's velocity (or the spring's force)");
+  f("collision_energy", &T::collision_energy, "J: 1/2 mu v^2 for params.body_region");
+  f("collision_force", &T::collision_force, "N: sqrt(2 k E), the predicted transient contact force");
+  f("barrier_energy", &T::barrier_energy, "J: the joint-range and zone barriers' stored energy (in total_energy)");
+  f("speed_scale", &T::speed_scale, "sigma in [0, 1]: the share of the spring the speed limit passed");
+  f("stop_time_bound", &T::stop_time_bound,
+    "s: the most a protective stop started now needs until the TCP is below params.stop_rest_speed");
+  f("stop_distance_bound", &T::stop_distance_bound, "m: the most the TCP travels in a protective stop started now");
+  f("tank_energy", &T::tank_energy, "J: each tank after this step (shared: the reservoir in every entry) (n,)");
+  f("tank_deficit", &T::tank_deficit, "J: what each tank delivered beyond what it held since reset (n,)");
+  f("damping_torque", &T::damping_torque, "N m: -B_a qd, the applied damping (n,)");
+  f("torque_before_tanks", &T::torque_before_tanks, "N m: tau_c, spring plus damping before the tanks (n,)");
+  f("gravity_torque", &T::gravity_torque, "N m: G(q) added to the output, within the torque limit (n,)");
+  f("torque", &T::torque, "N m: what is sent, tau_o + G(q) (n,)");
+  f("spring_wrench", &T::spring_wrench, "The scaled spring's wrench [m; f] on the tip, tip coordinates (6,)");
+  f("tip_pose", &T::tip_pose, "H_t^0, the tip's pose in the base frame (4, 4)");
+  f("external_torque", &T::external_torque, "N m: the momentum observer's tau_ext estimate (n,)");
+  f("external_wrench", &T::external_wrench,
+    "The estimated external wrench [m; f] at the tip, tip coordinates, N m and N (6,)");
+  f("contact_time", &T::contact_time, "s since reset when the contact in force was detected (NaN: none)");
+}
+
+/// StepStatus's flags in the order of Telemetry.as_dict() (after the fields): f(name, member pointer, doc). The one
+/// list of them: the bindings' StepStatus properties and as_dict come from it.
+template <typename F>
+void for_each_status_flag(F&& f) {
+  using S = StepStatus;
+  f("energy_limit_active", &S::energy_limit_active, "lambda < 1: the spring was scaled for E_max (or P_max)");
+  f("power_limit_active", &S::power_limit_active, "beta > 1: the damping was scaled up for P_max");
+  f("damping_capped", &S::damping_capped, "the sampled-data bound held some damping mode below beta B");
+  f("spring_power_limited", &S::spring_power_limited, "even the bounded damping could not hold P_max: spring scaled");
+  f("delivered_power_limited", &S::delivered_power_limited,
+    "after the tanks and output limits, joints delivering power were lowered");
+  f("tank_guard_active", &S::tank_guard_active, "a tank's foreseen draw was capped");
+  f("torque_limit_active", &S::torque_limit_active, "the output was clamped to +-torque_limit");
+  f("torque_rate_limit_active", &S::torque_rate_limit_active, "tau_o's change was limited to torque_rate_limit");
+  f("gravity_limited", &S::gravity_limited, "the torque limit is below |G(q)| on some joint: gravity was cut");
+  f("fault", &S::fault, "the step is in its fault state");
+  f("fault_code", &S::fault_code, "why, when fault is set");
+  f("tank_depleted", &S::tank_depleted, "per joint: H_n <= epsilon (eq. 28) (n,)");
+  f("contact", &S::contact, "a contact is detected (with hysteresis)");
+  f("contact_reaction_active", &S::contact_reaction_active, "the configured reaction acts");
+  f("rotational_saddle", &S::rotational_saddle,
+    "the rotation error is pi about an eigen-axis of G_o: the spring has no moment (unstable)");
+  f("inertia_fallback", &S::inertia_fallback,
+    "the step counts on the links only: a period proved the plant lighter than declared (to reset)");
+  f("payload_mismatch", &S::payload_mismatch,
+    "at rest, the observer's force along gravity exceeds contact.payload_threshold");
+  f("joint_limit_active", &S::joint_limit_active, "a joint is inside params.joint_limit_margin of a limit");
+  f("zone_active", &S::zone_active, "the TCP or a listed point is inside a zone's margin");
+  f("speed_limit_active", &S::speed_limit_active, "the spring was scaled to keep the TCP within tcp_speed_limit");
+  f("stopping", &S::stopping, "a protective stop is braking the arm, until it is at rest");
+  f("protective_stop", &S::protective_stop, "a protective stop is in force (until resume())");
+}
+
 }  // namespace seaic
