@@ -328,6 +328,16 @@ def test_telemetry_as_dict(model):
         "fault",
     ]:
         assert key in d
+    # One list gives the properties and the dict (for_each_telemetry_field, for_each_status_flag): every property
+    # of Telemetry and of its status is a key, with the same value, and nothing else is; each has a docstring.
+    t = ctrl.telemetry
+    fields = {n for n, v in vars(type(t)).items() if isinstance(v, property)} - {"status"}
+    flags = {n for n, v in vars(type(t.status)).items() if isinstance(v, property)}
+    assert fields.isdisjoint(flags) and set(d) == fields | flags and len(d) == 64
+    for name in d:
+        value = getattr(t.status, name) if name in flags else getattr(t, name)
+        np.testing.assert_array_equal(np.asarray(d[name]), np.asarray(value), err_msg=name)
+        assert (vars(type(t.status)) if name in flags else vars(type(t)))[name].__doc__, name
     assert d["tank_energy"].shape == (7,) and d["tank_depleted"].dtype == bool
 
 
