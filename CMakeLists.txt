@@ -73,6 +73,12 @@ seaic_library(seaic_sim sim
 )
 target_link_libraries(seaic_sim PUBLIC seaic_core)
 
+# seaic::hw talks to robots: KUKA FRI 1.0's datagrams and the remote's UDP link (POSIX sockets).
+seaic_library(seaic_hw hw
+  cpp/src/hw/fri.cpp
+)
+target_link_libraries(seaic_hw PUBLIC seaic_core)
+
 add_library(seaic INTERFACE)
 add_library(seaic::seaic ALIAS seaic)
 set_target_properties(seaic PROPERTIES EXPORT_NAME seaic)
@@ -82,7 +88,7 @@ target_link_libraries(seaic INTERFACE seaic_core seaic_sim)
 if(NOT SKBUILD AND SEAIC_TOP_LEVEL)
   include(GNUInstallDirs)
   include(CMakePackageConfigHelpers)
-  install(TARGETS seaic_core seaic_sim seaic EXPORT seaicTargets
+  install(TARGETS seaic_core seaic_sim seaic_hw seaic EXPORT seaicTargets
           ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
           LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
   install(DIRECTORY cpp/include/seaic DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
@@ -131,9 +137,10 @@ if(SEAIC_BUILD_TESTS)
     tests/cpp/test_iso15066.cpp
     tests/cpp/test_contact.cpp
     tests/cpp/test_campaign.cpp
+    tests/cpp/test_fri.cpp
   )
   find_package(Threads REQUIRED)
-  target_link_libraries(seaic_tests PRIVATE seaic::seaic GTest::gtest GTest::gtest_main Threads::Threads)
+  target_link_libraries(seaic_tests PRIVATE seaic::seaic seaic::hw GTest::gtest GTest::gtest_main Threads::Threads)
   set_target_properties(seaic_tests PROPERTIES CXX_STANDARD 17 CXX_EXTENSIONS OFF)
   target_compile_definitions(seaic_tests PRIVATE
     SEAIC_LWR4_URDF="${CMAKE_CURRENT_SOURCE_DIR}/urdf/kuka_lwr4plus.urdf"

@@ -118,8 +118,16 @@ def test_no_module_imports_another_modules_private_name():
 
 
 # ---------------------------------------------------------------- C++
-#: The layers, lowest first: a file may include its own layer's headers and those of the layers below.
-LAYERS = ("model", "safety", "control", "sim")
+#: The layers and what each may include besides itself: model at the bottom, then the independent safety checks,
+#: then the control law; sim (plants, the episode runner) and hw (robots' interfaces) each stand on those three and
+#: know nothing of each other.
+LAYERS = {
+    "model": (),
+    "safety": ("model",),
+    "control": ("model", "safety"),
+    "sim": ("model", "safety", "control"),
+    "hw": ("model", "safety", "control"),
+}
 INCLUDE = re.compile(r'#include [<"]seaic/(\w+)/')
 
 
@@ -128,10 +136,10 @@ def test_cpp_files_include_no_layer_above_their_own(root):
     base = ROOT / root
     assert sorted(p.name for p in base.iterdir() if p.is_dir() and p.name in LAYERS) == sorted(LAYERS)
     wrong = []
-    for layer in LAYERS:
+    for layer, below in LAYERS.items():
         for path in sorted((base / layer).rglob("*.[ch]pp")):
             for included in INCLUDE.findall(path.read_text()):
-                if included not in LAYERS or LAYERS.index(included) > LAYERS.index(layer):
+                if included != layer and included not in below:
                     wrong.append(f"{path.relative_to(ROOT)} includes seaic/{included}/")
     assert wrong == []
 
