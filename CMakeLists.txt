@@ -76,6 +76,8 @@ target_link_libraries(seaic_sim PUBLIC seaic_core)
 # seaic::hw talks to robots: KUKA FRI 1.0's datagrams and the remote's UDP link (POSIX sockets).
 seaic_library(seaic_hw hw
   cpp/src/hw/fri.cpp
+  cpp/src/hw/fri_remote.cpp
+  cpp/src/hw/udp.cpp
 )
 target_link_libraries(seaic_hw PUBLIC seaic_core)
 
@@ -138,6 +140,7 @@ if(SEAIC_BUILD_TESTS)
     tests/cpp/test_contact.cpp
     tests/cpp/test_campaign.cpp
     tests/cpp/test_fri.cpp
+    tests/cpp/test_fri_remote.cpp
   )
   find_package(Threads REQUIRED)
   target_link_libraries(seaic_tests PRIVATE seaic::seaic seaic::hw GTest::gtest GTest::gtest_main Threads::Threads)
