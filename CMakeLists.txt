@@ -78,6 +78,9 @@ seaic_library(seaic_hw hw
   cpp/src/hw/fri.cpp
   cpp/src/hw/fri_remote.cpp
   cpp/src/hw/udp.cpp
+  cpp/src/hw/fri_robot.cpp
+  cpp/src/hw/latency.cpp
+  cpp/src/hw/control_loop.cpp
 )
 target_link_libraries(seaic_hw PUBLIC seaic_core)
 
@@ -141,6 +144,7 @@ if(SEAIC_BUILD_TESTS)
     tests/cpp/test_campaign.cpp
     tests/cpp/test_fri.cpp
     tests/cpp/test_fri_remote.cpp
+    tests/cpp/test_control_loop.cpp
   )
   find_package(Threads REQUIRED)
   target_link_libraries(seaic_tests PRIVATE seaic::seaic seaic::hw GTest::gtest GTest::gtest_main Threads::Threads)

@@ -72,38 +72,41 @@ TEST(FriRemote, AnswersEachMeasurementInJointImpedanceWithTheTorqueAdded) {
   EXPECT_EQ(remote.counters().commanded, 1u);
 }
 
-TEST(FriRemote, SendsNoTorqueOutsideCommandModeOrBelowTheQuality) {
+TEST(FriRemote, SendsTorqueOnlyWhereTheKrcAppliesItAndRunsTheTaskOnlyAtTheQualitySet) {
   Krc krc;
   FriRemote remote;  // minimum_quality ok
   Eigen::VectorXd tau = Eigen::VectorXd::Constant(7, 2.0);
   std::uint16_t seq = 0;
-  const std::pair<fri::InterfaceState, fri::Quality> cases[] = {
-      {fri::InterfaceState::monitor, fri::Quality::perfect},
-      {fri::InterfaceState::command, fri::Quality::bad},
-      {fri::InterfaceState::command, fri::Quality::invalid},
-      {fri::InterfaceState::invalid, fri::Quality::perfect},
+  struct Case {
+    fri::InterfaceState state;
+    fri::Quality quality;
+    bool applies, commandable;
   };
-  for (const auto& [state, quality] : cases) {
-    krc.m.interface.state = state;
-    krc.m.interface.quality = quality;
-    const auto& b = krc.at(++seq, seq * 0.001, 0.0);
+  const Case cases[] = {
+      {fri::InterfaceState::monitor, fri::Quality::perfect, false, false},
+      {fri::InterfaceState::command, fri::Quality::unacceptable, false, false},
+      {fri::InterfaceState::command, fri::Quality::bad, true, false},  // applied: a host brakes, not floats
+      {fri::InterfaceState::command, fri::Quality::invalid, false, false},
+      {fri::InterfaceState::invalid, fri::Quality::perfect, false, false},
+      {fri::InterfaceState::command, fri::Quality::ok, true, true},
+  };
+  for (const Case& c : cases) {
+    krc.m.interface.state = c.state;
+    krc.m.interface.quality = c.quality;
+    ++seq;
+    const auto& b = krc.at(seq, seq * 0.001, 0.0);
     ASSERT_TRUE(remote.receive(b.data(), b.size()));
-    EXPECT_FALSE(remote.commandable());
-    const fri::Command c = decoded(remote.answer(tau));
-    for (float v : c.command.added_joint_torque) EXPECT_EQ(v, 0.0f);
+    EXPECT_EQ(remote.applies_torque(), c.applies) << seq;
+    EXPECT_EQ(remote.commandable(), c.commandable) << seq;
+    const fri::Command command = decoded(remote.answer(tau));
+    for (float v : command.command.added_joint_torque) EXPECT_EQ(v, c.applies ? 2.0f : 0.0f) << seq;
   }
-  krc.m.interface.state = fri::InterfaceState::command;
-  krc.m.interface.quality = fri::Quality::ok;
-  const auto& b = krc.at(++seq, seq * 0.001, 0.0);
-  ASSERT_TRUE(remote.receive(b.data(), b.size()));
   tau(3) = std::numeric_limits<double>::quiet_NaN();  // not sent
   EXPECT_EQ(decoded(remote.answer(tau)).command.added_joint_torque[0], 0.0f);
   tau(3) = 1e300;  // beyond a float
   EXPECT_EQ(decoded(remote.answer(tau)).command.added_joint_torque[0], 0.0f);
-  tau(3) = 2.0;
-  EXPECT_EQ(decoded(remote.answer(tau)).command.added_joint_torque[0], 2.0f);
-  EXPECT_EQ(remote.counters().answered, 7u);
-  EXPECT_EQ(remote.counters().commanded, 1u);
+  EXPECT_EQ(remote.counters().answered, 8u);
+  EXPECT_EQ(remote.counters().commanded, 2u);
 }
 
 TEST(FriRemote, CountsAndIgnoresShortForeignMisSizedLateAndDuplicateDatagrams) {

@@ -97,6 +97,11 @@ bool FriRemote::commandable() const noexcept {
          at_least(measurement_.interface.quality, config_.minimum_quality);
 }
 
+bool FriRemote::applies_torque() const noexcept {
+  return has_measurement_ && measurement_.interface.state == fri::InterfaceState::command &&
+         at_least(measurement_.interface.quality, fri::Quality::bad);
+}
+
 const std::array<std::uint8_t, fri::command_size>& FriRemote::answer(
     const Eigen::Ref<const Eigen::VectorXd>& torque) noexcept {
   fri::CommandData& c = command_.command;
@@ -105,7 +110,7 @@ const std::array<std::uint8_t, fri::command_size>& FriRemote::answer(
   command_.header.reflected_sequence = has_measurement_ ? measurement_.header.send_sequence : 0;
   ++command_.header.send_sequence;
   command_.krl = measurement_.krl;  // the KRL exchange is mirrored (the KRC's program reads what it wrote)
-  const bool send = commandable() && torque.size() == fri::joints && torque.allFinite() &&
+  const bool send = applies_torque() && torque.size() == fri::joints && torque.allFinite() &&
                     torque.cwiseAbs().maxCoeff() <= std::numeric_limits<float>::max();  // a float holds it
   for (std::size_t i = 0; i < static_cast<std::size_t>(fri::joints); ++i) {
     c.joint_position[i] = measurement_.data.measured_joint_position[i];

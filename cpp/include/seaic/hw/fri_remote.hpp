@@ -31,8 +31,9 @@ struct FriRemoteConfig {
   /// float32 positions (≈ 2.4e-7 rad at |q| ≤ π) is ≈ that / Δt at τ = 0 and falls with τ: the controller's
   /// position_noise must cover the positions' error, and its damping bound the delay (see docs/hardware.md).
   double velocity_time_constant = 0.002;  ///< τ, s (≥ 0; 0: the raw difference quotient)
-  /// The least link quality at which the controller's torque is sent (the KRC itself needs bad or better and
-  /// command mode); below it, or in monitor mode, the answer adds no torque.
+  /// The least link quality at which the task may run (commandable()). The KRC applies the command from `bad` on
+  /// in command mode (applies_torque()); between `bad` and this quality a host should brake and hold (ControlLoop
+  /// starts a protective stop), not stop answering, since the arm would float in zero-stiffness joint impedance.
   fri::Quality minimum_quality = fri::Quality::ok;
 };
 
@@ -42,7 +43,7 @@ struct FriRemoteConfig {
 /// receive() decodes one datagram and refuses, counting each, what is short, mis-sized, foreign or out of order
 /// (a late or duplicate sequence count); an accepted measurement updates q, the q̇ estimate and the time.
 /// answer() builds the command for the last accepted measurement: its reflected sequence count is that
-/// measurement's, and the torque goes out only while commandable(). Every function but the constructor is
+/// measurement's, and the torque goes out only while applies_torque(). Every function but the constructor is
 /// noexcept and allocation-free.
 class FriRemote {
  public:
@@ -52,7 +53,7 @@ class FriRemote {
   /// One datagram of `size` bytes. @return true if it is a new measurement (q(), qd(), time() updated).
   bool receive(const std::uint8_t* bytes, std::size_t size) noexcept;
   /// The command answering the last accepted measurement, with `torque` (n = 7, N·m, gravity excluded) added
-  /// while commandable(), none otherwise or if `torque` is not 7 values a float holds (then not counted in
+  /// while applies_torque(), none otherwise or if `torque` is not 7 values a float holds (then not counted in
   /// FriCounters::commanded).
   /// Before any measurement: a command with reflected sequence 0 and no torque.
   const std::array<std::uint8_t, fri::command_size>& answer(const Eigen::Ref<const Eigen::VectorXd>& torque) noexcept;
@@ -68,8 +69,10 @@ class FriRemote {
   double time() const noexcept { return time_; }
   /// The measurements' nominal period: desiredMsrSampleTime, s (NaN before any measurement).
   double period() const noexcept;
-  /// Command mode and a quality ≥ minimum_quality (an invalid state or quality is neither).
+  /// Command mode and a quality ≥ minimum_quality (an invalid state or quality is neither): the task may run.
   bool commandable() const noexcept;
+  /// Command mode and a quality ≥ bad: the KRC applies what answer() sends.
+  bool applies_torque() const noexcept;
   const FriCounters& counters() const noexcept { return counters_; }
   const FriRemoteConfig& config() const noexcept { return config_; }
   /// Forgets the session (the next measurement is the first) and zeroes the counters.

@@ -1,0 +1,63 @@
+#include "seaic/hw/fri_robot.hpp"
+
+#include <chrono>
+
+namespace seaic::hw {
+namespace {
+
+double now() noexcept {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+}  // namespace
+
+FriRobot::FriRobot(std::uint16_t port, std::uint32_t address, const FriRemoteConfig& config)
+    : socket_(port, address), remote_(config) {}
+
+WaitStatus FriRobot::wait_for_state(double timeout, RobotState& state) noexcept {
+  const double deadline = now() + timeout;
+  for (;;) {
+    const double left = deadline - now();
+    const Received r = socket_.receive(buffer_.data(), buffer_.size(), left > 0.0 ? left : 0.0);
+    if (r.status == ReceiveStatus::error) return WaitStatus::error;
+    if (r.status == ReceiveStatus::timeout) return WaitStatus::timeout;
+    if (r.size > buffer_.size()) ++truncated_;
+    const std::uint64_t lost_before = remote_.counters().lost;
+    // A truncated datagram keeps its full size: FriRemote refuses it from the header (wrong_size) unread.
+    if (!remote_.receive(buffer_.data(), r.size)) {
+      if (!(now() < deadline)) return WaitStatus::timeout;
+      continue;  // refused and counted: wait on for a measurement
+    }
+    const bool gap = remote_.counters().lost != lost_before;
+    if (recent_count_ == recent_gap_.size())
+      recent_gaps_ -= recent_gap_[recent_at_] ? 1 : 0;
+    else
+      ++recent_count_;
+    recent_gap_[recent_at_] = gap;
+    recent_gaps_ += gap ? 1 : 0;
+    recent_at_ = (recent_at_ + 1) % recent_gap_.size();
+    krc_ = r.from;
+    answered_ = false;
+    state.time = remote_.time();
+    state.q = remote_.q();
+    state.qd = remote_.qd();
+    state.commanding = stopped_ || !remote_.applies_torque() ? Commanding::off
+                       : remote_.commandable()               ? Commanding::ready
+                                                             : Commanding::degraded;
+    return WaitStatus::state;
+  }
+}
+
+bool FriRobot::send_torque(const Eigen::Ref<const Eigen::VectorXd>& torque) noexcept {
+  if (answered_ || !remote_.has_measurement()) return false;  // one answer per measurement
+  answered_ = true;
+  const auto& bytes = stopped_ ? remote_.answer(none_) : remote_.answer(torque);
+  return socket_.send(bytes.data(), bytes.size(), krc_);
+}
+
+double FriRobot::communication_quality() const noexcept {
+  if (recent_count_ == 0) return 0.0;
+  return 1.0 - static_cast<double>(recent_gaps_) / static_cast<double>(recent_count_);
+}
+
+}  // namespace seaic::hw
