@@ -16,6 +16,7 @@ pytest.importorskip("pybullet")
 
 import seaic  # noqa: E402
 from seaic import collision, robots  # noqa: E402
+from seaic._lwr4 import LWR4_DRIVE_INERTIA  # noqa: E402
 from seaic.sim import Simulation, SimulationConfig  # noqa: E402
 
 
@@ -84,6 +85,22 @@ def test_mujoco_with_armature_is_the_exact_model_plant():
         moved = float(np.max(np.abs(q - r.q0)))
     print(f"[mujoco] exact-model plant against MuJoCo over 1 s: {worst:.2g} rad (the arm moved {moved:.3f} rad)")
     assert moved > 0.01 and worst < 1e-9
+
+
+@pytest.mark.parametrize("backend", ["mujoco", "pybullet"])
+def test_the_default_configuration_is_the_papers_arm_with_its_drives(backend):
+    """SimulationConfig() as documented (the LWR 4+ with its drives) loads (it raised for the drives until the
+    KRC emulator used it), and its mass matrix is the model's with the drives as armature."""
+    links = seaic.lwr4()
+    q = seaic.robots.ELBOW_LOW
+    with Simulation(SimulationConfig(backend=backend)) as sim:
+        assert sim.joint_names == links.joint_names
+        M = sim.mass_matrix(q)
+    drives = np.asarray(LWR4_DRIVE_INERTIA)
+    if backend == "mujoco":  # MuJoCo's armature is exact
+        assert np.allclose(M, links.with_armature(drives).mass_matrix(q), rtol=1e-9, atol=1e-9)
+    else:  # PyBullet carries the drives as link tensors (docs/robots.md): each joint at least its own drive more
+        assert np.all(np.diag(M) - np.diag(links.mass_matrix(q)) >= drives * (1 - 1e-6))
 
 
 def test_both_backends_agree_without_drive_inertia():

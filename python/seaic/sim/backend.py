@@ -11,6 +11,7 @@ from typing import Optional
 
 import numpy as np
 
+from .. import _core
 from .._lwr4 import LWR4_DRIVE_INERTIA, LWR4_TIP, LWR4_URDF
 from .config import Hand, SimulationConfig, check_plant_value
 from .urdf_edit import write_urdf_copy
@@ -134,8 +135,9 @@ class SimulationBackend:
         if c.urdf_path is None:
             c.urdf_path = LWR4_URDF
             c.tip_link = LWR4_TIP if c.tip_link is None else c.tip_link
-            if c.drive_inertia is None:
-                c.drive_inertia = LWR4_DRIVE_INERTIA
+            if c.drive_inertia is None:  # by name (the URDF's joints from base to tip), whatever joint_names says
+                joints = _core.RobotModel.from_urdf_file(LWR4_URDF, "lwr_base_link", LWR4_TIP).joint_names
+                c.drive_inertia = dict(zip(joints, LWR4_DRIVE_INERTIA))
         if c.tip_link is None:
             raise ValueError(f"tip_link: required for {c.urdf_path} (the link the controller's tip is on)")
 
