@@ -81,8 +81,17 @@ seaic_library(seaic_hw hw
   cpp/src/hw/fri_robot.cpp
   cpp/src/hw/latency.cpp
   cpp/src/hw/control_loop.cpp
+  cpp/src/hw/realtime.cpp
 )
 target_link_libraries(seaic_hw PUBLIC seaic_core)
+
+# seaic-fri-host: the controller on an LWR 4+ through FRI 1.0 (or on seaic fri-emulator). Installed with the C++
+# package (bin/) and in the Python package (seaic/bin/, run by `seaic fri-host`).
+add_executable(seaic_fri_host cpp/apps/seaic_fri_host.cpp)
+set_target_properties(seaic_fri_host PROPERTIES OUTPUT_NAME seaic-fri-host CXX_STANDARD 17 CXX_EXTENSIONS OFF)
+target_link_libraries(seaic_fri_host PRIVATE seaic_hw)
+target_compile_options(seaic_fri_host PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)
+target_compile_definitions(seaic_fri_host PRIVATE SEAIC_SOURCE_URDF_DIR="${CMAKE_CURRENT_SOURCE_DIR}/urdf")
 
 add_library(seaic INTERFACE)
 add_library(seaic::seaic ALIAS seaic)
@@ -96,6 +105,7 @@ if(NOT SKBUILD AND SEAIC_TOP_LEVEL)
   install(TARGETS seaic_core seaic_sim seaic_hw seaic EXPORT seaicTargets
           ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
           LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(TARGETS seaic_fri_host RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   install(DIRECTORY cpp/include/seaic DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
   install(FILES urdf/kuka_lwr4plus.urdf urdf/kuka_iiwa14.urdf urdf/franka_panda.urdf DESTINATION ${CMAKE_INSTALL_DATADIR}/seaic/urdf)
   install(EXPORT seaicTargets NAMESPACE seaic:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/seaic)
@@ -119,6 +129,7 @@ if(SEAIC_BUILD_PYTHON)
   target_link_libraries(_core PRIVATE seaic::seaic)
   set_target_properties(_core PROPERTIES CXX_STANDARD 17 CXX_EXTENSIONS OFF)
   install(TARGETS _core LIBRARY DESTINATION seaic)
+  install(TARGETS seaic_fri_host RUNTIME DESTINATION seaic/bin)
   install(FILES urdf/kuka_lwr4plus.urdf urdf/kuka_iiwa14.urdf urdf/franka_panda.urdf DESTINATION seaic/urdf)
 endif()
 
@@ -147,6 +158,12 @@ if(SEAIC_BUILD_TESTS)
     tests/cpp/test_control_loop.cpp
   )
   find_package(Threads REQUIRED)
+  # The loop's latency tails over FRI on loopback (bench/README.md): built with the tests, run by hand.
+  add_executable(seaic_bench_fri_loop bench/bench_fri_loop.cpp)
+  target_link_libraries(seaic_bench_fri_loop PRIVATE seaic::seaic seaic::hw Threads::Threads)
+  set_target_properties(seaic_bench_fri_loop PROPERTIES CXX_STANDARD 17 CXX_EXTENSIONS OFF)
+  target_compile_definitions(seaic_bench_fri_loop PRIVATE
+    SEAIC_LWR4_URDF="${CMAKE_CURRENT_SOURCE_DIR}/urdf/kuka_lwr4plus.urdf")
   target_link_libraries(seaic_tests PRIVATE seaic::seaic seaic::hw GTest::gtest GTest::gtest_main Threads::Threads)
   set_target_properties(seaic_tests PROPERTIES CXX_STANDARD 17 CXX_EXTENSIONS OFF)
   target_compile_definitions(seaic_tests PRIVATE

@@ -18,6 +18,7 @@ nav:
   - Robots: robots.md
   - Experiments: experiments.md
   - Campaigns: campaign.md
+  - On a robot: hardware.md
   - Results: results.md
   - API reference: api.md
 markdown_extensions:

@@ -28,6 +28,6 @@ if [ "$tidy_too" -eq 0 ]; then
 fi
 cmake -S . -B build/lint -G Ninja -DCMAKE_BUILD_TYPE=Release -DSEAIC_BUILD_TESTS=OFF -DCMAKE_EXPORT_COMPILE_COMMANDS=ON > /dev/null
 # One clang-tidy per core (each file is independent; the checks are the same as one call over all of them).
-tidy() { printf '%s\n' cpp/src/*/*.cpp | xargs -P "$(nproc)" -n 1 clang-tidy -p build/lint --quiet; }
+tidy() { printf '%s\n' cpp/src/*/*.cpp cpp/apps/*.cpp | xargs -P "$(nproc)" -n 1 clang-tidy -p build/lint --quiet; }
 step "clang-tidy (cpp/src, $(nproc) at a time)" tidy
 exit $status

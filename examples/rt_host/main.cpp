@@ -10,9 +10,6 @@
 // process). A second thread changes the controller's limits every 0.5 s through publish_params(), as an
 // operator's UI would. At the end it prints the step time and wake-up jitter percentiles (jitter: how late
 // each wake-up came after its target; after a missed deadline the schedule is resynchronised).
-#include <pthread.h>
-#include <sched.h>
-#include <sys/mman.h>
 #include <time.h>
 
 #include <Eigen/Cholesky>
@@ -29,6 +26,7 @@
 
 #include <seaic/control/controller.hpp>
 #include <seaic/control/monitor_config.hpp>
+#include <seaic/hw/realtime.hpp>
 #include <seaic/model/lwr4.hpp>
 #include <seaic/safety/energy_monitor.hpp>
 #include <seaic/sim/exact_plant.hpp>
@@ -108,21 +106,10 @@ Setup setup(const Options& o) {
 }
 
 void go_realtime(bool realtime) {
-  if (!realtime) {
-    std::printf("--no-rt: normal scheduling, memory not locked\n");
-    return;
-  }
-  if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0)
-    std::printf("note: mlockall not permitted (%s): memory may be paged; run as root or grant CAP_IPC_LOCK\n",
-                std::strerror(errno));
-  sched_param sp{};
-  sp.sched_priority = 80;
-  const int err = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
-  if (err > 0)
-    std::printf("note: SCHED_FIFO not permitted (%s): running with normal scheduling; timings are not real-time\n",
-                std::strerror(err));
+  if (realtime)
+    std::printf("%s\n", seaic::hw::enter_realtime(80).describe(80).c_str());
   else
-    std::printf("running with SCHED_FIFO priority 80\n");
+    std::printf("--no-rt: normal scheduling, memory not locked\n");
 }
 
 struct LoopRecord {

@@ -18,6 +18,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import subprocess
 import sys
 import time
 import warnings
@@ -455,6 +456,69 @@ def _identify_payload_parser(sub) -> None:
     c.add_argument("--json", action="store_true", help="print the result as JSON")
 
 
+def _fri_parsers(sub) -> None:
+    e = sub.add_parser(
+        "fri-emulator",
+        help="play a KUKA KRC 2 with FRI 1.0 on a simulated LWR 4+ for a remote such as seaic-fri-host",
+    )
+    e.add_argument("--port", type=_count("--port", 0), default=0, help="this KRC's UDP port (default: any free one)")
+    e.add_argument("--to", required=True, help="the remote, HOST:PORT (e.g. 127.0.0.1:49938)")
+    e.add_argument("--sim", choices=("mujoco", "pybullet"), default="mujoco", help="the simulator (default mujoco)")
+    e.add_argument("--duration", type=_finite("--duration", 0.0, lo_open=True), default=10.0, help="s (default 10)")
+    e.add_argument("--loss", type=_finite("--loss", 0.0), default=0.0, help="share of measurements lost, [0, 1)")
+    e.add_argument("--delay", type=_finite("--delay", 0.0), default=0.0, help="ms, the length of a delay spike")
+    e.add_argument(
+        "--delay-share", type=_finite("--delay-share", 0.0), default=0.01, help="share of measurements delayed"
+    )
+    e.add_argument("--lockstep", action="store_true", help="wait for each answer instead of keeping 1 kHz")
+    e.add_argument("--seed", type=_count("--seed", 0), default=0, help="the loss and delay draws' seed")
+    h = sub.add_parser("fri-host", help="run seaic-fri-host (the C++ host shipped with this package); see --help")
+    h.add_argument("host_args", nargs=argparse.REMAINDER, help="seaic-fri-host's own arguments")
+
+
+def _fri_emulator(args) -> int:
+    from .hardware import fri_emulator
+
+    host, _, port = args.to.rpartition(":")
+    if not host or not port.isdigit() or not 0 < int(port) < 65536:
+        _fail(f"--to {args.to}: expected HOST:PORT")
+    cfg = fri_emulator.EmulatorConfig(
+        to=(host, int(port)),
+        port=args.port,
+        sim=args.sim,
+        duration=args.duration,
+        loss=args.loss,
+        delay=args.delay / 1000.0,
+        delay_share=args.delay_share if args.delay > 0 else 0.0,
+        lockstep=args.lockstep,
+        seed=args.seed,
+    )
+    try:
+        cfg.validate()
+    except ValueError as e:
+        _fail(str(e))
+    r = fri_emulator.run_emulator(cfg, on_ready=lambda p: print(f"fri-emulator: KRC on UDP port {p}", flush=True))
+    print(
+        f"fri-emulator: {r.periods} periods, {r.sent} sent, {r.dropped} lost, {r.delayed} delayed, {r.answered} "
+        f"answered, {r.late} late, {r.foreign} foreign, {r.refused} refused; {r.command_periods} in command mode; "
+        f"{r.overruns} schedule overruns of its own"
+        + (", ended: the remote stopped answering" if r.ended_by_silence else "")
+    )
+    return 0
+
+
+def fri_host_executable() -> str:
+    """The seaic-fri-host shipped in this package (seaic/bin/)."""
+    return os.path.join(os.path.dirname(__file__), "bin", "seaic-fri-host")
+
+
+def _fri_host(host_args: list[str]) -> int:
+    exe = fri_host_executable()
+    if not os.path.exists(exe):
+        _fail(f"{exe} is missing: this installation was built without the host")
+    return subprocess.call([exe, *host_args])
+
+
 def _identify_payload(args) -> int:
     from . import payload as payload_id
     from ._core import Payload
@@ -500,6 +564,7 @@ def parser() -> argparse.ArgumentParser:
     sub.add_parser("demo", help="load the LWR 4+ and print its pose, mass matrix and gravity torques")
     _campaign_parser(sub)
     _identify_payload_parser(sub)
+    _fri_parsers(sub)
     from .experiments import registry
 
     run = sub.add_parser(
@@ -575,6 +640,9 @@ def parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if argv[:1] == ["fri-host"] and argv[1:2] not in (["-h"], ["--help"]):
+        return _fri_host(argv[1:])  # the host's own options, untouched by argparse
     args = parser().parse_args(argv)
     if args.command == "demo":
         return _demo()
@@ -582,6 +650,10 @@ def main(argv: list[str] | None = None) -> int:
         return _campaign(args)
     if args.command == "identify-payload":
         return _identify_payload(args)
+    if args.command == "fri-emulator":
+        return _fri_emulator(args)
+    if args.command == "fri-host":
+        return _fri_host(args.host_args)
     from .outputs import InterruptedAfterCommit
 
     try:

@@ -85,7 +85,7 @@ struct Rig {
 
 TEST(ControlLoop, StepsEveryStateWithTheMonitorClean) {
   Rig r;
-  ASSERT_TRUE(r.loop->start(1.0));
+  ASSERT_TRUE(r.loop->start(1.0, false));
   for (int k = 0; k < 2000; ++k) ASSERT_EQ(r.loop->cycle(), CycleStatus::stepped);
   const seaic::hw::LoopCounters& c = r.loop->counters();
   EXPECT_EQ(c.stepped, 2001u);  // start() answers the first state
@@ -99,7 +99,7 @@ TEST(ControlLoop, TheWatchdogStopsAfterHoldPeriodsWithoutAState) {
   for (const long gap : {19L, 20L}) {
     Rig r;
     r.robot.drop_from = 300, r.robot.drop_to = 300 + gap;
-    ASSERT_TRUE(r.loop->start(1.0));
+    ASSERT_TRUE(r.loop->start(1.0, false));
     int missed = 0;
     for (int k = 0; k < 1500; ++k) missed += r.loop->cycle() == CycleStatus::missed;
     const seaic::hw::LoopCounters& c = r.loop->counters();
@@ -114,7 +114,7 @@ TEST(ControlLoop, TheWatchdogStopsAfterHoldPeriodsWithoutAState) {
 TEST(ControlLoop, ADegradedLinkBrakesAndHolds) {
   Rig r;
   r.robot.degrade_from = 200;
-  ASSERT_TRUE(r.loop->start(1.0));
+  ASSERT_TRUE(r.loop->start(1.0, false));
   for (int k = 0; k < 1200; ++k) r.loop->cycle();
   EXPECT_EQ(r.loop->counters().degraded_stops, 1u);
   EXPECT_TRUE(r.controller.telemetry().status.protective_stop);
@@ -142,7 +142,7 @@ TEST(ControlLoop, ACycleAllocatesNothing) {
   if (!seaic_test::allocation_counting_available()) GTEST_SKIP() << "allocation counting unavailable";
   Rig r;
   r.robot.drop_from = 100, r.robot.drop_to = 130;  // the watchdog's stop included
-  ASSERT_TRUE(r.loop->start(1.0));
+  ASSERT_TRUE(r.loop->start(1.0, false));
   seaic_test::AllocationCounter counter;
   for (int k = 0; k < 500; ++k) r.loop->cycle();
   EXPECT_EQ(counter.count_this_thread(), 0u);
@@ -222,7 +222,7 @@ TEST(FriRobot, ClosesTheLoopOnLoopbackAndCountsLostMeasurements) {
   std::atomic<bool> quit{false};
   const std::vector<int> skip = {300, 301, 302, 700};
   std::thread krc(play_krc, robot.port(), 1500, std::cref(skip), std::ref(answered), std::cref(quit));
-  ASSERT_TRUE(loop->start(10.0));
+  ASSERT_TRUE(loop->start(10.0, false));
   while (robot.remote().counters().accepted < 1500 - skip.size()) {
     if (loop->cycle() == CycleStatus::link_error) break;
     if (controller.telemetry().status.fault) {
@@ -241,4 +241,17 @@ TEST(FriRobot, ClosesTheLoopOnLoopbackAndCountsLostMeasurements) {
   EXPECT_EQ(loop->counters().fault_steps, 0u);
   EXPECT_LT(controller.telemetry().position_error, 0.01);
   EXPECT_GT(robot.communication_quality(), 0.9);
+}
+
+TEST(ControlLoop, WithoutAReferenceItHoldsTheFirstPose) {
+  const seaic::RobotModel model = seaic_test::lwr4();
+  PlantRobot robot(model);
+  seaic::Controller controller(model, host_params());  // no reference set
+  seaic::hw::ControlLoop loop(robot, controller, nullptr);
+  ASSERT_TRUE(loop.start(1.0));
+  seaic::RobotData data(model);
+  EXPECT_TRUE(controller.reference().isApprox(seaic::forward_kinematics(model, data, loop.state().q), 1e-12));
+  for (int k = 0; k < 500; ++k) loop.cycle();
+  EXPECT_EQ(loop.counters().fault_steps, 0u);  // the first step had its reference
+  EXPECT_LT(controller.telemetry().position_error, 1e-6);
 }

@@ -21,7 +21,7 @@ void LoopConfig::validate() const {
 
 ControlLoop::ControlLoop(RobotInterface& robot, Controller& controller, EnergyMonitor* monitor,
                          const LoopConfig& config)
-    : robot_(robot), controller_(controller), monitor_(monitor), config_(config) {
+    : robot_(robot), controller_(controller), monitor_(monitor), config_(config), data_(controller.model()) {
   config.validate();
   if (robot.dof() != controller.dof())
     throw InvalidParameter("dof", "the robot has " + std::to_string(robot.dof()) + " joints, the controller's model " +
@@ -34,7 +34,7 @@ ControlLoop::ControlLoop(RobotInterface& robot, Controller& controller, EnergyMo
   zero_ = Eigen::VectorXd::Zero(robot.dof());
 }
 
-bool ControlLoop::start(double timeout) noexcept {
+bool ControlLoop::start(double timeout, bool hold_first_pose) noexcept {
   const double deadline = now() + timeout;
   for (;;) {
     const double left = deadline - now();
@@ -47,6 +47,10 @@ bool ControlLoop::start(double timeout) noexcept {
   }
   controller_.reset(state_.q);
   if (monitor_ != nullptr) monitor_->reset(state_.q);
+  if (hold_first_pose) {
+    // A q the model cannot take (not finite: the step faults on it anyway) leaves the reference as it was.
+    if (data_.compute_forward_kinematics(state_.q)) controller_.set_reference(data_.tip_pose);
+  }
   counters_ = LoopCounters{};
   step_time_.clear(), work_time_.clear(), arrival_jitter_.clear();
   miss_run_ = 0;

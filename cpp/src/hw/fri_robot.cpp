@@ -11,8 +11,8 @@ double now() noexcept {
 
 }  // namespace
 
-FriRobot::FriRobot(std::uint16_t port, std::uint32_t address, const FriRemoteConfig& config)
-    : socket_(port, address), remote_(config) {}
+FriRobot::FriRobot(std::uint16_t port, std::uint32_t address, const FriRemoteConfig& config, const Endpoint& krc)
+    : socket_(port, address), remote_(config), krc_(krc), krc_fixed_(krc.port != 0) {}
 
 WaitStatus FriRobot::wait_for_state(double timeout, RobotState& state) noexcept {
   const double deadline = now() + timeout;
@@ -21,6 +21,11 @@ WaitStatus FriRobot::wait_for_state(double timeout, RobotState& state) noexcept 
     const Received r = socket_.receive(buffer_.data(), buffer_.size(), left > 0.0 ? left : 0.0);
     if (r.status == ReceiveStatus::error) return WaitStatus::error;
     if (r.status == ReceiveStatus::timeout) return WaitStatus::timeout;
+    if (krc_fixed_ && r.from != krc_) {
+      ++foreign_senders_;
+      continue;
+    }
+    if (!krc_fixed_ && remote_.has_measurement() && r.from != krc_) remote_.resynchronize();  // another sender
     if (r.size > buffer_.size()) ++truncated_;
     const std::uint64_t lost_before = remote_.counters().lost;
     // A truncated datagram keeps its full size: FriRemote refuses it from the header (wrong_size) unread.
@@ -37,6 +42,7 @@ WaitStatus FriRobot::wait_for_state(double timeout, RobotState& state) noexcept 
     recent_gaps_ += gap ? 1 : 0;
     recent_at_ = (recent_at_ + 1) % recent_gap_.size();
     krc_ = r.from;
+    krc_fixed_ = krc_fixed_ || remote_.commandable();
     answered_ = false;
     state.time = remote_.time();
     state.q = remote_.q();

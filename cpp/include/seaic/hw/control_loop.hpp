@@ -7,6 +7,7 @@
 #include "seaic/control/controller.hpp"
 #include "seaic/hw/latency.hpp"
 #include "seaic/hw/robot_interface.hpp"
+#include "seaic/model/robot_data.hpp"
 #include "seaic/safety/energy_monitor.hpp"
 
 namespace seaic::hw {
@@ -56,7 +57,7 @@ struct LoopCounters {
 ///      sample and torque, send the torque; a degraded link (Commanding::degraded), or a robot that left command
 ///      mode after start(), latches a protective stop first. The loop never resumes a stop: that is the host's
 ///      decision (Controller::resume()).
-/// cycle() is noexcept and allocation-free; start() allocates nothing either, but may wait long.
+/// cycle() and start() are noexcept and allocation-free; start() may wait long.
 /// The robot, the controller and the monitor must outlive the loop; the loop calls the controller from its own
 /// thread only (other threads publish through Controller::publish_params / publish_reference / protective_stop).
 class ControlLoop {
@@ -67,9 +68,10 @@ class ControlLoop {
   ControlLoop(RobotInterface& robot, Controller& controller, EnergyMonitor* monitor, const LoopConfig& config = {});
 
   /// Waits up to `timeout` s for the first state the robot takes torque for (answering earlier ones with none),
-  /// then resets the controller and the monitor at its q. The controller's reference is the host's to set before
-  /// the first cycle (e.g. the tip pose at state().q). @return false on timeout or a link error.
-  bool start(double timeout) noexcept;
+  /// resets the controller and the monitor at its q, with `hold_first_pose` sets the controller's reference to the
+  /// tip pose there (otherwise the host set one before), and answers that state with the first step.
+  /// @return false on timeout or a link error.
+  bool start(double timeout, bool hold_first_pose = true) noexcept;
   /// One cycle (see the class comment).
   CycleStatus cycle() noexcept;
 
@@ -93,6 +95,7 @@ class ControlLoop {
   EnergyMonitor* monitor_;
   LoopConfig config_;
   RobotState state_;
+  RobotData data_;  // the first pose's forward kinematics (start)
   Eigen::VectorXd zero_;
   LoopCounters counters_;
   LatencyHistogram step_time_, work_time_, arrival_jitter_;

@@ -77,6 +77,9 @@ class FriRemote {
   const FriRemoteConfig& config() const noexcept { return config_; }
   /// Forgets the session (the next measurement is the first) and zeroes the counters.
   void reset() noexcept;
+  /// The next measurement is taken as the first of a new sequence (another sender): counters and state are kept,
+  /// the velocity estimate restarts from zero.
+  void resynchronize() noexcept { has_measurement_ = false; }
 
  private:
   void estimate_velocity(double dt) noexcept;

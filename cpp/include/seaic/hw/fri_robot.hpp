@@ -11,14 +11,19 @@
 namespace seaic::hw {
 
 /// The remote's end of FRI 1.0 on a UDP port: every measurement datagram is answered, to the address it came from,
-/// by the next send_torque() (FriRemote::answer). Datagrams that FriRemote refuses are counted and not answered;
-/// the last accepted measurement's sender is the one answered (a KRC that moves to another address is followed).
-/// quality: the share of the last 100 accepted measurements that arrived without a sequence gap.
+/// by the next send_torque() (FriRemote::answer). The session belongs to one KRC: the `krc` given, or else the sender
+/// of the first measurement that may be commanded (FriRemote::commandable); until then a measurement from a new
+/// sender starts a new sequence (FriRemote::resynchronize). From then on datagrams from any other address are
+/// counted (foreign_senders()) and dropped unread, so that a stray or replayed datagram cannot take the session over.
+/// Datagrams that FriRemote refuses are counted and not answered. quality: the share of the last 100 accepted
+/// measurements that came without a gap.
 class FriRobot final : public RobotInterface {
  public:
   /// Binds `port` on `address` (0: every interface). @throws std::system_error if the port cannot be bound;
   /// InvalidParameter from FriRemote's config.
-  explicit FriRobot(std::uint16_t port, std::uint32_t address = 0, const FriRemoteConfig& config = {});
+  /// @param krc the KRC's address, or port 0 for the first sender's.
+  explicit FriRobot(std::uint16_t port, std::uint32_t address = 0, const FriRemoteConfig& config = {},
+                    const Endpoint& krc = {});
 
   int dof() const noexcept override { return fri::joints; }
   bool compensates_gravity() const noexcept override { return true; }
@@ -34,6 +39,8 @@ class FriRobot final : public RobotInterface {
   const Endpoint& krc() const noexcept { return krc_; }
   /// Datagrams too large for a measurement (counted by FriRemote as malformed as well).
   std::uint64_t truncated() const noexcept { return truncated_; }
+  /// Datagrams from another address than the session's KRC (dropped unread).
+  std::uint64_t foreign_senders() const noexcept { return foreign_senders_; }
 
  private:
   UdpSocket socket_;
@@ -43,7 +50,8 @@ class FriRobot final : public RobotInterface {
   Eigen::VectorXd none_;                // size 0: an answer without torque
   std::array<bool, 100> recent_gap_{};  // per accepted measurement: did a gap precede it (ring)
   std::size_t recent_at_ = 0, recent_count_ = 0, recent_gaps_ = 0;
-  std::uint64_t truncated_ = 0;
+  std::uint64_t truncated_ = 0, foreign_senders_ = 0;
+  bool krc_fixed_ = false;
   bool answered_ = true, stopped_ = false;
 };
 

@@ -1,0 +1,36 @@
+#include "seaic/hw/realtime.hpp"
+
+#include <pthread.h>
+#include <sched.h>
+#include <sys/mman.h>
+
+#include <cerrno>
+#include <cstring>
+
+namespace seaic::hw {
+
+std::string RealtimeStatus::describe(int priority) const {
+  std::string s = fifo ? "SCHED_FIFO " + std::to_string(priority)
+                       : std::string("normal scheduling (SCHED_FIFO refused: ") + std::strerror(fifo_error) + ")";
+  s += memory_locked ? ", memory locked"
+                     : std::string(", memory not locked (mlockall refused: ") + std::strerror(memory_error) + ")";
+  return s;
+}
+
+RealtimeStatus enter_realtime(int priority) noexcept {
+  RealtimeStatus s;
+  s.memory_locked = mlockall(MCL_CURRENT | MCL_FUTURE) == 0;
+  if (!s.memory_locked) s.memory_error = errno;
+  sched_param sp{};
+  sp.sched_priority = priority;
+  s.fifo_error = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
+  s.fifo = s.fifo_error == 0;
+  return s;
+}
+
+void leave_realtime() noexcept {
+  sched_param sp{};
+  pthread_setschedparam(pthread_self(), SCHED_OTHER, &sp);
+}
+
+}  // namespace seaic::hw
