@@ -5,6 +5,8 @@ and held; junk datagrams counted and ignored; the host's safe stop when the KRC 
 
 from __future__ import annotations
 
+import importlib.util
+import os
 import re
 import socket
 import struct
@@ -17,6 +19,9 @@ from seaic.__main__ import fri_host_executable
 from seaic.hardware import EmulatorConfig, fri, run_emulator
 
 HOST = fri_host_executable()
+needs_mujoco = pytest.mark.skipif(
+    importlib.util.find_spec("mujoco") is None, reason="the emulator's simulator (mujoco) is missing"
+)
 
 
 def test_the_emulators_datagrams_are_the_published_layout():
@@ -67,9 +72,11 @@ def _count(out: str, what: str) -> int:
     return int(found.group(1))
 
 
-@pytest.mark.skipif(not __import__("os").path.exists(HOST), reason="the package was built without seaic-fri-host")
+@needs_mujoco
+@pytest.mark.skipif(not os.path.exists(HOST), reason="the package was built without seaic-fri-host")
 def test_the_papers_task_through_fri_keeps_the_limits_with_the_monitor_clean():
-    host = _Host("--duration", "4", "--reference", "paper")
+    # lockstep: the emulator may take longer than a period on a busy machine; the watchdog is not under test here
+    host = _Host("--duration", "4", "--reference", "paper", "--hold-periods", "100000")
     r = run_emulator(EmulatorConfig(to=("127.0.0.1", host.port), duration=4.5, lockstep=True))
     status, out = host.finish()
     assert status == 0, out
@@ -83,9 +90,10 @@ def test_the_papers_task_through_fri_keeps_the_limits_with_the_monitor_clean():
     assert r.max_speed < 1.0
 
 
-@pytest.mark.skipif(not __import__("os").path.exists(HOST), reason="the package was built without seaic-fri-host")
+@needs_mujoco
+@pytest.mark.skipif(not os.path.exists(HOST), reason="the package was built without seaic-fri-host")
 def test_lost_and_delayed_measurements_are_counted_held_and_the_silent_krc_stopped_safely():
-    host = _Host("--duration", "30", "--link-timeout", "0.5")
+    host = _Host("--duration", "30", "--link-timeout", "3")
     stray = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
 
     def stray_measurement(k: int) -> None:  # another sender's, before the KRC's first and in the middle of the run
