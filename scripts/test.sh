@@ -90,14 +90,14 @@ if [ "$full" -eq 1 ]; then
        ctest --output-on-failure | tail -n 4) || sanitizer_status=$?
   fi
 
-  stage "C++: the threaded tests (triple buffer, publish paths) with ThreadSanitizer"
+  stage "C++: the threaded tests (triple buffer, publish paths, FRI on loopback against a KRC thread) with ThreadSanitizer"
   cmake -S . -B build/tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSEAIC_BUILD_TESTS=ON \
     -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
     -DCMAKE_CXX_FLAGS="-fsanitize=thread -fno-omit-frame-pointer" > /dev/null
   cmake --build build/tsan --target seaic_tests > /dev/null || tsan_status=$?
   if [ "$tsan_status" -eq 0 ]; then
     TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" build/tsan/seaic_tests \
-      --gtest_filter='*Thread*:*Published*:*Concurrent*' | tail -n 3 || tsan_status=$?
+      --gtest_filter='*Thread*:*Published*:*Concurrent*:FriRobot.*:UdpSocket.*' | tail -n 3 || tsan_status=$?
   fi
 fi
 
