@@ -134,7 +134,7 @@ TEST(FriRemote, CountsAndIgnoresShortForeignMisSizedLateAndDuplicateDatagrams) {
   EXPECT_EQ(n.foreign, 1u);
   EXPECT_EQ(n.out_of_order, 2u);
   EXPECT_EQ(n.lost, 3u);
-  // The velocity across the gap uses the timestamps: one step in 4 ms.
+  // The velocity across the gap spans the 4 periods the sequence counts say: one step in 4 ms.
   EXPECT_NEAR(remote.qd()(0), kStep / 0.004 * (1.0 - 0.002 / 0.006), 1e-6);
 }
 
@@ -147,6 +147,7 @@ TEST(FriRemote, TheVelocityEstimateIsTheFilteredDifferenceQuotient) {
     config.velocity_time_constant = tau;
     FriRemote remote(config);
     Krc krc;
+    krc.m.interface.measurement_period = static_cast<float>(dt);
     const double a = tau / (tau + dt);
     for (int k = 0; k <= 40; ++k) {
       const auto& b = krc.at(static_cast<std::uint16_t>(k), k * dt, k * kStep);
@@ -155,6 +156,23 @@ TEST(FriRemote, TheVelocityEstimateIsTheFilteredDifferenceQuotient) {
       ASSERT_NEAR(remote.qd()(6), expected, 1e-9 * v) << "tau " << tau << " k " << k;
     }
   }
+}
+
+TEST(FriRemote, TheVelocityHoldsOnAKrcClockOfHours) {
+  // 20 000 s into the KRC's clock a float32 timestamp has a step of 2/1024 s: consecutive measurements 1/1024 s
+  // apart carry equal or doubled stamps. The estimate takes the time from the sequence counts and the period.
+  const double dt = 1.0 / 1024.0, v = kStep / dt;
+  FriRemoteConfig config;
+  config.velocity_time_constant = 0.0;
+  FriRemote remote(config);
+  Krc krc;
+  krc.m.interface.measurement_period = static_cast<float>(dt);
+  for (int k = 0; k <= 20; ++k) {
+    const auto& b = krc.at(static_cast<std::uint16_t>(k), 20000.0 + k * dt, k * kStep);
+    ASSERT_TRUE(remote.receive(b.data(), b.size()));
+    if (k > 0) ASSERT_NEAR(remote.qd()(0), v, 1e-9 * v) << k;
+  }
+  EXPECT_NEAR(remote.time(), 20000.0 + 20 * dt, 1e-9);  // advanced in double, not read from the float stamps
 }
 
 TEST(FriRemote, ANonFinitePositionGivesNoVelocityAndIsCounted) {

@@ -46,16 +46,17 @@ bool FriRemote::receive(const std::uint8_t* bytes, std::size_t size) noexcept {
     case fri::DecodeStatus::wrong_size: ++counters_.malformed; return false;
   }
   const std::uint16_t sequence = incoming_.header.send_sequence;
+  int gap = 0;
   if (has_measurement_) {
-    const int gap = fri::sequence_gap(sequence, measurement_.header.send_sequence);
+    gap = fri::sequence_gap(sequence, measurement_.header.send_sequence);
     if (gap == 0) {
       ++counters_.out_of_order;
       return false;
     }
     counters_.lost += static_cast<std::uint64_t>(gap - 1);
   }
-  const double previous_time = time_;
   const bool first = !has_measurement_;
+  const double previous_stamp = measurement_.interface.timestamp;
   measurement_ = incoming_;
   has_measurement_ = true;
   ++counters_.accepted;
@@ -65,14 +66,17 @@ bool FriRemote::receive(const std::uint8_t* bytes, std::size_t size) noexcept {
     q_(i) = measurement_.data.measured_joint_position[static_cast<std::size_t>(i)];
     finite &= std::isfinite(q_(i));
   }
-  time_ = measurement_.interface.timestamp;
+  // The time since the last measurement: the sequence counts times the KRC's fixed period. Not the timestamps'
+  // difference: they are float32, whose step is 61 µs at 1000 s and 2 ms after 4.5 h of the KRC's clock (the
+  // difference of two would be 0 or twice the period). The timestamps only where the period is not given.
+  double dt = static_cast<double>(gap) * period();
+  if (!(dt > 0.0) || !std::isfinite(dt)) dt = measurement_.interface.timestamp - previous_stamp;
+  time_ = first ? measurement_.interface.timestamp : time_ + (dt > 0.0 && std::isfinite(dt) ? dt : 0.0);
   if (!finite) ++counters_.not_finite;
   if (first || !finite || !q_previous_.allFinite()) {
     qd_.setZero();
     if (!finite) qd_.setConstant(std::numeric_limits<double>::quiet_NaN());  // no estimate: the step faults
   } else {
-    double dt = time_ - previous_time;
-    if (!(dt > 0.0) || !std::isfinite(dt)) dt = period();
     estimate_velocity(dt);
   }
   return true;

@@ -26,8 +26,9 @@ struct FriCounters {
 /// The session's settings. SI units.
 struct FriRemoteConfig {
   /// Joint velocity estimate q̇ from msrJntPos: a first-order low-pass of the difference quotient,
-  /// q̇_k = a q̇_{k−1} + (1 − a)(q_k − q_{k−1})/Δt with a = τ/(τ + Δt) and Δt the measurements' timestamp
-  /// difference (the desired sample time when that is not positive). Its delay is about τ; its noise from the
+  /// q̇_k = a q̇_{k−1} + (1 − a)(q_k − q_{k−1})/Δt with a = τ/(τ + Δt) and Δt the sequence counts between the
+  /// two measurements times desiredMsrSampleTime (the float32 timestamps' difference only where that is not given:
+  /// their resolution is 2 ms after 4.5 h of the KRC's clock). Its delay is about τ; its noise from the
   /// float32 positions (≈ 2.4e-7 rad at |q| ≤ π) is ≈ that / Δt at τ = 0 and falls with τ: the controller's
   /// position_noise must cover the positions' error, and its damping bound the delay (see docs/hardware.md).
   double velocity_time_constant = 0.002;  ///< τ, s (≥ 0; 0: the raw difference quotient)
@@ -65,7 +66,8 @@ class FriRemote {
   const Eigen::VectorXd& q() const noexcept { return q_; }
   /// The q̇ estimate, rad/s (7); zero at the first measurement.
   const Eigen::VectorXd& qd() const noexcept { return qd_; }
-  /// The KRC's timestamp of the last measurement, s.
+  /// The KRC's time of the last measurement, s: the first measurement's timestamp, advanced by the sequence counts
+  /// times the period (in double: the float32 timestamps lose their milliseconds after hours).
   double time() const noexcept { return time_; }
   /// The measurements' nominal period: desiredMsrSampleTime, s (NaN before any measurement).
   double period() const noexcept;
