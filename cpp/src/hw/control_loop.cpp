@@ -1,18 +1,10 @@
 #include "seaic/hw/control_loop.hpp"
 
-#include <chrono>
 #include <cmath>
 
 #include "seaic/errors.hpp"
 
 namespace seaic::hw {
-namespace {
-
-double now() noexcept {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
-}  // namespace
 
 void LoopConfig::validate() const {
   if (!(hold_periods >= 1 && hold_periods <= 100000)) throw InvalidParameter("hold_periods", "must be in 1..100000");
@@ -35,9 +27,9 @@ ControlLoop::ControlLoop(RobotInterface& robot, Controller& controller, EnergyMo
 }
 
 bool ControlLoop::start(double timeout, bool hold_first_pose) noexcept {
-  const double deadline = now() + timeout;
+  const double deadline = monotonic_seconds() + timeout;
   for (;;) {
-    const double left = deadline - now();
+    const double left = deadline - monotonic_seconds();
     if (!(left > 0.0)) return false;
     const WaitStatus w = robot_.wait_for_state(left, state_);
     if (w == WaitStatus::error) return ++counters_.link_errors, false;
@@ -57,7 +49,7 @@ bool ControlLoop::start(double timeout, bool hold_first_pose) noexcept {
   started_ = true;
   has_arrival_ = false;
   stop_latched_ = false;
-  step_and_send(now());  // the first state is answered by the first step
+  step_and_send(monotonic_seconds());  // the first state is answered by the first step
   ++counters_.cycles;
   return true;
 }
@@ -67,7 +59,7 @@ CycleStatus ControlLoop::cycle() noexcept {
   const double period = robot_.period();
   const double wait = std::isfinite(period) && period > 0.0 ? (1.0 + config_.wait_margin) * period : 0.1;
   const WaitStatus w = robot_.wait_for_state(wait, state_);
-  const double arrival = now();
+  const double arrival = monotonic_seconds();
   if (w == WaitStatus::error) return ++counters_.link_errors, CycleStatus::link_error;
   if (w == WaitStatus::timeout) return miss(), CycleStatus::missed;
   if (has_arrival_ && std::isfinite(period))
@@ -87,15 +79,15 @@ CycleStatus ControlLoop::cycle() noexcept {
 }
 
 void ControlLoop::step_and_send(double arrival) noexcept {
-  const double t0 = now();
+  const double t0 = monotonic_seconds();
   const Eigen::VectorXd& torque = controller_.step(state_.q, state_.qd);
-  step_time_.add(now() - t0);
+  step_time_.add(monotonic_seconds() - t0);
   const Telemetry& tel = controller_.telemetry();
   if (tel.status.fault) ++counters_.fault_steps;
   if (monitor_ != nullptr && !monitor_->update(state_.time, state_.q, state_.qd, torque, tel.potential_energy))
     ++counters_.monitor_violations;
   if (!robot_.send_torque(torque)) ++counters_.send_failures;
-  work_time_.add(now() - arrival);
+  work_time_.add(monotonic_seconds() - arrival);
   ++counters_.stepped;
 }
 

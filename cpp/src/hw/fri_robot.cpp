@@ -1,23 +1,16 @@
 #include "seaic/hw/fri_robot.hpp"
 
-#include <chrono>
+#include "seaic/hw/latency.hpp"
 
 namespace seaic::hw {
-namespace {
-
-double now() noexcept {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
-}  // namespace
 
 FriRobot::FriRobot(std::uint16_t port, std::uint32_t address, const FriRemoteConfig& config, const Endpoint& krc)
     : socket_(port, address), remote_(config), krc_(krc), krc_fixed_(krc.port != 0) {}
 
 WaitStatus FriRobot::wait_for_state(double timeout, RobotState& state) noexcept {
-  const double deadline = now() + timeout;
+  const double deadline = monotonic_seconds() + timeout;
   for (;;) {
-    const double left = deadline - now();
+    const double left = deadline - monotonic_seconds();
     const Received r = socket_.receive(buffer_.data(), buffer_.size(), left > 0.0 ? left : 0.0);
     if (r.status == ReceiveStatus::error) return WaitStatus::error;
     if (r.status == ReceiveStatus::timeout) return WaitStatus::timeout;
@@ -30,7 +23,7 @@ WaitStatus FriRobot::wait_for_state(double timeout, RobotState& state) noexcept 
     const std::uint64_t lost_before = remote_.counters().lost;
     // A truncated datagram keeps its full size: FriRemote refuses it from the header (wrong_size) unread.
     if (!remote_.receive(buffer_.data(), r.size)) {
-      if (!(now() < deadline)) return WaitStatus::timeout;
+      if (!(monotonic_seconds() < deadline)) return WaitStatus::timeout;
       continue;  // refused and counted: wait on for a measurement
     }
     const bool gap = remote_.counters().lost != lost_before;

@@ -2,9 +2,15 @@
 #pragma once
 
 #include <array>
+#include <chrono>
 #include <cstdint>
 
 namespace seaic::hw {
+
+/// The monotonic clock (std::chrono::steady_clock), s: what the loop's waits and timings read. noexcept.
+inline double monotonic_seconds() noexcept {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
 
 /// A histogram of durations in 0.1 µs bins up to 10 ms (beyond: the last bin, the maximum kept exactly): add() is
 /// noexcept and allocation-free; percentile() reads the bins (to 0.1 µs below 10 ms).
