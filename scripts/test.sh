@@ -97,7 +97,7 @@ if [ "$full" -eq 1 ]; then
   cmake --build build/tsan --target seaic_tests > /dev/null || tsan_status=$?
   if [ "$tsan_status" -eq 0 ]; then
     TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" build/tsan/seaic_tests \
-      --gtest_filter='*Thread*:*Published*:*Concurrent*:FriRobot.*:UdpSocket.*' | tail -n 3 || tsan_status=$?
+      --gtest_filter='*Thread*:*Published*:*Concurrent*:*FriRobot*:UdpSocket.*' | tail -n 3 || tsan_status=$?
   fi
 fi
 

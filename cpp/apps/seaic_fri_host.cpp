@@ -48,8 +48,8 @@ struct Options {
   double duration = 60.0;
   std::string reference = "hold";
   std::string log;
-  std::string krc;  // HOST:PORT, or empty: the first sender that may be commanded
-  double velocity_filter = 0.002;
+  std::string krc;                  // HOST:PORT, or empty: the first sender that may be commanded
+  double velocity_filter = 0.0;     // the raw difference quotient (FriRemoteConfig::velocity_time_constant)
   double E_max = 1.0, P_max = 2.0;  // the paper's
   int hold_periods = 20;
   double start_timeout = 30.0;

@@ -172,8 +172,9 @@ namespace fri = seaic::hw::fri;
 // none), the answer's addJntTrq applied for the next period. Sequence counts listed in `skip` are not sent (lost
 // packets); after `count` measurements it stops.
 void play_krc(std::uint16_t host_port, int count, const std::vector<int>& skip, std::atomic<int>& answered,
-              const std::atomic<bool>& quit) {
-  const seaic::RobotModel model = seaic_test::lwr4().with_armature(seaic_test::lwr4_drive_inertia());
+              const std::atomic<bool>& quit, double drive_scale) {
+  // The KRC's arm: the LWR with drive_scale times the drives' inertia the controller's model declares.
+  const seaic::RobotModel model = seaic_test::lwr4().with_armature(drive_scale * seaic_test::lwr4_drive_inertia());
   seaic::ExactPlant plant(model, false);
   plant.q = seaic::lwr4::elbow_low();
   plant.qd.setZero();
@@ -206,7 +207,12 @@ void play_krc(std::uint16_t host_port, int count, const std::vector<int>& skip, 
 
 }  // namespace
 
-TEST(FriRobot, ClosesTheLoopOnLoopbackAndCountsLostMeasurements) {
+// The controller's model declares the LWR's drives; the KRC's arm has none, half or twice of them. Without drives
+// the plant is lighter than declared: the inertia fallback must find it, and nothing may break. (With a 0.5 ms
+// velocity filter instead of the raw difference quotient, the drive-less plant went unstable: 95 J.)
+class FriRobotOnAPlant : public ::testing::TestWithParam<double> {};
+
+TEST_P(FriRobotOnAPlant, ClosesTheLoopOnLoopbackAndCountsLostMeasurements) {
   const seaic::RobotModel model = seaic_test::lwr4().with_armature(seaic_test::lwr4_drive_inertia());
   seaic::hw::FriRobot robot(0, 0x7F000001);
   seaic::Controller controller(model, host_params());
@@ -221,7 +227,7 @@ TEST(FriRobot, ClosesTheLoopOnLoopbackAndCountsLostMeasurements) {
   std::atomic<int> answered{0};
   std::atomic<bool> quit{false};
   const std::vector<int> skip = {300, 301, 302, 700};
-  std::thread krc(play_krc, robot.port(), 1500, std::cref(skip), std::ref(answered), std::cref(quit));
+  std::thread krc(play_krc, robot.port(), 1500, std::cref(skip), std::ref(answered), std::cref(quit), GetParam());
   ASSERT_TRUE(loop->start(10.0, false));
   while (robot.remote().counters().accepted < 1500 - skip.size()) {
     if (loop->cycle() == CycleStatus::link_error) break;
@@ -241,7 +247,11 @@ TEST(FriRobot, ClosesTheLoopOnLoopbackAndCountsLostMeasurements) {
   EXPECT_EQ(loop->counters().fault_steps, 0u);
   EXPECT_LT(controller.telemetry().position_error, 0.01);
   EXPECT_GT(robot.communication_quality(), 0.9);
+  EXPECT_EQ(controller.telemetry().status.inertia_fallback, GetParam() == 0.0);
+  EXPECT_LE(monitor.report().max_total_energy, 1.0 * (1 + 1e-9));
 }
+
+INSTANTIATE_TEST_SUITE_P(DriveInertia, FriRobotOnAPlant, ::testing::Values(1.0, 0.0, 0.5, 2.0));
 
 TEST(ControlLoop, WithoutAReferenceItHoldsTheFirstPose) {
   const seaic::RobotModel model = seaic_test::lwr4();

@@ -135,7 +135,7 @@ TEST(FriRemote, CountsAndIgnoresShortForeignMisSizedLateAndDuplicateDatagrams) {
   EXPECT_EQ(n.out_of_order, 2u);
   EXPECT_EQ(n.lost, 3u);
   // The velocity across the gap spans the 4 periods the sequence counts say: one step in 4 ms.
-  EXPECT_NEAR(remote.qd()(0), kStep / 0.004 * (1.0 - 0.002 / 0.006), 1e-6);
+  EXPECT_NEAR(remote.qd()(0), kStep / 0.004, 1e-6);  // the raw quotient (the default, no filter)
 }
 
 TEST(FriRemote, TheVelocityEstimateIsTheFilteredDifferenceQuotient) {

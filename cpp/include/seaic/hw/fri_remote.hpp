@@ -28,10 +28,11 @@ struct FriRemoteConfig {
   /// Joint velocity estimate q̇ from msrJntPos: a first-order low-pass of the difference quotient,
   /// q̇_k = a q̇_{k−1} + (1 − a)(q_k − q_{k−1})/Δt with a = τ/(τ + Δt) and Δt the sequence counts between the
   /// two measurements times desiredMsrSampleTime (the float32 timestamps' difference only where that is not given:
-  /// their resolution is 2 ms after 4.5 h of the KRC's clock). Its delay is about τ; its noise from the
-  /// float32 positions (≈ 2.4e-7 rad at |q| ≤ π) is ≈ that / Δt at τ = 0 and falls with τ: the controller's
-  /// position_noise must cover the positions' error, and its damping bound the delay (see docs/hardware.md).
-  double velocity_time_constant = 0.002;  ///< τ, s (≥ 0; 0: the raw difference quotient)
+  /// their resolution is 2 ms after 4.5 h of the KRC's clock). The default τ = 0 is the raw quotient: its noise
+  /// from the float32 positions (≈ 2.4e-7 rad at |q| ≤ π) is ≈ 5e-4 rad/s at 1 kHz, and its delay half a period.
+  /// A filter's lag is not in the sampled-data damping bound: on the LWR without its drives' inertia a 0.5 ms
+  /// filter destabilised the light wrist joints, where the raw quotient holds (docs/hardware.md).
+  double velocity_time_constant = 0.0;  ///< τ, s (≥ 0; 0: the raw difference quotient)
   /// The least link quality at which the task may run (commandable()). The KRC applies the command from `bad` on
   /// in command mode (applies_torque()); between `bad` and this quality a host should brake and hold (ControlLoop
   /// starts a protective stop), not stop answering, since the arm would float in zero-stiffness joint impedance.
