@@ -16,6 +16,7 @@ seaic demo
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import os
 import subprocess
@@ -472,6 +473,27 @@ def _fri_parsers(sub) -> None:
     )
     e.add_argument("--lockstep", action="store_true", help="wait for each answer instead of keeping 1 kHz")
     e.add_argument("--seed", type=_count("--seed", 0), default=0, help="the loss and delay draws' seed")
+    f = sub.add_parser("franka", help="seaic on a Franka Panda through pylibfranka (or on its simulated stand-in)")
+    where = f.add_mutually_exclusive_group(required=True)
+    where.add_argument("--ip", help="the robot's (control unit's) address")
+    where.add_argument(
+        "--stand-in", choices=("mujoco", "pybullet"), help="a simulated Panda with pylibfranka's interface"
+    )
+    f.add_argument("--duration", type=_finite("--duration", 0.0, lo_open=True), default=10.0, help="s (default 10)")
+    f.add_argument(
+        "--e-max", type=_finite("--e-max", 0.0, lo_open=True), default=None, help="J (default: the preset's)"
+    )
+    f.add_argument(
+        "--p-max", type=_finite("--p-max", 0.0, lo_open=True), default=None, help="W (default: the preset's)"
+    )
+    f.add_argument(
+        "--reference",
+        choices=("hold", "task"),
+        default="hold",
+        help="hold the first pose (default) or the task: 0.3 sin(2 pi t / 4) m along base y from it",
+    )
+    f.add_argument("--ignore-realtime", action="store_true", help="libfranka's RealtimeConfig.kIgnore")
+    f.add_argument("--json", action="store_true", help="print the report as JSON")
     h = sub.add_parser("fri-host", help="run seaic-fri-host (the C++ host shipped with this package); see --help")
     h.add_argument("host_args", nargs=argparse.REMAINDER, help="seaic-fri-host's own arguments")
 
@@ -505,6 +527,39 @@ def _fri_emulator(args) -> int:
         + (", ended: the remote stopped answering" if r.ended_by_silence else "")
     )
     return 0
+
+
+def _franka(args) -> int:
+    from ._core import InvalidParameter
+    from .hardware import franka
+
+    try:
+        model, _, controller, monitor = franka.panda_setup(args.e_max, args.p_max)
+    except InvalidParameter as e:
+        _fail(str(e), "franka")
+    if args.stand_in:
+        from .hardware import franka_standin
+
+        robot = franka_standin.Robot(backend=args.stand_in)
+    else:
+        try:
+            robot = franka.connect(args.ip, args.ignore_realtime)
+        except ImportError:
+            _fail("pylibfranka is not installed: pip install pylibfranka", "franka")
+    reference = None
+    if args.reference == "task":
+        from .experiments.common import reference_for
+        from .robots import get
+
+        reference = reference_for(get("panda"), model)
+    report = franka.run_franka(
+        robot, model, controller, monitor, franka.FrankaConfig(duration=args.duration), reference
+    )
+    if args.json:
+        print(json.dumps({k: v for k, v in dataclasses.asdict(report).items() if k != "log"}, indent=1))
+    else:
+        print(franka.describe(report))
+    return 0 if report.ok else 1
 
 
 def fri_host_executable() -> str:
@@ -654,6 +709,8 @@ def main(argv: list[str] | None = None) -> int:
         return _fri_emulator(args)
     if args.command == "fri-host":
         return _fri_host(args.host_args)
+    if args.command == "franka":
+        return _franka(args)
     from .outputs import InterruptedAfterCommit
 
     try:
