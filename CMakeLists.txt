@@ -87,9 +87,11 @@ target_link_libraries(seaic_hw PUBLIC seaic_core)
 
 # seaic-fri-host: the controller on an LWR 4+ through FRI 1.0 (or on seaic fri-emulator). Installed with the C++
 # package (bin/) and in the Python package (seaic/bin/, run by `seaic fri-host`).
-add_executable(seaic_fri_host cpp/apps/seaic_fri_host.cpp)
+# --params FILE.json is read with nlohmann/json (Debian's nlohmann-json3-dev, header-only; the host's alone).
+find_package(nlohmann_json 3.2 REQUIRED)
+add_executable(seaic_fri_host cpp/apps/seaic_fri_host.cpp cpp/apps/params_json.cpp)
 set_target_properties(seaic_fri_host PROPERTIES OUTPUT_NAME seaic-fri-host CXX_STANDARD 17 CXX_EXTENSIONS OFF)
-target_link_libraries(seaic_fri_host PRIVATE seaic_hw)
+target_link_libraries(seaic_fri_host PRIVATE seaic_hw nlohmann_json::nlohmann_json)
 target_compile_options(seaic_fri_host PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)
 target_compile_definitions(seaic_fri_host PRIVATE SEAIC_SOURCE_URDF_DIR="${CMAKE_CURRENT_SOURCE_DIR}/urdf")
 

@@ -7,7 +7,7 @@ cd "$(dirname "$0")/.."
 
 apt_packages=(g++ cmake ninja-build pkg-config python3-venv python3-dev
               libeigen3-dev liborocos-kdl-dev liburdfdom-dev libtinyxml-dev libconsole-bridge-dev libgtest-dev
-              libbenchmark-dev clang-format clang-tidy)
+              libbenchmark-dev nlohmann-json3-dev clang-format clang-tidy)
 missing=()
 for p in "${apt_packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -1,10 +1,15 @@
 // seaic-fri-host: the seaic controller on a KUKA LWR 4+ through FRI 1.0 (KRC 2), or on a KRC emulator
 // (seaic fri-emulator).
 //
-//   seaic-fri-host --port PORT [--robot lwr4] [--urdf FILE] [--duration S] [--reference hold|paper] [--e-max J]
-//   [--p-max W]
-//                  [--log FILE.csv] [--krc HOST:PORT] [--velocity-filter S] [--hold-periods N] [--start-timeout S]
+//   seaic-fri-host --port PORT [--robot lwr4] [--urdf FILE] [--params FILE.json] [--print-params]
+//                  [--duration S] [--reference hold|paper] [--e-max J] [--p-max W] [--log FILE.csv]
+//                  [--krc HOST:PORT] [--velocity-filter S] [--hold-periods N] [--start-timeout S]
 //                  [--link-timeout S] [--no-rt]
+//
+// The controller's parameters: the paper's (ControllerParams::paper) with gravity compensation off (the KRC's),
+// position_noise 1e-6 rad and velocity_noise 0.05 rad/s (below), then the fields FILE.json names (params_json.hpp;
+// seaic.hardware.write_host_params writes one from Python), then --e-max and --p-max if given. --print-params
+// prints the result as JSON and exits (--port is then not needed).
 //
 // It binds PORT, answers each measurement datagram to the address it came from, and runs the controller, the
 // independent monitor and the watchdog in one loop (seaic::hw::ControlLoop) in joint impedance mode with zero
@@ -20,12 +25,17 @@
 #include <cstring>
 #include <fstream>
 #include <memory>
+#include <optional>
+#include <sstream>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
+#include "params_json.hpp"
 #include "seaic/control/controller.hpp"
 #include "seaic/control/monitor_config.hpp"
+#include "seaic/control/telemetry.hpp"
 #include "seaic/errors.hpp"
 #include "seaic/hw/control_loop.hpp"
 #include "seaic/hw/fri_robot.hpp"
@@ -48,9 +58,11 @@ struct Options {
   double duration = 60.0;
   std::string reference = "hold";
   std::string log;
-  std::string krc;                  // HOST:PORT, or empty: the first sender that may be commanded
-  double velocity_filter = 0.0;     // the raw difference quotient (FriRemoteConfig::velocity_time_constant)
-  double E_max = 1.0, P_max = 2.0;  // the paper's
+  std::string krc;               // HOST:PORT, or empty: the first sender that may be commanded
+  double velocity_filter = 0.0;  // the raw difference quotient (FriRemoteConfig::velocity_time_constant)
+  std::string params;            // FILE.json, or empty
+  bool print_params = false;
+  std::optional<double> E_max, P_max;  // the paper's unless given
   int hold_periods = 20;
   double start_timeout = 30.0;
   double link_timeout = 1.0;
@@ -79,7 +91,8 @@ std::string default_urdf() {
 [[noreturn]] void usage(const std::string& why) {
   std::fprintf(
       stderr,
-      "seaic-fri-host: %s\nusage: seaic-fri-host --port PORT [--robot lwr4] [--urdf FILE] [--duration S] "
+      "seaic-fri-host: %s\nusage: seaic-fri-host --port PORT [--robot lwr4] [--urdf FILE] [--params FILE.json] "
+      "[--print-params] [--duration S] "
       "[--reference hold|paper] [--e-max J] [--p-max W] [--log FILE.csv] [--krc HOST:PORT] [--velocity-filter S] "
       "[--hold-periods N] "
       "[--start-timeout S] [--link-timeout S] [--no-rt]\n",
@@ -99,8 +112,8 @@ Options parse(int argc, char** argv) {
   Options o;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--no-rt") {
-      o.realtime = false;
+    if (a == "--no-rt" || a == "--print-params") {
+      (a == "--no-rt" ? o.realtime : o.print_params) = a == "--print-params";
       continue;
     }
     if (i + 1 >= argc) usage(a == "--help" || a == "-h" ? "help" : a + " needs a value");
@@ -111,6 +124,8 @@ Options parse(int argc, char** argv) {
       o.robot = v;
     else if (a == "--urdf")
       o.urdf = v;
+    else if (a == "--params")
+      o.params = v;
     else if (a == "--duration")
       o.duration = number(a, v, 0.0, 1e7);
     else if (a == "--reference")
@@ -134,7 +149,7 @@ Options parse(int argc, char** argv) {
     else
       usage("unknown option " + a);
   }
-  if (o.port < 0) usage("--port is required");
+  if (o.port < 0 && !o.print_params) usage("--port is required");
   if (o.urdf.empty()) o.urdf = default_urdf();
   if (o.robot != "lwr4") usage("--robot " + o.robot + ": FRI 1.0 drives the LWR 4+ only (lwr4)");
   if (o.reference != "hold" && o.reference != "paper") usage("--reference " + o.reference + ": hold or paper");
@@ -148,29 +163,59 @@ void go_realtime(bool wanted) {
     std::printf("--no-rt: normal scheduling, memory not locked\n");
 }
 
-// One row of the log, kept in memory during the run (the loop writes no file) and written at the end.
-struct Row {
-  double t, total_energy, delivered_power, energy_scale, damping_scale, tank_energy;
-  std::uint32_t flags;
-  float q[7], qd[7], tau[7];
-};
-
-void write_log(const std::string& path, const std::vector<Row>& rows) {
-  std::ofstream f(path);
-  if (!f) throw std::runtime_error("--log " + path + ": cannot be written");
-  f << "time,total_energy,delivered_power,energy_scale,damping_scale,total_tank_energy,fault,protective_stop";
-  for (const char* name : {"q", "qd", "torque"})
-    for (int i = 0; i < 7; ++i) f << ',' << name << '_' << i;
-  f << '\n';
-  f.precision(9);
-  for (const Row& r : rows) {
-    f << r.t << ',' << r.total_energy << ',' << r.delivered_power << ',' << r.energy_scale << ',' << r.damping_scale
-      << ',' << r.tank_energy << ',' << (r.flags & 1u) << ',' << ((r.flags >> 1) & 1u);
-    for (const float* a : {r.q, r.qd, r.tau})
-      for (int i = 0; i < 7; ++i) f << ',' << a[i];
-    f << '\n';
+// The log: the time, every scalar telemetry field (for_each_telemetry_field's doubles, in its order), the
+// status's fault and protective_stop, q, q̇ and the torque; one row a step, kept in memory during the run (the loop
+// writes no file; rows beyond the reserved hour are not kept) and written at the end.
+class Log {
+ public:
+  explicit Log(std::size_t rows) {
+    names_.emplace_back("time");
+    seaic::for_each_telemetry_field([this](const char* name, auto member, const char*) {
+      if constexpr (is_scalar<decltype(member)>) names_.emplace_back(name);
+    });
+    for (const char* flag : {"fault", "protective_stop"}) names_.emplace_back(flag);
+    for (const char* name : {"q", "qd", "torque"})
+      for (int i = 0; i < 7; ++i) names_.push_back(std::string(name) + "_" + std::to_string(i));
+    data_.reserve(rows * names_.size());
   }
-}
+
+  /// One row; allocation-free (nothing once the reserved rows are full).
+  void add(double t, const seaic::hw::RobotState& state, const seaic::Telemetry& tel) noexcept {
+    if (data_.size() + names_.size() > data_.capacity()) return;
+    data_.push_back(t);
+    seaic::for_each_telemetry_field([&](const char*, auto member, const char*) {
+      if constexpr (is_scalar<decltype(member)>) data_.push_back(tel.*member);
+    });
+    data_.push_back(tel.status.fault ? 1.0 : 0.0);
+    data_.push_back(tel.status.protective_stop ? 1.0 : 0.0);
+    for (const Eigen::VectorXd* v : {&state.q, &state.qd, &tel.torque})
+      for (int i = 0; i < 7; ++i) data_.push_back((*v)(i));
+  }
+
+  void write(const std::string& path) const {
+    std::ofstream f(path);
+    if (!f) throw std::runtime_error("--log " + path + ": cannot be written");
+    for (std::size_t c = 0; c < names_.size(); ++c) f << (c ? "," : "") << names_[c];
+    f << '\n';
+    f.precision(17);
+    for (std::size_t k = 0; k < data_.size(); k += names_.size()) {
+      for (std::size_t c = 0; c < names_.size(); ++c) f << (c ? "," : "") << data_[k + c];
+      f << '\n';
+    }
+  }
+
+ private:
+  template <typename Member>
+  struct Field;
+  template <typename T>
+  struct Field<T seaic::Telemetry::*> {
+    static constexpr bool scalar = std::is_same_v<T, double>;
+  };
+  template <typename Member>
+  static constexpr bool is_scalar = Field<Member>::scalar;
+  std::vector<std::string> names_;
+  std::vector<double> data_;
+};
 
 void print_latency(const char* name, const seaic::hw::LatencyHistogram& h) {
   std::printf("  %-16s p50 %8.1f  p99 %8.1f  p99.9 %8.1f  max %8.1f us  (%llu)\n", name, 1e6 * h.percentile(50),
@@ -204,18 +249,33 @@ int report(const seaic::hw::ControlLoop& loop, const seaic::hw::FriRobot& robot,
   return c.fault_steps == 0 && c.monitor_violations == 0 && m.ok() ? 0 : 1;
 }
 
+// The controller's parameters (the file comment says in which order they are set). @throws std::invalid_argument
+// naming a bad --params file or key, InvalidParameter naming a bad value.
+seaic::ControllerParams host_params(const Options& o) {
+  seaic::ControllerParams params = seaic::ControllerParams::paper(7);
+  params.gravity_compensation = false;  // the KRC compensates gravity
+  params.position_noise = 1e-6;         // msrJntPos is float32: ≈ 2.4e-7 rad of rounding at |q| ≤ π
+  params.velocity_noise = 0.05;         // the velocity estimate's noise and lag on the task's accelerations
+  if (!o.params.empty()) {
+    std::ifstream f(o.params);
+    if (!f) throw std::invalid_argument("--params " + o.params + ": cannot be read");
+    std::stringstream text;
+    text << f.rdbuf();
+    seaic::apps::read_params_json(text.str(), params);
+  }
+  if (o.E_max) params.E_max = *o.E_max;
+  if (o.P_max) params.P_max = *o.P_max;
+  params.validate(7);
+  return params;
+}
+
 // Longer than 60 lines: the host's one sequence (set up, start, the loop with its reference and log, the end),
 // read top to bottom.
 // NOLINTNEXTLINE(readability-function-size)
 int run(const Options& o) {
   seaic::RobotModel model = seaic::RobotModel::from_urdf_file(o.urdf, "lwr_base_link", "lwr_7_link")
                                 .with_armature(seaic::lwr4::drive_inertia());
-  seaic::ControllerParams params = seaic::ControllerParams::paper(7);
-  params.gravity_compensation = false;  // the KRC compensates gravity
-  params.E_max = o.E_max;
-  params.P_max = o.P_max;
-  params.position_noise = 1e-6;  // msrJntPos is float32: ≈ 2.4e-7 rad of rounding at |q| ≤ π
-  params.velocity_noise = 0.05;  // the velocity filter's lag on the task's accelerations
+  const seaic::ControllerParams params = host_params(o);
   seaic::Controller controller(model, params);
   seaic::EnergyMonitor monitor(model, seaic::monitor_config(params));
   seaic::hw::FriRemoteConfig link;
@@ -225,8 +285,7 @@ int run(const Options& o) {
   seaic::hw::LoopConfig config;
   config.hold_periods = o.hold_periods;
   auto loop = std::make_unique<seaic::hw::ControlLoop>(robot, controller, &monitor, config);
-  std::vector<Row> rows;
-  if (!o.log.empty()) rows.reserve(static_cast<std::size_t>(std::min(o.duration, 3600.0) * 1000.0) + 16);
+  Log log(o.log.empty() ? 0 : static_cast<std::size_t>(std::min(o.duration, 3600.0) * 1000.0) + 16);
   std::printf("seaic-fri-host: listening on UDP port %u\n", robot.port());
   std::fflush(stdout);
   go_realtime(o.realtime);
@@ -252,29 +311,11 @@ int run(const Options& o) {
       std::printf("no measurement for %.3f s: the link is gone\n", o.link_timeout);
       break;
     }
-    if (s == seaic::hw::CycleStatus::stepped && rows.size() < rows.capacity()) {
-      const seaic::Telemetry& tel = controller.telemetry();
-      Row r{loop->state().time - t0,
-            tel.total_energy,
-            tel.delivered_power,
-            tel.energy_scale,
-            tel.damping_scale,
-            tel.total_tank_energy,
-            (tel.status.fault ? 1u : 0u) | (tel.status.protective_stop ? 2u : 0u),
-            {},
-            {},
-            {}};
-      for (int i = 0; i < 7; ++i) {
-        r.q[i] = static_cast<float>(loop->state().q(i));
-        r.qd[i] = static_cast<float>(loop->state().qd(i));
-        r.tau[i] = static_cast<float>(tel.torque(i));
-      }
-      rows.push_back(r);
-    }
+    if (s == seaic::hw::CycleStatus::stepped) log.add(loop->state().time - t0, loop->state(), controller.telemetry());
   }
   robot.stop();
   const int status = report(*loop, robot, monitor);
-  if (!o.log.empty()) write_log(o.log, rows);
+  if (!o.log.empty()) log.write(o.log);
   return status;
 }
 
@@ -283,6 +324,10 @@ int run(const Options& o) {
 int main(int argc, char** argv) {
   const Options o = parse(argc, argv);
   try {
+    if (o.print_params) {
+      std::printf("%s\n", seaic::apps::write_params_json(host_params(o)).c_str());
+      return 0;
+    }
     return run(o);
   } catch (const seaic::InvalidParameter& e) {
     std::fprintf(stderr, "seaic-fri-host: %s\n", e.what());

@@ -562,12 +562,9 @@ def _franka(args) -> int:
     return 0 if report.ok else 1
 
 
-def fri_host_executable() -> str:
-    """The seaic-fri-host shipped in this package (seaic/bin/)."""
-    return os.path.join(os.path.dirname(__file__), "bin", "seaic-fri-host")
-
-
 def _fri_host(host_args: list[str]) -> int:
+    from .hardware.host import fri_host_executable
+
     exe = fri_host_executable()
     if not os.path.exists(exe):
         _fail(f"{exe} is missing: this installation was built without the host")

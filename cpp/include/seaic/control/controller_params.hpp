@@ -175,4 +175,45 @@ struct ControllerParams {
   void initial_tank_energies(Eigen::Ref<Eigen::VectorXd> out) const noexcept;
 };
 
+/// The fields of ControllerParams that are plain numbers, flags, vectors and matrices (and tank_policy), in
+/// declaration order: f(name, member) for each, `Params` being ControllerParams or const ControllerParams. The one
+/// list of them for a reader or writer by name (seaic-fri-host's --params FILE.json). Not in it, because they are
+/// structures of their own: payload, body_region, contact, zones.
+template <typename Params, typename F>
+void for_each_plain_params_field(Params& p, F&& f) {
+  f("K_t", p.K_t);
+  f("K_o", p.K_o);
+  f("K_c", p.K_c);
+  f("B", p.B);
+  f("E_max", p.E_max);
+  f("P_max", p.P_max);
+  f("energy_limit", p.energy_limit);
+  f("power_limit", p.power_limit);
+  f("tanks", p.tanks);
+  f("gravity_compensation", p.gravity_compensation);
+  f("tank_initial_energy", p.tank_initial_energy);
+  f("tank_epsilon", p.tank_epsilon);
+  f("tank_max_energy", p.tank_max_energy);
+  f("tank_policy", p.tank_policy);
+  f("tank_budget", p.tank_budget);
+  f("tank_refill_power", p.tank_refill_power);
+  f("task_energy_window", p.task_energy_window);
+  f("period", p.period);
+  f("torque_limit", p.torque_limit);
+  f("torque_rate_limit", p.torque_rate_limit);
+  f("damping_bound", p.damping_bound);
+  f("armature_certainty", p.armature_certainty);
+  f("inertia_mismatch_tolerance", p.inertia_mismatch_tolerance);
+  f("overdraft_tolerance", p.overdraft_tolerance);
+  f("position_noise", p.position_noise);
+  f("velocity_noise", p.velocity_noise);
+  f("K_q", p.K_q);
+  f("q_rest", p.q_rest);
+  f("kinetic_energy_includes_armature", p.kinetic_energy_includes_armature);
+  f("wrench_feedforward", p.wrench_feedforward);
+  f("joint_limit_margin", p.joint_limit_margin);
+  f("tcp_speed_limit", p.tcp_speed_limit);
+  f("stop_rest_speed", p.stop_rest_speed);
+}
+
 }  // namespace seaic
