@@ -2,14 +2,16 @@
 //
 //   rt_host [seconds=5] [--no-rt] [urdf]
 //
-// The loop wakes at absolute times (clock_nanosleep, CLOCK_MONOTONIC, TIMER_ABSTIME), reads the plant's
-// state, runs Controller::step (noexcept, allocation-free, lock-free), feeds the independent EnergyMonitor
-// (likewise) and applies the torque to the plant, which is the arm's own rigid-body model with the drives'
-// rotor inertia as armature, integrated with two sub-steps.
+// The loop is seaic::hw::ControlLoop, the one a robot's host runs (seaic-fri-host on FRI): the controller, the
+// independent EnergyMonitor on the same sample and torque, and the watchdog. The robot is PlantRobot below, a
+// seaic::hw::RobotInterface over the arm's own rigid-body model with the drives' rotor inertia as armature
+// (ExactPlant, two sub-steps a period): each wait for a state sleeps to the next 1 ms tick (clock_nanosleep,
+// CLOCK_MONOTONIC, TIMER_ABSTIME), advances the plant one period with the torque last sent and returns its state.
 // It asks for SCHED_FIFO and mlockall and says so when it is not permitted (it then runs as a normal
 // process). A second thread changes the controller's limits every 0.5 s through publish_params(), as an
-// operator's UI would. At the end it prints the step time and wake-up jitter percentiles (jitter: how late
-// each wake-up came after its target; after a missed deadline the schedule is resynchronised).
+// operator's UI would. At the end it prints the loop's counters and the percentiles of the step time, the loop's
+// work, the wake-up jitter (how late each wake-up came after its tick; after a missed tick the schedule is
+// resynchronised) and the plant's time.
 #include <time.h>
 
 #include <Eigen/Cholesky>
@@ -26,6 +28,7 @@
 
 #include <seaic/control/controller.hpp>
 #include <seaic/control/monitor_config.hpp>
+#include <seaic/hw/control_loop.hpp>
 #include <seaic/hw/realtime.hpp>
 #include <seaic/model/lwr4.hpp>
 #include <seaic/safety/energy_monitor.hpp>
@@ -47,13 +50,6 @@ void add_ns(timespec& t, long ns) {
     t.tv_nsec -= 1000000000L;
     ++t.tv_sec;
   }
-}
-
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const std::size_t i = std::min(v.size() - 1, static_cast<std::size_t>(p / 100.0 * (v.size() - 1) + 0.5));
-  return v[i];
 }
 
 struct Options {
@@ -112,67 +108,95 @@ void go_realtime(bool realtime) {
     std::printf("--no-rt: normal scheduling, memory not locked\n");
 }
 
-struct LoopRecord {
-  std::vector<double> step_us, jitter_us, plant_us;
-  long faults = 0, misses = 0;
-  long long skipped = 0;
+// The exact plant as a robot (the controller adds gravity: compensates_gravity() is false). Allocation-free after
+// the first state.
+class PlantRobot final : public seaic::hw::RobotInterface {
+ public:
+  PlantRobot(seaic::ExactPlant& plant, int dof)
+      : plant_(plant), torque_(Eigen::VectorXd::Zero(dof)), zero_(Eigen::VectorXd::Zero(dof)) {
+    clock_gettime(CLOCK_MONOTONIC, &next_);
+  }
+  int dof() const noexcept override { return static_cast<int>(torque_.size()); }
+  bool compensates_gravity() const noexcept override { return false; }
+  double period() const noexcept override { return kPeriodNs * 1e-9; }
+  double communication_quality() const noexcept override { return 1.0; }
+  void stop() noexcept override {}
+  bool send_torque(const Eigen::Ref<const Eigen::VectorXd>& torque) noexcept override {
+    torque_ = torque;
+    return true;
+  }
+
+  // Sleeps to the next tick, advances the plant a period with the last torque (not on the first state), returns q,
+  // q̇. The timeout is not needed: the plant's state comes on every tick.
+  seaic::hw::WaitStatus wait_for_state(double /*timeout*/, seaic::hw::RobotState& state) noexcept override {
+    add_ns(next_, kPeriodNs);
+    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next_, nullptr) == EINTR) {
+    }
+    const long long target = static_cast<long long>(next_.tv_sec) * 1000000000LL + next_.tv_nsec;
+    const long long woke = now_ns();
+    wake_jitter_.add((woke - target) * 1e-9);
+    if (ticks_ > 0) plant_.advance(torque_, kPeriodNs * 1e-9, 2, zero_);
+    const long long advanced = now_ns();
+    plant_time_.add((advanced - woke) * 1e-9);
+    if (advanced - target > kPeriodNs) {  // a whole period behind: resynchronise rather than run late ticks
+      const long long behind = (advanced - target) / kPeriodNs;
+      skipped_ += behind;
+      for (long long b = 0; b < behind; ++b) add_ns(next_, kPeriodNs);
+    }
+    state.time = static_cast<double>(ticks_++) * kPeriodNs * 1e-9;
+    state.q = plant_.q;
+    state.qd = plant_.qd;
+    state.commanding = seaic::hw::Commanding::ready;
+    return seaic::hw::WaitStatus::state;
+  }
+
+  const seaic::hw::LatencyHistogram& wake_jitter() const noexcept { return wake_jitter_; }
+  const seaic::hw::LatencyHistogram& plant_time() const noexcept { return plant_time_; }
+  long long skipped() const noexcept { return skipped_; }
+
+ private:
+  seaic::ExactPlant& plant_;
+  Eigen::VectorXd torque_, zero_;
+  timespec next_{};
+  long long ticks_ = 0, skipped_ = 0;
+  seaic::hw::LatencyHistogram wake_jitter_, plant_time_;
 };
 
-// The 1 kHz loop: wake, step the controller, feed the monitor, advance the plant; resynchronise after a miss.
-LoopRecord run_loop(Setup& s, long cycles) {
-  LoopRecord r;
-  r.step_us.reserve(cycles);
-  r.jitter_us.reserve(cycles);
-  r.plant_us.reserve(cycles);
-  const Eigen::VectorXd zero_torque = Eigen::VectorXd::Zero(s.model->dof());
-  timespec next;
-  clock_gettime(CLOCK_MONOTONIC, &next);
-  add_ns(next, kPeriodNs);
-  for (long k = 0; k < cycles; ++k) {
-    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr) == EINTR) {
-    }
-    const long long woke = now_ns();
-    const long long target = static_cast<long long>(next.tv_sec) * 1000000000LL + next.tv_nsec;
-    const double t = k * 1e-3;
-    s.ctrl->set_reference(seaic::lwr4::paper_reference(t));
-    const Eigen::VectorXd& tau = s.ctrl->step(s.plant->q, s.plant->qd);
-    const long long done = now_ns();
-    s.monitor->update(t, s.plant->q, s.plant->qd, tau, s.ctrl->telemetry().potential_energy);
-    r.faults += s.ctrl->telemetry().status.fault;
-    r.step_us.push_back((done - woke) * 1e-3);
-    r.jitter_us.push_back((woke - target) * 1e-3);
-    s.plant->advance(tau, 1e-3, 2, zero_torque);
-    const long long plant_done = now_ns();
-    r.plant_us.push_back((plant_done - done) * 1e-3);
-    if (plant_done - target > kPeriodNs) ++r.misses;
-    add_ns(next, kPeriodNs);
-    const long long next_ns = static_cast<long long>(next.tv_sec) * 1000000000LL + next.tv_nsec;
-    if (plant_done > next_ns) {  // a whole period behind: resynchronise rather than run late cycles back to back
-      const long long behind = (plant_done - next_ns) / kPeriodNs + 1;
-      r.skipped += behind;
-      for (long long b = 0; b < behind; ++b) add_ns(next, kPeriodNs);
-    }
-  }
-  return r;
+void print(const char* name, const seaic::hw::LatencyHistogram& h) {
+  std::printf("%-12s(us): p50 %.2f  p99 %.2f  p99.9 %.2f  max %.2f\n", name, 1e6 * h.percentile(50),
+              1e6 * h.percentile(99), 1e6 * h.percentile(99.9), 1e6 * h.max());
 }
 
-int report(const Setup& s, const LoopRecord& r, long cycles) {
+int report(const Setup& s, const seaic::hw::ControlLoop& loop, const PlantRobot& robot) {
   const auto& tel = s.ctrl->telemetry();
-  std::printf("cycles %ld, faults %ld, deadline misses %ld, periods skipped after a miss %lld\n", cycles, r.faults,
-              r.misses, r.skipped);
-  std::printf("step time   (us): p50 %.2f  p99 %.2f  p99.9 %.2f  max %.2f\n", percentile(r.step_us, 50),
-              percentile(r.step_us, 99), percentile(r.step_us, 99.9), percentile(r.step_us, 100));
-  std::printf("wake jitter (us): p50 %.2f  p99 %.2f  p99.9 %.2f  max %.2f\n", percentile(r.jitter_us, 50),
-              percentile(r.jitter_us, 99), percentile(r.jitter_us, 99.9), percentile(r.jitter_us, 100));
-  std::printf("plant       (us): p50 %.2f  p99 %.2f  max %.2f (simulation, not part of the controller)\n",
-              percentile(r.plant_us, 50), percentile(r.plant_us, 99), percentile(r.plant_us, 100));
+  const seaic::hw::LoopCounters& c = loop.counters();
+  std::printf("cycles %llu, stepped %llu, fault steps %llu, missed %llu, ticks skipped after a late one %lld\n",
+              static_cast<unsigned long long>(c.cycles), static_cast<unsigned long long>(c.stepped),
+              static_cast<unsigned long long>(c.fault_steps), static_cast<unsigned long long>(c.missed),
+              robot.skipped());
+  print("step time", loop.step_time());
+  print("loop work", loop.work_time());
+  print("wake jitter", robot.wake_jitter());
+  print("plant", robot.plant_time());
   std::printf("final: total energy %.4f J (E_max %.1f), position error %.4f m, tank energy min %.3f J\n",
               tel.total_energy, s.params.E_max, tel.position_error, tel.tank_energy.minCoeff());
   const seaic::MonitorReport& m = s.monitor->report();
   std::printf("monitor: %lld samples, violations energy %lld, power %lld, tank %lld\n", static_cast<long long>(m.steps),
               static_cast<long long>(m.energy.count), static_cast<long long>(m.power.count),
               static_cast<long long>(m.tank.count));
-  return r.faults == 0 && m.ok() ? 0 : 1;
+  return c.fault_steps == 0 && c.monitor_violations == 0 && m.ok() ? 0 : 1;
+}
+
+// The 1 kHz loop: ControlLoop over the plant, the paper's reference set before each cycle.
+int run(Setup& s, long cycles) {
+  PlantRobot robot(*s.plant, s.model->dof());
+  seaic::hw::ControlLoop loop(robot, *s.ctrl, s.monitor.get());
+  if (!loop.start(1.0, false)) return 1;
+  for (long k = 1; k < cycles; ++k) {
+    s.ctrl->set_reference(seaic::lwr4::paper_reference(static_cast<double>(k) * kPeriodNs * 1e-9));
+    if (loop.cycle() == seaic::hw::CycleStatus::link_error) break;
+  }
+  return report(s, loop, robot);
 }
 
 }  // namespace
@@ -202,8 +226,8 @@ int main(int argc, char** argv) {
       for (int k = 0; k < 50 && !stop.load(); ++k) std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
   });
-  const LoopRecord r = run_loop(s, cycles);
+  const int status = run(s, cycles);
   stop = true;
   operator_thread.join();
-  return report(s, r, cycles);
+  return status;
 }
