@@ -106,15 +106,6 @@ void play_krc(const seaic::RobotModel& model, std::uint16_t host_port, long cycl
   done = true;
 }
 
-void load(std::atomic<bool>& quit, std::atomic<double>& sink) {
-  seaic::hw::leave_realtime();  // a created thread inherits its creator's SCHED_FIFO: the load must not starve the loop
-  double x = 1.0;
-  while (!quit.load(std::memory_order_relaxed)) {
-    for (int i = 0; i < 100000; ++i) x = std::sqrt(x * x + 1e-9 * i) * 0.999999;
-    sink.store(x, std::memory_order_relaxed);
-  }
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -148,9 +139,7 @@ int main(int argc, char** argv) {
   auto loop = std::make_unique<seaic::hw::ControlLoop>(robot, controller, &monitor);
   controller.set_reference(seaic::lwr4::paper_reference(0.0));
   std::atomic<bool> quit{false};
-  std::atomic<double> sink{0.0};
-  std::vector<std::thread> loads;
-  for (int i = 0; i < load_threads; ++i) loads.emplace_back(load, std::ref(quit), std::ref(sink));
+  auto cpu_load = std::make_unique<seaic::hw::CpuLoad>(load_threads);
   auto krc_result = std::make_unique<Krc>();
   std::atomic<bool> krc_done{false};
   std::thread krc(play_krc, std::cref(model), robot.port(), cycles, rt, std::ref(*krc_result), std::ref(quit),
@@ -166,7 +155,7 @@ int main(int argc, char** argv) {
   }
   quit = true;
   krc.join();
-  for (std::thread& t : loads) t.join();
+  cpu_load.reset();
   const seaic::hw::LoopCounters& c = loop->counters();
   std::printf(
       "loop: %llu stepped, %llu missed (longest run %llu), %llu watchdog stops, %llu degraded stops, %llu "

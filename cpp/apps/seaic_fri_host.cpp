@@ -4,12 +4,13 @@
 //   seaic-fri-host --port PORT [--robot lwr4] [--urdf FILE] [--params FILE.json] [--print-params]
 //                  [--duration S] [--reference hold|paper] [--e-max J] [--p-max W] [--log FILE.csv]
 //                  [--krc HOST:PORT] [--velocity-filter S] [--hold-periods N] [--start-timeout S]
-//                  [--link-timeout S] [--no-rt]
+//                  [--link-timeout S] [--load K] [--no-rt]
 //
 // The controller's parameters: the paper's (ControllerParams::paper) with gravity compensation off (the KRC's),
 // position_noise 1e-6 rad and velocity_noise 0.05 rad/s (below), then the fields FILE.json names (params_json.hpp;
 // seaic.hardware.write_host_params writes one from Python), then --e-max and --p-max if given. --print-params
-// prints the result as JSON and exits (--port is then not needed).
+// prints the result as JSON and exits (--port is then not needed). --load K starts K busy threads at normal
+// priority for the run (seaic::hw::CpuLoad), to measure the latency tails under load; never on a robot's real run.
 //
 // It binds PORT, answers each measurement datagram to the address it came from, and runs the controller, the
 // independent monitor and the watchdog in one loop (seaic::hw::ControlLoop) in joint impedance mode with zero
@@ -66,6 +67,7 @@ struct Options {
   int hold_periods = 20;
   double start_timeout = 30.0;
   double link_timeout = 1.0;
+  int load = 0;  // busy threads (--load)
   bool realtime = true;
 };
 
@@ -95,7 +97,7 @@ std::string default_urdf() {
       "[--print-params] [--duration S] "
       "[--reference hold|paper] [--e-max J] [--p-max W] [--log FILE.csv] [--krc HOST:PORT] [--velocity-filter S] "
       "[--hold-periods N] "
-      "[--start-timeout S] [--link-timeout S] [--no-rt]\n",
+      "[--start-timeout S] [--link-timeout S] [--load K] [--no-rt]\n",
       why.c_str());
   std::exit(2);
 }
@@ -144,6 +146,8 @@ Options parse(int argc, char** argv) {
       o.hold_periods = static_cast<int>(number(a, v, 1, 100000));
     else if (a == "--start-timeout")
       o.start_timeout = number(a, v, 0.0, 1e6);
+    else if (a == "--load")
+      o.load = static_cast<int>(number(a, v, 0, 256));
     else if (a == "--link-timeout")
       o.link_timeout = number(a, v, 0.001, 1e6);
     else
@@ -289,6 +293,11 @@ int run(const Options& o) {
   std::printf("seaic-fri-host: listening on UDP port %u\n", robot.port());
   std::fflush(stdout);
   go_realtime(o.realtime);
+  std::unique_ptr<seaic::hw::CpuLoad> cpu_load;
+  if (o.load > 0) {
+    cpu_load = std::make_unique<seaic::hw::CpuLoad>(o.load);
+    std::printf("--load: %d busy threads at normal priority\n", o.load);
+  }
   if (o.reference == "paper") controller.set_reference(seaic::lwr4::paper_reference(0.0));
   if (!loop->start(o.start_timeout, o.reference == "hold")) {
     std::printf("no measurement the KRC lets us command within %.1f s\n", o.start_timeout);
@@ -314,6 +323,7 @@ int run(const Options& o) {
     if (s == seaic::hw::CycleStatus::stepped) log.add(loop->state().time - t0, loop->state(), controller.telemetry());
   }
   robot.stop();
+  cpu_load.reset();
   const int status = report(*loop, robot, monitor);
   if (!o.log.empty()) log.write(o.log);
   return status;

@@ -5,6 +5,7 @@
 #include <sys/mman.h>
 
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 
 namespace seaic::hw {
@@ -31,6 +32,23 @@ RealtimeStatus enter_realtime(int priority) noexcept {
 void leave_realtime() noexcept {
   sched_param sp{};
   pthread_setschedparam(pthread_self(), SCHED_OTHER, &sp);
+}
+
+CpuLoad::CpuLoad(int threads) {
+  for (int i = 0; i < threads; ++i)
+    threads_.emplace_back([this] {
+      leave_realtime();  // a created thread inherits its creator's SCHED_FIFO: the load must not starve the loop
+      double x = 1.0;
+      while (!quit_.load(std::memory_order_relaxed)) {
+        for (int k = 0; k < 100000; ++k) x = std::sqrt(x * x + 1e-9 * k) * 0.999999;
+        sink_.store(x, std::memory_order_relaxed);
+      }
+    });
+}
+
+CpuLoad::~CpuLoad() {
+  quit_ = true;
+  for (std::thread& t : threads_) t.join();
 }
 
 }  // namespace seaic::hw

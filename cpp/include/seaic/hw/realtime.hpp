@@ -1,7 +1,10 @@
 // seaic: putting a control loop's thread on real-time terms (Linux): SCHED_FIFO and locked memory.
 #pragma once
 
+#include <atomic>
 #include <string>
+#include <thread>
+#include <vector>
 
 namespace seaic::hw {
 
@@ -20,5 +23,23 @@ struct RealtimeStatus {
 RealtimeStatus enter_realtime(int priority) noexcept;
 /// The calling thread back to SCHED_OTHER. noexcept.
 void leave_realtime() noexcept;
+
+/// A CPU load for latency measurements (seaic-fri-host --load, seaic_bench_fri_loop --load): `threads` threads at
+/// normal priority (each leaves the SCHED_FIFO it may have inherited) doing floating-point work until the object is
+/// destroyed. Not for a robot's run: it only shows what the loop's tails are under a busy machine.
+class CpuLoad {
+ public:
+  /// @throws std::system_error if a thread cannot be started.
+  explicit CpuLoad(int threads);
+  ~CpuLoad();
+  CpuLoad(const CpuLoad&) = delete;
+  CpuLoad& operator=(const CpuLoad&) = delete;
+  int threads() const noexcept { return static_cast<int>(threads_.size()); }
+
+ private:
+  std::atomic<bool> quit_{false};
+  std::atomic<double> sink_{0.0};
+  std::vector<std::thread> threads_;
+};
 
 }  // namespace seaic::hw
