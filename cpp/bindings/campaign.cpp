@@ -88,6 +88,64 @@ py::dict result_dict(const seaic::EpisodeResult& r) {
   return d;
 }
 
+struct Inputs {
+  seaic::EpisodeSpec spec;
+  const seaic::RobotModel* plant;
+};
+
+Inputs inputs(const PyRobotModel& model, py::handle params, const py::dict& spec, const py::object& plant) {
+  seaic::ControllerParams p;
+  if (py::isinstance<seaic::ControllerParams>(params))
+    p = params.cast<seaic::ControllerParams>();
+  else if (py::isinstance<Snapshot<seaic::ControllerParams>>(params))
+    p = params.cast<Snapshot<seaic::ControllerParams>>().value;
+  else
+    throw py::type_error("params: expected a seaic.ControllerParams");
+  Inputs in{spec_from(p, spec), model.model.get()};
+  if (!plant.is_none()) in.plant = plant.cast<const PyRobotModel&>().model.get();
+  return in;
+}
+
+template <typename T>
+py::array_t<T> rows(const std::vector<T>& v, std::size_t n, std::vector<py::ssize_t> shape) {
+  shape.insert(shape.begin(), static_cast<py::ssize_t>(n));
+  py::array_t<T> a(shape);
+  std::copy(v.begin(), v.end(), a.mutable_data());
+  return a;
+}
+
+py::dict trace_dict(const seaic::EpisodeTrace& t) {
+  const std::size_t n = t.time.size();
+  const auto dof = static_cast<py::ssize_t>(t.dof);
+  py::dict d;
+  d["time"] = rows(t.time, n, {});
+  for (auto [name, v] : {std::pair{"q", &t.q}, {"qd", &t.qd}, {"torque", &t.torque}, {"tank_energy", &t.tank_energy}})
+    d[name] = rows(*v, n, {dof});
+  // column-major 4x4 per row: read back as the transposes of row-major ones
+  py::array_t<double> H = rows(t.reference, n, {4, 4});
+  d["reference"] = H.attr("transpose")(0, 2, 1).attr("copy")();
+  d["tip_force"] = rows(t.tip_force, n, {3});
+  for (auto [name, v] : {std::pair{"total_energy", &t.total_energy},
+                         {"kinetic_energy", &t.kinetic_energy},
+                         {"potential_energy", &t.potential_energy},
+                         {"controller_power", &t.controller_power},
+                         {"delivered_power", &t.delivered_power},
+                         {"energy_scale", &t.energy_scale},
+                         {"damping_scale", &t.damping_scale},
+                         {"total_tank_energy", &t.total_tank_energy},
+                         {"total_tank_deficit", &t.total_tank_deficit},
+                         {"position_error", &t.position_error}})
+    d[name] = rows(*v, n, {});
+  for (auto [name, v] : {std::pair{"fault", &t.fault},
+                         {"dropped", &t.dropped},
+                         {"contact", &t.contact},
+                         {"protective_stop", &t.protective_stop},
+                         {"energy_limit_active", &t.energy_limit_active},
+                         {"power_limit_active", &t.power_limit_active}})
+    d[name] = rows(*v, n, {}).attr("astype")("bool");
+  return d;
+}
+
 }  // namespace
 
 void bind_campaign(py::module_& m) {
@@ -113,26 +171,32 @@ void bind_campaign(py::module_& m) {
   m.def(
       "run_episode",
       [](const PyRobotModel& model, py::handle params, const py::dict& spec, py::object plant) {
-        seaic::ControllerParams p;
-        if (py::isinstance<seaic::ControllerParams>(params))
-          p = params.cast<seaic::ControllerParams>();
-        else if (py::isinstance<Snapshot<seaic::ControllerParams>>(params))
-          p = params.cast<Snapshot<seaic::ControllerParams>>().value;
-        else
-          throw py::type_error("params: expected a seaic.ControllerParams");
-        const seaic::EpisodeSpec s = spec_from(p, spec);
-        const seaic::RobotModel* plant_model = model.model.get();
-        if (!plant.is_none()) plant_model = plant.cast<const PyRobotModel&>().model.get();
+        const Inputs in = inputs(model, params, spec, plant);
         seaic::EpisodeResult r;
         {
           py::gil_scoped_release release;  // the episode is pure C++: other Python threads may run
-          r = seaic::run_episode(*model.model, s, *plant_model);
+          r = seaic::run_episode(*model.model, in.spec, *in.plant);
         }
         return result_dict(r);
       },
       py::arg("model"), py::arg("params"), py::arg("spec"), py::arg("plant") = py::none(),
       "Runs one closed-loop episode in C++ (the plant: `plant`'s dynamics, or the model's own; the controller, the "
       "independent monitor) and returns its maxima as a dict (seaic.campaign.run_episode builds the spec).");
+  m.def(
+      "run_episode_trace",
+      [](const PyRobotModel& model, py::handle params, const py::dict& spec, py::object plant) {
+        const Inputs in = inputs(model, params, spec, plant);
+        seaic::EpisodeResult r;
+        seaic::EpisodeTrace trace;
+        {
+          py::gil_scoped_release release;
+          r = seaic::run_episode(*model.model, in.spec, *in.plant, trace);
+        }
+        return py::make_tuple(result_dict(r), trace_dict(trace));
+      },
+      py::arg("model"), py::arg("params"), py::arg("spec"), py::arg("plant") = py::none(),
+      "run_episode, and every period's state as a dict of arrays (time; q, qd, torque, tank_energy (N, n); reference "
+      "(N, 4, 4); tip_force (N, 3); the telemetry's energies, powers, scales and flags (N,)): (result, trace).");
 }
 
 }  // namespace seaic_py

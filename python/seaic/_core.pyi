@@ -8,7 +8,7 @@ import numpy
 import numpy.typing
 import os
 import typing
-__all__: list[str] = ['BodyRegion', 'ContactParams', 'ContactParamsSnapshot', 'ContactReaction', 'Controller', 'ControllerParams', 'ControllerParamsSnapshot', 'EnergyMonitor', 'EnergyVerdict', 'Error', 'Fault', 'FileNotFoundError', 'InvalidParameter', 'InvalidParameterError', 'Iso15066Limits', 'LWR4_BASE_LINK', 'LWR4_TIP_LINK', 'ModelError', 'MonitorConfig', 'MonitorConfigSnapshot', 'MonitorReport', 'OneDofController', 'OneDofParams', 'OneDofParamsSnapshot', 'OneDofTelemetry', 'Payload', 'PowerVerdict', 'RobotModel', 'SpatialSpring', 'StepStatus', 'TankPolicy', 'Telemetry', 'ViolationRecord', 'Zone', 'episode_result_fields', 'episode_spec_fields', 'invariants_check_energy', 'invariants_check_power', 'invariants_exceeds', 'invariants_tank_balance_error', 'invariants_tank_ledger_error', 'invariants_tolerance', 'iso15066_contact_force', 'iso15066_limits_for', 'iso15066_max_relative_speed', 'iso15066_permissible_force', 'iso15066_reduced_mass', 'iso15066_region', 'iso15066_table', 'iso15066_transferred_energy_limit', 'lwr4_drive_inertia', 'lwr4_elbow_low', 'lwr4_paper_reference', 'run_episode']
+__all__: list[str] = ['BodyRegion', 'ContactParams', 'ContactParamsSnapshot', 'ContactReaction', 'Controller', 'ControllerParams', 'ControllerParamsSnapshot', 'EnergyMonitor', 'EnergyVerdict', 'Error', 'Fault', 'FileNotFoundError', 'InvalidParameter', 'InvalidParameterError', 'Iso15066Limits', 'LWR4_BASE_LINK', 'LWR4_TIP_LINK', 'ModelError', 'MonitorConfig', 'MonitorConfigSnapshot', 'MonitorReport', 'OneDofController', 'OneDofParams', 'OneDofParamsSnapshot', 'OneDofTelemetry', 'Payload', 'PowerVerdict', 'RobotModel', 'SpatialSpring', 'StepStatus', 'TankPolicy', 'Telemetry', 'ViolationRecord', 'Zone', 'episode_result_fields', 'episode_spec_fields', 'invariants_check_energy', 'invariants_check_power', 'invariants_exceeds', 'invariants_tank_balance_error', 'invariants_tank_ledger_error', 'invariants_tolerance', 'iso15066_contact_force', 'iso15066_limits_for', 'iso15066_max_relative_speed', 'iso15066_permissible_force', 'iso15066_reduced_mass', 'iso15066_region', 'iso15066_table', 'iso15066_transferred_energy_limit', 'lwr4_drive_inertia', 'lwr4_elbow_low', 'lwr4_paper_reference', 'run_episode', 'run_episode_trace']
 class Error(RuntimeError):
     """
     Base of every error seaic raises.
@@ -2609,6 +2609,10 @@ def lwr4_paper_reference(t: typing.SupportsFloat | typing.SupportsIndex) -> typi
 def run_episode(model: RobotModel, params: typing.Any, spec: dict, plant: typing.Any = None) -> dict:
     """
     Runs one closed-loop episode in C++ (the plant: `plant`'s dynamics, or the model's own; the controller, the independent monitor) and returns its maxima as a dict (seaic.campaign.run_episode builds the spec).
+    """
+def run_episode_trace(model: RobotModel, params: typing.Any, spec: dict, plant: typing.Any = None) -> tuple[dict, dict]:
+    """
+    run_episode, and every period's state as a dict of arrays (time; q, qd, torque, tank_energy (N, n); reference (N, 4, 4); tip_force (N, 3); the telemetry's energies, powers, scales and flags (N,)): (result, trace).
     """
 LWR4_BASE_LINK: str = 'lwr_base_link'
 LWR4_TIP_LINK: str = 'lwr_7_link'

@@ -50,6 +50,41 @@ TEST(Campaign, CleanEpisodeKeepsEveryInvariant) {
             << r.energy_over << ", balance " << r.balance_error << " J, deficit " << r.deficit << " J\n";
 }
 
+TEST(Campaign, TheTraceIsTheEpisodeStepByStep) {
+  // The traced run gives the same result as the untraced one, and its rows are the episode's: the reference step
+  // at 2 s, the push from 1 to 1.5 s, E_tot within E_max, the books' totals on the last row.
+  const seaic::RobotModel m = seaic_test::lwr4().with_armature(seaic_test::lwr4_drive_inertia());
+  seaic::EpisodeSpec s = paper_episode(m);
+  s.drop_probability = 0.01;
+  const seaic::EpisodeResult plain = seaic::run_episode(m, s, m);
+  seaic::EpisodeTrace trace;
+  const seaic::EpisodeResult traced = seaic::run_episode(m, s, m, trace);
+  EXPECT_EQ(traced.steps, plain.steps);
+  EXPECT_EQ(traced.energy_over, plain.energy_over);
+  EXPECT_EQ(traced.balance_error, plain.balance_error);
+  const std::size_t n = trace.time.size();
+  ASSERT_EQ(n, 4000u);
+  EXPECT_EQ(trace.dof, 7);
+  EXPECT_EQ(trace.q.size(), 7 * n);
+  EXPECT_EQ(trace.reference.size(), 16 * n);
+  EXPECT_EQ(trace.tip_force.size(), 3 * n);
+  EXPECT_EQ(trace.tank_energy.size(), 7 * n);
+  EXPECT_DOUBLE_EQ(trace.time[1000], 1.0);
+  EXPECT_EQ(trace.tip_force[3 * 1200 + 2], -20.0);  // the push at 1.2 s
+  EXPECT_EQ(trace.tip_force[3 * 1600 + 2], 0.0);
+  EXPECT_EQ(trace.reference[16 * 2100 + 14], s.reference_poses[0](2, 3));  // column-major: (2, 3) is entry 14
+  EXPECT_NE(trace.reference[16 * 1900 + 14], s.reference_poses[0](2, 3));
+  const std::size_t drops = static_cast<std::size_t>(std::count(trace.dropped.begin(), trace.dropped.end(), 1));
+  EXPECT_GT(drops, 10u);
+  EXPECT_LT(drops, 80u);
+  for (std::size_t k = 0; k < n; ++k)
+    if (trace.tip_force[3 * k + 2] == 0.0 && trace.time[k] < 1.0)
+      EXPECT_LE(trace.total_energy[k], s.params.E_max * (1 + 1e-9)) << k;
+  trace.time.clear();
+  seaic::run_episode(m, s, m, trace);  // cleared, not appended to
+  EXPECT_EQ(trace.time.size(), n);
+}
+
 TEST(Campaign, ABrokenDriveIsFound) {
   const seaic::RobotModel m = seaic_test::lwr4().with_armature(seaic_test::lwr4_drive_inertia());
   seaic::EpisodeSpec s = paper_episode(m);

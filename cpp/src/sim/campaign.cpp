@@ -60,8 +60,9 @@ namespace {
 // The episode's state and checks, one period at a time.
 class Episode {
  public:
-  Episode(const RobotModel& model, const EpisodeSpec& spec, const RobotModel& plant)
-      : spec_(spec),
+  Episode(const RobotModel& model, const EpisodeSpec& spec, const RobotModel& plant, EpisodeTrace* trace)
+      : trace_(trace),
+        spec_(spec),
         n_(model.dof()),
         model_(std::make_shared<const RobotModel>(model)),
         controller_(model_, spec.params),
@@ -148,6 +149,7 @@ class Episode {
         stretched_ = true;
       }
       error_sum += controller_.telemetry().position_error;
+      if (trace_ != nullptr) record(time, dropped);
       const double h = dt * (1.0 + (spec_.jitter > 0.0 ? spec_.jitter * (2.0 * u01(rng_) - 1.0) : 0.0));
       if (!plant_.advance(tau_, h, spec_.substeps, tau_ext_, tip_force(time))) {
         violate(time, "the plant failed (singular M or a non-finite state)");
@@ -182,6 +184,41 @@ class Episode {
   }
 
  private:
+  // One row of the trace (EpisodeTrace): the plant's true state, what was applied, the controller's telemetry.
+  void record(double time, bool dropped) {
+    EpisodeTrace& tr = *trace_;
+    const Telemetry& tel = controller_.telemetry();
+    tr.time.push_back(time);
+    for (int i = 0; i < n_; ++i) {
+      tr.q.push_back(q_true_(i));
+      tr.qd.push_back(plant_.qd(i));
+      tr.torque.push_back(tau_(i));
+      tr.tank_energy.push_back(tel.tank_energy(i));
+    }
+    const Eigen::Matrix4d H = reference(time);
+    tr.reference.insert(tr.reference.end(), H.data(), H.data() + 16);
+    const Eigen::Vector3d f = tip_force(time);
+    tr.tip_force.insert(tr.tip_force.end(), f.data(), f.data() + 3);
+    for (auto [column, value] : {std::pair{&tr.total_energy, tel.total_energy},
+                                 {&tr.kinetic_energy, tel.kinetic_energy},
+                                 {&tr.potential_energy, tel.potential_energy},
+                                 {&tr.controller_power, tel.controller_power},
+                                 {&tr.delivered_power, tel.delivered_power},
+                                 {&tr.energy_scale, tel.energy_scale},
+                                 {&tr.damping_scale, tel.damping_scale},
+                                 {&tr.total_tank_energy, tel.total_tank_energy},
+                                 {&tr.total_tank_deficit, tel.total_tank_deficit},
+                                 {&tr.position_error, tel.position_error}})
+      column->push_back(value);
+    for (auto [column, flag] : {std::pair{&tr.fault, tel.status.fault},
+                                {&tr.dropped, dropped},
+                                {&tr.contact, tel.status.contact},
+                                {&tr.protective_stop, tel.status.protective_stop},
+                                {&tr.energy_limit_active, tel.status.energy_limit_active},
+                                {&tr.power_limit_active, tel.status.power_limit_active}})
+      column->push_back(flag ? 1 : 0);
+  }
+
   Eigen::Matrix4d reference(double t) const {
     Eigen::Matrix4d H = start_pose_;
     for (std::size_t i = 0; i < spec_.reference_times.size() && spec_.reference_times[i] <= t; ++i)
@@ -506,6 +543,7 @@ class Episode {
     r_.what = what;
   }
 
+  EpisodeTrace* trace_;  // every period written here, or null
   const EpisodeSpec& spec_;
   int n_;
   std::shared_ptr<const RobotModel> model_;
@@ -539,6 +577,17 @@ class Episode {
   EpisodeResult r_;
 };
 
+EpisodeResult run_traced(const RobotModel& model, const EpisodeSpec& spec, const RobotModel& plant,
+                         EpisodeTrace* trace) {
+  spec.validate(model.dof());
+  if (plant.dof() != model.dof())
+    throw InvalidParameter("plant",
+                           "has " + std::to_string(plant.dof()) + " joints, the model " + std::to_string(model.dof()));
+  if (spec.plant_payload) spec.plant_payload->validate();
+  Episode episode(model, spec, plant, trace);
+  return episode.run();
+}
+
 }  // namespace
 
 EpisodeResult run_episode(const RobotModel& model, const EpisodeSpec& spec) {
@@ -546,13 +595,14 @@ EpisodeResult run_episode(const RobotModel& model, const EpisodeSpec& spec) {
 }
 
 EpisodeResult run_episode(const RobotModel& model, const EpisodeSpec& spec, const RobotModel& plant) {
-  spec.validate(model.dof());
-  if (plant.dof() != model.dof())
-    throw InvalidParameter("plant",
-                           "has " + std::to_string(plant.dof()) + " joints, the model " + std::to_string(model.dof()));
-  if (spec.plant_payload) spec.plant_payload->validate();
-  Episode episode(model, spec, plant);
-  return episode.run();
+  return run_traced(model, spec, plant, nullptr);
+}
+
+EpisodeResult run_episode(const RobotModel& model, const EpisodeSpec& spec, const RobotModel& plant,
+                          EpisodeTrace& trace) {
+  trace = EpisodeTrace{};
+  trace.dof = model.dof();
+  return run_traced(model, spec, plant, &trace);
 }
 
 }  // namespace seaic

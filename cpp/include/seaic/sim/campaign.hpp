@@ -226,4 +226,24 @@ void for_each_result_field(Result& r, F&& f) {
 EpisodeResult run_episode(const RobotModel& model, const EpisodeSpec& spec);
 EpisodeResult run_episode(const RobotModel& model, const EpisodeSpec& spec, const RobotModel& plant);
 
+/// An episode's steps, for a viewer (seaic campaign --replay ID --rerun FILE.rrd): one row per period, in time order.
+/// Joint vectors and the reference pose are stored row after row (n values, 16 values column-major).
+struct EpisodeTrace {
+  int dof = 0;
+  std::vector<double> time;       ///< s
+  std::vector<double> q, qd;      ///< the plant's true state, rad, rad/s (n per row)
+  std::vector<double> torque;     ///< N·m, what the drive applied (held on a dropped period) (n per row)
+  std::vector<double> reference;  ///< H_v^0, column-major (16 per row)
+  std::vector<double> tip_force;  ///< N, base frame: the spec's pushes at the tip (3 per row)
+  std::vector<double> total_energy, kinetic_energy, potential_energy, controller_power, delivered_power, energy_scale,
+      damping_scale, total_tank_energy, total_tank_deficit, position_error;
+  std::vector<double> tank_energy;  ///< J (n per row)
+  std::vector<std::uint8_t> fault, dropped, contact, protective_stop, energy_limit_active, power_limit_active;
+};
+
+/// run_episode, with every period written to `trace` (cleared first). Not for a campaign's throughput: the trace
+/// grows with the episode. @throws InvalidParameter as run_episode.
+EpisodeResult run_episode(const RobotModel& model, const EpisodeSpec& spec, const RobotModel& plant,
+                          EpisodeTrace& trace);
+
 }  // namespace seaic
