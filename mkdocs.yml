@@ -19,6 +19,7 @@ nav:
   - Experiments: experiments.md
   - Campaigns: campaign.md
   - On a robot: hardware.md
+  - Looking at a run: viewer.md
   - Results: results.md
   - API reference: api.md
 markdown_extensions:

@@ -219,11 +219,28 @@ def _run(args) -> int:
         if extra:
             _add_to_summary(summary, extra)
         written = outputs.commit([os.path.basename(p) for p in staged] + ["summary.json"])
+    run_time = time.perf_counter() - t0
     print(experiment.table(out))
-    print(f"\nwrote {len(written)} files to {args.out} in {time.perf_counter() - t0:.1f} s:")
+    print(f"\nwrote {len(written)} files to {args.out} in {run_time:.1f} s:")
     for p in written:
         print("  " + p)
+    if args.rerun is not None or args.rerun_spawn:
+        _record_rerun((experiment.viewed or experiment.results)(out), args, run_time)
     return report(experiment.verdict(out), experiment.ok(out))
+
+
+def _record_rerun(results, args, run_time: float) -> None:
+    """seaic run --rerun FILE.rrd / --rerun-spawn: the arm results recorded after the run, the cost said."""
+    from .viewer import rerun_log
+
+    t0 = time.perf_counter()
+    count = rerun_log.record(results, args.rerun, spawn=args.rerun_spawn)
+    cost = time.perf_counter() - t0
+    where = args.rerun if args.rerun is not None else "the viewer"
+    share = 100 * cost / max(run_time, 1e-9)
+    print(f"rerun: {count} arm run(s) to {where} in {cost:.1f} s ({share:.0f} % of the run's {run_time:.1f} s)")
+    if count == 0:
+        print("rerun: this experiment has no arm run to record (only arm experiments are drawn)", file=sys.stderr)
 
 
 def _check_tank_args(args, P_max: float) -> None:
@@ -278,6 +295,8 @@ def _campaign(args) -> int:
         _fail(f"needs {e.name}", "campaign")
     if args.replay is not None:
         return _campaign_replay(campaign, args)
+    if args.rerun is not None:
+        _fail("--rerun goes with --replay ID", "campaign")
     if args.episodes is None:
         _fail("--episodes N (or --replay ID)", "campaign")
     if args.json:
@@ -376,7 +395,14 @@ def _campaign_replay(campaign, args) -> int:
     spec = campaign.draw_spec(args.replay, config.seed, config.robot, config.duration)
     if args.replay in config.faulty:
         spec["fault_power"] = 3.0 * spec["params"]["P_max"]
-    row = campaign.run_episode(spec)
+    if args.rerun is not None:
+        from .viewer import rerun_log
+
+        row, result = campaign.replay_trace(spec)
+        rerun_log.record([result], args.rerun)
+        print(f"seaic campaign: episode {args.replay} recorded to {args.rerun}", file=sys.stderr)
+    else:
+        row = campaign.run_episode(spec)
     print(json.dumps({"spec": spec, "result": row}, indent=1) if args.json else json.dumps(row, indent=1))
     return 1 if row["violated"] else 0
 
@@ -427,6 +453,7 @@ def _campaign_parser(sub) -> None:
         help="run episode ID alone, here, and print its result (with --out: of the campaign stored there)",
     )
     c.add_argument("--json", action="store_true", help="with --replay: print the spec too")
+    c.add_argument("--rerun", metavar="FILE.rrd", default=None, help="with --replay: record the episode for Rerun")
     c.add_argument(
         "--inject-fault",
         type=_count("--inject-fault", 0),
@@ -496,6 +523,40 @@ def _fri_parsers(sub) -> None:
     f.add_argument("--json", action="store_true", help="print the report as JSON")
     h = sub.add_parser("fri-host", help="run seaic-fri-host (the C++ host shipped with this package); see --help")
     h.add_argument("host_args", nargs=argparse.REMAINDER, help="seaic-fri-host's own arguments")
+
+
+def _viewer_parsers(sub) -> None:
+    v = sub.add_parser("view", help="open a run in the Rerun viewer (an .rrd, or a seaic run output folder)")
+    v.add_argument("target", metavar="RUN_DIR|FILE.rrd")
+    v.add_argument("--screenshot", metavar="FILE.png", default=None, help="save a screenshot and quit")
+    m = sub.add_parser("export-mcap", help="a seaic run output folder's telemetry as MCAP (Foxglove, PlotJuggler)")
+    m.add_argument("run_dir", metavar="RUN_DIR")
+    m.add_argument("--mcap", metavar="FILE.mcap", default=None, help="the output (default RUN_DIR/telemetry.mcap)")
+
+
+def _view(args) -> int:
+    from .viewer import rerun_log
+
+    try:
+        path = rerun_log.recording_in(args.target)
+    except ValueError as e:
+        _fail(str(e), "view")
+    command = rerun_log.viewer_command(path, args.screenshot)
+    print("seaic view: " + " ".join(command), flush=True)
+    return subprocess.call(command)
+
+
+def _export_mcap(args) -> int:
+    from .viewer import mcap_export
+
+    try:
+        path, counts = mcap_export.export(args.run_dir, args.mcap)
+    except ValueError as e:
+        _fail(str(e), "export-mcap")
+    print(f"seaic export-mcap: wrote {path}: {len(counts)} channels")
+    for topic, n in counts.items():
+        print(f"  {topic}: {n} messages")
+    return 0
 
 
 def _fri_emulator(args) -> int:
@@ -617,6 +678,7 @@ def parser() -> argparse.ArgumentParser:
     _campaign_parser(sub)
     _identify_payload_parser(sub)
     _fri_parsers(sub)
+    _viewer_parsers(sub)
     from .experiments import registry
 
     run = sub.add_parser(
@@ -635,6 +697,13 @@ def parser() -> argparse.ArgumentParser:
         help="simulated seconds per experiment (default: 60 comanipulation, 30 tanks, 20 onedof)",
     )
     run.add_argument("--gui", action="store_true", help="show the PyBullet GUI (needs a display)")
+    run.add_argument(
+        "--rerun",
+        metavar="FILE.rrd",
+        default=None,
+        help="record the arm's runs for Rerun (after the run, not in the step)",
+    )
+    run.add_argument("--rerun-spawn", action="store_true", help="open the Rerun viewer on the recording")
     run.add_argument(
         "--sim",
         choices=("pybullet", "mujoco"),
@@ -708,6 +777,10 @@ def main(argv: list[str] | None = None) -> int:
         return _fri_host(args.host_args)
     if args.command == "franka":
         return _franka(args)
+    if args.command == "view":
+        return _view(args)
+    if args.command == "export-mcap":
+        return _export_mcap(args)
     from .outputs import InterruptedAfterCommit
 
     try:

@@ -443,8 +443,8 @@ def params_from(spec: dict) -> seaic.ControllerParams:
 _RUNNER_KEYS = tuple(_core.episode_spec_fields())
 
 
-def run_episode(spec: dict) -> dict:
-    """Runs one episode (a ``draw_spec`` dict, or one edited by hand) in C++; returns the result row (COLUMNS)."""
+def _runner(spec: dict):
+    """The C++ runner's inputs for ``spec``: (robot, params, runner dict, plant model or None)."""
     r = _robot(spec["robot"])
     params = params_from(spec)
     runner = {k: spec[k] for k in _RUNNER_KEYS if k in spec}
@@ -455,8 +455,42 @@ def run_episode(spec: dict) -> dict:
         runner["pushes"] = np.asarray(runner["pushes"], dtype=float).reshape(-1, 5)
     plant, fields = plant_of(spec)
     runner.update(fields)
+    return r, params, runner, plant
+
+
+def run_episode(spec: dict) -> dict:
+    """Runs one episode (a ``draw_spec`` dict, or one edited by hand) in C++; returns the result row (COLUMNS)."""
+    r, params, runner, plant = _runner(spec)
     result = _core.run_episode(r.model, params, runner, plant)
     return {"episode": spec["episode"], **model_error_columns(spec), **result}
+
+
+def replay_trace(spec: dict):
+    """Runs one episode like run_episode and keeps every period: ``(row, result)``, ``result`` an
+    ``ExperimentResult`` named ``episode_<id>`` whose columns are the C++ runner's trace (the plant's true q and q̇,
+    the torque applied, the reference, the pushes at the tip as ``external_force``, the telemetry's energies, powers,
+    scales, tanks and flags) and whose scene is the robot's, for ``seaic.viewer`` (``seaic campaign --replay ID
+    --rerun FILE.rrd``). The row equals run_episode's."""
+    from .harness import ExperimentResult, Scene
+
+    r, params, runner, plant = _runner(spec)
+    result, trace = _core.run_episode_trace(r.model, params, runner, plant)
+    columns = {k: v for k, v in trace.items() if k not in ("reference", "torque", "tip_force")}
+    columns["tau"] = trace["torque"]
+    columns["external_force"] = trace["tip_force"]
+    references = trace["reference"]
+    columns["reference_position"] = references[:, :3, 3]
+    columns["tip_position"] = np.array([r.model.forward_kinematics(q)[:3, 3] for q in trace["q"]])
+    dt = float(params.period)
+
+    def reference(t: float) -> np.ndarray:
+        return references[min(len(references) - 1, max(0, int(round(t / dt))))]
+
+    name = f"episode_{spec['episode']}"
+    scene = Scene(r.model, r.urdf_path, reference, float(params.E_max), float(params.P_max))
+    duration = float(spec["duration"])
+    out = ExperimentResult(name, columns, [(name, 0.0, duration)], None, scene=scene)
+    return {"episode": spec["episode"], **model_error_columns(spec), **result}, out
 
 
 def _run_batch(ids: list[int], seed: int, robot: str, duration: float, faulty: tuple[int, ...]) -> list[dict]:

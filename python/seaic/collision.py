@@ -38,7 +38,7 @@ import seaic
 
 from . import iso15066, robots
 from .experiments import experiment_params
-from .harness import ExperimentResult, LoopStep, Recorder, closed_loop
+from .harness import ExperimentResult, LoopStep, Recorder, Scene, closed_loop
 from .sim import Phantom, Simulation
 
 CASES = ("limits_off", "limits_link_only", "limits_with_armature")
@@ -126,12 +126,13 @@ def run_collision(region_name: str, case: str, config: Optional[CollisionConfig]
 
         def record(step: LoopStep) -> None:
             x, v = sim.phantom_state()
-            _record(rec, step.t, phantom, x, v, dissipated[0], sim.mass_matrix(step.q), step.qd, ctrl.telemetry)
+            _record(rec, step, phantom, x, v, dissipated[0], sim.mass_matrix(step.q), ctrl.telemetry)
             dissipated[0] += phantom.damping * v * v * dt
 
         wall = closed_loop(sim, ctrl, steps, dt, reference, record)
     cols = rec.columns()
-    result = ExperimentResult(f"collision_{region_name}_{case}", cols, [(case, 0.0, cfg.duration)], None)
+    scene = Scene(robot.model, robot.urdf_path, reference, params.E_max, params.P_max, phantom)
+    result = ExperimentResult(f"collision_{region_name}_{case}", cols, [(case, 0.0, cfg.duration)], None, scene=scene)
     result.summary = _summary(region, case, cfg, params, limits, cols, wall)
     return result
 
@@ -168,10 +169,11 @@ _TELEMETRY = (
 )
 
 
-def _record(rec: Recorder, t, phantom: Phantom, x, v, dissipated, M_sim, qd, tel) -> None:
+def _record(rec: Recorder, step: LoopStep, phantom: Phantom, x, v, dissipated, M_sim, tel) -> None:
     """One step of the bench: the plate (position, speed, spring force, its energy with what its damper took), the
-    arm's kinetic energy from the simulator's mass matrix, the controller's telemetry."""
-    rec.put("time", t)
+    arm's kinetic energy from the simulator's mass matrix, the controller's telemetry, the joints (for a viewer)."""
+    qd = step.qd
+    rec.put("time", step.t)
     rec.put("plate_position", x)
     rec.put("plate_speed", v)
     rec.put("spring_force", phantom.stiffness * x)
@@ -180,6 +182,7 @@ def _record(rec: Recorder, t, phantom: Phantom, x, v, dissipated, M_sim, qd, tel
     for key in _TELEMETRY:
         rec.put(key, getattr(tel, key))
     rec.put("fault", tel.status.fault)
+    rec.put("q", step.q)
     rec.next()
 
 

@@ -30,7 +30,7 @@ import seaic
 from . import iso15066, robots
 from .collision import PHANTOM_DAMPING_RATIO
 from .experiments import experiment_params
-from .harness import ExperimentResult, LoopStep, Recorder, closed_loop
+from .harness import ExperimentResult, LoopStep, Recorder, Scene, closed_loop
 from .sim import Phantom, Simulation
 
 REACTIONS = ("none", "lower_limits", "retract", "stop")
@@ -123,10 +123,14 @@ def _loop(robot, params, cfg, duration, reference, name) -> ExperimentResult:
             for key in ("kinetic_energy", "total_energy", "controller_power", "total_tank_energy", "energy_scale"):
                 rec.put(key, getattr(tel, key))
             rec.put("fault", tel.status.fault)
+            rec.put("q", step.q)
             rec.next()
 
         wall = closed_loop(sim, ctrl, steps, dt, lambda t: reference(t, H0, d, approach), record)
-    result = ExperimentResult(name, rec.columns(), [(name, 0.0, duration)], None)
+    scene = Scene(
+        robot.model, robot.urdf_path, lambda t: reference(t, H0, d, approach), params.E_max, params.P_max, phantom
+    )
+    result = ExperimentResult(name, rec.columns(), [(name, 0.0, duration)], None, scene=scene)
     result.summary = {"wall_time_s": wall, "phantom_stiffness_N_per_m": phantom.stiffness}
     return result
 

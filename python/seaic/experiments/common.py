@@ -12,7 +12,7 @@ import numpy as np
 import seaic
 
 from .. import _core, invariants, robots
-from ..harness import ExperimentResult, LoopStep, Recorder, closed_loop, part_stats, progress_bar
+from ..harness import ExperimentResult, LoopStep, Recorder, Scene, closed_loop, part_stats, progress_bar
 from ..robots import LWR4_DRIVE_INERTIA
 from ..sim import Simulation, SimulationConfig, check_plant_value
 
@@ -183,7 +183,8 @@ def run_arm(
             )
     finally:
         sim.close()
-    result = ExperimentResult(name, rec.columns(), parts, force_window)
+    scene = Scene(setup.model, setup.robot.urdf_path, setup.reference, setup.params.E_max, setup.params.P_max)
+    result = ExperimentResult(name, rec.columns(), parts, force_window, scene=scene)
     result.summary = _arm_summary(name, cfg, setup, result, monitor, wall, dt)
     return result
 

@@ -74,6 +74,9 @@ class Experiment:
     files: Callable[[Any, str], list[str]] = field(default=_none)
     results: Callable[[Any], list[ExperimentResult]] = field(default=_no_results)
     summary: Callable[[Any, Any], dict] = field(default=_no_summary)
+    #: the runs a viewer draws (seaic run --rerun), where they are not ``results`` (those go to summary.json);
+    #: None: ``results``
+    viewed: Optional[Callable[[Any], list[ExperimentResult]]] = None
     #: s, the longest run's when ``duration`` is not given, checked against the memory its time series take; None:
     #: only a given duration is checked (the experiment records less than every step, or little)
     default_duration: Optional[float] = None
@@ -211,6 +214,7 @@ def _collision() -> Experiment:
         configure=configure,
         run=run,
         files=collision.write_outputs,
+        viewed=lambda out: [r for cases in out.values() for r in cases.values()],
         summary=lambda out, configured: collision.summary(out, configured[0]),
         table=collision.table,
         verdict=collision.verdict,
@@ -257,7 +261,7 @@ def _autonomy() -> Experiment:
     )
 
 
-def _scenes(name: str, module, make_config, run, summary, help: str, ok: str) -> Experiment:
+def _scenes(name: str, module, make_config, run, summary, help: str, ok: str, viewed=None) -> Experiment:
     """A scripted-scene experiment on a preset (contact, safety): one figure, summary.json, the table, the verdict."""
 
     def configure(robot=None, backend="pybullet", duration=None):
@@ -279,6 +283,7 @@ def _scenes(name: str, module, make_config, run, summary, help: str, ok: str) ->
         table=module.table,
         verdict=module.verdict,
         ok=lambda out: ok,
+        viewed=viewed,
     )
 
 
@@ -293,6 +298,7 @@ def _contact() -> Experiment:
         lambda out: {"contact": contact.summary(out)},
         "detection and each reaction at a collision, and a push with a wrench feedforward",
         "contact: detected within 20 ms by every reaction, no false detection, no fault, E_tot <= E_max, P_c <= P_max",
+        viewed=lambda out: [*out["reactions"].values(), out["feedforward"]],
     )
 
 

@@ -6,12 +6,13 @@ from __future__ import annotations
 
 from .loop import LoopStep, closed_loop
 from .recorder import Recorder, part_stats, progress_bar
-from .result import ExperimentResult, json_default, write_csv, write_summary
+from .result import ExperimentResult, Scene, json_default, write_csv, write_summary
 
 __all__ = [
     "ExperimentResult",
     "LoopStep",
     "Recorder",
+    "Scene",
     "closed_loop",
     "json_default",
     "part_stats",

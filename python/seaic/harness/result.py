@@ -6,20 +6,36 @@ import csv
 import json
 import os
 from dataclasses import dataclass, field
-from typing import Optional
+from typing import Any, Callable, Optional
 
 import numpy as np
 
 
 @dataclass
+class Scene:
+    """What a viewer needs besides the columns to draw an arm's run (``seaic.viewer``): the controller's model and
+    the URDF it came from (its joints, in the order of the "q" column), the reference pose (4×4, base frame) at a
+    time, the limits, and the phantom's plate if there is one. Nothing of it runs in the controller's step."""
+
+    model: Any  #: seaic.RobotModel
+    urdf_path: str
+    reference: Optional[Callable[[float], np.ndarray]] = None
+    E_max: float = float("nan")  #: J
+    P_max: float = float("nan")  #: W
+    phantom: Any = None  #: seaic.sim.Phantom, or None
+
+
+@dataclass
 class ExperimentResult:
-    """One run: its name, recorded columns, labelled parts, the external force's window and its summary."""
+    """One run: its name, recorded columns, labelled parts, the external force's window and its summary; for an
+    arm, the scene a viewer draws it in (``scene``)."""
 
     name: str
     columns: dict[str, np.ndarray]  #: time series, one entry per column
     parts: list[tuple[str, float, float]]  #: (label, start, end), s
     force_window: Optional[tuple[float, float]]  #: (start, end) of the external force pulse, s
     summary: dict = field(default_factory=dict)
+    scene: Optional[Scene] = None
 
 
 def write_csv(result: ExperimentResult, path: str) -> None:
