@@ -77,6 +77,10 @@ def test_a_run_recorded_for_rerun_reads_back_with_its_joints_frames_and_energy(r
         assert f"/comanipulation/series/{series}" in entities, series
     assert any(e.startswith("/comanipulation/arm/") and "visual_geometries" in e for e in entities)  # the URDF's shapes
     assert "/comanipulation/world/forces/hand_force" in entities
+    assert "/comanipulation/world/forces/estimated_force" in entities  # the observer's, from the external wrench
+    hand, _ = _read(str(run_dir / "x.rrd"), "/comanipulation/world/hand")
+    held = hand["/comanipulation/world/hand:Points3D:positions"].notna()
+    assert held.sum() == np.sum(csv["part"] == 2)  # the hand's grasp point in part 3 only, where it holds the tool
 
 
 def test_the_telemetry_as_mcap_has_a_channel_per_group_and_the_csvs_energy(run_dir):

@@ -184,6 +184,9 @@ def run_arm(
     finally:
         sim.close()
     scene = Scene(setup.model, setup.robot.urdf_path, setup.reference, setup.params.E_max, setup.params.P_max)
+    if hand is not None:
+        grasp = hand.grasp
+        scene.hand = lambda t: grasp(t) if schedule(t).get("hand", False) else None
     result = ExperimentResult(name, rec.columns(), parts, force_window, scene=scene)
     result.summary = _arm_summary(name, cfg, setup, result, monitor, wall, dt)
     return result

@@ -23,6 +23,8 @@ class Scene:
     E_max: float = float("nan")  #: J
     P_max: float = float("nan")  #: W
     phantom: Any = None  #: seaic.sim.Phantom, or None
+    #: the simulated hand's grasp point (3,), base frame, at a time, or None while no hand holds the tool
+    hand: Optional[Callable[[float], Optional[np.ndarray]]] = None
 
 
 @dataclass

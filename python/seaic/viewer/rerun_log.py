@@ -101,8 +101,10 @@ def log_result(rec, result: ExperimentResult) -> None:
     index = [rr.TimeColumn(TIMELINE, duration=t)]
     prefix = result.name
     _log_arm(rec, scene, prefix, index, np.asarray(cols["q"], dtype=float))
-    _log_frames(rec, scene, prefix, index, t, np.asarray(cols["q"], dtype=float))
-    _log_forces(rec, prefix, index, cols)
+    tcp = _log_frames(rec, scene, prefix, index, t, np.asarray(cols["q"], dtype=float))
+    _log_forces(rec, prefix, index, cols, tcp)
+    if scene.hand is not None:
+        _log_hand(rec, scene, prefix, t)
     if scene.phantom is not None and "plate_position" in cols:
         _log_phantom(rec, scene.phantom, prefix, index, np.asarray(cols["plate_position"], dtype=float))
     for group, series in group_columns(cols, {"E_max": scene.E_max, "P_max": scene.P_max}).items():
@@ -194,8 +196,9 @@ def _log_arm(rec, scene: Scene, prefix: str, index, q: np.ndarray) -> None:
         )
 
 
-def _log_frames(rec, scene: Scene, prefix: str, index, t: np.ndarray, q: np.ndarray) -> None:
-    """The TCP (forward kinematics of q) and the reference pose, base frame, as frames with axes."""
+def _log_frames(rec, scene: Scene, prefix: str, index, t: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """The TCP (forward kinematics of q) and the reference pose, base frame, as frames with axes; returns the TCP's
+    poses (N, 4, 4)."""
     import rerun as rr
 
     poses = {"tcp": np.array([scene.model.forward_kinematics(qk) for qk in q])}
@@ -207,22 +210,43 @@ def _log_frames(rec, scene: Scene, prefix: str, index, t: np.ndarray, q: np.ndar
         rec.send_columns(
             entity, indexes=index, columns=rr.Transform3D.columns(translation=H[:, :3, 3], mat3x3=H[:, :3, :3])
         )
+    return poses["tcp"]
 
 
-def _log_forces(rec, prefix: str, index, cols: dict) -> None:
+def _log_forces(rec, prefix: str, index, cols: dict, tcp: np.ndarray) -> None:
+    """Arrows at the TCP: the recorded forces (base frame), and the observer's estimate from the telemetry's
+    external wrench (tip coordinates [m; f]) where the run did not record it in the base frame."""
     import rerun as rr
 
-    if "tip_position" not in cols:
+    origins = tcp[:, :3, 3]
+    forces = {name: np.asarray(cols[name], dtype=float) for name in _FORCES if name in cols and cols[name].ndim == 2}
+    if "estimated_force" not in forces and "external_wrench" in cols:
+        wrench = np.asarray(cols["external_wrench"], dtype=float)
+        forces["estimated_force"] = np.einsum("kij,kj->ki", tcp[:, :3, :3], wrench[:, 3:])
+    for name, force in forces.items():
+        rec.send_columns(
+            f"{prefix}/world/forces/{name}",
+            indexes=index,
+            columns=rr.Arrows3D.columns(origins=origins, vectors=FORCE_SCALE * np.nan_to_num(force)),
+        )
+
+
+def _log_hand(rec, scene: Scene, prefix: str, t: np.ndarray) -> None:
+    """The simulated hand's grasp point while it holds the tool (a sphere), logged where it is."""
+    import rerun as rr
+
+    assert scene.hand is not None
+    held = [(float(tk), scene.hand(float(tk))) for tk in t]
+    held = [(tk, g) for tk, g in held if g is not None]
+    if not held:
         return
-    origins = np.asarray(cols["tip_position"], dtype=float)
-    for name in _FORCES:
-        if name in cols and np.asarray(cols[name]).ndim == 2:
-            vectors = FORCE_SCALE * np.nan_to_num(np.asarray(cols[name], dtype=float))
-            rec.send_columns(
-                f"{prefix}/world/forces/{name}",
-                indexes=index,
-                columns=rr.Arrows3D.columns(origins=origins, vectors=vectors),
-            )
+    times = np.array([tk for tk, _ in held])
+    points = np.array([np.asarray(g, dtype=float) for _, g in held])
+    rec.send_columns(
+        f"{prefix}/world/hand",
+        indexes=[rr.TimeColumn(TIMELINE, duration=times)],
+        columns=rr.Points3D.columns(positions=points, radii=np.full(len(points), 0.03)),
+    )
 
 
 def _log_phantom(rec, phantom, prefix: str, index, x: np.ndarray) -> None:
