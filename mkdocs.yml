@@ -20,6 +20,7 @@ nav:
   - Campaigns: campaign.md
   - On a robot: hardware.md
   - Looking at a run: viewer.md
+  - A learning environment: gym.md
   - Results: results.md
   - API reference: api.md
 markdown_extensions:
