@@ -1,5 +1,6 @@
 """seaic/Reach-v0's throughput: env steps per second on one core, for the agent at 100 Hz (frame_skip 10, the
-registration's) and at the control rate (frame_skip 1), random actions, resets included.
+registration's) and at the control rate (frame_skip 1), random actions drawn beforehand (a policy's own cost is not
+the environment's), resets included.
 
     python bench/bench_gym.py [--steps 20000]
 """
@@ -10,16 +11,18 @@ import argparse
 import os
 import time
 
+import numpy as np
+
 import seaic.gym
 
 
 def measure(frame_skip: int, steps: int) -> float:
     env = seaic.gym.ReachEnv(frame_skip=frame_skip)
-    env.action_space.seed(0)
+    actions = np.random.default_rng(0).uniform(-1.0, 1.0, size=(steps, 3))  # the policy's cost is not the env's
     env.reset(seed=0)
     began = time.perf_counter()
-    for _ in range(steps):
-        _, _, terminated, truncated, _ = env.step(env.action_space.sample())
+    for action in actions:
+        _, _, terminated, truncated, _ = env.step(action)
         if terminated or truncated:
             env.reset()
     elapsed = time.perf_counter() - began

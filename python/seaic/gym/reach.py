@@ -21,7 +21,7 @@ workspace box around the start at every reset, from the reset's seed.
 from __future__ import annotations
 
 import warnings
-from typing import Any, Optional
+from typing import Optional
 
 import gymnasium
 import numpy as np
@@ -87,7 +87,9 @@ class ReachEnv(gymnasium.Env):
         self.controller.reset(self.robot.q0)
         self.monitor.reset(self.robot.q0)
         self.t = 0.0
-        return self._observation(), {"distance": self._distance()}
+        q, qd = self.sim.joint_state()
+        tip = self.sim.tip_state()[0]
+        return self._observation(q, qd, tip), {"distance": float(np.linalg.norm(tip - self.goal))}
 
     def step(self, action):
         a = np.clip(np.asarray(action, dtype=float), -1.0, 1.0)
@@ -107,7 +109,9 @@ class ReachEnv(gymnasium.Env):
             fault = fault or bool(tel.status.fault)
             self.sim.step(tau)
             self.t += self.params.period
-        distance = self._distance()
+        q, qd = self.sim.joint_state()
+        tip = self.sim.tip_state()[0]
+        distance = float(np.linalg.norm(tip - self.goal))
         info = {
             "total_energy": energy,
             "controller_power": power,
@@ -115,7 +119,7 @@ class ReachEnv(gymnasium.Env):
             "fault": fault,
             "distance": distance,
         }
-        return self._observation(), -distance, bool(distance < self.goal_tolerance or fault), False, info
+        return self._observation(q, qd, tip), -distance, bool(distance < self.goal_tolerance or fault), False, info
 
     def close(self) -> None:
         self.sim.close()
@@ -129,13 +133,9 @@ class ReachEnv(gymnasium.Env):
         r = self.monitor.report
         return int(r.energy.count + r.power.count + r.tank.count)
 
-    def _distance(self) -> float:
-        return float(np.linalg.norm(self.sim.tip_state()[0] - self.goal))
-
-    def _observation(self) -> np.ndarray:
-        q, qd = self.sim.joint_state()
+    def _observation(self, q: np.ndarray, qd: np.ndarray, tip: np.ndarray) -> np.ndarray:
         tel = self.controller.telemetry
         p = self.params
-        scalars = [tel.total_energy / p.E_max, tel.controller_power / p.P_max, tel.energy_scale, tel.damping_scale]
-        parts: list[Any] = [q, qd, self.sim.tip_state()[0], self.goal, self.reference[:3, 3], scalars]
-        return np.nan_to_num(np.concatenate([np.asarray(x, dtype=float).ravel() for x in parts]))
+        scalars = (tel.total_energy / p.E_max, tel.controller_power / p.P_max, tel.energy_scale, tel.damping_scale)
+        out = np.concatenate((q, qd, tip, self.goal, self.reference[:3, 3], scalars))
+        return np.nan_to_num(out, copy=False)  # a fault step's NaN telemetry: 0 in the observation
