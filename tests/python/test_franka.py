@@ -67,7 +67,7 @@ def test_the_stand_in_has_pylibfrankas_names():
     params = inspect.signature(franka_standin.Robot.__init__).parameters
     assert list(params)[1:3] == ["robot_ip_address", "realtime_config"]  # pylibfranka.Robot's positional ones
     # the loop's commands are pylibfranka's own Torques when it is installed: the stand-in takes them
-    assert franka._torques_type(None) is pylibfranka.Torques
+    assert franka._torques_type() is pylibfranka.Torques
 
 
 @needs_mujoco

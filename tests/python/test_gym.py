@@ -63,6 +63,7 @@ def test_no_random_episode_breaks_a_limit(gym, stiffness):
                 steps += 1
                 done = terminated or truncated
             violations += info["monitor_violations"]
+            assert info["rate_held_violations"] == 0  # the LWR 4+ preset has no torque-rate limit
             faults += info["fault"]
     finally:
         env.close()
@@ -70,6 +71,50 @@ def test_no_random_episode_breaks_a_limit(gym, stiffness):
     assert energy <= base.params.E_max * (1 + 1e-9) and power <= base.params.P_max * (1 + 1e-9)
     assert energy > 0.9 * base.params.E_max  # the agent asked for more than the limits give
     assert steps >= 100 * 150
+
+
+def test_on_the_panda_only_the_rate_limits_priority_passes_p_max(gym):
+    """The Panda preset carries libfranka's 1000 N m/s torque-rate limit, which has priority over P_max
+    (docs/controller.md, step 8): a random agent's reference jumps make the monitor count power above P_max, and
+    every such sample is one where the rate limit held the torque (seaic.invariants.rate_limit_had_priority).
+    E_max holds throughout, and the LWR 4+ (no rate limit) has none at all (the test above)."""
+    import gymnasium
+
+    env = gymnasium.make("seaic/Reach-v0", robot="panda")
+    base = env.unwrapped
+    env.action_space.seed(0)
+    violations = held = 0
+    energy = 0.0
+    try:
+        for k in range(20):
+            env.reset(seed=k)
+            done = False
+            while not done:
+                _, _, terminated, truncated, info = env.step(env.action_space.sample())
+                energy = max(energy, info["total_energy"])
+                done = terminated or truncated
+            violations += info["monitor_violations"]
+            held += info["rate_held_violations"]
+            assert base.monitor.report.energy.count == 0 and base.monitor.report.tank.count == 0
+            assert not info["fault"]
+    finally:
+        env.close()
+    assert violations > 0  # the exception occurs: a check that it is counted apart, not that it never happens
+    assert held == violations
+    assert energy <= base.params.E_max * (1 + 1e-9)
+
+
+def test_actions_of_the_wrong_shape_or_not_finite_are_refused(gym):
+    env = gym.ReachEnv()
+    try:
+        env.reset(seed=0)
+        for bad, what in (([np.nan, 0.0, 0.0], "not finite"), ([1.0, 2.0], "shape"), ([[1.0, 2.0, 3.0]], "shape")):
+            with pytest.raises(ValueError, match=what):
+                env.step(bad)
+        _, _, _, _, info = env.step([1e300, -1e300, 0.0])  # huge but finite: clipped to the workspace's edge
+        assert not info["fault"] and np.allclose(env.reference[:3, 3] - env.start[:3, 3], [0.15, -0.15, 0.0])
+    finally:
+        env.close()
 
 
 def test_commanding_the_goal_gets_closer_and_the_goal_is_drawn_from_the_seed(gym):

@@ -16,6 +16,7 @@ WaitStatus FriRobot::wait_for_state(double timeout, RobotState& state) noexcept 
     if (r.status == ReceiveStatus::timeout) return WaitStatus::timeout;
     if (krc_fixed_ && r.from != krc_) {
       ++foreign_senders_;
+      if (!(monotonic_seconds() < deadline)) return WaitStatus::timeout;  // a flood must not hold off the watchdog
       continue;
     }
     if (!krc_fixed_ && remote_.has_measurement() && r.from != krc_) remote_.resynchronize();  // another sender

@@ -34,7 +34,7 @@ void leave_realtime() noexcept {
   pthread_setschedparam(pthread_self(), SCHED_OTHER, &sp);
 }
 
-CpuLoad::CpuLoad(int threads) {
+CpuLoad::CpuLoad(int threads) try {
   for (int i = 0; i < threads; ++i)
     threads_.emplace_back([this] {
       leave_realtime();  // a created thread inherits its creator's SCHED_FIFO: the load must not starve the loop
@@ -44,6 +44,10 @@ CpuLoad::CpuLoad(int threads) {
         sink_.store(x, std::memory_order_relaxed);
       }
     });
+} catch (...) {  // the destructor does not run: stop and join what was started, then report
+  quit_ = true;
+  for (std::thread& t : threads_) t.join();
+  throw;
 }
 
 CpuLoad::~CpuLoad() {

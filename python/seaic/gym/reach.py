@@ -12,7 +12,10 @@ arm on MuJoCo, and seaic enforces every limit whatever the agent does.
 - **Termination**: the TCP within ``goal_tolerance`` of the goal, or a controller fault. **Truncation**: after
   ``max_episode_steps`` steps (the registration's 200).
 - **Info**: ``total_energy``, ``controller_power`` (the largest over the step's control periods, J and W),
-  ``monitor_violations`` (the independent monitor's, over the episode), ``fault``, ``distance``.
+  ``monitor_violations`` (the independent monitor's samples in violation, over the episode), of them
+  ``rate_held_violations`` (on steps where a torque-rate limit had priority over P_max: the Panda preset's
+  1000 N·m/s; ``seaic.invariants.rate_limit_had_priority``), ``fault``, ``distance``.
+- An action of the wrong shape or not finite is refused with ValueError (nothing is sent).
 
 Each step runs ``frame_skip`` control periods (default 10: the agent at 100 Hz). The goal is drawn in the
 workspace box around the start at every reset, from the reset's seed.
@@ -30,6 +33,7 @@ from gymnasium import spaces
 import seaic
 
 from .. import robots
+from ..invariants import rate_limit_had_priority
 from ..sim import Simulation
 
 
@@ -75,6 +79,7 @@ class ReachEnv(gymnasium.Env):
         self.goal = self.start[:3, 3].copy()
         self.reference = self.start.copy()
         self.t = 0.0
+        self._violations = self._rate_held = 0
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
         super().reset(seed=seed)
@@ -86,13 +91,19 @@ class ReachEnv(gymnasium.Env):
         self.controller.set_reference(self.reference)
         self.controller.reset(self.robot.q0)
         self.monitor.reset(self.robot.q0)
+        self._violations = self._rate_held = 0
         self.t = 0.0
         q, qd = self.sim.joint_state()
         tip = self.sim.tip_state()[0]
         return self._observation(q, qd, tip), {"distance": float(np.linalg.norm(tip - self.goal))}
 
     def step(self, action):
-        a = np.clip(np.asarray(action, dtype=float), -1.0, 1.0)
+        a = np.asarray(action, dtype=float)
+        if a.shape != self.action_space.shape:
+            raise ValueError(f"action: expected shape {self.action_space.shape}, got {a.shape}")
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"action: not finite: {a}")
+        a = np.clip(a, -1.0, 1.0)
         self.reference = self.start.copy()
         self.reference[:3, 3] += a[:3] * self.workspace
         if self.stiffness_action:
@@ -104,7 +115,9 @@ class ReachEnv(gymnasium.Env):
             q, qd = self.sim.joint_state()
             tau = self.controller.step(q, qd)
             tel = self.controller.telemetry
-            self.monitor.update(self.t, q, qd, tau, tel.potential_energy)
+            if not self.monitor.update(self.t, q, qd, tau, tel.potential_energy):
+                self._violations += 1
+                self._rate_held += rate_limit_had_priority(self.params, tel.status)
             energy, power = max(energy, tel.total_energy), max(power, tel.controller_power)
             fault = fault or bool(tel.status.fault)
             self.sim.step(tau)
@@ -115,7 +128,8 @@ class ReachEnv(gymnasium.Env):
         info = {
             "total_energy": energy,
             "controller_power": power,
-            "monitor_violations": self._violations(),
+            "monitor_violations": self._violations,
+            "rate_held_violations": self._rate_held,
             "fault": fault,
             "distance": distance,
         }
@@ -128,10 +142,6 @@ class ReachEnv(gymnasium.Env):
         self._stiffness = scale
         self.params.K_t = scale * self._K_t
         self.controller.set_params(self.params)
-
-    def _violations(self) -> int:
-        r = self.monitor.report
-        return int(r.energy.count + r.power.count + r.tank.count)
 
     def _observation(self, q: np.ndarray, qd: np.ndarray, tip: np.ndarray) -> np.ndarray:
         tel = self.controller.telemetry

@@ -34,6 +34,7 @@ from typing import Any, Callable, Optional
 import numpy as np
 
 from .. import _core
+from ..invariants import rate_limit_had_priority
 
 #: N·m/s per joint: libfranka's rate_limiting.h ``kMaxTorqueRate``.
 MAX_TORQUE_RATE = 1000.0
@@ -125,7 +126,7 @@ def _check(controller: _core.Controller, config: FrankaConfig) -> None:
         )
 
 
-def _torques_type(robot: Any) -> Callable[[list], Any]:
+def _torques_type() -> Callable[[list], Any]:
     """pylibfranka's Torques when it is installed (a stand-in takes it too), else the stand-in's own."""
     try:
         from pylibfranka import Torques
@@ -202,7 +203,7 @@ class _Loop:
         r.max_delivered_power = max(r.max_delivered_power, float(tel.delivered_power))
         if self.monitor is not None and not self.monitor.update(self.t, q, qd, tau, tel.potential_energy):
             r.monitor_violations += 1
-            r.rate_held_violations += bool(tel.status.torque_rate_limit_active)
+            r.rate_held_violations += rate_limit_had_priority(self.controller.params, tel.status)
         if self.config.record:
             for key, value in (("time", self.t), ("q", q), ("qd", qd), ("torque", tau.copy())):
                 self.log[key].append(value)
@@ -228,7 +229,7 @@ def run_franka(
     config field, before the robot moves. A libfranka exception during the run is caught and in ``error``."""
     cfg = dataclasses.replace(config) if config is not None else FrankaConfig()
     _check(controller, cfg)
-    torques = _torques_type(robot)
+    torques = _torques_type()
     report = FrankaReport()
     loop = _Loop(controller, monitor, cfg, report)
     control = robot.start_torque_control()

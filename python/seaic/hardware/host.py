@@ -14,6 +14,7 @@ from typing import Any, Optional
 import numpy as np
 
 from .. import _core
+from ..harness import json_default
 
 #: ControllerParams fields the host does not read from a file (structures of their own).
 NOT_READ = ("payload", "body_region", "contact", "zones")
@@ -25,13 +26,10 @@ def fri_host_executable() -> str:
 
 
 def _plain(value: Any) -> Any:
-    if isinstance(value, np.ndarray):
-        return value.tolist()
+    """A params value as JSON takes it: the tank policy by name, numpy values as ``json_default`` makes them."""
     if isinstance(value, _core.TankPolicy):
         return value.name
-    if isinstance(value, (np.floating, np.integer)):
-        return value.item()
-    return value
+    return json_default(value) if isinstance(value, (np.ndarray, np.generic)) else value
 
 
 def _unread_differs(params: _core.ControllerParams, default: _core.ControllerParams) -> list[str]:
